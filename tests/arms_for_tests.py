@@ -16,8 +16,13 @@ def random_inertia(rng, scale=1.0) -> np.ndarray:
     return Q @ np.diag(d) @ Q.T
 
 
-def random_arm(seed: int, n: int = 7, joints: str | None = None,
-               convention: str = "standard", friction: bool = False) -> Robot:
+def random_arm(
+    seed: int,
+    n: int = 7,
+    joints: str | None = None,
+    convention: str = "standard",
+    friction: bool = False,
+) -> Robot:
     """A random n-joint DH arm; ``joints`` like "RPRRPRR" (default: random mix, ≥ 1 of each)."""
     rng = np.random.default_rng(seed)
     if joints is None:
@@ -28,19 +33,29 @@ def random_arm(seed: int, n: int = 7, joints: str | None = None,
             joints = "R" + joints[1:]
     links = []
     for jt in joints:
-        links.append(Link(
-            joint=jt,
-            a=rng.uniform(-0.5, 0.5), alpha=rng.uniform(-np.pi, np.pi),
-            d=rng.uniform(-0.5, 0.5), theta=rng.uniform(-np.pi, np.pi),
-            mass=rng.uniform(0.5, 5.0), com=rng.uniform(-0.3, 0.3, size=3),
-            inertia=random_inertia(rng),
-            viscous=rng.uniform(0, 2) if friction else 0.0,
-            coulomb=rng.uniform(0, 1) if friction else 0.0,
-        ))
+        links.append(
+            Link(
+                joint=jt,
+                a=rng.uniform(-0.5, 0.5),
+                alpha=rng.uniform(-np.pi, np.pi),
+                d=rng.uniform(-0.5, 0.5),
+                theta=rng.uniform(-np.pi, np.pi),
+                mass=rng.uniform(0.5, 5.0),
+                com=rng.uniform(-0.3, 0.3, size=3),
+                inertia=random_inertia(rng),
+                viscous=rng.uniform(0, 2) if friction else 0.0,
+                coulomb=rng.uniform(0, 1) if friction else 0.0,
+            )
+        )
     base = np.eye(4)
     base[:3, 3] = rng.uniform(-0.2, 0.2, size=3)
-    return Robot(links=tuple(links), convention=convention, base=base,
-                 gravity=np.array([0.3, -0.2, -9.81]), name=f"random{n}-{joints}")
+    return Robot(
+        links=tuple(links),
+        convention=convention,
+        base=base,
+        gravity=np.array([0.3, -0.2, -9.81]),
+        name=f"random{n}-{joints}",
+    )
 
 
 def random_state(robot: Robot, seed: int):

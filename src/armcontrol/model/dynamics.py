@@ -43,8 +43,17 @@ def coriolis(robot: Robot, q, qd) -> np.ndarray:
     """V_m(q, q̇), the Christoffel-form Coriolis/centripetal matrix (3.142)–(3.144)."""
     k = robot.kin
     C = np.empty((robot.n, robot.n))
-    _k.coriolis_matrix(k.jtype, k.xrot, k.xpos, k.phi, k.armature, k.gravity, _vec(robot, q, "q"),
-                       _vec(robot, qd, "qd"), C)
+    _k.coriolis_matrix(
+        k.jtype,
+        k.xrot,
+        k.xpos,
+        k.phi,
+        k.armature,
+        k.gravity,
+        _vec(robot, q, "q"),
+        _vec(robot, qd, "qd"),
+        C,
+    )
     return C
 
 
@@ -53,8 +62,9 @@ def coriolis_vector(robot: Robot, q, qd) -> np.ndarray:
     k = robot.kin
     q, qd = _vec(robot, q, "q"), _vec(robot, qd, "qd")
     out = np.empty(robot.n)
-    _k.rnea_two_velocity(k.jtype, k.xrot, k.xpos, k.phi, k.armature, k.gravity, q, qd, qd,
-                         _zeros(robot.n), 0.0, out)
+    _k.rnea_two_velocity(
+        k.jtype, k.xrot, k.xpos, k.phi, k.armature, k.gravity, q, qd, qd, _zeros(robot.n), 0.0, out
+    )
     return out
 
 
@@ -63,8 +73,20 @@ def gravity(robot: Robot, q) -> np.ndarray:
     k = robot.kin
     z = _zeros(robot.n)
     out = np.empty(robot.n)
-    _k.rnea_two_velocity(k.jtype, k.xrot, k.xpos, k.phi, k.armature, k.gravity, _vec(robot, q, "q"), z, z,
-                         z, 1.0, out)
+    _k.rnea_two_velocity(
+        k.jtype,
+        k.xrot,
+        k.xpos,
+        k.phi,
+        k.armature,
+        k.gravity,
+        _vec(robot, q, "q"),
+        z,
+        z,
+        z,
+        1.0,
+        out,
+    )
     return out
 
 
@@ -86,8 +108,20 @@ def two_velocity(robot: Robot, q, qd, v, a, *, with_friction: bool = True) -> np
     k = robot.kin
     q, qd = _vec(robot, q, "q"), _vec(robot, qd, "qd")
     out = np.empty(robot.n)
-    _k.rnea_two_velocity(k.jtype, k.xrot, k.xpos, k.phi, k.armature, k.gravity, q, qd, _vec(robot, v, "v"),
-                         _vec(robot, a, "a"), 1.0, out)
+    _k.rnea_two_velocity(
+        k.jtype,
+        k.xrot,
+        k.xpos,
+        k.phi,
+        k.armature,
+        k.gravity,
+        q,
+        qd,
+        _vec(robot, v, "v"),
+        _vec(robot, a, "a"),
+        1.0,
+        out,
+    )
     if with_friction:
         _k.friction(k.viscous, k.coulomb, qd, out)
     return out
@@ -98,8 +132,20 @@ def inverse_dynamics(robot: Robot, q, qd, qdd, *, with_friction: bool = True) ->
     k = robot.kin
     q, qd = _vec(robot, q, "q"), _vec(robot, qd, "qd")
     out = np.empty(robot.n)
-    _k.rnea_two_velocity(k.jtype, k.xrot, k.xpos, k.phi, k.armature, k.gravity, q, qd, qd,
-                         _vec(robot, qdd, "qdd"), 1.0, out)
+    _k.rnea_two_velocity(
+        k.jtype,
+        k.xrot,
+        k.xpos,
+        k.phi,
+        k.armature,
+        k.gravity,
+        q,
+        qd,
+        qd,
+        _vec(robot, qdd, "qdd"),
+        1.0,
+        out,
+    )
     if with_friction:
         _k.friction(k.viscous, k.coulomb, qd, out)
     return out
@@ -109,8 +155,20 @@ def forward_dynamics(robot: Robot, q, qd, tau) -> np.ndarray:
     """q̈ = M(q)⁻¹(τ − V_m q̇ − G − F)  (3.211)."""
     k = robot.kin
     out = np.empty(robot.n)
-    _k.forward_dynamics(k.jtype, k.xrot, k.xpos, k.phi, k.armature, k.gravity, k.viscous, k.coulomb,
-                        _vec(robot, q, "q"), _vec(robot, qd, "qd"), _vec(robot, tau, "tau"), out)
+    _k.forward_dynamics(
+        k.jtype,
+        k.xrot,
+        k.xpos,
+        k.phi,
+        k.armature,
+        k.gravity,
+        k.viscous,
+        k.coulomb,
+        _vec(robot, q, "q"),
+        _vec(robot, qd, "qd"),
+        _vec(robot, tau, "tau"),
+        out,
+    )
     return out
 
 

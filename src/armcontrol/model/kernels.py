@@ -109,7 +109,7 @@ def rnea_two_velocity(jtype, xrot, xpos, phi, armature, gravity, q, u, w, acc, g
     r = np.empty((n, 3))
     F = np.empty((n, 6))
     _chain_local(jtype, xrot, xpos, q, E, r)
-    # parent quantities (world): zero velocity, acceleration −g·gscale (gravity as base acceleration)
+    # parent (world): zero velocity, acceleration −gscale·g (gravity as a base acceleration)
     wu0 = wu1 = wu2 = 0.0
     vu0 = vu1 = vu2 = 0.0
     ww0 = ww1 = ww2 = 0.0
@@ -266,7 +266,7 @@ def crba(jtype, xrot, xpos, phi, armature, q, M):
     for j in range(n):
         # spatial force F = I^c_j S_j in frame j
         m = Ic[j, 0]
-        hx, hy, hz = Ic[j, 1], Ic[j, 2], Ic[j, 3]
+        hx, hy = Ic[j, 1], Ic[j, 2]
         if jtype[j] == 0:
             # S = (z, 0): F = (Ī z, −h × z) ; h × z = (h_y, −h_x, 0)
             f0, f1, f2 = Ic[j, 6], Ic[j, 8], Ic[j, 9]
@@ -330,8 +330,13 @@ def _add_transformed_inertia(Ic, i, e, r, parent):
     for a in range(3):
         for b in range(3):
             d = 1.0 if a == b else 0.0
-            out[a, b] = (RIR[a, b] + 2.0 * pdh * d - hv[a] * pv[b] - pv[a] * hv[b]
-                         + m * (pp * d - pv[a] * pv[b]))
+            out[a, b] = (
+                RIR[a, b]
+                + 2.0 * pdh * d
+                - hv[a] * pv[b]
+                - pv[a] * hv[b]
+                + m * (pp * d - pv[a] * pv[b])
+            )
     Ic[parent, 0] += m
     Ic[parent, 1] += rh0 + m * p0
     Ic[parent, 2] += rh1 + m * p1
@@ -595,8 +600,9 @@ def jacobian_dot_world(jtype, xrot, xpos, tool, q, qd, Jd):
         for j in range(i):
             zx, zy, zz = Rw[j, 0, 2], Rw[j, 1, 2], Rw[j, 2, 2]
             if jtype[j] == 0:
-                cx, cy, cz = _cross(zx, zy, zz, pw[i, 0] - pw[j, 0], pw[i, 1] - pw[j, 1],
-                                    pw[i, 2] - pw[j, 2])
+                cx, cy, cz = _cross(
+                    zx, zy, zz, pw[i, 0] - pw[j, 0], pw[i, 1] - pw[j, 1], pw[i, 2] - pw[j, 2]
+                )
                 od[0] += cx * qd[j]
                 od[1] += cy * qd[j]
                 od[2] += cz * qd[j]

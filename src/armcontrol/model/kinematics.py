@@ -75,8 +75,9 @@ def jacobian_dot(robot: Robot, q, qd) -> np.ndarray:
     """J̇(q, q̇) (6×n), so that ÿ = J q̈ + J̇ q̇ (A.3.7)."""
     k = robot.kin
     Jd = np.empty((6, robot.n))
-    _k.jacobian_dot_world(k.jtype, k.xrot, k.xpos, k.tool, _vec(robot, q, "q"),
-                          _vec(robot, qd, "qd"), Jd)
+    _k.jacobian_dot_world(
+        k.jtype, k.xrot, k.xpos, k.tool, _vec(robot, q, "q"), _vec(robot, qd, "qd"), Jd
+    )
     return Jd
 
 

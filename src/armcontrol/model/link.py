@@ -86,9 +86,21 @@ class Link:
         if self.name:
             where = f"{where} ({self.name})"
         if self.joint not in ("R", "P"):
-            raise ModelError(f"{where}: joint must be 'R' (revolute) or 'P' (prismatic), got {self.joint!r}")
-        for name in ("a", "alpha", "d", "theta", "mass", "armature", "viscous", "coulomb",
-                     "motor_inertia", "gear_ratio"):
+            raise ModelError(
+                f"{where}: joint must be 'R' (revolute) or 'P' (prismatic), got {self.joint!r}"
+            )
+        for name in (
+            "a",
+            "alpha",
+            "d",
+            "theta",
+            "mass",
+            "armature",
+            "viscous",
+            "coulomb",
+            "motor_inertia",
+            "gear_ratio",
+        ):
             value = getattr(self, name)
             try:
                 value = float(value)
@@ -115,7 +127,9 @@ class Link:
             except ModelError as exc:
                 warnings.warn(f"accepted as given (check_inertia=False): {exc}", stacklevel=4)
         object.__setattr__(self, "inertia", inertia)
-        object.__setattr__(self, "placement", _frozen_array(self.placement, (4, 4), where, "placement"))
+        object.__setattr__(
+            self, "placement", _frozen_array(self.placement, (4, 4), where, "placement")
+        )
         axis = _frozen_array(self.axis, (3,), where, "axis")
         norm = float(np.linalg.norm(axis))
         if abs(norm - 1.0) > 1e-9:
@@ -126,7 +140,9 @@ class Link:
         try:
             lo, hi = (float(v) for v in self.qlim)
         except (TypeError, ValueError) as exc:
-            raise ModelError(f"{where}: qlim must be a pair (lower, upper), got {self.qlim!r}") from exc
+            raise ModelError(
+                f"{where}: qlim must be a pair (lower, upper), got {self.qlim!r}"
+            ) from exc
         if math.isnan(lo) or math.isnan(hi) or not lo < hi:
             raise ModelError(f"{where}: qlim must satisfy lower < upper, got {self.qlim!r}")
         object.__setattr__(self, "qlim", (lo, hi))

@@ -6,9 +6,9 @@ The parameter vector φ holds 13 numbers per link, link by link::
 
 with the centre of mass c and the inertia tensor (about the link frame's *origin*, tensor sign
 convention Ixy = −∫xy dm) in the link's own frame (its DH frame, or its URDF frame), then the
-joint-level armature inertia I_a and the viscous and Coulomb friction coefficients of its joint. The book's hand regressors (e.g. ex.
-3.3-1's W with φ = [(m1+m2)a1², m2a2², …]) are linear combinations of these; their base
-parameters (below) span the same space.
+joint-level armature inertia I_a and the viscous and Coulomb friction coefficients of its joint.
+The book's hand regressors (e.g. ex. 3.3-1's W with φ = [(m1+m2)a1², m2a2², …]) are linear
+combinations of these; their base parameters (below) span the same space.
 
 Craig's W(q, q̇, q̈) = Y(q, q̇, q̇, q̈); Slotine–Li's Y(q, q̇, q̇_r, q̈_r); the desired-trajectory
 regressor Y_d = Y(q_d, q̇_d, q̇_d, q̈_d).
@@ -35,9 +35,19 @@ def regressor(robot: Robot, q, qd, v, a) -> np.ndarray:
     """
     k = robot.kin
     Y = np.empty((robot.n, PARAMETERS_PER_LINK * robot.n))
-    _k.regressor_link_frames(k.jtype, k.xrot, k.xpos, k.gravity, k.param_map, _vec(robot, q, "q"),
-                             _vec(robot, qd, "qd"), _vec(robot, v, "v"), _vec(robot, a, "a"),
-                             1.0, Y)
+    _k.regressor_link_frames(
+        k.jtype,
+        k.xrot,
+        k.xpos,
+        k.gravity,
+        k.param_map,
+        _vec(robot, q, "q"),
+        _vec(robot, qd, "qd"),
+        _vec(robot, v, "v"),
+        _vec(robot, a, "a"),
+        1.0,
+        Y,
+    )
     return Y
 
 
@@ -75,14 +85,24 @@ def robot_from_parameters(robot: Robot, phi, *, check_inertia: bool = True) -> R
         raise ModelError(f"phi must have length 13·n = {13 * robot.n}, got shape {phi.shape}")
     links = []
     for i, L in enumerate(robot.links):
-        block = phi[13 * i: 13 * i + 13]
+        block = phi[13 * i : 13 * i + 13]
         if block[0] == 0.0 and np.any(block[1:4] != 0.0):
-            raise ModelError(f"link {i + 1}: a first moment m·c = {block[1:4].tolist()} needs a mass > 0")
+            raise ModelError(
+                f"link {i + 1}: a first moment m·c = {block[1:4].tolist()} needs a mass > 0"
+            )
         m, c, I = body_from_parameters(block[:10])
         try:
-            links.append(L.replace(mass=m, com=c, inertia=0.5 * (I + I.T), armature=block[10],
-                                   viscous=block[11], coulomb=block[12],
-                                   check_inertia=check_inertia))
+            links.append(
+                L.replace(
+                    mass=m,
+                    com=c,
+                    inertia=0.5 * (I + I.T),
+                    armature=block[10],
+                    viscous=block[11],
+                    coulomb=block[12],
+                    check_inertia=check_inertia,
+                )
+            )
         except ModelError as exc:
             raise ModelError(f"link {i + 1}: {exc}") from None
     return robot.replace(links=tuple(links))
@@ -110,8 +130,9 @@ class BaseParameters:
         return np.asarray(Y)[..., self.independent]
 
 
-def base_parameters(robot: Robot, samples: int | None = None, seed: int = 0,
-                    tol: float = 1e-8) -> BaseParameters:
+def base_parameters(
+    robot: Robot, samples: int | None = None, seed: int = 0, tol: float = 1e-8
+) -> BaseParameters:
     """The base parameters of a robot's regressor (see :class:`BaseParameters`).
 
     Samples q in the joint limits (a ±π box where a limit is infinite; ±1 m for prismatic),
@@ -125,10 +146,12 @@ def base_parameters(robot: Robot, samples: int | None = None, seed: int = 0,
     box = np.where(np.array([L.joint == "R" for L in robot.links]), np.pi, 1.0)
     lo = np.where(np.isfinite(lo), lo, -box)
     hi = np.where(np.isfinite(hi), hi, box)
-    W = np.vstack([
-        regressor(robot, rng.uniform(lo, hi), *rng.uniform(-2, 2, size=(3, n)))
-        for _ in range(samples)
-    ])
+    W = np.vstack(
+        [
+            regressor(robot, rng.uniform(lo, hi), *rng.uniform(-2, 2, size=(3, n)))
+            for _ in range(samples)
+        ]
+    )
     scale = np.linalg.norm(W, axis=0)
     scale[scale == 0] = 1.0
     _, R, piv = scipy.linalg.qr(W / scale, mode="economic", pivoting=True)

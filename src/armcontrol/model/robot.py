@@ -94,13 +94,43 @@ class Robot:
                 raise ModelError(f"link {i + 1}: must be a Link, got {type(link).__name__}")
         object.__setattr__(self, "links", links)
         if self.convention not in CONVENTIONS:
-            raise ModelError(f"robot: convention must be one of {CONVENTIONS}, got {self.convention!r}")
+            raise ModelError(
+                f"robot: convention must be one of {CONVENTIONS}, got {self.convention!r}"
+            )
         for name, shape in (("gravity", (3,)), ("base", (4, 4)), ("tool", (4, 4))):
             arr = np.array(getattr(self, name), dtype=float)
             if arr.shape != shape or not np.all(np.isfinite(arr)):
-                raise ModelError(f"robot: {name} must be a finite array of shape {shape}, got {getattr(self, name)!r}")
+                raise ModelError(
+                    f"robot: {name} must be a finite array of shape {shape}, "
+                    f"got {getattr(self, name)!r}"
+                )
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
+
+    @classmethod
+    def from_dicts(cls, rows, **robot_fields) -> Robot:
+        """A robot from a list of per-link field dicts (a DH table, a TOML file's ``[[link]]``).
+
+        Errors name the link by its 1-based position: ``link 3: mass must be >= 0, got -1.0``.
+        """
+        links = []
+        for i, row in enumerate(rows, 1):
+            if not isinstance(row, dict):
+                raise ModelError(f"link {i}: must be a table of link fields, got {row!r}")
+            unknown = set(row) - set(Link.__dataclass_fields__)
+            if unknown:
+                raise ModelError(
+                    f"link {i}: unknown field(s) {sorted(unknown)}; allowed: "
+                    f"{sorted(Link.__dataclass_fields__)}"
+                )
+            try:
+                links.append(Link(**row))
+            except ModelError as exc:
+                msg = str(exc)
+                raise ModelError(
+                    f"link {i}{msg[4:] if msg.startswith('link') else ': ' + msg}"
+                ) from None
+        return cls(links=tuple(links), **robot_fields)
 
     # --- shape -------------------------------------------------------------------------------
     @property
@@ -138,7 +168,9 @@ class Robot:
         """q as a float array of shape (n,) or (batch, n); a clear error otherwise."""
         arr = np.asarray(q, dtype=float)
         if arr.shape[-1:] != (self.n,):
-            raise ValueError(f"{name} must have length n = {self.n} for {self.name}, got shape {arr.shape}")
+            raise ValueError(
+                f"{name} must have length n = {self.n} for {self.name}, got shape {arr.shape}"
+            )
         return arr
 
     # --- compiled form -------------------------------------------------------------------------
@@ -153,9 +185,8 @@ class Robot:
                 pre[i] = homogeneous(rotz(L.theta), [0.0, 0.0, L.d])
                 post[i] = homogeneous(rotx(L.alpha), [L.a, 0.0, 0.0])
             elif self.convention == "modified":
-                pre[i] = (
-                    homogeneous(rotx(L.alpha), [L.a, 0.0, 0.0])
-                    @ homogeneous(rotz(L.theta), [0.0, 0.0, L.d])
+                pre[i] = homogeneous(rotx(L.alpha), [L.a, 0.0, 0.0]) @ homogeneous(
+                    rotz(L.theta), [0.0, 0.0, L.d]
                 )
                 post[i] = np.eye(4)
             else:
@@ -249,8 +280,10 @@ class Robot:
             rows.append(f"source: {self.source}")
         rows.append(f"gravity: {np.array2string(self.gravity, precision=4)}")
         if self.convention != "urdf":
-            rows.append(f"{'j':>2} {'type':>4} {'theta':>9} {'d':>9} {'a':>9} {'alpha':>9}"
-                        f" {'mass':>8} {'com':>26} {'Ixx,Iyy,Izz':>26} {'Fv':>7} {'Fc':>7}")
+            rows.append(
+                f"{'j':>2} {'type':>4} {'theta':>9} {'d':>9} {'a':>9} {'alpha':>9}"
+                f" {'mass':>8} {'com':>26} {'Ixx,Iyy,Izz':>26} {'Fv':>7} {'Fc':>7}"
+            )
             for i, L in enumerate(self.links, 1):
                 theta = "q" if L.joint == "R" else f"{L.theta:.4f}"
                 d = "q" if L.joint == "P" else f"{L.d:.4f}"
@@ -260,13 +293,20 @@ class Robot:
                     d = f"q{L.d:+.3f}"
                 com = ",".join(f"{v:.4f}" for v in L.com)
                 inr = ",".join(f"{v:.4g}" for v in np.diag(L.inertia))
-                rows.append(f"{i:>2} {L.joint:>4} {theta:>9} {d:>9} {L.a:>9.4f} {L.alpha:>9.4f}"
-                            f" {L.mass:>8.3f} {com:>26} {inr:>26} {L.viscous:>7.3g} {L.coulomb:>7.3g}")
+                rows.append(
+                    f"{i:>2} {L.joint:>4} {theta:>9} {d:>9} {L.a:>9.4f} {L.alpha:>9.4f}"
+                    f" {L.mass:>8.3f} {com:>26} {inr:>26} {L.viscous:>7.3g} {L.coulomb:>7.3g}"
+                )
         else:
             for i, L in enumerate(self.links, 1):
-                rows.append(f"{i:>2} {L.joint} {L.name}: xyz {L.placement[:3, 3].round(4).tolist()}"
-                            f" axis {L.axis.round(4).tolist()} mass {L.mass:.4g}")
+                rows.append(
+                    f"{i:>2} {L.joint} {L.name}: xyz {L.placement[:3, 3].round(4).tolist()}"
+                    f" axis {L.axis.round(4).tolist()} mass {L.mass:.4g}"
+                )
         return "\n".join(rows)
 
     def __repr__(self) -> str:
-        return f"Robot(name={self.name!r}, n={self.n}, joints={self.joint_types!r}, convention={self.convention!r})"
+        return (
+            f"Robot(name={self.name!r}, n={self.n}, joints={self.joint_types!r}, "
+            f"convention={self.convention!r})"
+        )

@@ -101,9 +101,7 @@ def parameters_from_body(mass: float, com, inertia_com) -> np.ndarray:
     """The 10-vector φ of a body from mass, centre of mass and inertia about the centre of mass."""
     I = inertia_about_origin(mass, com, inertia_com)
     h = mass * np.asarray(com, dtype=float)
-    return np.array(
-        [mass, h[0], h[1], h[2], I[0, 0], I[0, 1], I[0, 2], I[1, 1], I[1, 2], I[2, 2]]
-    )
+    return np.array([mass, h[0], h[1], h[2], I[0, 0], I[0, 1], I[0, 2], I[1, 1], I[1, 2], I[2, 2]])
 
 
 def body_from_parameters(phi) -> tuple[float, np.ndarray, np.ndarray]:
@@ -114,9 +112,7 @@ def body_from_parameters(phi) -> tuple[float, np.ndarray, np.ndarray]:
     phi = np.asarray(phi, dtype=float)
     m = float(phi[0])
     h = phi[1:4]
-    I = np.array(
-        [[phi[4], phi[5], phi[6]], [phi[5], phi[7], phi[8]], [phi[6], phi[8], phi[9]]]
-    )
+    I = np.array([[phi[4], phi[5], phi[6]], [phi[5], phi[7], phi[8]], [phi[6], phi[8], phi[9]]])
     if m == 0.0:
         return 0.0, np.zeros(3), I
     c = h / m
@@ -137,9 +133,7 @@ def transform_parameters(phi, rotation, translation) -> np.ndarray:
     p = np.asarray(translation, dtype=float)
     m = phi[0]
     h = R @ phi[1:4]
-    I = np.array(
-        [[phi[4], phi[5], phi[6]], [phi[5], phi[7], phi[8]], [phi[6], phi[8], phi[9]]]
-    )
+    I = np.array([[phi[4], phi[5], phi[6]], [phi[5], phi[7], phi[8]], [phi[6], phi[8], phi[9]]])
     Ib = (
         R @ I @ R.T
         + 2.0 * (p @ h) * np.eye(3)
@@ -148,7 +142,9 @@ def transform_parameters(phi, rotation, translation) -> np.ndarray:
         + m * ((p @ p) * np.eye(3) - np.outer(p, p))
     )
     hb = h + m * p
-    return np.array([m, hb[0], hb[1], hb[2], Ib[0, 0], Ib[0, 1], Ib[0, 2], Ib[1, 1], Ib[1, 2], Ib[2, 2]])
+    return np.array(
+        [m, hb[0], hb[1], hb[2], Ib[0, 0], Ib[0, 1], Ib[0, 2], Ib[1, 1], Ib[1, 2], Ib[2, 2]]
+    )
 
 
 def parameter_transform_matrix(rotation, translation) -> np.ndarray:

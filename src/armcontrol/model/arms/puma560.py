@@ -55,17 +55,34 @@ def puma560(variant: str = "consistent", *, friction: bool = True) -> Robot:
     data = _data()
     links = []
     for i, row in enumerate(data["link"]):
-        inertia = row["I_consistent"] if variant == "consistent" and "I_consistent" in row else row["I"]
+        inertia = (
+            row["I_consistent"] if variant == "consistent" and "I_consistent" in row else row["I"]
+        )
         G = float(row["G"])
         tc = row["Tc"]
-        links.append(Link(
-            joint="R", a=row["a"], d=row["d"], alpha=row["alpha"], qlim=tuple(row["qlim"]),
-            mass=row["m"], com=row["r"], inertia=np.diag(inertia),
-            viscous=row["B"] * G**2 if friction else 0.0,
-            coulomb=0.5 * (abs(tc[0]) + abs(tc[1])) * abs(G) if friction else 0.0,
-            motor_inertia=row["Jm"], gear_ratio=G, name=f"link{i + 1}",
-            check_inertia=variant == "consistent",
-        ))
-    return Robot(links=tuple(links), convention="standard", gravity=np.array(data["gravity"]),
-                 name="puma560", source="Armstrong, Khatib & Burdick 1986 via Corke's Robotics "
-                 f"Toolbox (DH.Puma560); {variant} inertia set")
+        links.append(
+            Link(
+                joint="R",
+                a=row["a"],
+                d=row["d"],
+                alpha=row["alpha"],
+                qlim=tuple(row["qlim"]),
+                mass=row["m"],
+                com=row["r"],
+                inertia=np.diag(inertia),
+                viscous=row["B"] * G**2 if friction else 0.0,
+                coulomb=0.5 * (abs(tc[0]) + abs(tc[1])) * abs(G) if friction else 0.0,
+                motor_inertia=row["Jm"],
+                gear_ratio=G,
+                name=f"link{i + 1}",
+                check_inertia=variant == "consistent",
+            )
+        )
+    return Robot(
+        links=tuple(links),
+        convention="standard",
+        gravity=np.array(data["gravity"]),
+        name="puma560",
+        source="Armstrong, Khatib & Burdick 1986 via Corke's Robotics "
+        f"Toolbox (DH.Puma560); {variant} inertia set",
+    )
