@@ -13,89 +13,61 @@ import numpy as np
 from . import kernels as _k
 from .robot import Robot
 
-_ZERO_CACHE: dict[int, np.ndarray] = {}
-
-
-def _zeros(n: int) -> np.ndarray:
-    z = _ZERO_CACHE.get(n)
-    if z is None:
-        z = _ZERO_CACHE[n] = np.zeros(n)
-        z.setflags(write=False)
-    return z
-
 
 def _vec(robot: Robot, x, name: str) -> np.ndarray:
-    a = np.asarray(x, dtype=np.float64)
+    """x as a C-contiguous float64 array of shape (n,), or a clear error."""
+    if type(x) is np.ndarray and x.dtype == np.float64 and x.flags.c_contiguous:
+        a = x
+    else:
+        a = np.ascontiguousarray(x, dtype=np.float64)
     if a.shape != (robot.n,):
         raise ValueError(f"{name} must have shape ({robot.n},) for {robot.name}, got {a.shape}")
     return a
 
 
+def _call(kernel, robot: Robot, out: np.ndarray, *vectors, names, flags=(), model=()):
+    """Run ``kernel(chain, *model, *vectors, *flags, out)``; vectors are checked if it refuses.
+
+    The kernels check lengths themselves; numba's dispatcher checks dtype and layout. Anything
+    else (lists, ints, wrong shapes) is converted or refused here with the argument's name.
+    """
+    for v in vectors:
+        if type(v) is not np.ndarray:
+            break
+    else:
+        try:
+            kernel(robot.kin.chain, *model, *vectors, *flags, out)
+            return out
+        except (TypeError, ValueError):
+            pass
+    fixed = [_vec(robot, v, n) for v, n in zip(vectors, names, strict=True)]
+    kernel(robot.kin.chain, *model, *fixed, *flags, out)
+    return out
+
+
 def inertia(robot: Robot, q) -> np.ndarray:
     """M(q), n×n, symmetric positive definite (3.78), by the composite-rigid-body algorithm."""
-    k = robot.kin
-    M = np.empty((robot.n, robot.n))
-    _k.crba(k.jtype, k.xrot, k.xpos, k.phi, k.armature, _vec(robot, q, "q"), M)
-    return M
+    return _call(_k.crba, robot, np.empty((robot.n, robot.n)), q, names=("q",))
 
 
 def coriolis(robot: Robot, q, qd) -> np.ndarray:
     """V_m(q, q̇), the Christoffel-form Coriolis/centripetal matrix (3.142)–(3.144)."""
-    k = robot.kin
-    C = np.empty((robot.n, robot.n))
-    _k.coriolis_matrix(
-        k.jtype,
-        k.xrot,
-        k.xpos,
-        k.phi,
-        k.armature,
-        k.gravity,
-        _vec(robot, q, "q"),
-        _vec(robot, qd, "qd"),
-        C,
-    )
-    return C
+    return _call(_k.coriolis_matrix, robot, np.empty((robot.n, robot.n)), q, qd, names=("q", "qd"))
 
 
 def coriolis_vector(robot: Robot, q, qd) -> np.ndarray:
     """V(q, q̇) = V_m(q, q̇) q̇ (3.89)."""
-    k = robot.kin
-    q, qd = _vec(robot, q, "q"), _vec(robot, qd, "qd")
-    out = np.empty(robot.n)
-    _k.rnea_two_velocity(
-        k.jtype, k.xrot, k.xpos, k.phi, k.armature, k.gravity, q, qd, qd, _zeros(robot.n), 0.0, out
-    )
-    return out
+    return _call(_k.coriolis_torque, robot, np.empty(robot.n), q, qd, names=("q", "qd"))
 
 
 def gravity(robot: Robot, q) -> np.ndarray:
     """G(q) = ∂P/∂q (3.90)."""
-    k = robot.kin
-    z = _zeros(robot.n)
-    out = np.empty(robot.n)
-    _k.rnea_two_velocity(
-        k.jtype,
-        k.xrot,
-        k.xpos,
-        k.phi,
-        k.armature,
-        k.gravity,
-        _vec(robot, q, "q"),
-        z,
-        z,
-        z,
-        1.0,
-        out,
-    )
-    return out
+    return _call(_k.gravity_torque, robot, np.empty(robot.n), q, names=("q",))
 
 
 def friction(robot: Robot, qd) -> np.ndarray:
     """F(q̇) = F_v q̇ + F_d sgn(q̇) (3.148)–(3.153)."""
-    k = robot.kin
-    out = np.zeros(robot.n)
-    _k.friction(k.viscous, k.coulomb, _vec(robot, qd, "qd"), out)
-    return out
+    return _call(_k.friction, robot, np.zeros(robot.n), qd, names=("qd",))
 
 
 def two_velocity(robot: Robot, q, qd, v, a, *, with_friction: bool = True) -> np.ndarray:
@@ -105,71 +77,38 @@ def two_velocity(robot: Robot, q, qd, v, a, *, with_friction: bool = True) -> np
     v = q̇_r, a = q̈_r. Friction is evaluated at the *measured* velocity q̇ (it is a physical
     force of the actual motion). With v = q̇, a = q̈ it is the inverse dynamics.
     """
-    k = robot.kin
-    q, qd = _vec(robot, q, "q"), _vec(robot, qd, "qd")
-    out = np.empty(robot.n)
-    _k.rnea_two_velocity(
-        k.jtype,
-        k.xrot,
-        k.xpos,
-        k.phi,
-        k.armature,
-        k.gravity,
+    return _call(
+        _k.two_velocity,
+        robot,
+        np.empty(robot.n),
         q,
         qd,
-        _vec(robot, v, "v"),
-        _vec(robot, a, "a"),
-        1.0,
-        out,
+        v,
+        a,
+        names=("q", "qd", "v", "a"),
+        flags=(bool(with_friction),),
     )
-    if with_friction:
-        _k.friction(k.viscous, k.coulomb, qd, out)
-    return out
 
 
 def inverse_dynamics(robot: Robot, q, qd, qdd, *, with_friction: bool = True) -> np.ndarray:
     """τ = M(q)q̈ + V_m(q, q̇)q̇ + G(q) + F(q̇)  (3.92 without τ_d), recursive Newton–Euler."""
-    k = robot.kin
-    q, qd = _vec(robot, q, "q"), _vec(robot, qd, "qd")
-    out = np.empty(robot.n)
-    _k.rnea_two_velocity(
-        k.jtype,
-        k.xrot,
-        k.xpos,
-        k.phi,
-        k.armature,
-        k.gravity,
+    return _call(
+        _k.inverse_dynamics,
+        robot,
+        np.empty(robot.n),
         q,
         qd,
-        qd,
-        _vec(robot, qdd, "qdd"),
-        1.0,
-        out,
+        qdd,
+        names=("q", "qd", "qdd"),
+        flags=(bool(with_friction),),
     )
-    if with_friction:
-        _k.friction(k.viscous, k.coulomb, qd, out)
-    return out
 
 
 def forward_dynamics(robot: Robot, q, qd, tau) -> np.ndarray:
-    """q̈ = M(q)⁻¹(τ − V_m q̇ − G − F)  (3.211)."""
-    k = robot.kin
-    out = np.empty(robot.n)
-    _k.forward_dynamics(
-        k.jtype,
-        k.xrot,
-        k.xpos,
-        k.phi,
-        k.armature,
-        k.gravity,
-        k.viscous,
-        k.coulomb,
-        _vec(robot, q, "q"),
-        _vec(robot, qd, "qd"),
-        _vec(robot, tau, "tau"),
-        out,
+    """q̈ = M(q)⁻¹(τ − V_m q̇ − G − F)  (3.211), CRBA and Cholesky."""
+    return _call(
+        _k.forward_dynamics, robot, np.empty(robot.n), q, qd, tau, names=("q", "qd", "tau")
     )
-    return out
 
 
 def kinetic_energy(robot: Robot, q, qd) -> float:
@@ -183,7 +122,7 @@ def potential_energy(robot: Robot, q) -> float:
     k = robot.kin
     Rw = np.empty((robot.n, 3, 3))
     pw = np.empty((robot.n, 3))
-    _k.frames_world(k.jtype, k.xrot, k.xpos, _vec(robot, q, "q"), Rw, pw)
+    _k.frames_world(k.chain, _vec(robot, q, "q"), Rw, pw)
     first_moment = k.phi[:, :1] * pw + np.einsum("iab,ib->ia", Rw, k.phi[:, 1:4])
     return -float(k.gravity @ first_moment.sum(axis=0))
 

@@ -1,18 +1,21 @@
 """Compiled kernels (numba) for kinematics and dynamics of a serial chain in joint frames.
 
-Chain (see ``Robot.kin``): joint frame i = joint frame i−1 · X_i · Z_i(q_i), X_i = (xrot_i, xpos_i),
-Z_i a rotation about z (revolute) or translation along z (prismatic). Spatial vectors are split
-into 3-vectors (angular, linear), expressed in the body's joint frame at its origin (Featherstone,
+Chain (see ``Robot.kin``): joint frame i = joint frame i−1 · X_i · Z_i(q_i), X_i fixed, Z_i a
+rotation about z (revolute) or translation along z (prismatic). Spatial vectors are split into
+3-vectors (angular, linear), expressed in the body's joint frame at its origin (Featherstone,
 *Rigid Body Dynamics Algorithms*, 2008, ch. 5). Inertial parameters per body:
 φ = [m, h_x, h_y, h_z, Ixx, Ixy, Ixz, Iyy, Iyz, Izz], h = m·c, inertia about the frame origin.
+
+The whole model is one float array ``chain`` of shape (n+1, 26), so a call from Python unboxes
+few arguments. Row i < n (joint i): [type (0 R, 1 P), X_i rotation (9, row-major), X_i origin
+(3), φ_i (10), armature, viscous, Coulomb]; row n: [gravity (3), tool in joint frame n (16)].
 
 Everything here is written by hand because no library offers it in a form that can be called
 inside a compiled simulation loop: Pinocchio's algorithms are C++ behind Python bindings, and
 none of them computes the Christoffel-consistent two-velocity form M(q)a + V_m(q, q̇)v + G(q)
 or its regressor, which the passivity-based adaptive controllers (ch. 6) need.
 
-All kernels take the chain arrays explicitly (no Python objects), cache their machine code on
-disk and are compiled on first call, not at import.
+Kernels cache their machine code on disk and compile on first call, not at import.
 """
 
 from __future__ import annotations
@@ -22,6 +25,32 @@ from numba import njit
 
 _JIT = dict(cache=True, fastmath=False, nogil=True)
 
+CHAIN_WIDTH = 26
+TYPE, ROT, POS, PHI, ARMATURE, VISCOUS, COULOMB = 0, 1, 10, 13, 23, 24, 25
+_SYM = ((4, 5, 6), (5, 7, 8), (6, 8, 9))  # inertia entry (a, b) → column of φ
+
+
+def chain_array(jtype, xrot, xpos, phi, armature, viscous, coulomb, gravity, tool) -> np.ndarray:
+    """The (n+1, 26) model array the kernels read (built once per Robot)."""
+    n = len(jtype)
+    chain = np.zeros((n + 1, CHAIN_WIDTH))
+    chain[:n, TYPE] = jtype
+    chain[:n, ROT : ROT + 9] = np.reshape(xrot, (n, 9))
+    chain[:n, POS : POS + 3] = xpos
+    chain[:n, PHI : PHI + 10] = phi
+    chain[:n, ARMATURE] = armature
+    chain[:n, VISCOUS] = viscous
+    chain[:n, COULOMB] = coulomb
+    chain[n, 0:3] = gravity
+    chain[n, 3:19] = np.reshape(tool, 16)
+    return chain
+
+
+@njit(**_JIT)
+def _check(chain, x):
+    if x.shape[0] != chain.shape[0] - 1:
+        raise ValueError("joint-space vector has the wrong length for this robot")
+
 
 @njit(inline="always")
 def _cross(ax, ay, az, bx, by, bz):
@@ -29,71 +58,58 @@ def _cross(ax, ay, az, bx, by, bz):
 
 
 @njit(**_JIT)
-def joint_rotation(xrot, jtype, i, q):
-    """E = rotation of joint frame i in frame i−1: xrot_i · Rz(q_i) (revolute) or xrot_i."""
-    E = np.empty((3, 3))
-    if jtype[i] == 0:
-        c, s = np.cos(q), np.sin(q)
-        for r in range(3):
-            E[r, 0] = xrot[i, r, 0] * c + xrot[i, r, 1] * s
-            E[r, 1] = -xrot[i, r, 0] * s + xrot[i, r, 1] * c
-            E[r, 2] = xrot[i, r, 2]
-    else:
-        for r in range(3):
-            for k in range(3):
-                E[r, k] = xrot[i, r, k]
-    return E
+def _chain_local(chain, q, W):
+    """W[i, 0:9] ← rotation E_i (row-major), W[i, 9:12] ← origin r_i, of joint frame i in its parent.
 
-
-@njit(**_JIT)
-def _chain_local(jtype, xrot, xpos, q, E, r):
-    """Fill E (n,3,3) and r (n,3): each joint frame's rotation and origin in its parent."""
-    n = jtype.shape[0]
+    E_i = X_i,rot · Rz(q_i), r_i = X_i,pos for a revolute joint; E_i = X_i,rot,
+    r_i = X_i,pos + q_i · (X_i,rot e_z) for a prismatic one.
+    """
+    n = chain.shape[0] - 1
     for i in range(n):
-        if jtype[i] == 0:
+        if chain[i, 0] == 0.0:
             c, s = np.cos(q[i]), np.sin(q[i])
             for a in range(3):
-                x0 = xrot[i, a, 0]
-                x1 = xrot[i, a, 1]
-                E[i, a, 0] = x0 * c + x1 * s
-                E[i, a, 1] = -x0 * s + x1 * c
-                E[i, a, 2] = xrot[i, a, 2]
-                r[i, a] = xpos[i, a]
+                x0 = chain[i, 1 + 3 * a]
+                x1 = chain[i, 2 + 3 * a]
+                W[i, 3 * a] = x0 * c + x1 * s
+                W[i, 3 * a + 1] = -x0 * s + x1 * c
+                W[i, 3 * a + 2] = chain[i, 3 + 3 * a]
+                W[i, 9 + a] = chain[i, 10 + a]
         else:
             for a in range(3):
                 for b in range(3):
-                    E[i, a, b] = xrot[i, a, b]
-                r[i, a] = xpos[i, a] + xrot[i, a, 2] * q[i]
+                    W[i, 3 * a + b] = chain[i, 1 + 3 * a + b]
+                W[i, 9 + a] = chain[i, 10 + a] + chain[i, 3 + 3 * a] * q[i]
 
 
 @njit(**_JIT)
-def frames_world(jtype, xrot, xpos, q, Rw, pw):
+def frames_world(chain, q, Rw, pw):
     """World rotation Rw (n,3,3) and origin pw (n,3) of every joint frame."""
-    n = jtype.shape[0]
-    E = np.empty((n, 3, 3))
-    r = np.empty((n, 3))
-    _chain_local(jtype, xrot, xpos, q, E, r)
+    _check(chain, q)
+    n = chain.shape[0] - 1
+    W = np.empty((n, 12))  # per joint: E (9), r (3)
+    _chain_local(chain, q, W)
     for i in range(n):
         if i == 0:
             for a in range(3):
                 for b in range(3):
-                    Rw[0, a, b] = E[0, a, b]
-                pw[0, a] = r[0, a]
+                    Rw[0, a, b] = W[0, 3 * a + b]
+                pw[0, a] = W[0, 9 + a]
         else:
             for a in range(3):
                 acc = pw[i - 1, a]
                 for k in range(3):
-                    acc += Rw[i - 1, a, k] * r[i, k]
+                    acc += Rw[i - 1, a, k] * W[i, 9 + k]
                 pw[i, a] = acc
                 for b in range(3):
                     s = 0.0
                     for k in range(3):
-                        s += Rw[i - 1, a, k] * E[i, k, b]
+                        s += Rw[i - 1, a, k] * W[i, 3 * k + b]
                     Rw[i, a, b] = s
 
 
 @njit(**_JIT)
-def rnea_two_velocity(jtype, xrot, xpos, phi, armature, gravity, q, u, w, acc, gscale, tau):
+def rnea_two_velocity(chain, q, u, w, acc, gscale, tau):
     """tau ← M(q)·acc + V_m(q, u)·w + gscale·G(q)   (no friction; armature included in M).
 
     V_m is the Christoffel-form matrix (book (3.142)–(3.144)). The recursion is the Newton–Euler
@@ -104,50 +120,47 @@ def rnea_two_velocity(jtype, xrot, xpos, phi, armature, gravity, q, u, w, acc, g
     V_m(q, u)w with Christoffel symbols Γ, which this computes in one pass. With u = w = q̇ it is
     the ordinary inverse dynamics.
     """
-    n = jtype.shape[0]
-    E = np.empty((n, 3, 3))
-    r = np.empty((n, 3))
-    F = np.empty((n, 6))
-    _chain_local(jtype, xrot, xpos, q, E, r)
+    n = chain.shape[0] - 1
+    W = np.empty((n, 18))  # per joint: E (9), r (3), body force (6)
+    _chain_local(chain, q, W)
     # parent (world): zero velocity, acceleration −gscale·g (gravity as a base acceleration)
     wu0 = wu1 = wu2 = 0.0
     vu0 = vu1 = vu2 = 0.0
     ww0 = ww1 = ww2 = 0.0
     vw0 = vw1 = vw2 = 0.0
     al0 = al1 = al2 = 0.0
-    a0 = -gscale * gravity[0]
-    a1 = -gscale * gravity[1]
-    a2 = -gscale * gravity[2]
+    a0 = -gscale * chain[n, 0]
+    a1 = -gscale * chain[n, 1]
+    a2 = -gscale * chain[n, 2]
     for i in range(n):
         # transform parent motion vectors into frame i: ω' = Eᵀω, v' = Eᵀ(v + ω × r)
-        rx, ry, rz = r[i, 0], r[i, 1], r[i, 2]
+        rx, ry, rz = W[i, 9], W[i, 10], W[i, 11]
         cx, cy, cz = _cross(wu0, wu1, wu2, rx, ry, rz)
         tu0, tu1, tu2 = vu0 + cx, vu1 + cy, vu2 + cz
         cx, cy, cz = _cross(ww0, ww1, ww2, rx, ry, rz)
         tw0, tw1, tw2 = vw0 + cx, vw1 + cy, vw2 + cz
         cx, cy, cz = _cross(al0, al1, al2, rx, ry, rz)
         ta0, ta1, ta2 = a0 + cx, a1 + cy, a2 + cz
-        e = E[i]
-        nwu0 = e[0, 0] * wu0 + e[1, 0] * wu1 + e[2, 0] * wu2
-        nwu1 = e[0, 1] * wu0 + e[1, 1] * wu1 + e[2, 1] * wu2
-        nwu2 = e[0, 2] * wu0 + e[1, 2] * wu1 + e[2, 2] * wu2
-        nvu0 = e[0, 0] * tu0 + e[1, 0] * tu1 + e[2, 0] * tu2
-        nvu1 = e[0, 1] * tu0 + e[1, 1] * tu1 + e[2, 1] * tu2
-        nvu2 = e[0, 2] * tu0 + e[1, 2] * tu1 + e[2, 2] * tu2
-        nww0 = e[0, 0] * ww0 + e[1, 0] * ww1 + e[2, 0] * ww2
-        nww1 = e[0, 1] * ww0 + e[1, 1] * ww1 + e[2, 1] * ww2
-        nww2 = e[0, 2] * ww0 + e[1, 2] * ww1 + e[2, 2] * ww2
-        nvw0 = e[0, 0] * tw0 + e[1, 0] * tw1 + e[2, 0] * tw2
-        nvw1 = e[0, 1] * tw0 + e[1, 1] * tw1 + e[2, 1] * tw2
-        nvw2 = e[0, 2] * tw0 + e[1, 2] * tw1 + e[2, 2] * tw2
-        nal0 = e[0, 0] * al0 + e[1, 0] * al1 + e[2, 0] * al2
-        nal1 = e[0, 1] * al0 + e[1, 1] * al1 + e[2, 1] * al2
-        nal2 = e[0, 2] * al0 + e[1, 2] * al1 + e[2, 2] * al2
-        na0 = e[0, 0] * ta0 + e[1, 0] * ta1 + e[2, 0] * ta2
-        na1 = e[0, 1] * ta0 + e[1, 1] * ta1 + e[2, 1] * ta2
-        na2 = e[0, 2] * ta0 + e[1, 2] * ta1 + e[2, 2] * ta2
+        nwu0 = W[i, 0] * wu0 + W[i, 3] * wu1 + W[i, 6] * wu2
+        nwu1 = W[i, 1] * wu0 + W[i, 4] * wu1 + W[i, 7] * wu2
+        nwu2 = W[i, 2] * wu0 + W[i, 5] * wu1 + W[i, 8] * wu2
+        nvu0 = W[i, 0] * tu0 + W[i, 3] * tu1 + W[i, 6] * tu2
+        nvu1 = W[i, 1] * tu0 + W[i, 4] * tu1 + W[i, 7] * tu2
+        nvu2 = W[i, 2] * tu0 + W[i, 5] * tu1 + W[i, 8] * tu2
+        nww0 = W[i, 0] * ww0 + W[i, 3] * ww1 + W[i, 6] * ww2
+        nww1 = W[i, 1] * ww0 + W[i, 4] * ww1 + W[i, 7] * ww2
+        nww2 = W[i, 2] * ww0 + W[i, 5] * ww1 + W[i, 8] * ww2
+        nvw0 = W[i, 0] * tw0 + W[i, 3] * tw1 + W[i, 6] * tw2
+        nvw1 = W[i, 1] * tw0 + W[i, 4] * tw1 + W[i, 7] * tw2
+        nvw2 = W[i, 2] * tw0 + W[i, 5] * tw1 + W[i, 8] * tw2
+        nal0 = W[i, 0] * al0 + W[i, 3] * al1 + W[i, 6] * al2
+        nal1 = W[i, 1] * al0 + W[i, 4] * al1 + W[i, 7] * al2
+        nal2 = W[i, 2] * al0 + W[i, 5] * al1 + W[i, 8] * al2
+        na0 = W[i, 0] * ta0 + W[i, 3] * ta1 + W[i, 6] * ta2
+        na1 = W[i, 1] * ta0 + W[i, 4] * ta1 + W[i, 7] * ta2
+        na2 = W[i, 2] * ta0 + W[i, 5] * ta1 + W[i, 8] * ta2
         ui, wi = u[i], w[i]
-        if jtype[i] == 0:
+        if chain[i, 0] == 0.0:
             # S = (z, 0): ω += z·q̇; a += S·acc + ½(v(u) ×ₘ z w + v(w) ×ₘ z u)
             nwu2 += ui
             nww2 += wi
@@ -165,10 +178,10 @@ def rnea_two_velocity(jtype, xrot, xpos, phi, armature, gravity, q, u, w, acc, g
             na0 += 0.5 * (nwu1 * wi + nww1 * ui)
             na1 += 0.5 * (-nwu0 * wi - nww0 * ui)
         # body force f = I a + ½(v(u) ×f I v(w) + v(w) ×f I v(u))
-        m = phi[i, 0]
-        hx, hy, hz = phi[i, 1], phi[i, 2], phi[i, 3]
-        ixx, ixy, ixz = phi[i, 4], phi[i, 5], phi[i, 6]
-        iyy, iyz, izz = phi[i, 7], phi[i, 8], phi[i, 9]
+        m = chain[i, 13]
+        hx, hy, hz = chain[i, 14], chain[i, 15], chain[i, 16]
+        ixx, ixy, ixz = chain[i, 17], chain[i, 18], chain[i, 19]
+        iyy, iyz, izz = chain[i, 20], chain[i, 21], chain[i, 22]
         # I·(α, a) = (Ī α + h × a, m a − h × α)
         cx, cy, cz = _cross(hx, hy, hz, na0, na1, na2)
         fn0 = ixx * nal0 + ixy * nal1 + ixz * nal2 + cx
@@ -208,8 +221,8 @@ def rnea_two_velocity(jtype, xrot, xpos, phi, armature, gravity, q, u, w, acc, g
         ff0 += 0.5 * (c1x + c3x)
         ff1 += 0.5 * (c1y + c3y)
         ff2 += 0.5 * (c1z + c3z)
-        F[i, 0], F[i, 1], F[i, 2] = fn0, fn1, fn2
-        F[i, 3], F[i, 4], F[i, 5] = ff0, ff1, ff2
+        W[i, 12], W[i, 13], W[i, 14] = fn0, fn1, fn2
+        W[i, 15], W[i, 16], W[i, 17] = ff0, ff1, ff2
         wu0, wu1, wu2 = nwu0, nwu1, nwu2
         vu0, vu1, vu2 = nvu0, nvu1, nvu2
         ww0, ww1, ww2 = nww0, nww1, nww2
@@ -217,57 +230,58 @@ def rnea_two_velocity(jtype, xrot, xpos, phi, armature, gravity, q, u, w, acc, g
         al0, al1, al2 = nal0, nal1, nal2
         a0, a1, a2 = na0, na1, na2
     for i in range(n - 1, -1, -1):
-        if jtype[i] == 0:
-            tau[i] = F[i, 2] + armature[i] * acc[i]
+        if chain[i, 0] == 0.0:
+            tau[i] = W[i, 14] + chain[i, 23] * acc[i]
         else:
-            tau[i] = F[i, 5] + armature[i] * acc[i]
+            tau[i] = W[i, 17] + chain[i, 23] * acc[i]
         if i > 0:
-            e = E[i]
             # f_parent += E f; n_parent += E n + r × (E f)
-            g0 = e[0, 0] * F[i, 3] + e[0, 1] * F[i, 4] + e[0, 2] * F[i, 5]
-            g1 = e[1, 0] * F[i, 3] + e[1, 1] * F[i, 4] + e[1, 2] * F[i, 5]
-            g2 = e[2, 0] * F[i, 3] + e[2, 1] * F[i, 4] + e[2, 2] * F[i, 5]
-            cx, cy, cz = _cross(r[i, 0], r[i, 1], r[i, 2], g0, g1, g2)
-            F[i - 1, 0] += e[0, 0] * F[i, 0] + e[0, 1] * F[i, 1] + e[0, 2] * F[i, 2] + cx
-            F[i - 1, 1] += e[1, 0] * F[i, 0] + e[1, 1] * F[i, 1] + e[1, 2] * F[i, 2] + cy
-            F[i - 1, 2] += e[2, 0] * F[i, 0] + e[2, 1] * F[i, 1] + e[2, 2] * F[i, 2] + cz
-            F[i - 1, 3] += g0
-            F[i - 1, 4] += g1
-            F[i - 1, 5] += g2
+            g0 = W[i, 0] * W[i, 15] + W[i, 1] * W[i, 16] + W[i, 2] * W[i, 17]
+            g1 = W[i, 3] * W[i, 15] + W[i, 4] * W[i, 16] + W[i, 5] * W[i, 17]
+            g2 = W[i, 6] * W[i, 15] + W[i, 7] * W[i, 16] + W[i, 8] * W[i, 17]
+            cx, cy, cz = _cross(W[i, 9], W[i, 10], W[i, 11], g0, g1, g2)
+            W[i - 1, 12] += W[i, 0] * W[i, 12] + W[i, 1] * W[i, 13] + W[i, 2] * W[i, 14] + cx
+            W[i - 1, 13] += W[i, 3] * W[i, 12] + W[i, 4] * W[i, 13] + W[i, 5] * W[i, 14] + cy
+            W[i - 1, 14] += W[i, 6] * W[i, 12] + W[i, 7] * W[i, 13] + W[i, 8] * W[i, 14] + cz
+            W[i - 1, 15] += g0
+            W[i - 1, 16] += g1
+            W[i - 1, 17] += g2
 
 
 @njit(**_JIT)
-def friction(viscous, coulomb, qd, out):
+def friction(chain, qd, out):
     """out += F(q̇) = F_v q̇ + F_d sgn(q̇)   (3.150)–(3.152), sgn(0) = 0."""
+    _check(chain, qd)
+    _check(chain, out)
     for i in range(qd.shape[0]):
         s = 0.0
         if qd[i] > 0.0:
             s = 1.0
         elif qd[i] < 0.0:
             s = -1.0
-        out[i] += viscous[i] * qd[i] + coulomb[i] * s
+        out[i] += chain[i, 24] * qd[i] + chain[i, 25] * s
 
 
 @njit(**_JIT)
-def crba(jtype, xrot, xpos, phi, armature, q, M):
+def crba(chain, q, M):
     """Joint-space inertia M(q) by the composite-rigid-body algorithm (Featherstone table 6.2).
 
     Composite inertias are accumulated as 10-parameter vectors transformed to the parent frame;
     column j of M is S_iᵀ (ᵢX_j* I^c_j S_j) walked from j down to the base.
     """
-    n = jtype.shape[0]
-    E = np.empty((n, 3, 3))
-    r = np.empty((n, 3))
-    _chain_local(jtype, xrot, xpos, q, E, r)
-    Ic = phi.copy()
+    _check(chain, q)
+    n = chain.shape[0] - 1
+    W = np.empty((n, 12))  # per joint: E (9), r (3)
+    _chain_local(chain, q, W)
+    Ic = chain[:n, 13:23].copy()
     # accumulate composite inertia: Ic[parent] += transform(Ic[i])
     for i in range(n - 1, 0, -1):
-        _add_transformed_inertia(Ic, i, E[i], r[i], i - 1)
+        _add_transformed_inertia(Ic, i, W, i - 1)
     for j in range(n):
         # spatial force F = I^c_j S_j in frame j
         m = Ic[j, 0]
         hx, hy = Ic[j, 1], Ic[j, 2]
-        if jtype[j] == 0:
+        if chain[j, 0] == 0.0:
             # S = (z, 0): F = (Ī z, −h × z) ; h × z = (h_y, −h_x, 0)
             f0, f1, f2 = Ic[j, 6], Ic[j, 8], Ic[j, 9]
             g0, g1, g2 = -hy, hx, 0.0
@@ -275,78 +289,55 @@ def crba(jtype, xrot, xpos, phi, armature, q, M):
             # S = (0, z): F = (h × z, m z)
             f0, f1, f2 = hy, -hx, 0.0
             g0, g1, g2 = 0.0, 0.0, m
-        M[j, j] = (f2 if jtype[j] == 0 else g2) + armature[j]
+        M[j, j] = (f2 if chain[j, 0] == 0.0 else g2) + chain[j, 23]
         k = j
         while k > 0:
-            e = E[k]
-            t0 = e[0, 0] * g0 + e[0, 1] * g1 + e[0, 2] * g2
-            t1 = e[1, 0] * g0 + e[1, 1] * g1 + e[1, 2] * g2
-            t2 = e[2, 0] * g0 + e[2, 1] * g1 + e[2, 2] * g2
-            cx, cy, cz = _cross(r[k, 0], r[k, 1], r[k, 2], t0, t1, t2)
-            n0 = e[0, 0] * f0 + e[0, 1] * f1 + e[0, 2] * f2 + cx
-            n1 = e[1, 0] * f0 + e[1, 1] * f1 + e[1, 2] * f2 + cy
-            n2 = e[2, 0] * f0 + e[2, 1] * f1 + e[2, 2] * f2 + cz
+            t0 = W[k, 0] * g0 + W[k, 1] * g1 + W[k, 2] * g2
+            t1 = W[k, 3] * g0 + W[k, 4] * g1 + W[k, 5] * g2
+            t2 = W[k, 6] * g0 + W[k, 7] * g1 + W[k, 8] * g2
+            cx, cy, cz = _cross(W[k, 9], W[k, 10], W[k, 11], t0, t1, t2)
+            n0 = W[k, 0] * f0 + W[k, 1] * f1 + W[k, 2] * f2 + cx
+            n1 = W[k, 3] * f0 + W[k, 4] * f1 + W[k, 5] * f2 + cy
+            n2 = W[k, 6] * f0 + W[k, 7] * f1 + W[k, 8] * f2 + cz
             f0, f1, f2 = n0, n1, n2
             g0, g1, g2 = t0, t1, t2
             k -= 1
-            val = f2 if jtype[k] == 0 else g2
+            val = f2 if chain[k, 0] == 0.0 else g2
             M[k, j] = val
             M[j, k] = val
 
 
 @njit(**_JIT)
-def _add_transformed_inertia(Ic, i, e, r, parent):
-    """Ic[parent] += parameters of body i expressed in the parent frame (x_p = E x + r)."""
+def _add_transformed_inertia(Ic, i, W, parent):
+    """Ic[parent] += parameters of body i expressed in the parent frame (x_p = E x + r).
+
+    m' = m, h' = E h + m r, Ī' = E Ī Eᵀ + 2(r·Eh)1 − (Eh)rᵀ − r(Eh)ᵀ + m(|r|²1 − r rᵀ)
+    (the transform of :func:`spatial.transform_parameters`), written without temporaries.
+    """
     m = Ic[i, 0]
     h0, h1, h2 = Ic[i, 1], Ic[i, 2], Ic[i, 3]
-    I = np.empty((3, 3))
-    I[0, 0], I[0, 1], I[0, 2] = Ic[i, 4], Ic[i, 5], Ic[i, 6]
-    I[1, 0], I[1, 1], I[1, 2] = Ic[i, 5], Ic[i, 7], Ic[i, 8]
-    I[2, 0], I[2, 1], I[2, 2] = Ic[i, 6], Ic[i, 8], Ic[i, 9]
-    # rotated h and I
-    rh0 = e[0, 0] * h0 + e[0, 1] * h1 + e[0, 2] * h2
-    rh1 = e[1, 0] * h0 + e[1, 1] * h1 + e[1, 2] * h2
-    rh2 = e[2, 0] * h0 + e[2, 1] * h1 + e[2, 2] * h2
-    EI = np.empty((3, 3))
-    for a in range(3):
-        for b in range(3):
-            s = 0.0
-            for k in range(3):
-                s += e[a, k] * I[k, b]
-            EI[a, b] = s
-    RIR = np.empty((3, 3))
-    for a in range(3):
-        for b in range(3):
-            s = 0.0
-            for k in range(3):
-                s += EI[a, k] * e[b, k]
-            RIR[a, b] = s
-    p0, p1, p2 = r[0], r[1], r[2]
+    rh0 = W[i, 0] * h0 + W[i, 1] * h1 + W[i, 2] * h2
+    rh1 = W[i, 3] * h0 + W[i, 4] * h1 + W[i, 5] * h2
+    rh2 = W[i, 6] * h0 + W[i, 7] * h1 + W[i, 8] * h2
+    p0, p1, p2 = W[i, 9], W[i, 10], W[i, 11]
     pdh = p0 * rh0 + p1 * rh1 + p2 * rh2
     pp = p0 * p0 + p1 * p1 + p2 * p2
-    pv = (p0, p1, p2)
-    hv = (rh0, rh1, rh2)
-    out = np.empty((3, 3))
     for a in range(3):
-        for b in range(3):
+        pa = p0 if a == 0 else (p1 if a == 1 else p2)
+        ha = rh0 if a == 0 else (rh1 if a == 1 else rh2)
+        for b in range(a, 3):
+            pb = p0 if b == 0 else (p1 if b == 1 else p2)
+            hb = rh0 if b == 0 else (rh1 if b == 1 else rh2)
+            s = 0.0
+            for k in range(3):
+                for c in range(3):
+                    s += W[i, 3 * a + k] * Ic[i, _SYM[k][c]] * W[i, 3 * b + c]
             d = 1.0 if a == b else 0.0
-            out[a, b] = (
-                RIR[a, b]
-                + 2.0 * pdh * d
-                - hv[a] * pv[b]
-                - pv[a] * hv[b]
-                + m * (pp * d - pv[a] * pv[b])
-            )
+            Ic[parent, _SYM[a][b]] += s + 2.0 * pdh * d - ha * pb - pa * hb + m * (pp * d - pa * pb)
     Ic[parent, 0] += m
     Ic[parent, 1] += rh0 + m * p0
     Ic[parent, 2] += rh1 + m * p1
     Ic[parent, 3] += rh2 + m * p2
-    Ic[parent, 4] += out[0, 0]
-    Ic[parent, 5] += out[0, 1]
-    Ic[parent, 6] += out[0, 2]
-    Ic[parent, 7] += out[1, 1]
-    Ic[parent, 8] += out[1, 2]
-    Ic[parent, 9] += out[2, 2]
 
 
 @njit(**_JIT)
@@ -378,15 +369,19 @@ def cholesky_solve(M, b, x):
 
 
 @njit(**_JIT)
-def forward_dynamics(jtype, xrot, xpos, phi, armature, gravity, viscous, coulomb, q, qd, tau, qdd):
+def forward_dynamics(chain, q, qd, tau, qdd):
     """qdd ← M⁻¹(τ − V_m q̇ − G − F)   (3.211) via CRBA and Cholesky."""
-    n = jtype.shape[0]
+    _check(chain, q)
+    _check(chain, qd)
+    _check(chain, tau)
+    _check(chain, qdd)
+    n = chain.shape[0] - 1
     M = np.empty((n, n))
-    crba(jtype, xrot, xpos, phi, armature, q, M)
+    crba(chain, q, M)
     h = np.zeros(n)
     zero = np.zeros(n)
-    rnea_two_velocity(jtype, xrot, xpos, phi, armature, gravity, q, qd, qd, zero, 1.0, h)
-    friction(viscous, coulomb, qd, h)
+    rnea_two_velocity(chain, q, qd, qd, zero, 1.0, h)
+    friction(chain, qd, h)
     rhs = np.empty(n)
     for i in range(n):
         rhs[i] = tau[i] - h[i]
@@ -394,15 +389,17 @@ def forward_dynamics(jtype, xrot, xpos, phi, armature, gravity, viscous, coulomb
 
 
 @njit(**_JIT)
-def coriolis_matrix(jtype, xrot, xpos, phi, armature, gravity, q, qd, C):
+def coriolis_matrix(chain, q, qd, C):
     """C[:, j] ← V_m(q, q̇) e_j, the Christoffel-form Coriolis/centripetal matrix (3.144)."""
-    n = jtype.shape[0]
+    _check(chain, q)
+    _check(chain, qd)
+    n = chain.shape[0] - 1
     zero = np.zeros(n)
     ej = np.zeros(n)
     col = np.empty(n)
     for j in range(n):
         ej[j] = 1.0
-        rnea_two_velocity(jtype, xrot, xpos, phi, armature, gravity, q, qd, ej, zero, 0.0, col)
+        rnea_two_velocity(chain, q, qd, ej, zero, 0.0, col)
         for i in range(n):
             C[i, j] = col[i]
         ej[j] = 0.0
@@ -445,23 +442,22 @@ def _body_regressor_apply(m0, m1, m2, m3, m4, m5, K):
 
 
 @njit(**_JIT)
-def regressor_two_velocity(jtype, xrot, xpos, gravity, q, u, w, acc, gscale, Y):
+def regressor_two_velocity(chain, q, u, w, acc, gscale, Y):
     """Y (n, 10n) with Y φ_joint = M(q)acc + V_m(q, u)w + gscale·G(q), φ in joint frames.
 
     Same recursion as :func:`rnea_two_velocity`; the body force is linear in φ_i,
     f_i = A_i φ_i with A_i = K(a_i) + ½(v_i(u) ×f K(v_i(w)) + v_i(w) ×f K(v_i(u))), and joint j's
     row block for body i ≥ j is S_jᵀ (ⱼX_i* A_i).
     """
-    n = jtype.shape[0]
-    E = np.empty((n, 3, 3))
-    r = np.empty((n, 3))
-    _chain_local(jtype, xrot, xpos, q, E, r)
+    n = chain.shape[0] - 1
+    W = np.empty((n, 12))  # per joint: E (9), r (3)
+    _chain_local(chain, q, W)
     vu = np.zeros(6)
     vw = np.zeros(6)
     ac = np.zeros(6)
-    ac[3] = -gscale * gravity[0]
-    ac[4] = -gscale * gravity[1]
-    ac[5] = -gscale * gravity[2]
+    ac[3] = -gscale * chain[n, 0]
+    ac[4] = -gscale * chain[n, 1]
+    ac[5] = -gscale * chain[n, 2]
     Ka = np.empty((6, 10))
     Ku = np.empty((6, 10))
     Kw = np.empty((6, 10))
@@ -471,20 +467,19 @@ def regressor_two_velocity(jtype, xrot, xpos, gravity, q, u, w, acc, gscale, Y):
         for row in range(n):
             Y[row, col] = 0.0
     for i in range(n):
-        e = E[i]
-        rx, ry, rz = r[i, 0], r[i, 1], r[i, 2]
+        rx, ry, rz = W[i, 9], W[i, 10], W[i, 11]
         for vec in (vu, vw, ac):
             cx, cy, cz = _cross(vec[0], vec[1], vec[2], rx, ry, rz)
             t0, t1, t2 = vec[3] + cx, vec[4] + cy, vec[5] + cz
-            o0 = e[0, 0] * vec[0] + e[1, 0] * vec[1] + e[2, 0] * vec[2]
-            o1 = e[0, 1] * vec[0] + e[1, 1] * vec[1] + e[2, 1] * vec[2]
-            o2 = e[0, 2] * vec[0] + e[1, 2] * vec[1] + e[2, 2] * vec[2]
+            o0 = W[i, 0] * vec[0] + W[i, 3] * vec[1] + W[i, 6] * vec[2]
+            o1 = W[i, 1] * vec[0] + W[i, 4] * vec[1] + W[i, 7] * vec[2]
+            o2 = W[i, 2] * vec[0] + W[i, 5] * vec[1] + W[i, 8] * vec[2]
             vec[0], vec[1], vec[2] = o0, o1, o2
-            vec[3] = e[0, 0] * t0 + e[1, 0] * t1 + e[2, 0] * t2
-            vec[4] = e[0, 1] * t0 + e[1, 1] * t1 + e[2, 1] * t2
-            vec[5] = e[0, 2] * t0 + e[1, 2] * t1 + e[2, 2] * t2
+            vec[3] = W[i, 0] * t0 + W[i, 3] * t1 + W[i, 6] * t2
+            vec[4] = W[i, 1] * t0 + W[i, 4] * t1 + W[i, 7] * t2
+            vec[5] = W[i, 2] * t0 + W[i, 5] * t1 + W[i, 8] * t2
         ui, wi = u[i], w[i]
-        if jtype[i] == 0:
+        if chain[i, 0] == 0.0:
             vu[2] += ui
             vw[2] += wi
             ac[2] += acc[i]
@@ -521,45 +516,45 @@ def regressor_two_velocity(jtype, xrot, xpos, gravity, q, u, w, acc, gscale, Y):
                 T[a, b] = A[a, b]
         j = i
         while True:
-            row = 2 if jtype[j] == 0 else 5
+            row = 2 if chain[j, 0] == 0.0 else 5
             for b in range(10):
                 Y[j, 10 * i + b] = T[row, b]
             if j == 0:
                 break
-            ej = E[j]
             for b in range(10):
-                g0 = ej[0, 0] * T[3, b] + ej[0, 1] * T[4, b] + ej[0, 2] * T[5, b]
-                g1 = ej[1, 0] * T[3, b] + ej[1, 1] * T[4, b] + ej[1, 2] * T[5, b]
-                g2 = ej[2, 0] * T[3, b] + ej[2, 1] * T[4, b] + ej[2, 2] * T[5, b]
-                cx, cy, cz = _cross(r[j, 0], r[j, 1], r[j, 2], g0, g1, g2)
-                n0 = ej[0, 0] * T[0, b] + ej[0, 1] * T[1, b] + ej[0, 2] * T[2, b] + cx
-                n1 = ej[1, 0] * T[0, b] + ej[1, 1] * T[1, b] + ej[1, 2] * T[2, b] + cy
-                n2 = ej[2, 0] * T[0, b] + ej[2, 1] * T[1, b] + ej[2, 2] * T[2, b] + cz
+                g0 = W[j, 0] * T[3, b] + W[j, 1] * T[4, b] + W[j, 2] * T[5, b]
+                g1 = W[j, 3] * T[3, b] + W[j, 4] * T[4, b] + W[j, 5] * T[5, b]
+                g2 = W[j, 6] * T[3, b] + W[j, 7] * T[4, b] + W[j, 8] * T[5, b]
+                cx, cy, cz = _cross(W[j, 9], W[j, 10], W[j, 11], g0, g1, g2)
+                n0 = W[j, 0] * T[0, b] + W[j, 1] * T[1, b] + W[j, 2] * T[2, b] + cx
+                n1 = W[j, 3] * T[0, b] + W[j, 4] * T[1, b] + W[j, 5] * T[2, b] + cy
+                n2 = W[j, 6] * T[0, b] + W[j, 7] * T[1, b] + W[j, 8] * T[2, b] + cz
                 T[0, b], T[1, b], T[2, b] = n0, n1, n2
                 T[3, b], T[4, b], T[5, b] = g0, g1, g2
             j -= 1
 
 
 @njit(**_JIT)
-def jacobian_world(jtype, xrot, xpos, tool, q, J):
+def jacobian_world(chain, q, J):
     """Geometric Jacobian (6×n) of the tool frame in the world, app. A (A.3.34)–(A.3.36).
 
     Rows 0–2 linear (J_p), 3–5 angular (J_o). Column i: revolute [z_i × (p − o_i); z_i],
     prismatic [z_i; 0], with z_i, o_i the world axis and origin of joint i.
     """
-    n = jtype.shape[0]
+    _check(chain, q)
+    n = chain.shape[0] - 1
     Rw = np.empty((n, 3, 3))
     pw = np.empty((n, 3))
-    frames_world(jtype, xrot, xpos, q, Rw, pw)
+    frames_world(chain, q, Rw, pw)
     p = np.empty(3)
     for a in range(3):
         s = pw[n - 1, a]
         for k in range(3):
-            s += Rw[n - 1, a, k] * tool[k, 3]
+            s += Rw[n - 1, a, k] * chain[n, 6 + 4 * k]
         p[a] = s
     for i in range(n):
         zx, zy, zz = Rw[i, 0, 2], Rw[i, 1, 2], Rw[i, 2, 2]
-        if jtype[i] == 0:
+        if chain[i, 0] == 0.0:
             cx, cy, cz = _cross(zx, zy, zz, p[0] - pw[i, 0], p[1] - pw[i, 1], p[2] - pw[i, 2])
             J[0, i], J[1, i], J[2, i] = cx, cy, cz
             J[3, i], J[4, i], J[5, i] = zx, zy, zz
@@ -569,23 +564,25 @@ def jacobian_world(jtype, xrot, xpos, tool, q, J):
 
 
 @njit(**_JIT)
-def jacobian_dot_world(jtype, xrot, xpos, tool, q, qd, Jd):
+def jacobian_dot_world(chain, q, qd, Jd):
     """J̇(q, q̇) (6×n) of :func:`jacobian_world`.
 
     ż_i = ω_{i−1} × z_i (the axis is fixed in the link before joint i); ȯ_i and ṗ are point
     velocities J_p q̇ of the joints before i; d/dt[z × (p − o)] = ż × (p − o) + z × (ṗ − ȯ).
     """
-    n = jtype.shape[0]
+    _check(chain, q)
+    _check(chain, qd)
+    n = chain.shape[0] - 1
     Rw = np.empty((n, 3, 3))
     pw = np.empty((n, 3))
-    frames_world(jtype, xrot, xpos, q, Rw, pw)
+    frames_world(chain, q, Rw, pw)
     J = np.empty((6, n))
-    jacobian_world(jtype, xrot, xpos, tool, q, J)
+    jacobian_world(chain, q, J)
     p = np.empty(3)
     for a in range(3):
         s = pw[n - 1, a]
         for k in range(3):
-            s += Rw[n - 1, a, k] * tool[k, 3]
+            s += Rw[n - 1, a, k] * chain[n, 6 + 4 * k]
         p[a] = s
     pdot = np.zeros(3)
     for k in range(n):
@@ -599,7 +596,7 @@ def jacobian_dot_world(jtype, xrot, xpos, tool, q, qd, Jd):
             od[a] = 0.0
         for j in range(i):
             zx, zy, zz = Rw[j, 0, 2], Rw[j, 1, 2], Rw[j, 2, 2]
-            if jtype[j] == 0:
+            if chain[j, 0] == 0.0:
                 cx, cy, cz = _cross(
                     zx, zy, zz, pw[i, 0] - pw[j, 0], pw[i, 1] - pw[j, 1], pw[i, 2] - pw[j, 2]
                 )
@@ -612,7 +609,7 @@ def jacobian_dot_world(jtype, xrot, xpos, tool, q, qd, Jd):
                 od[2] += zz * qd[j]
         zx, zy, zz = Rw[i, 0, 2], Rw[i, 1, 2], Rw[i, 2, 2]
         dzx, dzy, dzz = _cross(om[0], om[1], om[2], zx, zy, zz)
-        if jtype[i] == 0:
+        if chain[i, 0] == 0.0:
             c1x, c1y, c1z = _cross(dzx, dzy, dzz, p[0] - pw[i, 0], p[1] - pw[i, 1], p[2] - pw[i, 2])
             c2x, c2y, c2z = _cross(zx, zy, zz, pdot[0] - od[0], pdot[1] - od[1], pdot[2] - od[2])
             Jd[0, i], Jd[1, i], Jd[2, i] = c1x + c2x, c1y + c2y, c1z + c2z
@@ -626,16 +623,20 @@ def jacobian_dot_world(jtype, xrot, xpos, tool, q, qd, Jd):
 
 
 @njit(**_JIT)
-def regressor_link_frames(jtype, xrot, xpos, gravity, param_map, q, u, w, acc, gscale, Y):
-    """Y (n, 13n): Y φ = M(q)acc + V_m(q, u)w + gscale·G(q) + F(u), φ per link in its own frame.
+def regressor_link_frames(chain, param_map, q, u, w, acc, Y):
+    """Y (n, 13n): Y φ = M(q)acc + V_m(q, u)w + G(q) + F(u), φ per link in its own frame.
 
     Columns 13i … 13i+9 are link i's inertial parameters in the link frame (the joint-frame
     regressor times the constant map ``param_map[i]``), 13i+10 its armature (acc_i in row i),
     13i+11 its viscous and 13i+12 its Coulomb coefficient (u_i and sgn(u_i) in row i).
     """
-    n = jtype.shape[0]
+    n = chain.shape[0] - 1
+    for x in (q, u, w, acc):
+        _check(chain, x)
+    if Y.shape[0] != n or Y.shape[1] != 13 * n:
+        raise ValueError("regressor output has the wrong shape")
     Yj = np.empty((n, 10 * n))
-    regressor_two_velocity(jtype, xrot, xpos, gravity, q, u, w, acc, gscale, Yj)
+    regressor_two_velocity(chain, q, u, w, acc, 1.0, Yj)
     for row in range(n):
         for i in range(n):
             base = 13 * i
@@ -655,3 +656,47 @@ def regressor_link_frames(jtype, xrot, xpos, gravity, param_map, q, u, w, acc, g
         Y[i, 13 * i + 10] = acc[i]
         Y[i, 13 * i + 11] = u[i]
         Y[i, 13 * i + 12] = 1.0 if u[i] > 0.0 else (-1.0 if u[i] < 0.0 else 0.0)
+
+
+@njit(**_JIT)
+def inverse_dynamics(chain, q, qd, qdd, with_friction, tau):
+    """tau ← M q̈ + V_m q̇ + G (+ F(q̇)), checked lengths (the entry point from Python)."""
+    _check(chain, q)
+    _check(chain, qd)
+    _check(chain, qdd)
+    _check(chain, tau)
+    rnea_two_velocity(chain, q, qd, qd, qdd, 1.0, tau)
+    if with_friction:
+        friction(chain, qd, tau)
+
+
+@njit(**_JIT)
+def two_velocity(chain, q, qd, v, a, with_friction, tau):
+    """tau ← M a + V_m(q, q̇) v + G (+ F(q̇)), checked lengths."""
+    _check(chain, q)
+    _check(chain, qd)
+    _check(chain, v)
+    _check(chain, a)
+    _check(chain, tau)
+    rnea_two_velocity(chain, q, qd, v, a, 1.0, tau)
+    if with_friction:
+        friction(chain, qd, tau)
+
+
+@njit(**_JIT)
+def gravity_torque(chain, q, tau):
+    """tau ← G(q), checked lengths."""
+    _check(chain, q)
+    _check(chain, tau)
+    z = np.zeros(q.shape[0])
+    rnea_two_velocity(chain, q, z, z, z, 1.0, tau)
+
+
+@njit(**_JIT)
+def coriolis_torque(chain, q, qd, tau):
+    """tau ← V_m(q, q̇) q̇, checked lengths."""
+    _check(chain, q)
+    _check(chain, qd)
+    _check(chain, tau)
+    z = np.zeros(q.shape[0])
+    rnea_two_velocity(chain, q, qd, qd, z, 0.0, tau)

@@ -18,7 +18,7 @@ def joint_frames(robot: Robot, q) -> np.ndarray:
     k = robot.kin
     Rw = np.empty((robot.n, 3, 3))
     pw = np.empty((robot.n, 3))
-    _k.frames_world(k.jtype, k.xrot, k.xpos, _vec(robot, q, "q"), Rw, pw)
+    _k.frames_world(k.chain, _vec(robot, q, "q"), Rw, pw)
     T = np.zeros((robot.n, 4, 4))
     T[:, :3, :3] = Rw
     T[:, :3, 3] = pw
@@ -47,7 +47,7 @@ def fkine(robot: Robot, q) -> np.ndarray:
     k = robot.kin
     Rw = np.empty((robot.n, 3, 3))
     pw = np.empty((robot.n, 3))
-    _k.frames_world(k.jtype, k.xrot, k.xpos, _vec(robot, q, "q"), Rw, pw)
+    _k.frames_world(k.chain, _vec(robot, q, "q"), Rw, pw)
     T = np.eye(4)
     T[:3, :3] = Rw[-1]
     T[:3, 3] = pw[-1]
@@ -67,7 +67,7 @@ def jacobian(robot: Robot, q) -> np.ndarray:
     """
     k = robot.kin
     J = np.empty((6, robot.n))
-    _k.jacobian_world(k.jtype, k.xrot, k.xpos, k.tool, _vec(robot, q, "q"), J)
+    _k.jacobian_world(k.chain, _vec(robot, q, "q"), J)
     return J
 
 
@@ -75,9 +75,7 @@ def jacobian_dot(robot: Robot, q, qd) -> np.ndarray:
     """J̇(q, q̇) (6×n), so that ÿ = J q̈ + J̇ q̇ (A.3.7)."""
     k = robot.kin
     Jd = np.empty((6, robot.n))
-    _k.jacobian_dot_world(
-        k.jtype, k.xrot, k.xpos, k.tool, _vec(robot, q, "q"), _vec(robot, qd, "qd"), Jd
-    )
+    _k.jacobian_dot_world(k.chain, _vec(robot, q, "q"), _vec(robot, qd, "qd"), Jd)
     return Jd
 
 

@@ -22,7 +22,7 @@ import numpy as np
 import scipy.linalg
 
 from . import kernels as _k
-from .dynamics import _vec
+from .dynamics import _call
 from .link import ModelError
 from .robot import PARAMETERS_PER_LINK, Robot
 from .spatial import PARAMETER_NAMES, body_from_parameters, parameters_from_body
@@ -33,22 +33,18 @@ def regressor(robot: Robot, q, qd, v, a) -> np.ndarray:
 
     Friction columns use the measured velocity q̇, as in :func:`dynamics.two_velocity`.
     """
-    k = robot.kin
     Y = np.empty((robot.n, PARAMETERS_PER_LINK * robot.n))
-    _k.regressor_link_frames(
-        k.jtype,
-        k.xrot,
-        k.xpos,
-        k.gravity,
-        k.param_map,
-        _vec(robot, q, "q"),
-        _vec(robot, qd, "qd"),
-        _vec(robot, v, "v"),
-        _vec(robot, a, "a"),
-        1.0,
+    return _call(
+        _k.regressor_link_frames,
+        robot,
         Y,
+        q,
+        qd,
+        v,
+        a,
+        names=("q", "qd", "v", "a"),
+        model=(robot.kin.param_map,),
     )
-    return Y
 
 
 def regressor_desired(robot: Robot, q_d, qd_d, qdd_d) -> np.ndarray:

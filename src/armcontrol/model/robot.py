@@ -16,6 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .kernels import chain_array
 from .link import Link, ModelError
 from .spatial import (
     body_from_parameters,
@@ -45,6 +46,7 @@ class CompiledChain(NamedTuple):
     post: np.ndarray  # (n,4,4) link frame i in joint frame i
     tool: np.ndarray  # (4,4) tool frame in joint frame n
     param_map: np.ndarray  # (n,10,10): φ_joint_i = param_map[i] @ φ_link_i
+    chain: np.ndarray  # (n+1, 26): what the kernels read (layout in kernels.py)
 
 
 def _axis_alignment(axis: np.ndarray) -> np.ndarray:
@@ -203,18 +205,27 @@ class Robot:
             R, p = post[i][:3, :3], post[i][:3, 3]
             pmap[i] = parameter_transform_matrix(R, p)
             phi[i] = pmap[i] @ parameters_from_body(L.mass, L.com, L.inertia)
+        jtype = np.array([0 if L.joint == "R" else 1 for L in self.links], dtype=np.int64)
+        armature = np.array([L.armature for L in self.links])
+        gravity = np.array(self.gravity, dtype=float)
+        tool = post[-1] @ self.tool
+        xrot = np.ascontiguousarray(X[:, :3, :3])
+        xpos = np.ascontiguousarray(X[:, :3, 3])
         arrays = CompiledChain(
-            jtype=np.array([0 if L.joint == "R" else 1 for L in self.links], dtype=np.int64),
-            xrot=np.ascontiguousarray(X[:, :3, :3]),
-            xpos=np.ascontiguousarray(X[:, :3, 3]),
+            jtype=jtype,
+            xrot=xrot,
+            xpos=xpos,
             phi=phi,
-            gravity=np.array(self.gravity, dtype=float),
-            armature=np.array([L.armature for L in self.links]),
+            gravity=gravity,
+            armature=armature,
             viscous=self.viscous,
             coulomb=self.coulomb,
             post=post,
-            tool=post[-1] @ self.tool,
+            tool=tool,
             param_map=pmap,
+            chain=chain_array(
+                jtype, xrot, xpos, phi, armature, self.viscous, self.coulomb, gravity, tool
+            ),
         )
         for a in arrays:
             a.setflags(write=False)
