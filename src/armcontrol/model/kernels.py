@@ -59,7 +59,7 @@ def _cross(ax, ay, az, bx, by, bz):
 
 @njit(**_JIT)
 def _chain_local(chain, q, W):
-    """W[i, 0:9] ← rotation E_i (row-major), W[i, 9:12] ← origin r_i, of joint frame i in its parent.
+    """W[i, 0:9] ← rotation E_i (row-major) and W[i, 9:12] ← origin r_i of joint frame i.
 
     E_i = X_i,rot · Rz(q_i), r_i = X_i,pos for a revolute joint; E_i = X_i,rot,
     r_i = X_i,pos + q_i · (X_i,rot e_z) for a prismatic one.
