@@ -87,12 +87,16 @@ def jacobian_dot_qd(robot: Robot, q, qd) -> np.ndarray:
 def manipulability(robot: Robot, q, rows=None) -> float:
     """Yoshikawa's measure w = √det(J Jᵀ) of the rows ``rows`` of J (default: all 6).
 
-    w = 0 at a singularity; for a square J, w = |det J|.
+    Computed as the product of J's singular values (exact at a singularity, where forming
+    J Jᵀ would leave a round-off residue of ~1e-8); w = 0 at a singularity, |det J| for a
+    square J, and 0 when fewer joints than rows.
     """
     J = jacobian(robot, q)
     if rows is not None:
         J = J[list(rows)]
-    return float(np.sqrt(max(np.linalg.det(J @ J.T), 0.0)))
+    if J.shape[0] > J.shape[1]:
+        return 0.0
+    return float(np.prod(np.linalg.svd(J, compute_uv=False)))
 
 
 def condition_number(robot: Robot, q, rows=None) -> float:

@@ -32,11 +32,7 @@ def get(name: str, **options) -> Robot:
     return getattr(import_module(f"{__name__}.{module}"), func)(**options)
 
 
-def puma560(*args, **kwargs) -> Robot:
-    """The PUMA 560 (see :mod:`armcontrol.model.arms.puma560`)."""
-    from .puma560 import puma560 as build
-
-    return build(*args, **kwargs)
+from .puma560 import puma560  # noqa: E402  (the function shadows its module on purpose)
 
 
 __all__ = ["ARMS", "get", "puma560"]
