@@ -34,5 +34,4 @@ def get(name: str, **options) -> Robot:
 
 from .puma560 import puma560  # noqa: E402  (the function shadows its module on purpose)
 
-
 __all__ = ["ARMS", "get", "puma560"]
