@@ -9,6 +9,7 @@ arrays of shape (n,). V_m is the Christoffel-form matrix (3.144), so Ṁ − 2V_
 from __future__ import annotations
 
 import numpy as np
+from numba.core.errors import NumbaError
 
 from . import kernels as _k
 from .robot import Robot
@@ -25,49 +26,66 @@ def _vec(robot: Robot, x, name: str) -> np.ndarray:
     return a
 
 
-def _call(kernel, robot: Robot, out: np.ndarray, *vectors, names, flags=(), model=()):
-    """Run ``kernel(chain, *model, *vectors, *flags, out)``; vectors are checked if it refuses.
-
-    The kernels check lengths themselves; numba's dispatcher checks dtype and layout. Anything
-    else (lists, ints, wrong shapes) is converted or refused here with the argument's name.
-    """
-    for v in vectors:
-        if type(v) is not np.ndarray:
-            break
-    else:
-        try:
-            kernel(robot.kin.chain, *model, *vectors, *flags, out)
-            return out
-        except (TypeError, ValueError):
-            pass
-    fixed = [_vec(robot, v, n) for v, n in zip(vectors, names, strict=True)]
-    kernel(robot.kin.chain, *model, *fixed, *flags, out)
-    return out
+_REFUSED = (TypeError, ValueError, NumbaError)
 
 
 def inertia(robot: Robot, q) -> np.ndarray:
     """M(q), n×n, symmetric positive definite (3.78), by the composite-rigid-body algorithm."""
-    return _call(_k.crba, robot, np.empty((robot.n, robot.n)), q, names=("q",))
+    out = np.empty((robot.n, robot.n))
+    if type(q) is np.ndarray:
+        try:
+            _k.crba(robot.kin.chain, q, out)
+            return out
+        except _REFUSED:
+            pass
+    _k.crba(robot.kin.chain, _vec(robot, q, "q"), out)
+    return out
 
 
 def coriolis(robot: Robot, q, qd) -> np.ndarray:
     """V_m(q, q̇), the Christoffel-form Coriolis/centripetal matrix (3.142)–(3.144)."""
-    return _call(_k.coriolis_matrix, robot, np.empty((robot.n, robot.n)), q, qd, names=("q", "qd"))
+    out = np.empty((robot.n, robot.n))
+    if type(q) is np.ndarray and type(qd) is np.ndarray:
+        try:
+            _k.coriolis_matrix(robot.kin.chain, q, qd, out)
+            return out
+        except _REFUSED:
+            pass
+    _k.coriolis_matrix(robot.kin.chain, _vec(robot, q, "q"), _vec(robot, qd, "qd"), out)
+    return out
 
 
 def coriolis_vector(robot: Robot, q, qd) -> np.ndarray:
     """V(q, q̇) = V_m(q, q̇) q̇ (3.89)."""
-    return _call(_k.coriolis_torque, robot, np.empty(robot.n), q, qd, names=("q", "qd"))
+    out = np.empty(robot.n)
+    if type(q) is np.ndarray and type(qd) is np.ndarray:
+        try:
+            _k.coriolis_torque(robot.kin.chain, q, qd, out)
+            return out
+        except _REFUSED:
+            pass
+    _k.coriolis_torque(robot.kin.chain, _vec(robot, q, "q"), _vec(robot, qd, "qd"), out)
+    return out
 
 
 def gravity(robot: Robot, q) -> np.ndarray:
     """G(q) = ∂P/∂q (3.90)."""
-    return _call(_k.gravity_torque, robot, np.empty(robot.n), q, names=("q",))
+    out = np.empty(robot.n)
+    if type(q) is np.ndarray:
+        try:
+            _k.gravity_torque(robot.kin.chain, q, out)
+            return out
+        except _REFUSED:
+            pass
+    _k.gravity_torque(robot.kin.chain, _vec(robot, q, "q"), out)
+    return out
 
 
 def friction(robot: Robot, qd) -> np.ndarray:
     """F(q̇) = F_v q̇ + F_d sgn(q̇) (3.148)–(3.153)."""
-    return _call(_k.friction, robot, np.zeros(robot.n), qd, names=("qd",))
+    out = np.zeros(robot.n)
+    _k.friction(robot.kin.chain, _vec(robot, qd, "qd"), out)
+    return out
 
 
 def two_velocity(robot: Robot, q, qd, v, a, *, with_friction: bool = True) -> np.ndarray:
@@ -77,38 +95,65 @@ def two_velocity(robot: Robot, q, qd, v, a, *, with_friction: bool = True) -> np
     v = q̇_r, a = q̈_r. Friction is evaluated at the *measured* velocity q̇ (it is a physical
     force of the actual motion). With v = q̇, a = q̈ it is the inverse dynamics.
     """
-    return _call(
-        _k.two_velocity,
-        robot,
-        np.empty(robot.n),
-        q,
-        qd,
-        v,
-        a,
-        names=("q", "qd", "v", "a"),
-        flags=(bool(with_friction),),
+    out = np.empty(robot.n)
+    wf = bool(with_friction)
+    if (
+        type(q) is np.ndarray
+        and type(qd) is np.ndarray
+        and type(v) is np.ndarray
+        and type(a) is np.ndarray
+    ):
+        try:
+            _k.two_velocity(robot.kin.chain, q, qd, v, a, wf, out)
+            return out
+        except _REFUSED:
+            pass
+    _k.two_velocity(
+        robot.kin.chain,
+        _vec(robot, q, "q"),
+        _vec(robot, qd, "qd"),
+        _vec(robot, v, "v"),
+        _vec(robot, a, "a"),
+        wf,
+        out,
     )
+    return out
 
 
 def inverse_dynamics(robot: Robot, q, qd, qdd, *, with_friction: bool = True) -> np.ndarray:
     """τ = M(q)q̈ + V_m(q, q̇)q̇ + G(q) + F(q̇)  (3.92 without τ_d), recursive Newton–Euler."""
-    return _call(
-        _k.inverse_dynamics,
-        robot,
-        np.empty(robot.n),
-        q,
-        qd,
-        qdd,
-        names=("q", "qd", "qdd"),
-        flags=(bool(with_friction),),
+    out = np.empty(robot.n)
+    wf = bool(with_friction)
+    if type(q) is np.ndarray and type(qd) is np.ndarray and type(qdd) is np.ndarray:
+        try:
+            _k.inverse_dynamics(robot.kin.chain, q, qd, qdd, wf, out)
+            return out
+        except _REFUSED:
+            pass
+    _k.inverse_dynamics(
+        robot.kin.chain,
+        _vec(robot, q, "q"),
+        _vec(robot, qd, "qd"),
+        _vec(robot, qdd, "qdd"),
+        wf,
+        out,
     )
+    return out
 
 
 def forward_dynamics(robot: Robot, q, qd, tau) -> np.ndarray:
-    """q̈ = M(q)⁻¹(τ − V_m q̇ − G − F)  (3.211), CRBA and Cholesky."""
-    return _call(
-        _k.forward_dynamics, robot, np.empty(robot.n), q, qd, tau, names=("q", "qd", "tau")
+    """q̈ = M(q)⁻¹(τ − V_m q̇ − G − F)  (3.211)."""
+    out = np.empty(robot.n)
+    if type(q) is np.ndarray and type(qd) is np.ndarray and type(tau) is np.ndarray:
+        try:
+            _k.forward_dynamics(robot.kin.chain, q, qd, tau, out)
+            return out
+        except _REFUSED:
+            pass
+    _k.forward_dynamics(
+        robot.kin.chain, _vec(robot, q, "q"), _vec(robot, qd, "qd"), _vec(robot, tau, "tau"), out
     )
+    return out
 
 
 def kinetic_energy(robot: Robot, q, qd) -> float:

@@ -271,19 +271,21 @@ def crba(chain, q, M):
     """
     _check(chain, q)
     n = chain.shape[0] - 1
-    W = np.empty((n, 12))  # per joint: E (9), r (3)
+    W = np.empty((n, 22))  # per joint: E (9), r (3), composite inertia I^c (10)
     _chain_local(chain, q, W)
-    Ic = chain[:n, 13:23].copy()
-    # accumulate composite inertia: Ic[parent] += transform(Ic[i])
+    for i in range(n):
+        for c in range(10):
+            W[i, 12 + c] = chain[i, 13 + c]
+    # accumulate composite inertia: I^c_parent += transform(I^c_i)
     for i in range(n - 1, 0, -1):
-        _add_transformed_inertia(Ic, i, W, i - 1)
+        _add_transformed_inertia(W, i, i - 1)
     for j in range(n):
         # spatial force F = I^c_j S_j in frame j
-        m = Ic[j, 0]
-        hx, hy = Ic[j, 1], Ic[j, 2]
+        m = W[j, 12]
+        hx, hy = W[j, 13], W[j, 14]
         if chain[j, 0] == 0.0:
             # S = (z, 0): F = (Ī z, −h × z) ; h × z = (h_y, −h_x, 0)
-            f0, f1, f2 = Ic[j, 6], Ic[j, 8], Ic[j, 9]
+            f0, f1, f2 = W[j, 18], W[j, 20], W[j, 21]
             g0, g1, g2 = -hy, hx, 0.0
         else:
             # S = (0, z): F = (h × z, m z)
@@ -308,14 +310,16 @@ def crba(chain, q, M):
 
 
 @njit(**_JIT)
-def _add_transformed_inertia(Ic, i, W, parent):
-    """Ic[parent] += parameters of body i expressed in the parent frame (x_p = E x + r).
+def _add_transformed_inertia(W, i, parent):
+    """W[parent, 12:22] += composite parameters of body i (W[i, 12:22]) in the parent frame.
+
+    x_p = E x + r with E = W[i, 0:9], r = W[i, 9:12].
 
     m' = m, h' = E h + m r, Ī' = E Ī Eᵀ + 2(r·Eh)1 − (Eh)rᵀ − r(Eh)ᵀ + m(|r|²1 − r rᵀ)
     (the transform of :func:`spatial.transform_parameters`), written without temporaries.
     """
-    m = Ic[i, 0]
-    h0, h1, h2 = Ic[i, 1], Ic[i, 2], Ic[i, 3]
+    m = W[i, 12]
+    h0, h1, h2 = W[i, 13], W[i, 14], W[i, 15]
     rh0 = W[i, 0] * h0 + W[i, 1] * h1 + W[i, 2] * h2
     rh1 = W[i, 3] * h0 + W[i, 4] * h1 + W[i, 5] * h2
     rh2 = W[i, 6] * h0 + W[i, 7] * h1 + W[i, 8] * h2
@@ -331,13 +335,14 @@ def _add_transformed_inertia(Ic, i, W, parent):
             s = 0.0
             for k in range(3):
                 for c in range(3):
-                    s += W[i, 3 * a + k] * Ic[i, _SYM[k][c]] * W[i, 3 * b + c]
+                    s += W[i, 3 * a + k] * W[i, 12 + _SYM[k][c]] * W[i, 3 * b + c]
             d = 1.0 if a == b else 0.0
-            Ic[parent, _SYM[a][b]] += s + 2.0 * pdh * d - ha * pb - pa * hb + m * (pp * d - pa * pb)
-    Ic[parent, 0] += m
-    Ic[parent, 1] += rh0 + m * p0
-    Ic[parent, 2] += rh1 + m * p1
-    Ic[parent, 3] += rh2 + m * p2
+            s += 2.0 * pdh * d - ha * pb - pa * hb + m * (pp * d - pa * pb)
+            W[parent, 12 + _SYM[a][b]] += s
+    W[parent, 12] += m
+    W[parent, 13] += rh0 + m * p0
+    W[parent, 14] += rh1 + m * p1
+    W[parent, 15] += rh2 + m * p2
 
 
 @njit(**_JIT)
@@ -388,21 +393,121 @@ def forward_dynamics(chain, q, qd, tau, qdd):
     cholesky_solve(M, rhs, qdd)
 
 
+@njit(inline="always")
+def _motion_to_child(W, i, v, out):
+    """out ← X_i v: a motion vector (ω, v) of the parent expressed in joint frame i."""
+    cx, cy, cz = _cross(v[0], v[1], v[2], W[i, 9], W[i, 10], W[i, 11])
+    t0, t1, t2 = v[3] + cx, v[4] + cy, v[5] + cz
+    o0 = W[i, 0] * v[0] + W[i, 3] * v[1] + W[i, 6] * v[2]
+    o1 = W[i, 1] * v[0] + W[i, 4] * v[1] + W[i, 7] * v[2]
+    o2 = W[i, 2] * v[0] + W[i, 5] * v[1] + W[i, 8] * v[2]
+    out[3] = W[i, 0] * t0 + W[i, 3] * t1 + W[i, 6] * t2
+    out[4] = W[i, 1] * t0 + W[i, 4] * t1 + W[i, 7] * t2
+    out[5] = W[i, 2] * t0 + W[i, 5] * t1 + W[i, 8] * t2
+    out[0], out[1], out[2] = o0, o1, o2
+
+
+@njit(inline="always")
+def _inertia_times(chain, i, v, out):
+    """out ← I_i (ω, v) = (Ī ω + h × v, m v − h × ω)."""
+    m = chain[i, 13]
+    hx, hy, hz = chain[i, 14], chain[i, 15], chain[i, 16]
+    cx, cy, cz = _cross(hx, hy, hz, v[3], v[4], v[5])
+    out[0] = chain[i, 17] * v[0] + chain[i, 18] * v[1] + chain[i, 19] * v[2] + cx
+    out[1] = chain[i, 18] * v[0] + chain[i, 20] * v[1] + chain[i, 21] * v[2] + cy
+    out[2] = chain[i, 19] * v[0] + chain[i, 21] * v[1] + chain[i, 22] * v[2] + cz
+    cx, cy, cz = _cross(hx, hy, hz, v[0], v[1], v[2])
+    out[3] = m * v[3] - cx
+    out[4] = m * v[4] - cy
+    out[5] = m * v[5] - cz
+
+
 @njit(**_JIT)
 def coriolis_matrix(chain, q, qd, C):
-    """C[:, j] ← V_m(q, q̇) e_j, the Christoffel-form Coriolis/centripetal matrix (3.144)."""
+    """C[:, j] ← V_m(q, q̇) e_j, the Christoffel-form Coriolis/centripetal matrix (3.144).
+
+    Column j is the two-velocity recursion of :func:`rnea_two_velocity` with u = q̇, w = e_j,
+    no acceleration or gravity. The joint transforms, the q̇-velocities v_i(u) and momenta
+    I_i v_i(u) are computed once and shared by all columns; bodies before joint j carry no
+    v(e_j) and no force in column j, so its forward pass starts at body j.
+    """
     _check(chain, q)
     _check(chain, qd)
     n = chain.shape[0] - 1
-    zero = np.zeros(n)
-    ej = np.zeros(n)
-    col = np.empty(n)
+    W = np.empty((n, 18))
+    _chain_local(chain, q, W)
+    VU = np.empty((n, 6))  # v_i(q̇)
+    PU = np.empty((n, 6))  # I_i v_i(q̇)
+    v = np.zeros(6)
+    for i in range(n):
+        _motion_to_child(W, i, v, v)
+        if chain[i, 0] == 0.0:
+            v[2] += qd[i]
+        else:
+            v[5] += qd[i]
+        for c in range(6):
+            VU[i, c] = v[c]
+        _inertia_times(chain, i, v, PU[i])
+    vw = np.empty(6)
+    ac = np.empty(6)
+    pw = np.empty(6)
+    f = np.empty(6)
     for j in range(n):
-        ej[j] = 1.0
-        rnea_two_velocity(chain, q, qd, ej, zero, 0.0, col)
+        for c in range(6):
+            vw[c] = 0.0
+            ac[c] = 0.0
         for i in range(n):
-            C[i, j] = col[i]
-        ej[j] = 0.0
+            for c in range(6):
+                W[i, 12 + c] = 0.0
+        for i in range(j, n):
+            if i > j:
+                _motion_to_child(W, i, vw, vw)
+                _motion_to_child(W, i, ac, ac)
+            else:
+                if chain[j, 0] == 0.0:
+                    vw[2] = 1.0
+                else:
+                    vw[5] = 1.0
+            vu = VU[i]
+            ui = qd[i]
+            wi = 1.0 if i == j else 0.0
+            if chain[i, 0] == 0.0:
+                ac[0] += 0.5 * (vu[1] * wi + vw[1] * ui)
+                ac[1] += 0.5 * (-vu[0] * wi - vw[0] * ui)
+                ac[3] += 0.5 * (vu[4] * wi + vw[4] * ui)
+                ac[4] += 0.5 * (-vu[3] * wi - vw[3] * ui)
+            else:
+                ac[3] += 0.5 * (vu[1] * wi + vw[1] * ui)
+                ac[4] += 0.5 * (-vu[0] * wi - vw[0] * ui)
+            _inertia_times(chain, i, ac, f)
+            _inertia_times(chain, i, vw, pw)
+            pu = PU[i]
+            # ½(v(u) ×f I v(w) + v(w) ×f I v(u)),  (ω, v) ×f (n, f) = (ω × n + v × f, ω × f)
+            x1, y1, z1 = _cross(vu[0], vu[1], vu[2], pw[0], pw[1], pw[2])
+            x2, y2, z2 = _cross(vu[3], vu[4], vu[5], pw[3], pw[4], pw[5])
+            x3, y3, z3 = _cross(vw[0], vw[1], vw[2], pu[0], pu[1], pu[2])
+            x4, y4, z4 = _cross(vw[3], vw[4], vw[5], pu[3], pu[4], pu[5])
+            W[i, 12] = f[0] + 0.5 * (x1 + x2 + x3 + x4)
+            W[i, 13] = f[1] + 0.5 * (y1 + y2 + y3 + y4)
+            W[i, 14] = f[2] + 0.5 * (z1 + z2 + z3 + z4)
+            x1, y1, z1 = _cross(vu[0], vu[1], vu[2], pw[3], pw[4], pw[5])
+            x3, y3, z3 = _cross(vw[0], vw[1], vw[2], pu[3], pu[4], pu[5])
+            W[i, 15] = f[3] + 0.5 * (x1 + x3)
+            W[i, 16] = f[4] + 0.5 * (y1 + y3)
+            W[i, 17] = f[5] + 0.5 * (z1 + z3)
+        for i in range(n - 1, -1, -1):
+            C[i, j] = W[i, 14] if chain[i, 0] == 0.0 else W[i, 17]
+            if i > 0:
+                g0 = W[i, 0] * W[i, 15] + W[i, 1] * W[i, 16] + W[i, 2] * W[i, 17]
+                g1 = W[i, 3] * W[i, 15] + W[i, 4] * W[i, 16] + W[i, 5] * W[i, 17]
+                g2 = W[i, 6] * W[i, 15] + W[i, 7] * W[i, 16] + W[i, 8] * W[i, 17]
+                cx, cy, cz = _cross(W[i, 9], W[i, 10], W[i, 11], g0, g1, g2)
+                W[i - 1, 12] += W[i, 0] * W[i, 12] + W[i, 1] * W[i, 13] + W[i, 2] * W[i, 14] + cx
+                W[i - 1, 13] += W[i, 3] * W[i, 12] + W[i, 4] * W[i, 13] + W[i, 5] * W[i, 14] + cy
+                W[i - 1, 14] += W[i, 6] * W[i, 12] + W[i, 7] * W[i, 13] + W[i, 8] * W[i, 14] + cz
+                W[i - 1, 15] += g0
+                W[i - 1, 16] += g1
+                W[i - 1, 17] += g2
 
 
 @njit(**_JIT)
@@ -442,12 +547,13 @@ def _body_regressor_apply(m0, m1, m2, m3, m4, m5, K):
 
 
 @njit(**_JIT)
-def regressor_two_velocity(chain, q, u, w, acc, gscale, Y):
-    """Y (n, 10n) with Y φ_joint = M(q)acc + V_m(q, u)w + gscale·G(q), φ in joint frames.
+def _regressor_inertial(chain, param_map, q, u, w, acc, Y):
+    """Y[:, 13i:13i+10] ← the regressor of link i's inertial parameters (link frame), 0 elsewhere.
 
-    Same recursion as :func:`rnea_two_velocity`; the body force is linear in φ_i,
-    f_i = A_i φ_i with A_i = K(a_i) + ½(v_i(u) ×f K(v_i(w)) + v_i(w) ×f K(v_i(u))), and joint j's
-    row block for body i ≥ j is S_jᵀ (ⱼX_i* A_i).
+    Same recursion as :func:`rnea_two_velocity` (gravity included); the body force is linear in
+    φ_i, f_i = A_i φ_i with A_i = K(a_i) + ½(v_i(u) ×f K(v_i(w)) + v_i(w) ×f K(v_i(u))).
+    With link-frame parameters φ_joint = L_i φ_link, joint j's row block for body i ≥ j is
+    S_jᵀ (ⱼX_i* A_i L_i).
     """
     n = chain.shape[0] - 1
     W = np.empty((n, 12))  # per joint: E (9), r (3)
@@ -455,9 +561,9 @@ def regressor_two_velocity(chain, q, u, w, acc, gscale, Y):
     vu = np.zeros(6)
     vw = np.zeros(6)
     ac = np.zeros(6)
-    ac[3] = -gscale * chain[n, 0]
-    ac[4] = -gscale * chain[n, 1]
-    ac[5] = -gscale * chain[n, 2]
+    ac[3] = -chain[n, 0]
+    ac[4] = -chain[n, 1]
+    ac[5] = -chain[n, 2]
     Ka = np.empty((6, 10))
     Ku = np.empty((6, 10))
     Kw = np.empty((6, 10))
@@ -467,17 +573,9 @@ def regressor_two_velocity(chain, q, u, w, acc, gscale, Y):
         for row in range(n):
             Y[row, col] = 0.0
     for i in range(n):
-        rx, ry, rz = W[i, 9], W[i, 10], W[i, 11]
-        for vec in (vu, vw, ac):
-            cx, cy, cz = _cross(vec[0], vec[1], vec[2], rx, ry, rz)
-            t0, t1, t2 = vec[3] + cx, vec[4] + cy, vec[5] + cz
-            o0 = W[i, 0] * vec[0] + W[i, 3] * vec[1] + W[i, 6] * vec[2]
-            o1 = W[i, 1] * vec[0] + W[i, 4] * vec[1] + W[i, 7] * vec[2]
-            o2 = W[i, 2] * vec[0] + W[i, 5] * vec[1] + W[i, 8] * vec[2]
-            vec[0], vec[1], vec[2] = o0, o1, o2
-            vec[3] = W[i, 0] * t0 + W[i, 3] * t1 + W[i, 6] * t2
-            vec[4] = W[i, 1] * t0 + W[i, 4] * t1 + W[i, 7] * t2
-            vec[5] = W[i, 2] * t0 + W[i, 5] * t1 + W[i, 8] * t2
+        _motion_to_child(W, i, vu, vu)
+        _motion_to_child(W, i, vw, vw)
+        _motion_to_child(W, i, ac, ac)
         ui, wi = u[i], w[i]
         if chain[i, 0] == 0.0:
             vu[2] += ui
@@ -510,15 +608,19 @@ def regressor_two_velocity(chain, q, u, w, acc, gscale, Y):
             A[3, b] = Ka[3, b] + 0.5 * (x1 + x3)
             A[4, b] = Ka[4, b] + 0.5 * (y1 + y3)
             A[5, b] = Ka[5, b] + 0.5 * (z1 + z3)
-        # walk the body's force regressor down to the base
+        # to link-frame parameters, then walk the body's force regressor down to the base
+        L = param_map[i]
         for a in range(6):
             for b in range(10):
-                T[a, b] = A[a, b]
+                acc_ab = 0.0
+                for c in range(10):
+                    acc_ab += A[a, c] * L[c, b]
+                T[a, b] = acc_ab
         j = i
         while True:
             row = 2 if chain[j, 0] == 0.0 else 5
             for b in range(10):
-                Y[j, 10 * i + b] = T[row, b]
+                Y[j, 13 * i + b] = T[row, b]
             if j == 0:
                 break
             for b in range(10):
@@ -626,32 +728,16 @@ def jacobian_dot_world(chain, q, qd, Jd):
 def regressor_link_frames(chain, param_map, q, u, w, acc, Y):
     """Y (n, 13n): Y φ = M(q)acc + V_m(q, u)w + G(q) + F(u), φ per link in its own frame.
 
-    Columns 13i … 13i+9 are link i's inertial parameters in the link frame (the joint-frame
-    regressor times the constant map ``param_map[i]``), 13i+10 its armature (acc_i in row i),
-    13i+11 its viscous and 13i+12 its Coulomb coefficient (u_i and sgn(u_i) in row i).
+    Columns 13i … 13i+9 are link i's inertial parameters in the link frame, 13i+10 its
+    armature (acc_i in row i), 13i+11 its viscous and 13i+12 its Coulomb coefficient (u_i and
+    sgn(u_i) in row i).
     """
     n = chain.shape[0] - 1
     for x in (q, u, w, acc):
         _check(chain, x)
     if Y.shape[0] != n or Y.shape[1] != 13 * n:
         raise ValueError("regressor output has the wrong shape")
-    Yj = np.empty((n, 10 * n))
-    regressor_two_velocity(chain, q, u, w, acc, 1.0, Yj)
-    for row in range(n):
-        for i in range(n):
-            base = 13 * i
-            if row > i:  # body i exerts no torque on joints beyond it
-                for b in range(13):
-                    Y[row, base + b] = 0.0
-                continue
-            for b in range(10):
-                s = 0.0
-                for c in range(10):
-                    s += Yj[row, 10 * i + c] * param_map[i, c, b]
-                Y[row, base + b] = s
-            Y[row, base + 10] = 0.0
-            Y[row, base + 11] = 0.0
-            Y[row, base + 12] = 0.0
+    _regressor_inertial(chain, param_map, q, u, w, acc, Y)
     for i in range(n):
         Y[i, 13 * i + 10] = acc[i]
         Y[i, 13 * i + 11] = u[i]
@@ -685,11 +771,39 @@ def two_velocity(chain, q, qd, v, a, with_friction, tau):
 
 @njit(**_JIT)
 def gravity_torque(chain, q, tau):
-    """tau ← G(q), checked lengths."""
+    """tau ← G(q), checked lengths.
+
+    Newton–Euler with q̇ = q̈ = 0: every body's spatial acceleration is the base's (0, −g)
+    rotated into its frame (no angular part, so no transport term), its force (h × a, m a).
+    """
     _check(chain, q)
     _check(chain, tau)
-    z = np.zeros(q.shape[0])
-    rnea_two_velocity(chain, q, z, z, z, 1.0, tau)
+    n = chain.shape[0] - 1
+    W = np.empty((n, 18))
+    _chain_local(chain, q, W)
+    a0, a1, a2 = -chain[n, 0], -chain[n, 1], -chain[n, 2]
+    for i in range(n):
+        b0 = W[i, 0] * a0 + W[i, 3] * a1 + W[i, 6] * a2
+        b1 = W[i, 1] * a0 + W[i, 4] * a1 + W[i, 7] * a2
+        b2 = W[i, 2] * a0 + W[i, 5] * a1 + W[i, 8] * a2
+        a0, a1, a2 = b0, b1, b2
+        m = chain[i, 13]
+        cx, cy, cz = _cross(chain[i, 14], chain[i, 15], chain[i, 16], a0, a1, a2)
+        W[i, 12], W[i, 13], W[i, 14] = cx, cy, cz
+        W[i, 15], W[i, 16], W[i, 17] = m * a0, m * a1, m * a2
+    for i in range(n - 1, -1, -1):
+        tau[i] = W[i, 14] if chain[i, 0] == 0.0 else W[i, 17]
+        if i > 0:
+            g0 = W[i, 0] * W[i, 15] + W[i, 1] * W[i, 16] + W[i, 2] * W[i, 17]
+            g1 = W[i, 3] * W[i, 15] + W[i, 4] * W[i, 16] + W[i, 5] * W[i, 17]
+            g2 = W[i, 6] * W[i, 15] + W[i, 7] * W[i, 16] + W[i, 8] * W[i, 17]
+            cx, cy, cz = _cross(W[i, 9], W[i, 10], W[i, 11], g0, g1, g2)
+            W[i - 1, 12] += W[i, 0] * W[i, 12] + W[i, 1] * W[i, 13] + W[i, 2] * W[i, 14] + cx
+            W[i - 1, 13] += W[i, 3] * W[i, 12] + W[i, 4] * W[i, 13] + W[i, 5] * W[i, 14] + cy
+            W[i - 1, 14] += W[i, 6] * W[i, 12] + W[i, 7] * W[i, 13] + W[i, 8] * W[i, 14] + cz
+            W[i - 1, 15] += g0
+            W[i - 1, 16] += g1
+            W[i - 1, 17] += g2
 
 
 @njit(**_JIT)

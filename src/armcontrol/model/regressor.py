@@ -22,7 +22,7 @@ import numpy as np
 import scipy.linalg
 
 from . import kernels as _k
-from .dynamics import _call
+from .dynamics import _REFUSED, _vec
 from .link import ModelError
 from .robot import PARAMETERS_PER_LINK, Robot
 from .spatial import PARAMETER_NAMES, body_from_parameters, parameters_from_body
@@ -33,18 +33,24 @@ def regressor(robot: Robot, q, qd, v, a) -> np.ndarray:
 
     Friction columns use the measured velocity q̇, as in :func:`dynamics.two_velocity`.
     """
+    k = robot.kin
     Y = np.empty((robot.n, PARAMETERS_PER_LINK * robot.n))
-    return _call(
-        _k.regressor_link_frames,
-        robot,
+    if all(type(x) is np.ndarray for x in (q, qd, v, a)):
+        try:
+            _k.regressor_link_frames(k.chain, k.param_map, q, qd, v, a, Y)
+            return Y
+        except _REFUSED:
+            pass
+    _k.regressor_link_frames(
+        k.chain,
+        k.param_map,
+        _vec(robot, q, "q"),
+        _vec(robot, qd, "qd"),
+        _vec(robot, v, "v"),
+        _vec(robot, a, "a"),
         Y,
-        q,
-        qd,
-        v,
-        a,
-        names=("q", "qd", "v", "a"),
-        model=(robot.kin.param_map,),
     )
+    return Y
 
 
 def regressor_desired(robot: Robot, q_d, qd_d, qdd_d) -> np.ndarray:

@@ -86,6 +86,7 @@ class Robot:
     tool: np.ndarray = field(default_factory=lambda: np.eye(4))
     name: str = "robot"
     source: str = ""
+    n: int = field(init=False, repr=False)
 
     def __post_init__(self):
         links = tuple(self.links)
@@ -95,6 +96,7 @@ class Robot:
             if not isinstance(link, Link):
                 raise ModelError(f"link {i + 1}: must be a Link, got {type(link).__name__}")
         object.__setattr__(self, "links", links)
+        object.__setattr__(self, "n", len(links))  # plain attribute: read on every call
         if self.convention not in CONVENTIONS:
             raise ModelError(
                 f"robot: convention must be one of {CONVENTIONS}, got {self.convention!r}"
@@ -135,11 +137,6 @@ class Robot:
         return cls(links=tuple(links), **robot_fields)
 
     # --- shape -------------------------------------------------------------------------------
-    @property
-    def n(self) -> int:
-        """Number of joints."""
-        return len(self.links)
-
     @property
     def joint_types(self) -> str:
         """E.g. ``"RRP"``."""
