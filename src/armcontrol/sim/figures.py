@@ -1,0 +1,241 @@
+"""matplotlib figures of a :class:`~armcontrol.sim.result.Result`.
+
+Each function returns a :class:`matplotlib.figure.Figure` and, given ``path``, writes it (PNG,
+or any format matplotlib infers from the suffix). Figures are built as plain ``Figure`` objects
+rendered by the Agg canvas: no pyplot state, no window, safe in batch jobs and on servers.
+matplotlib is imported inside the functions so that ``import armcontrol`` stays fast.
+
+A partial result (``SimulationError.result`` of a diverged run) plots like any other; its
+status is in the title.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .result import Result
+
+#: Legends list at most this many entries (a controller may have hundreds of states).
+MAX_LEGEND = 12
+
+
+def _figure(rows: int = 1, cols: int = 1, *, height: float = 2.2, width: float = 8.0, **kw):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width, max(3.0, height * rows)), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(rows, cols, squeeze=False, **kw) if rows * cols else None
+    return fig, axes
+
+
+def _joint_grid(n: int):
+    """One axes per joint: a single column up to 3 joints, two columns beyond."""
+    cols = 1 if n <= 3 else 2
+    rows = math.ceil(n / cols)
+    fig, axes = _figure(rows, cols, sharex=True)
+    flat = list(axes.flat)
+    for ax in flat[n:]:
+        ax.remove()
+    for c in range(min(cols, n)):
+        bottom = flat[max(i for i in range(n) if i % cols == c)]
+        bottom.set_xlabel("t [s]")
+        bottom.tick_params(labelbottom=True)
+    return fig, flat[:n]
+
+
+def _units(robot, n: int, kind: str) -> list[str]:
+    """Per-joint unit of a position ("q") or torque ("tau") given the joint types."""
+    if robot is None:
+        return ["rad or m" if kind == "q" else "N m or N"] * n
+    if robot.n != n:
+        raise ValueError(f"robot {robot.name!r} has {robot.n} joints, the result {n}")
+    pos = {"R": "rad", "P": "m"}
+    tau = {"R": "N m", "P": "N"}
+    return [(pos if kind == "q" else tau)[link.joint] for link in robot.links]
+
+
+def _title(result: Result, what: str) -> str:
+    info = result.info
+    name = info.get("controller")
+    status = info.get("status", "")
+    head = f"{what} — {name}" if name else what
+    return head if status in ("", "completed") else f"{head} ({status})"
+
+
+def _check(result: Result) -> int:
+    if not isinstance(result, Result):
+        raise TypeError(f"result must be an armcontrol.sim.Result, got {type(result).__name__}")
+    if len(result) == 0:
+        raise ValueError("result has no samples to plot")
+    return result.q.shape[1]
+
+
+def _finish(fig, path, dpi: int):
+    if path is not None:
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(path, dpi=dpi)
+    return fig
+
+
+def joint_tracking(result: Result, robot=None, *, path=None, dpi: int = 120):
+    """q_i(t) and q_d,i(t), one axes per joint (2 lines each: actual, reference)."""
+    n = _check(result)
+    fig, axes = _joint_grid(n)
+    units = _units(robot, n, "q")
+    for i, ax in enumerate(axes):
+        ax.plot(result.t, result.q[:, i], label="q (actual)")
+        ax.plot(result.t, result.q_ref[:, i], "--", label="q_d (reference)")
+        ax.set_ylabel(f"q{i + 1} [{units[i]}]")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(loc="best", fontsize="small")
+    fig.suptitle(_title(result, "joint tracking"))
+    return _finish(fig, path, dpi)
+
+
+def tracking_errors(result: Result, robot=None, *, log: bool = False, path=None, dpi: int = 120):
+    """e_i = q_d,i − q_i (4.29) against t, all joints in one axes (one line per joint).
+
+    With ``log=True`` the axes show |e_i| on a logarithmic scale (exact zeros are left out).
+    """
+    n = _check(result)
+    fig, axes = _figure(1, 1, height=4.0)
+    ax = axes[0, 0]
+    units = set(_units(robot, n, "q"))
+    e = result.error
+    for i in range(n):
+        ax.plot(result.t, np.abs(e[:, i]) if log else e[:, i], label=f"joint {i + 1}")
+    if log and np.any(np.abs(e[np.isfinite(e)]) > 0):
+        ax.set_yscale("log")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel(("|e|" if log else "e = q_d − q") + f" [{' / '.join(sorted(units))}]")
+    ax.grid(True, which="both" if log else "major", alpha=0.3)
+    if n <= MAX_LEGEND:
+        ax.legend(loc="best", fontsize="small", ncols=2 if n > 3 else 1)
+    fig.suptitle(_title(result, "tracking error"))
+    return _finish(fig, path, dpi)
+
+
+def torques(result: Result, robot=None, *, path=None, dpi: int = 120):
+    """Applied torque τ_i(t) (held over each sample period), one axes per joint.
+
+    Where the commanded torque differs from the applied one (saturation, rate limit, delay),
+    it is drawn too, dashed: 2 lines per joint then, 1 otherwise.
+    """
+    n = _check(result)
+    fig, axes = _joint_grid(n)
+    units = _units(robot, n, "tau")
+    u, c = result.torque, result.torque_commanded
+    differs = not np.array_equal(u, c, equal_nan=True)
+    for i, ax in enumerate(axes):
+        ax.step(result.t, u[:, i], where="post", label="applied")
+        if differs:
+            ax.step(result.t, c[:, i], "--", where="post", label="commanded", alpha=0.8)
+        ax.set_ylabel(f"τ{i + 1} [{units[i]}]")
+        ax.grid(True, alpha=0.3)
+    if differs:
+        axes[0].legend(loc="best", fontsize="small")
+    fig.suptitle(_title(result, "joint torques"))
+    return _finish(fig, path, dpi)
+
+
+def controller_states(result: Result, *, names=None, path=None, dpi: int = 120):
+    """The controller's internal state (e.g. parameter estimates θ̂) against t, one axes.
+
+    Lines are labelled with ``result.state_names``; ``names`` selects a subset by name.
+    Raises ValueError when the controller has no internal state.
+    """
+    _check(result)
+    z = result.controller_state
+    labels = list(result.state_names) or [f"z{j}" for j in range(z.shape[1])]
+    if len(labels) != z.shape[1]:
+        raise ValueError(f"result has {z.shape[1]} controller states but {len(labels)} state_names")
+    if z.shape[1] == 0:
+        raise ValueError("the controller has no internal state to plot")
+    if names is None:
+        index = list(range(z.shape[1]))
+    else:
+        unknown = [name for name in names if name not in labels]
+        if unknown:
+            raise ValueError(f"unknown state names {unknown}; the result has {labels}")
+        index = [labels.index(name) for name in names]
+    fig, axes = _figure(1, 1, height=4.0)
+    ax = axes[0, 0]
+    for j in index:
+        ax.plot(result.t, z[:, j], label=labels[j])
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("internal state")
+    ax.grid(True, alpha=0.3)
+    if len(index) <= MAX_LEGEND:
+        ax.legend(loc="best", fontsize="small", ncols=2 if len(index) > 4 else 1)
+    fig.suptitle(_title(result, "controller internal state"))
+    return _finish(fig, path, dpi)
+
+
+def end_effector_path(result: Result, robot, *, path=None, dpi: int = 120):
+    """The tool-point path in 3-D, actual against reference (fkine(q) and fkine(q_d)).
+
+    Two lines (actual, reference) and a marker at the start of each; equal axis scales.
+    """
+    n = _check(result)
+    if robot.n != n:
+        raise ValueError(f"robot {robot.name!r} has {robot.n} joints, the result {n}")
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    p = result.end_effector(robot)[:, :3, 3]
+    p_ref = result.end_effector_reference(robot)[:, :3, 3]
+    fig = Figure(figsize=(7.0, 6.0), layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(p[:, 0], p[:, 1], p[:, 2], label="actual")
+    ax.plot(p_ref[:, 0], p_ref[:, 1], p_ref[:, 2], "--", label="reference")
+    ax.scatter(*p[0], marker="o", color="C0")
+    ax.scatter(*p_ref[0], marker="x", color="C1")
+    both = np.vstack([p, p_ref])
+    both = both[np.all(np.isfinite(both), axis=1)]
+    if both.size:
+        lo, hi = both.min(axis=0), both.max(axis=0)
+        span = max(float(np.max(hi - lo)), 1e-6)
+        mid = 0.5 * (lo + hi)
+        ax.set_xlim(mid[0] - span / 2, mid[0] + span / 2)
+        ax.set_ylim(mid[1] - span / 2, mid[1] + span / 2)
+        ax.set_zlim(mid[2] - span / 2, mid[2] + span / 2)
+    ax.set_box_aspect((1, 1, 1))
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.legend(loc="upper left", fontsize="small")
+    fig.suptitle(_title(result, f"end-effector path ({robot.name})"))
+    return _finish(fig, path, dpi)
+
+
+def save_all(result: Result, folder, robot=None, *, dpi: int = 120) -> list[Path]:
+    """Write every figure that applies to ``result`` as PNG files in ``folder``.
+
+    tracking.png, errors.png (log scale), torques.png, states.png (if the controller has an
+    internal state) and end_effector.png (if ``robot`` is given). Returns the paths written.
+    """
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    jobs = [
+        ("tracking.png", lambda p: joint_tracking(result, robot, path=p, dpi=dpi)),
+        ("errors.png", lambda p: tracking_errors(result, robot, log=True, path=p, dpi=dpi)),
+        ("torques.png", lambda p: torques(result, robot, path=p, dpi=dpi)),
+    ]
+    if result.controller_state.shape[1] > 0:
+        jobs.append(("states.png", lambda p: controller_states(result, path=p, dpi=dpi)))
+    if robot is not None:
+        jobs.append(
+            ("end_effector.png", lambda p: end_effector_path(result, robot, path=p, dpi=dpi))
+        )
+    paths = []
+    for name, make in jobs:
+        path = folder / name
+        make(path)
+        paths.append(path)
+    return paths
