@@ -1,0 +1,463 @@
+"""The digital closed loop of :mod:`armcontrol.sim.simulate`, compiled whole (numba).
+
+For a built-in controller that offers ``compiled_law()`` (PD, computed-torque PD) driving a
+:class:`~armcontrol.sim.plant.RigidArm` without ``extra_torque``, one compiled function runs
+every sample of app. B's loop in the Python loop's order: sensors (quantization, seeded noise,
+measured or filtered-difference velocity, ch. 1 §1.4.2), the control law once per sample,
+delay, rate limit and saturation, zero-order hold, and ``substeps`` RK4 steps of
+M(q)q̈ + V_m q̇ + G + F + τ_d = u with forward dynamics by the articulated-body algorithm
+(:mod:`armcontrol.model.articulated_body`). It writes the same arrays as the Python loop.
+
+What stays in Python, done once per chunk of samples so the results are the Python loop's:
+the reference (q_d, q̇_d, q̈_d) sampled at the sample instants, the noise drawn from the same
+seeded stream in the same order, the disturbance sampled at the RK4 stage times, and progress
+callbacks.
+
+The laws, with e = q_d − p, ė = q̇_d − v (p, v the measurements):
+PD τ = K_p e + K_v ė (§4.4); computed torque τ = M̂(p)(q̈_d + K_v ė + K_p e) + V̂_m(p, v)v + Ĝ(p)
++ F̂(v) (4.32)–(4.37), in one Newton–Euler pass of the controller's model.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ..model import kernels as _mk
+from ..model.articulated_body import WORKSPACE_WIDTH
+from ..trajectory.sinusoid import Sinusoid
+from .actuation import Actuation
+from .kernels import _rigid_rate
+from .plant import RigidArm
+from .result import Result
+from .sensors import Sensors
+
+_JIT = dict(cache=True, nogil=True)
+
+#: Law codes of the compiled loop, by the kind ``compiled_law()`` names.
+KINDS = {"pd": 0, "computed_torque": 1}
+_CHUNK = 1000  # samples per compiled call when progress or a disturbance needs Python
+
+# status codes of _run_samples
+_OK, _TORQUE_NOT_FINITE, _DIVERGED = 0, 1, 2
+
+
+def unsupported(plant, controller, method: str, sensors: Sensors, actuation: Actuation):
+    """None when the compiled loop can run this job, else the reason it cannot (a phrase)."""
+    if method != "rk4":
+        return f"method {method!r} is not the fixed-step RK4"
+    if type(plant) is not RigidArm:
+        return f"the plant is a {type(plant).__name__}, not a RigidArm"
+    if not plant.compiled:
+        return "the plant has an extra_torque (a Python function)"
+    get_law = getattr(controller, "compiled_law", None)
+    law = get_law() if callable(get_law) else None
+    if law is None:
+        return f"{type(controller).__name__} offers no compiled law"
+    kind, kp, kv, model_chain = law
+    if kind not in KINDS:
+        return f"{type(controller).__name__}'s law {kind!r} is not one the loop knows"
+    if controller.state_size() != 0 or getattr(controller, "reference_order", 0) != 0:
+        return f"{type(controller).__name__} has an internal state or needs higher derivatives"
+    n = plant.n
+    if np.shape(kp) != (n, n) or np.shape(kv) != (n, n):
+        return f"the controller's gains are not {n}×{n} for this {n}-joint plant"
+    if model_chain is not None and np.shape(model_chain)[0] != n + 1:
+        return f"the controller's model does not have the plant's {n} joints"
+    return None
+
+
+def run_compiled(
+    plant: RigidArm,
+    controller,
+    reference,
+    duration: float,
+    x0: np.ndarray,
+    T: float,
+    substeps: int,
+    sensors: Sensors,
+    actuation: Actuation,
+    bound: float,
+    progress=None,
+) -> Result:
+    """The digital-mode run of ``simulate`` in compiled code (check :func:`unsupported` first).
+
+    Raises :class:`~armcontrol.sim.simulate.SimulationError` with the partial result, with the
+    same message, when the torque is not finite or the state diverges.
+    """
+    from .simulate import SimulationError, _diverged
+
+    N = int(round(duration / T))
+    if abs(N * T - duration) > 1e-9 * duration:
+        raise ValueError(f"duration {duration} s is not a whole number of periods T = {T} s")
+    n = plant.n
+    m = x0.size
+    kind, kp, kv, model_chain = controller.compiled_law()
+    kp = np.ascontiguousarray(kp, dtype=float)
+    kv = np.ascontiguousarray(kv, dtype=float)
+    model_chain = np.zeros((n + 1, _mk.CHAIN_WIDTH)) if model_chain is None else model_chain
+    # the controller's initial state (empty) is asked for as the Python loop asks for it
+    ref0 = reference(0.0)
+    z0 = np.asarray(controller.initial_state(0.0, _first_measurement(x0, n), ref0), dtype=float)
+    if z0.size:
+        raise ValueError(f"{type(controller).__name__} has an internal state; use compiled=False")
+
+    step = sensors.step or 0.0
+    velocity_mode = 0 if sensors.velocity == "measured" else 1
+    draws_position = bool(sensors.position_noise)
+    draws_velocity = velocity_mode == 0 and bool(sensors.velocity_noise)
+    rng = np.random.default_rng(sensors.seed)
+    limit = _per_joint(actuation.torque_limit, n, "actuation.torque_limit")
+    rate = _per_joint(actuation.rate_limit, n, "actuation.rate_limit")
+    rate_step = rate * T if rate is not None else np.zeros(n)
+
+    rows = N + 1
+    out = {
+        "t": np.empty(rows),
+        "state": np.empty((rows, m)),
+        "q": np.empty((rows, n)),
+        "qd": np.empty((rows, n)),
+        "q_measured": np.empty((rows, n)),
+        "qd_measured": np.empty((rows, n)),
+        "q_ref": np.empty((rows, n)),
+        "qd_ref": np.empty((rows, n)),
+        "qdd_ref": np.empty((rows, n)),
+        "torque": np.empty((rows, n)),
+        "torque_commanded": np.empty((rows, n)),
+    }
+    info = dict(
+        mode="digital",
+        period=T,
+        substeps=substeps,
+        method="rk4",
+        duration=duration,
+        controller=type(controller).__name__,
+        delay=actuation.delay,
+        torque_limit=actuation.torque_limit,
+        rate_limit=actuation.rate_limit,
+        sensors=repr(sensors),
+        status="completed",
+    )
+    h = T / substeps
+    stage_offsets = 0.5 * h * np.arange(2 * substeps + 1)
+    no_noise = np.zeros((1, n))
+    no_disturbance = np.zeros((1, 1, n))
+    x = np.array(x0, dtype=float)
+    x_new = np.empty(m)
+    work = np.empty((n + 1, WORKSPACE_WIDTH))
+    chunk = rows if (progress is None and plant.disturbance is None) else _CHUNK
+    for k0 in range(0, rows, chunk):
+        k1 = min(rows, k0 + chunk)
+        times = np.arange(k0, k1) * T
+        q_d, qd_d, qdd_d = _sample_reference(reference, times, n)
+        pos_noise = vel_noise = no_noise
+        if draws_position or draws_velocity:
+            draws = rng.standard_normal((k1 - k0, n * (draws_position + draws_velocity)))
+            if draws_position:
+                pos_noise = np.ascontiguousarray(draws[:, :n])
+            if draws_velocity:
+                vel_noise = np.ascontiguousarray(draws[:, n * draws_position :])
+        dist = no_disturbance
+        if plant.disturbance is not None:
+            dist = _sample_disturbance(plant, times[: min(k1, N) - k0], stage_offsets, n)
+        status, k = _run_samples(
+            k0,
+            k1,
+            N,
+            T,
+            h,
+            substeps,
+            x,
+            x_new,
+            plant.robot.kin.chain,
+            KINDS[kind],
+            kp,
+            kv,
+            model_chain,
+            q_d,
+            qd_d,
+            qdd_d,
+            pos_noise,
+            float(sensors.position_noise),
+            vel_noise,
+            float(sensors.velocity_noise) if draws_velocity else 0.0,
+            dist,
+            step,
+            velocity_mode,
+            float(sensors.filter_alpha),
+            limit if limit is not None else np.zeros(n),
+            limit is not None,
+            rate_step,
+            rate is not None,
+            int(actuation.delay),
+            float(bound),
+            out["t"],
+            out["state"],
+            out["q"],
+            out["qd"],
+            out["q_measured"],
+            out["qd_measured"],
+            out["q_ref"],
+            out["qd_ref"],
+            out["qdd_ref"],
+            out["torque"],
+            out["torque_commanded"],
+            work,
+        )
+        done = k if status == _TORQUE_NOT_FINITE else (k + 1 if status == _DIVERGED else k1)
+        if progress is not None:
+            for j in range(k0, done):
+                progress(j, N)
+        if status == _TORQUE_NOT_FINITE:
+            t = k * T
+            info["status"] = f"stopped at t = {t:.6g} s: the controller's torque is not finite"
+            raise SimulationError(
+                f"simulation stopped at t = {t:.6g} s (sample {k}): the "
+                "controller returned a torque that is NaN or infinite: "
+                f"{out['torque_commanded'][k]}",
+                _result(out, k + 1, controller, info),
+            )
+        if status == _DIVERGED:
+            t = k * T
+            why = _diverged(x_new, bound)
+            info["status"] = f"stopped at t = {t + T:.6g} s: {why}"
+            raise SimulationError(
+                f"simulation stopped at t = {t + T:.6g} s (after sample {k}): {why}; "
+                f"the result holds the {k + 1} samples before it",
+                _result(out, k + 1, controller, info),
+            )
+    return _result(out, rows, controller, info)
+
+
+def _first_measurement(x0, n):
+    from ..control.base import Measurement
+
+    return Measurement(q=x0[:n].copy(), qd=x0[n : 2 * n].copy())
+
+
+def _result(out, count, controller, info) -> Result:
+    arrays = {name: a[:count] for name, a in out.items()}
+    arrays["controller_state"] = np.zeros((count, 0))
+    return Result(**arrays, state_names=list(controller.state_names()), info=info)
+
+
+def _per_joint(value, n, name):
+    if value is None:
+        return None
+    a = np.broadcast_to(np.asarray(value, dtype=float), (n,))
+    return np.ascontiguousarray(a)
+
+
+def _sample_reference(reference, times, n):
+    """q_d, q̇_d, q̈_d at ``times`` (rows): vectorised for a Sinusoid, else one call per time."""
+    if type(reference) is Sinusoid:
+        tt = times[:, None]
+        arrays = [reference.derivative(tt, j) for j in range(3)]
+    else:
+        samples = [reference(t) for t in times]
+        arrays = [
+            np.array([getattr(r, f) for r in samples], dtype=float) for f in ("q", "qd", "qdd")
+        ]
+    for name, a in zip(("q", "qd", "qdd"), arrays, strict=True):
+        if a.shape != (times.size, n):
+            raise ValueError(f"the reference's {name} must have {n} entries, got {a.shape[1:]}")
+    return tuple(np.ascontiguousarray(a, dtype=float) for a in arrays)
+
+
+def _sample_disturbance(plant, times, offsets, n):
+    """τ_d at every sample's RK4 stage times t_k + j·h/2 (as RigidArm.advance samples it)."""
+    out = np.empty((max(times.size, 1), offsets.size, n))
+    for r, t in enumerate(times):
+        stage = t + offsets
+        d = np.asarray(plant.disturbance(stage), dtype=float)
+        if d.shape != (stage.size, n):
+            raise ValueError(f"disturbance(t) must return shape (len(t), {n}), got {d.shape}")
+        out[r] = d
+    return out
+
+
+@njit(**_JIT)
+def _law(kind, kp, kv, model_chain, p, v, qd_r, qdd_r, qr, e, ed, acc, tau):
+    n = p.shape[0]
+    for i in range(n):
+        e[i] = qr[i] - p[i]
+        ed[i] = qd_r[i] - v[i]
+    if kind == 0:
+        for i in range(n):
+            s1 = 0.0
+            s2 = 0.0
+            for j in range(n):
+                s1 += kp[i, j] * e[j]
+                s2 += kv[i, j] * ed[j]
+            tau[i] = s1 + s2
+    else:
+        for i in range(n):
+            s1 = 0.0
+            s2 = 0.0
+            for j in range(n):
+                s1 += kv[i, j] * ed[j]
+                s2 += kp[i, j] * e[j]
+            acc[i] = qdd_r[i] + s1 + s2
+        _mk.rnea_two_velocity(model_chain, p, v, v, acc, 1.0, tau)
+        _mk.friction(model_chain, v, tau)
+
+
+@njit(**_JIT)
+def _run_samples(
+    k0,
+    k1,
+    N,
+    T,
+    h,
+    substeps,
+    x,
+    x_new,
+    chain,
+    kind,
+    kp,
+    kv,
+    model_chain,
+    q_d,
+    qd_d,
+    qdd_d,
+    pos_noise,
+    pos_sigma,
+    vel_noise,
+    vel_sigma,
+    dist,
+    step,
+    velocity_mode,
+    alpha,
+    limit,
+    has_limit,
+    rate_step,
+    has_rate,
+    delay,
+    bound,
+    t_out,
+    state,
+    q_out,
+    qd_out,
+    qm,
+    qdm,
+    qr,
+    qdr,
+    qddr,
+    torque,
+    torque_cmd,
+    work,
+):
+    """Samples k0 … k1−1 of the digital loop; x holds the plant state at t_k0 (in and out).
+
+    Returns (status, k): (0, k1) when all ran, (1, k) when the torque at sample k is not
+    finite, (2, k) when the state after sample k (left in ``x_new``) is NaN/Inf or beyond
+    ``bound``. The velocity filter, the delay line and the rate limit read their past from
+    the output arrays, so consecutive calls continue one run.
+    """
+    m = x.shape[0]
+    n = chain.shape[0] - 1
+    p = np.empty(n)
+    v = np.empty(n)
+    e = np.empty(n)
+    ed = np.empty(n)
+    acc = np.empty(n)
+    u_cmd = np.empty(n)
+    u = np.empty(n)
+    tau = np.empty(n)
+    qdd = np.empty(n)
+    k1s = np.empty(m)
+    k2s = np.empty(m)
+    k3s = np.empty(m)
+    k4s = np.empty(m)
+    xs = np.empty(m)
+    varying = dist.shape[1] > 1
+    for k in range(k0, k1):
+        r = k - k0
+        # 1. sensors: quantize, add noise, velocity measured or by filtered backward difference
+        for i in range(n):
+            pi = x[i]
+            if step > 0.0:
+                pi = step * np.rint(pi / step)
+            if pos_sigma != 0.0:
+                pi = pi + pos_sigma * pos_noise[r, i]
+            p[i] = pi
+        for i in range(n):
+            if velocity_mode == 0:
+                vi = x[n + i]
+                if vel_sigma != 0.0:
+                    vi = vi + vel_sigma * vel_noise[r, i]
+            elif k == 0:
+                vi = 0.0
+            else:
+                vi = ((p[i] - qm[k - 1, i]) / T + alpha * qdm[k - 1, i]) / (1.0 + alpha)
+            v[i] = vi
+        # 2. the control law, once per sample
+        _law(kind, kp, kv, model_chain, p, v, qd_d[r], qdd_d[r], q_d[r], e, ed, acc, u_cmd)
+        # 3. delay, rate limit, saturation
+        for i in range(n):
+            if delay == 0:
+                ui = u_cmd[i]
+            elif k >= delay:
+                ui = torque_cmd[k - delay, i]
+            else:
+                ui = 0.0
+            if has_rate:
+                prev = torque[k - 1, i] if k > 0 else 0.0
+                d = ui - prev
+                if d < -rate_step[i]:
+                    d = -rate_step[i]
+                elif d > rate_step[i]:
+                    d = rate_step[i]
+                ui = prev + d
+            if has_limit:
+                if ui < -limit[i]:
+                    ui = -limit[i]
+                elif ui > limit[i]:
+                    ui = limit[i]
+            u[i] = ui
+        # log the sample
+        t_out[k] = k * T
+        for i in range(m):
+            state[k, i] = x[i]
+        for i in range(n):
+            q_out[k, i] = x[i]
+            qd_out[k, i] = x[n + i]
+            qm[k, i] = p[i]
+            qdm[k, i] = v[i]
+            qr[k, i] = q_d[r, i]
+            qdr[k, i] = qd_d[r, i]
+            qddr[k, i] = qdd_d[r, i]
+            torque[k, i] = u[i]
+            torque_cmd[k, i] = u_cmd[i]
+        for i in range(n):
+            if not np.isfinite(u[i]):
+                return 1, k
+        if k == N:
+            return 0, k1
+        # 5. the plant over one period: RK4 with T_R = T/substeps, u held (as kernels.rk4_rigid)
+        for i in range(m):
+            x_new[i] = x[i]
+        dr = r if varying else 0
+        for s in range(substeps):
+            j = 2 * s if varying else 0
+            jm = j + 1 if varying else 0
+            je = j + 2 if varying else 0
+            _rigid_rate(chain, x_new, u, dist[dr, j], k1s, tau, qdd, work)
+            for i in range(m):
+                xs[i] = x_new[i] + 0.5 * h * k1s[i]
+            _rigid_rate(chain, xs, u, dist[dr, jm], k2s, tau, qdd, work)
+            for i in range(m):
+                xs[i] = x_new[i] + 0.5 * h * k2s[i]
+            _rigid_rate(chain, xs, u, dist[dr, jm], k3s, tau, qdd, work)
+            for i in range(m):
+                xs[i] = x_new[i] + h * k3s[i]
+            _rigid_rate(chain, xs, u, dist[dr, je], k4s, tau, qdd, work)
+            for i in range(m):
+                x_new[i] += (h / 6.0) * (k1s[i] + 2.0 * k2s[i] + 2.0 * k3s[i] + k4s[i])
+        for i in range(m):
+            xi = x_new[i]
+            if not np.isfinite(xi) or abs(xi) > bound:
+                return 2, k
+        for i in range(m):
+            x[i] = x_new[i]
+    return 0, k1
