@@ -37,6 +37,7 @@ def both(plant, controller, reference, duration, calls, **kw):
     assert len(calls) == before
     b = simulate(plant, controller, reference, duration, **kw)
     assert len(calls) == before + 1
+    assert (a.info["loop"], b.info["loop"]) == ("python", "compiled")
     return a, b
 
 
@@ -48,7 +49,9 @@ def assert_same(a, b, tol=1e-12):
         if x.size:
             scale = max(1.0, float(np.nanmax(np.abs(x), initial=0.0)))
             np.testing.assert_allclose(x, y, rtol=0, atol=tol * scale, equal_nan=True, err_msg=name)
-    assert a.info == b.info
+    assert {k: v for k, v in a.info.items() if k != "loop"} == {
+        k: v for k, v in b.info.items() if k != "loop"
+    }
     assert a.state_names == b.state_names
 
 

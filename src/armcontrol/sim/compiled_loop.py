@@ -136,6 +136,7 @@ def run_compiled(
         torque_limit=actuation.torque_limit,
         rate_limit=actuation.rate_limit,
         sensors=repr(sensors),
+        loop="compiled",
         status="completed",
     )
     h = T / substeps

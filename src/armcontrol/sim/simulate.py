@@ -272,6 +272,7 @@ def _digital(
         torque_limit=actuation.torque_limit,
         rate_limit=actuation.rate_limit,
         sensors=repr(sensors),
+        loop="python",
         status="completed",
     )
     pending: deque = deque()
