@@ -12,9 +12,9 @@ from armcontrol.model.arms.puma560 import nominal_configuration, puma560
 from armcontrol.model.articulated_body import (
     aba,
     aba_in,
-    articulated_body_forward_dynamics,
     workspace,
 )
+from armcontrol.model.dynamics import forward_dynamics_crba
 
 from arms_for_tests import random_arm, random_state
 from oracles import to_pinocchio
@@ -52,8 +52,8 @@ def test_equals_crba_cholesky_and_pinocchio_aba(name, seed):
     assert any(L.viscous > 0 and L.coulomb > 0 for L in robot.links)
     q, qd, _ = random_state(robot, seed)
     tau = np.random.default_rng(100 + seed).uniform(-20, 20, robot.n)
-    qdd = articulated_body_forward_dynamics(robot, q, qd, tau)
-    assert rel_err(qdd, forward_dynamics(robot, q, qd, tau)) < RTOL
+    qdd = forward_dynamics(robot, q, qd, tau)
+    assert rel_err(qdd, forward_dynamics_crba(robot, q, qd, tau)) < RTOL
     model = to_pinocchio(robot)
     model.armature = np.array([L.armature for L in robot.links])
     data = model.createData()
@@ -66,9 +66,9 @@ def test_puma_at_the_nominal_pose_at_rest_falls_as_crba_says():
     robot = puma560(friction=False)
     q = nominal_configuration()
     z = np.zeros(6)
-    qdd = articulated_body_forward_dynamics(robot, q, z, z)
+    qdd = forward_dynamics(robot, q, z, z)
     assert np.max(np.abs(qdd)) > 1.0  # gravity acts: not a trivially zero answer
-    assert rel_err(qdd, forward_dynamics(robot, q, z, z)) < RTOL
+    assert rel_err(qdd, forward_dynamics_crba(robot, q, z, z)) < RTOL
 
 
 @given(st.integers(0, 10_000), st.integers(1, 7), st.integers(0, 10_000))
@@ -77,14 +77,14 @@ def test_inverts_inverse_dynamics(arm_seed, n, state_seed):
     robot = _with_armature(random_arm(arm_seed, n=n, joints=joints, friction=True), arm_seed)
     q, qd, qdd = random_state(robot, state_seed)
     tau = inverse_dynamics(robot, q, qd, qdd)
-    assert rel_err(articulated_body_forward_dynamics(robot, q, qd, tau), qdd) < 1e-8
+    assert rel_err(forward_dynamics(robot, q, qd, tau), qdd) < 1e-8
 
 
 def test_workspace_contents_do_not_matter():
     robot = _with_armature(random_arm(5, friction=True), 5)
     q, qd, _ = random_state(robot, 5)
     tau = np.linspace(-3, 3, robot.n)
-    expected = articulated_body_forward_dynamics(robot, q, qd, tau)
+    expected = forward_dynamics_crba(robot, q, qd, tau)
     W = workspace(robot.n)
     for fill in (np.nan, 1e300, -7.0):
         W.fill(fill)
@@ -112,7 +112,7 @@ def test_single_joint_pendulum_by_hand():
     robot = Robot(links=(link,), convention="modified", gravity=(0.0, -9.81, 0.0))
     q = np.array([0.4])
     tau = np.array([1.5])
-    qdd = articulated_body_forward_dynamics(robot, q, np.zeros(1), tau)
+    qdd = forward_dynamics(robot, q, np.zeros(1), tau)
     expected = (tau[0] - m * 9.81 * l * np.cos(q[0])) / (izz + m * l * l + arm)
     assert qdd[0] == pytest.approx(expected, rel=1e-13)
 
@@ -120,7 +120,7 @@ def test_single_joint_pendulum_by_hand():
 def test_wrong_lengths_are_refused():
     robot = puma560()
     with pytest.raises(ValueError, match="qd must have shape"):
-        articulated_body_forward_dynamics(robot, np.zeros(6), np.zeros(5), np.zeros(6))
+        forward_dynamics(robot, np.zeros(6), np.zeros(5), np.zeros(6))
     with pytest.raises(ValueError, match="wrong length"):
         aba(robot.kin.chain, np.zeros(6), np.zeros(6), np.zeros(7), np.empty(6))
 

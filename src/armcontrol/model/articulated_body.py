@@ -29,7 +29,7 @@ import numpy as np
 from numba import njit
 
 from . import kernels as _k
-from .robot import Robot
+from .kernels import _cross
 
 _JIT = dict(cache=True, fastmath=False, nogil=True)
 
@@ -42,11 +42,6 @@ _V, _C, _IA, _PA, _U, _DINV, _UU, _A = 12, 18, 24, 60, 66, 72, 73, 74
 def workspace(n: int) -> np.ndarray:
     """The one buffer :func:`aba_in` needs for an n-joint chain, shape (n + 1, 80)."""
     return np.empty((n + 1, WORKSPACE_WIDTH))
-
-
-@njit(inline="always")
-def _cross(ax, ay, az, bx, by, bz):
-    return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
 
 
 @njit(**_JIT)
@@ -279,20 +274,3 @@ def aba(chain, q, qd, tau, qdd):
     n = chain.shape[0] - 1
     W = np.empty((n + 1, WORKSPACE_WIDTH))
     aba_in(chain, q, qd, tau, qdd, W)
-
-
-def articulated_body_forward_dynamics(robot: Robot, q, qd, tau) -> np.ndarray:
-    """q̈ = M(q)⁻¹(τ − V_m q̇ − G − F)  (3.211) in O(n), by the articulated-body algorithm.
-
-    The same function as :func:`armcontrol.model.forward_dynamics` (CRBA and Cholesky), computed
-    without forming M.
-    """
-    arrays = []
-    for name, x in (("q", q), ("qd", qd), ("tau", tau)):
-        a = np.ascontiguousarray(x, dtype=np.float64)
-        if a.shape != (robot.n,):
-            raise ValueError(f"{name} must have shape ({robot.n},) for {robot.name}, got {a.shape}")
-        arrays.append(a)
-    out = np.empty(robot.n)
-    aba(robot.kin.chain, *arrays, out)
-    return out

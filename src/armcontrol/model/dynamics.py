@@ -12,6 +12,7 @@ import numpy as np
 from numba.core.errors import NumbaError
 
 from . import kernels as _k
+from .articulated_body import aba as _aba
 from .robot import Robot
 
 
@@ -142,14 +143,24 @@ def inverse_dynamics(robot: Robot, q, qd, qdd, *, with_friction: bool = True) ->
 
 
 def forward_dynamics(robot: Robot, q, qd, tau) -> np.ndarray:
-    """q̈ = M(q)⁻¹(τ − V_m q̇ − G − F)  (3.211)."""
+    """q̈ = M(q)⁻¹(τ − V_m q̇ − G − F)  (3.211), in O(n) by the articulated-body algorithm.
+
+    (:func:`forward_dynamics_crba` computes the same by forming M and solving with Cholesky.)
+    """
     out = np.empty(robot.n)
     if type(q) is np.ndarray and type(qd) is np.ndarray and type(tau) is np.ndarray:
         try:
-            _k.forward_dynamics(robot.kin.chain, q, qd, tau, out)
+            _aba(robot.kin.chain, q, qd, tau, out)
             return out
         except _REFUSED:
             pass
+    _aba(robot.kin.chain, _vec(robot, q, "q"), _vec(robot, qd, "qd"), _vec(robot, tau, "tau"), out)
+    return out
+
+
+def forward_dynamics_crba(robot: Robot, q, qd, tau) -> np.ndarray:
+    """q̈ = M(q)⁻¹(τ − V_m q̇ − G − F) by the composite-rigid-body algorithm and Cholesky."""
+    out = np.empty(robot.n)
     _k.forward_dynamics(
         robot.kin.chain, _vec(robot, q, "q"), _vec(robot, qd, "qd"), _vec(robot, tau, "tau"), out
     )
