@@ -79,6 +79,62 @@ def _model(args) -> int:
     return 0
 
 
+def _load_job(path: str):
+    """The checked job of a TOML file, or None after printing why it is refused."""
+    from .config import ConfigError, load_config
+
+    try:
+        return load_config(path)
+    except ConfigError as exc:
+        print(f"armcontrol: {exc}", file=sys.stderr)
+        return None
+
+
+def _execute(job, out: str | None, progress: bool) -> int:
+    """Run a checked job, print its summary and the files written; 1 if it stopped early."""
+    from .config import run_job
+
+    folder = out if out is not None else job.outputs.folder
+    print(f"running {job.source or 'the job'} → {folder}", flush=True)
+    outcome = run_job(job, folder, progress=progress)
+    print()
+    print(outcome.summary)
+    print("\nwrote:")
+    for path in outcome.files:
+        print(f"  {path}")
+    if not outcome.completed:
+        print(f"armcontrol: {outcome.reason}", file=sys.stderr)
+        print(f"armcontrol: the partial result and its figures are in {folder}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _run(args) -> int:
+    job = _load_job(args.file)
+    if job is None:
+        return 2
+    return _execute(job, args.out, not args.no_progress)
+
+
+def _demo(args) -> int:
+    from .config import load_demo
+
+    return _execute(load_demo(), args.out, not args.no_progress)
+
+
+def _validate(args) -> int:
+    job = _load_job(args.file)
+    if job is None:
+        return 2
+    print(f"{args.file}: valid: {job.describe()}")
+    if args.show:
+        from .config import dumps
+
+        print()
+        print(dumps(job.config), end="")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
@@ -94,6 +150,35 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--q", help="joint configuration, n numbers (default: the arm's nominal pose)")
     p.add_argument("--list", action="store_true", help="list the named arms")
     p.set_defaults(func=_model)
+
+    exit_codes = "exit status: 0 completed, 1 the run stopped early (diverged), 2 bad configuration"
+    p = sub.add_parser(
+        "run",
+        help="run a TOML job file: result file, figures and a metric summary",
+        epilog=exit_codes,
+    )
+    p.add_argument("file", help="the job file (see `armcontrol demo` and data/demo.toml)")
+    p.add_argument("--out", metavar="DIR", help="output folder (default: outputs.folder)")
+    p.add_argument("--no-progress", action="store_true", help="never show a progress bar")
+    p.set_defaults(func=_run)
+
+    p = sub.add_parser(
+        "demo",
+        help="run the built-in job: PUMA 560, computed torque, sinusoid, 1 kHz, 10 s",
+        epilog=exit_codes,
+    )
+    p.add_argument("--out", metavar="DIR", help="output folder (default: armcontrol-demo)")
+    p.add_argument("--no-progress", action="store_true", help="never show a progress bar")
+    p.set_defaults(func=_demo)
+
+    p = sub.add_parser(
+        "validate",
+        help="check a TOML job file without running it",
+        epilog="exit status: 0 valid, 2 refused (every problem is listed)",
+    )
+    p.add_argument("file", help="the job file")
+    p.add_argument("--show", action="store_true", help="print it with every default filled in")
+    p.set_defaults(func=_validate)
     return parser
 
 
