@@ -31,6 +31,7 @@ from numba import njit
 from numba.core.registry import CPUDispatcher as Dispatcher
 
 import armcontrol.model as am
+from armcontrol.model import articulated_body as ABA
 from armcontrol.model import kernels as K
 from armcontrol.model.arms.puma560 import puma560
 
@@ -145,9 +146,11 @@ def rnea_batch(chain, Q, QD, QDD, TAU):
 
 @njit(cache=True)
 def forward_dynamics_batch(chain, Q, QD, TAU, QDD):
-    """QDD[k] = M⁻¹(τ − V_m q̇ − G − F) at every state k."""
+    """QDD[k] = M⁻¹(τ − V_m q̇ − G − F) at every state k (articulated-body algorithm, one
+    workspace for the batch, as the simulator's integrator uses it)."""
+    W = np.empty((Q.shape[1] + 1, ABA.WORKSPACE_WIDTH))
     for k in range(Q.shape[0]):
-        K.forward_dynamics(chain, Q[k], QD[k], TAU[k], QDD[k])
+        ABA.aba_in(chain, Q[k], QD[k], TAU[k], QDD[k], W)
 
 
 @njit(cache=True)
@@ -674,7 +677,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     print(
         "  armcontrol: @njit loop calling kernels.rnea_two_velocity (u = w = q̇) / "
-        "kernels.forward_dynamics on rows of (N, 6) arrays;\n  Pinocchio: rneaInParallel / "
+        "articulated_body.aba_in on rows of (N, 6) arrays;\n  Pinocchio: rneaInParallel / "
         "abaInParallel with num_thread = 1 on a ModelPool, (6, N) column views of the same "
         "arrays."
     )

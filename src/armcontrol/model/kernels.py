@@ -27,7 +27,6 @@ _JIT = dict(cache=True, fastmath=False, nogil=True)
 
 CHAIN_WIDTH = 26
 TYPE, ROT, POS, PHI, ARMATURE, VISCOUS, COULOMB = 0, 1, 10, 13, 23, 24, 25
-_SYM = ((4, 5, 6), (5, 7, 8), (6, 8, 9))  # inertia entry (a, b) → column of φ
 
 
 def chain_array(jtype, xrot, xpos, phi, armature, viscous, coulomb, gravity, tool) -> np.ndarray:
@@ -313,36 +312,42 @@ def crba(chain, q, M):
 def _add_transformed_inertia(W, i, parent):
     """W[parent, 12:22] += composite parameters of body i (W[i, 12:22]) in the parent frame.
 
-    x_p = E x + r with E = W[i, 0:9], r = W[i, 9:12].
-
-    m' = m, h' = E h + m r, Ī' = E Ī Eᵀ + 2(r·Eh)1 − (Eh)rᵀ − r(Eh)ᵀ + m(|r|²1 − r rᵀ)
-    (the transform of :func:`spatial.transform_parameters`), written without temporaries.
+    x_p = E x + r with E = W[i, 0:9], r = W[i, 9:12]:  m' = m, h' = E h + m r,
+    Ī' = E Ī Eᵀ + 2(r·Eh)1 − (Eh)rᵀ − r(Eh)ᵀ + m(|r|²1 − r rᵀ)
+    (the transform of :func:`spatial.transform_parameters`), written out in scalars.
     """
+    e00, e01, e02 = W[i, 0], W[i, 1], W[i, 2]
+    e10, e11, e12 = W[i, 3], W[i, 4], W[i, 5]
+    e20, e21, e22 = W[i, 6], W[i, 7], W[i, 8]
+    p0, p1, p2 = W[i, 9], W[i, 10], W[i, 11]
     m = W[i, 12]
     h0, h1, h2 = W[i, 13], W[i, 14], W[i, 15]
-    rh0 = W[i, 0] * h0 + W[i, 1] * h1 + W[i, 2] * h2
-    rh1 = W[i, 3] * h0 + W[i, 4] * h1 + W[i, 5] * h2
-    rh2 = W[i, 6] * h0 + W[i, 7] * h1 + W[i, 8] * h2
-    p0, p1, p2 = W[i, 9], W[i, 10], W[i, 11]
-    pdh = p0 * rh0 + p1 * rh1 + p2 * rh2
+    ixx, ixy, ixz, iyy, iyz, izz = W[i, 16], W[i, 17], W[i, 18], W[i, 19], W[i, 20], W[i, 21]
+    rh0 = e00 * h0 + e01 * h1 + e02 * h2
+    rh1 = e10 * h0 + e11 * h1 + e12 * h2
+    rh2 = e20 * h0 + e21 * h1 + e22 * h2
+    # T = Ī Eᵀ (column c of T = Ī · row c of E)
+    t00 = ixx * e00 + ixy * e01 + ixz * e02
+    t10 = ixy * e00 + iyy * e01 + iyz * e02
+    t20 = ixz * e00 + iyz * e01 + izz * e02
+    t01 = ixx * e10 + ixy * e11 + ixz * e12
+    t11 = ixy * e10 + iyy * e11 + iyz * e12
+    t21 = ixz * e10 + iyz * e11 + izz * e12
+    t02 = ixx * e20 + ixy * e21 + ixz * e22
+    t12 = ixy * e20 + iyy * e21 + iyz * e22
+    t22 = ixz * e20 + iyz * e21 + izz * e22
+    pdh2 = 2.0 * (p0 * rh0 + p1 * rh1 + p2 * rh2)
     pp = p0 * p0 + p1 * p1 + p2 * p2
-    for a in range(3):
-        pa = p0 if a == 0 else (p1 if a == 1 else p2)
-        ha = rh0 if a == 0 else (rh1 if a == 1 else rh2)
-        for b in range(a, 3):
-            pb = p0 if b == 0 else (p1 if b == 1 else p2)
-            hb = rh0 if b == 0 else (rh1 if b == 1 else rh2)
-            s = 0.0
-            for k in range(3):
-                for c in range(3):
-                    s += W[i, 3 * a + k] * W[i, 12 + _SYM[k][c]] * W[i, 3 * b + c]
-            d = 1.0 if a == b else 0.0
-            s += 2.0 * pdh * d - ha * pb - pa * hb + m * (pp * d - pa * pb)
-            W[parent, 12 + _SYM[a][b]] += s
     W[parent, 12] += m
     W[parent, 13] += rh0 + m * p0
     W[parent, 14] += rh1 + m * p1
     W[parent, 15] += rh2 + m * p2
+    W[parent, 16] += e00 * t00 + e01 * t10 + e02 * t20 + pdh2 - 2.0 * rh0 * p0 + m * (pp - p0 * p0)
+    W[parent, 17] += e00 * t01 + e01 * t11 + e02 * t21 - rh0 * p1 - p0 * rh1 - m * p0 * p1
+    W[parent, 18] += e00 * t02 + e01 * t12 + e02 * t22 - rh0 * p2 - p0 * rh2 - m * p0 * p2
+    W[parent, 19] += e10 * t01 + e11 * t11 + e12 * t21 + pdh2 - 2.0 * rh1 * p1 + m * (pp - p1 * p1)
+    W[parent, 20] += e10 * t02 + e11 * t12 + e12 * t22 - rh1 * p2 - p1 * rh2 - m * p1 * p2
+    W[parent, 21] += e20 * t02 + e21 * t12 + e22 * t22 + pdh2 - 2.0 * rh2 * p2 + m * (pp - p2 * p2)
 
 
 @njit(**_JIT)
@@ -568,7 +573,6 @@ def _regressor_inertial(chain, param_map, q, u, w, acc, Y):
     Ku = np.empty((6, 10))
     Kw = np.empty((6, 10))
     A = np.empty((6, 10))
-    T = np.empty((6, 10))
     for col in range(Y.shape[1]):
         for row in range(n):
             Y[row, col] = 0.0
@@ -608,19 +612,16 @@ def _regressor_inertial(chain, param_map, q, u, w, acc, Y):
             A[3, b] = Ka[3, b] + 0.5 * (x1 + x3)
             A[4, b] = Ka[4, b] + 0.5 * (y1 + y3)
             A[5, b] = Ka[5, b] + 0.5 * (z1 + z3)
-        # to link-frame parameters, then walk the body's force regressor down to the base
-        L = param_map[i]
-        for a in range(6):
-            for b in range(10):
-                acc_ab = 0.0
-                for c in range(10):
-                    acc_ab += A[a, c] * L[c, b]
-                T[a, b] = acc_ab
+        # walk the body's force regressor down to the base
+        T = A  # transformed in place as it walks towards the base
         j = i
         while True:
             row = 2 if chain[j, 0] == 0.0 else 5
-            for b in range(10):
-                Y[j, 13 * i + b] = T[row, b]
+            for b in range(10):  # joint j's row, mapped to link-frame parameters
+                acc_b = 0.0
+                for c in range(10):
+                    acc_b += T[row, c] * param_map[i, c, b]
+                Y[j, 13 * i + b] = acc_b
             if j == 0:
                 break
             for b in range(10):

@@ -35,7 +35,8 @@ def regressor(robot: Robot, q, qd, v, a) -> np.ndarray:
     """
     k = robot.kin
     Y = np.empty((robot.n, PARAMETERS_PER_LINK * robot.n))
-    if all(type(x) is np.ndarray for x in (q, qd, v, a)):
+    nd = np.ndarray
+    if type(q) is nd and type(qd) is nd and type(v) is nd and type(a) is nd:
         try:
             _k.regressor_link_frames(k.chain, k.param_map, q, qd, v, a, Y)
             return Y

@@ -225,7 +225,10 @@ class Robot:
             ),
         )
         for a in arrays:
-            a.setflags(write=False)
+            # ``chain`` stays writable: numba dispatches a writable array faster (~0.1 µs a
+            # call, measured in benchmarks/bench_model.py); like the rest, it is not to be changed.
+            if a is not arrays.chain:
+                a.setflags(write=False)
         return arrays
 
     # --- copies --------------------------------------------------------------------------------
