@@ -26,7 +26,8 @@ from armcontrol.model import (
     manipulability,
     spatial,
 )
-from tests.arms_for_tests import random_arm
+
+from arms_for_tests import random_arm
 
 H = 1e-6  # central-difference step: truncation ~1e-12, rounding ~1e-10
 

@@ -11,7 +11,8 @@ import pytest
 from armcontrol.model import Link, Robot, fkine, jacobian, jacobian_dot
 from armcontrol.model.arms.puma560 import puma560
 from armcontrol.model.inverse_kinematics import TwoLinkPlanarIK, cartesian_to_joint, two_link_ik
-from tests.arms_for_tests import random_arm
+
+from arms_for_tests import random_arm
 
 TWO_LINK = Robot(links=(Link(a=2.0), Link(a=2.0)), name="ex. 4.2-1 arm")
 

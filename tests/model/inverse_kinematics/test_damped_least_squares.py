@@ -11,7 +11,8 @@ from scipy.spatial.transform import Rotation
 from armcontrol.model import Link, Robot, fkine
 from armcontrol.model.arms.puma560 import nominal_configuration, puma560
 from armcontrol.model.inverse_kinematics import IKResult, damped_least_squares_ik, pose_error
-from tests.arms_for_tests import random_arm
+
+from arms_for_tests import random_arm
 
 PUMA = puma560()
 LO, HI = PUMA.qlim.T
