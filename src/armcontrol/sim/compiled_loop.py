@@ -29,7 +29,7 @@ from ..trajectory.sinusoid import Sinusoid
 from .actuation import Actuation
 from .kernels import _rigid_rate
 from .plant import RigidArm
-from .result import Result
+from .result import Result, digital_run_info
 from .sensors import Sensors
 
 _JIT = dict(cache=True, nogil=True)
@@ -125,19 +125,15 @@ def run_compiled(
         "torque": np.empty((rows, n)),
         "torque_commanded": np.empty((rows, n)),
     }
-    info = dict(
-        mode="digital",
+    info = digital_run_info(
         period=T,
         substeps=substeps,
         method="rk4",
         duration=duration,
-        controller=type(controller).__name__,
-        delay=actuation.delay,
-        torque_limit=actuation.torque_limit,
-        rate_limit=actuation.rate_limit,
-        sensors=repr(sensors),
+        controller=controller,
+        actuation=actuation,
+        sensors=sensors,
         loop="compiled",
-        status="completed",
     )
     h = T / substeps
     stage_offsets = 0.5 * h * np.arange(2 * substeps + 1)

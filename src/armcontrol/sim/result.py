@@ -111,6 +111,26 @@ class Result:
         return Result(**kw)
 
 
+def digital_run_info(
+    *, period, substeps, method, duration, controller, actuation, sensors, loop
+) -> dict:
+    """The ``info`` of a digital run (the same keys whichever loop ran it)."""
+    return dict(
+        mode="digital",
+        period=period,
+        substeps=substeps,
+        method=method,
+        duration=duration,
+        controller=type(controller).__name__,
+        delay=actuation.delay,
+        torque_limit=actuation.torque_limit,
+        rate_limit=actuation.rate_limit,
+        sensors=repr(sensors),
+        loop=loop,
+        status="completed",
+    )
+
+
 _DESCRIPTIONS = {
     "t": "sample instants [s]",
     "state": "plant state vector at the samples",

@@ -31,7 +31,7 @@ from scipy.integrate import solve_ivp
 from ..control.base import Controller, Measurement
 from .actuation import Actuation
 from .plant import rk4_python
-from .result import Result
+from .result import Result, digital_run_info
 from .sensors import Sensors
 
 METHODS = ("rk4", "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
@@ -261,19 +261,15 @@ def _digital(
     meas = Measurement(q=p, qd=v)
     z = np.asarray(controller.initial_state(0.0, meas, ref), dtype=float)
     log = _Log(N + 1, n, x.size, z.size)
-    info = dict(
-        mode="digital",
+    info = digital_run_info(
         period=T,
         substeps=substeps,
         method=method,
         duration=duration,
-        controller=type(controller).__name__,
-        delay=actuation.delay,
-        torque_limit=actuation.torque_limit,
-        rate_limit=actuation.rate_limit,
-        sensors=repr(sensors),
+        controller=controller,
+        actuation=actuation,
+        sensors=sensors,
         loop="python",
-        status="completed",
     )
     pending: deque = deque()
     u_prev = np.zeros(n)
