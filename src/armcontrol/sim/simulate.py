@@ -232,6 +232,26 @@ def _diverged(x: np.ndarray, bound: float) -> str | None:
     return None
 
 
+class _NotFinite(ArithmeticError):
+    """A scipy right-hand side returned NaN/Inf (scipy's step control would retry forever)."""
+
+    def __init__(self, t: float):
+        super().__init__(t)
+        self.t = t
+
+
+def _finite(rate):
+    """``rate`` for solve_ivp, raising :class:`_NotFinite` where it is NaN or infinite."""
+
+    def checked(t, y):
+        dy = rate(t, y)
+        if not np.all(np.isfinite(dy)):
+            raise _NotFinite(t)
+        return dy
+
+    return checked
+
+
 def _digital(
     plant,
     controller,
@@ -303,14 +323,25 @@ def _digital(
         if method == "rk4":
             x_new = plant.advance(t, x, u, T, substeps)
         else:
-            sol = solve_ivp(
-                lambda s, y, u=u: plant.derivative(s, y, u),
-                (t, t + T),
-                x,
-                method=method,
-                rtol=rtol,
-                atol=atol,
-            )
+            try:
+                sol = solve_ivp(
+                    _finite(lambda s, y, u=u: plant.derivative(s, y, u)),
+                    (t, t + T),
+                    x,
+                    method=method,
+                    rtol=rtol,
+                    atol=atol,
+                )
+                failed = None if sol.success else f"the {method} solver failed: {sol.message}"
+            except _NotFinite as exc:
+                failed = f"the state derivative became NaN or infinite at t = {exc.t:.6g} s"
+            if failed:  # sol.y[:, -1] would be a state short of t + T
+                info["status"] = f"stopped at t = {t:.6g} s: {failed}"
+                raise SimulationError(
+                    f"simulation stopped at t = {t:.6g} s (sample {k}): {failed}; "
+                    f"the result holds the {k + 1} samples before it",
+                    log.result(controller, info),
+                )
             x_new = sol.y[:, -1]
         why = _diverged(x_new, bound) or _diverged(z, bound)
         if why:
@@ -396,10 +427,29 @@ def _continuous(
             return bound - np.max(np.abs(X)) if np.all(np.isfinite(X)) else -1.0
 
         escape.terminal = True
-        sol = solve_ivp(
-            f, (0.0, duration), X, method=method, t_eval=times, rtol=rtol, atol=atol, events=escape
-        )
-        states = sol.y.T
+        failed = None
+        try:
+            sol = solve_ivp(
+                _finite(f), (0.0, duration), X, method=method, t_eval=times, rtol=rtol,
+                atol=atol, events=escape,
+            )  # fmt: skip
+            states = sol.y.T
+            t_stop = sol.t_events[0][0] if sol.t_events[0].size else sol.t[-1]
+            if sol.status == -1:
+                failed = f"the {method} solver failed: {sol.message}"
+        except _NotFinite as exc:
+            # solve_ivp returns nothing then: integrate again up to the last sample before it
+            failed = f"the state derivative became NaN or infinite at t = {exc.t:.6g} s"
+            t_stop, keep = exc.t, times[times < exc.t]
+            states = X[None, :]
+            if keep.size > 1:
+                try:
+                    states = solve_ivp(
+                        _finite(f), (0.0, keep[-1]), X, method=method, t_eval=keep, rtol=rtol,
+                        atol=atol,
+                    ).y.T  # fmt: skip
+                except _NotFinite:
+                    pass
     else:
         states = None
     for k in range(N + 1):
@@ -408,11 +458,13 @@ def _continuous(
                 X = rk4_python(lambda t, Y, _u: f(t, Y), times[k - 1], X, None, dt_out, substeps)
         else:
             if k >= states.shape[0]:
-                t_stop = sol.t_events[0][0] if sol.t_events[0].size else sol.t[-1]
-                info["status"] = f"stopped at t = {t_stop:.6g} s: the state left state_bound"
+                why = failed or f"|state| reached state_bound = {bound:g} (or became NaN)"
+                info["status"] = f"stopped at t = {t_stop:.6g} s: " + (
+                    failed or "the state left state_bound"
+                )
                 raise SimulationError(
-                    f"simulation stopped at t = {t_stop:.6g} s: |state| reached state_bound = "
-                    f"{bound:g} (or became NaN); the result holds the {k} samples before it",
+                    f"simulation stopped at t = {t_stop:.6g} s: {why}; "
+                    f"the result holds the {k} samples before it",
                     log.result(controller, info),
                 )
             X = states[k]
