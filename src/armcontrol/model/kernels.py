@@ -56,6 +56,22 @@ def _cross(ax, ay, az, bx, by, bz):
     return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
 
 
+@njit(inline="always")
+def _force_to_parent(W, i):
+    """W[i−1, 12:18] += ⁱX_{i−1}* applied to body i's force W[i, 12:18] = (n, f):
+    f_p = E f,  n_p = E n + r × (E f)  (E = W[i, 0:9], r = W[i, 9:12])."""
+    g0 = W[i, 0] * W[i, 15] + W[i, 1] * W[i, 16] + W[i, 2] * W[i, 17]
+    g1 = W[i, 3] * W[i, 15] + W[i, 4] * W[i, 16] + W[i, 5] * W[i, 17]
+    g2 = W[i, 6] * W[i, 15] + W[i, 7] * W[i, 16] + W[i, 8] * W[i, 17]
+    cx, cy, cz = _cross(W[i, 9], W[i, 10], W[i, 11], g0, g1, g2)
+    W[i - 1, 12] += W[i, 0] * W[i, 12] + W[i, 1] * W[i, 13] + W[i, 2] * W[i, 14] + cx
+    W[i - 1, 13] += W[i, 3] * W[i, 12] + W[i, 4] * W[i, 13] + W[i, 5] * W[i, 14] + cy
+    W[i - 1, 14] += W[i, 6] * W[i, 12] + W[i, 7] * W[i, 13] + W[i, 8] * W[i, 14] + cz
+    W[i - 1, 15] += g0
+    W[i - 1, 16] += g1
+    W[i - 1, 17] += g2
+
+
 @njit(**_JIT)
 def _chain_local(chain, q, W):
     """W[i, 0:9] ← rotation E_i (row-major) and W[i, 9:12] ← origin r_i of joint frame i.
@@ -234,17 +250,7 @@ def rnea_two_velocity(chain, q, u, w, acc, gscale, tau):
         else:
             tau[i] = W[i, 17] + chain[i, 23] * acc[i]
         if i > 0:
-            # f_parent += E f; n_parent += E n + r × (E f)
-            g0 = W[i, 0] * W[i, 15] + W[i, 1] * W[i, 16] + W[i, 2] * W[i, 17]
-            g1 = W[i, 3] * W[i, 15] + W[i, 4] * W[i, 16] + W[i, 5] * W[i, 17]
-            g2 = W[i, 6] * W[i, 15] + W[i, 7] * W[i, 16] + W[i, 8] * W[i, 17]
-            cx, cy, cz = _cross(W[i, 9], W[i, 10], W[i, 11], g0, g1, g2)
-            W[i - 1, 12] += W[i, 0] * W[i, 12] + W[i, 1] * W[i, 13] + W[i, 2] * W[i, 14] + cx
-            W[i - 1, 13] += W[i, 3] * W[i, 12] + W[i, 4] * W[i, 13] + W[i, 5] * W[i, 14] + cy
-            W[i - 1, 14] += W[i, 6] * W[i, 12] + W[i, 7] * W[i, 13] + W[i, 8] * W[i, 14] + cz
-            W[i - 1, 15] += g0
-            W[i - 1, 16] += g1
-            W[i - 1, 17] += g2
+            _force_to_parent(W, i)
 
 
 @njit(**_JIT)
@@ -503,16 +509,7 @@ def coriolis_matrix(chain, q, qd, C):
         for i in range(n - 1, -1, -1):
             C[i, j] = W[i, 14] if chain[i, 0] == 0.0 else W[i, 17]
             if i > 0:
-                g0 = W[i, 0] * W[i, 15] + W[i, 1] * W[i, 16] + W[i, 2] * W[i, 17]
-                g1 = W[i, 3] * W[i, 15] + W[i, 4] * W[i, 16] + W[i, 5] * W[i, 17]
-                g2 = W[i, 6] * W[i, 15] + W[i, 7] * W[i, 16] + W[i, 8] * W[i, 17]
-                cx, cy, cz = _cross(W[i, 9], W[i, 10], W[i, 11], g0, g1, g2)
-                W[i - 1, 12] += W[i, 0] * W[i, 12] + W[i, 1] * W[i, 13] + W[i, 2] * W[i, 14] + cx
-                W[i - 1, 13] += W[i, 3] * W[i, 12] + W[i, 4] * W[i, 13] + W[i, 5] * W[i, 14] + cy
-                W[i - 1, 14] += W[i, 6] * W[i, 12] + W[i, 7] * W[i, 13] + W[i, 8] * W[i, 14] + cz
-                W[i - 1, 15] += g0
-                W[i - 1, 16] += g1
-                W[i - 1, 17] += g2
+                _force_to_parent(W, i)
 
 
 @njit(**_JIT)
@@ -795,16 +792,7 @@ def gravity_torque(chain, q, tau):
     for i in range(n - 1, -1, -1):
         tau[i] = W[i, 14] if chain[i, 0] == 0.0 else W[i, 17]
         if i > 0:
-            g0 = W[i, 0] * W[i, 15] + W[i, 1] * W[i, 16] + W[i, 2] * W[i, 17]
-            g1 = W[i, 3] * W[i, 15] + W[i, 4] * W[i, 16] + W[i, 5] * W[i, 17]
-            g2 = W[i, 6] * W[i, 15] + W[i, 7] * W[i, 16] + W[i, 8] * W[i, 17]
-            cx, cy, cz = _cross(W[i, 9], W[i, 10], W[i, 11], g0, g1, g2)
-            W[i - 1, 12] += W[i, 0] * W[i, 12] + W[i, 1] * W[i, 13] + W[i, 2] * W[i, 14] + cx
-            W[i - 1, 13] += W[i, 3] * W[i, 12] + W[i, 4] * W[i, 13] + W[i, 5] * W[i, 14] + cy
-            W[i - 1, 14] += W[i, 6] * W[i, 12] + W[i, 7] * W[i, 13] + W[i, 8] * W[i, 14] + cz
-            W[i - 1, 15] += g0
-            W[i - 1, 16] += g1
-            W[i - 1, 17] += g2
+            _force_to_parent(W, i)
 
 
 @njit(**_JIT)
