@@ -47,7 +47,7 @@ def _model(args) -> int:
     import numpy as np
 
     from .model import gravity, inertia
-    from .model.kinematics import fkine, manipulability
+    from .model.kinematics import fkine, jacobian
 
     if args.list:
         from .model.arms import ARMS
@@ -75,7 +75,9 @@ def _model(args) -> int:
     print(gravity(robot, q))
     print("\ntool pose T(q) =")
     print(fkine(robot, q))
-    print(f"\nmanipulability √det(J Jᵀ) = {manipulability(robot, q):.6g}")
+    sigma = np.linalg.svd(jacobian(robot, q), compute_uv=False)
+    print(f"\nsingular values of the tool Jacobian J (6×{robot.n}): {sigma}")
+    print("(a zero singular value: a singular configuration, or a direction the arm cannot move)")
     return 0
 
 
@@ -188,7 +190,11 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 0
-    return args.func(args)
+    try:
+        return args.func(args)
+    except BrokenPipeError:  # output piped into `head` and the like: stop quietly
+        sys.stderr.close()
+        return 0
 
 
 if __name__ == "__main__":
