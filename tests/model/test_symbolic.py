@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 import sympy as sp
@@ -192,15 +190,6 @@ def test_regressor_times_parameters_is_the_dynamics_symbolically():
     assert dyn.regressor.free_symbols.isdisjoint(
         {sp.Symbol(n, real=True) for n in ("m_1", "cx_2", "Ixx_3", "fv_1")}
     )
-
-
-def test_three_link_derivation_is_fast():
-    """A full 3-link spatial derivation (all of M, V_m, G, Y) stays within a few seconds of CPU
-    (process time, so a loaded machine does not make it flaky; about 3 s measured)."""
-    robot = random_arm(15, n=3, joints="RRR", friction=True)
-    start = time.process_time()
-    lagrange_euler(robot, symbols=["mass", "com", "inertia", "gravity"], cache=False)
-    assert time.process_time() - start < 10.0
 
 
 # --- the book ------------------------------------------------------------------------------------

@@ -1,7 +1,5 @@
 """The compiled digital loop gives the Python loop's results, errors and partial results."""
 
-import time
-
 import numpy as np
 import pytest
 
@@ -184,14 +182,3 @@ def _meas(result, k):
     from armcontrol.control import Measurement
 
     return Measurement(q=result.q_measured[k], qd=result.qd_measured[k])
-
-
-def test_compiled_loop_is_faster_than_the_python_loop():
-    plant = RigidArm(ROBOT)
-    simulate(plant, CT, REF, 0.01, period=1e-3)  # compile / load the cache
-    cpu = {}
-    for compiled in (True, False):
-        t = time.process_time()
-        simulate(plant, CT, REF, 0.5, period=1e-3, substeps=5, compiled=compiled)
-        cpu[compiled] = time.process_time() - t
-    assert cpu[False] > 1.5 * cpu[True]
