@@ -1,7 +1,27 @@
 """Controllers, one family per module, mirroring the book's chapters."""
 
 from .base import Controller, Measurement, Reference
+from .classical_joint import ClassicalJointPD, ClassicalJointPID, require_stable_ki, routh_ki_limit
 from .computed_torque import ComputedTorquePD
+from .computed_torque_pid import ComputedTorquePID
+from .gain_design import LQOuterLoop, lq_diagonal_gains, lq_outer_loop, natural_frequency_gains
 from .pd import PD
+from .pd_gravity import PDGravity
 
-__all__ = ["Controller", "Measurement", "Reference", "PD", "ComputedTorquePD"]
+__all__ = [
+    "Controller",
+    "Measurement",
+    "Reference",
+    "PD",
+    "ComputedTorquePD",
+    "ComputedTorquePID",
+    "PDGravity",
+    "ClassicalJointPD",
+    "ClassicalJointPID",
+    "routh_ki_limit",
+    "require_stable_ki",
+    "LQOuterLoop",
+    "lq_outer_loop",
+    "lq_diagonal_gains",
+    "natural_frequency_gains",
+]
