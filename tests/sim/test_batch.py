@@ -66,7 +66,10 @@ def mixed_scenarios() -> list[Scenario]:
 
 
 def assert_same_runs(a: BatchResult, b: BatchResult) -> None:
-    """Per-run records equal bit for bit: status, message, metrics and every result array."""
+    """Per-run records equal: status, message and every result array bit for bit; metrics to
+    1e-13 relative. (A metric is a numpy reduction over the arrays; its last bit can depend on
+    the arrays' memory alignment in each process, through numpy's SIMD summation. Measured:
+    an RMS of 0.027607431379052777 against ...277 for bitwise-equal errors.)"""
     assert len(a) == len(b)
     for ra, rb in zip(a.runs, b.runs, strict=True):
         assert (ra.index, ra.scenario, ra.status, ra.message) == (
@@ -77,7 +80,9 @@ def assert_same_runs(a: BatchResult, b: BatchResult) -> None:
         )
         assert ra.metrics.keys() == rb.metrics.keys()
         for k in ra.metrics:
-            assert np.array_equal(ra.metrics[k], rb.metrics[k], equal_nan=True), k
+            np.testing.assert_allclose(
+                ra.metrics[k], rb.metrics[k], rtol=1e-13, atol=0, equal_nan=True, err_msg=k
+            )
         if ra.result is not None or rb.result is not None:
             for name in ARRAYS:
                 x, y = getattr(ra.result, name), getattr(rb.result, name)
@@ -261,7 +266,10 @@ def test_serial_batch_equals_single_runs(serial_batch):
             assert np.array_equal(getattr(record.result, name), getattr(single, name)), name
         expected = run_metrics(single)
         assert record.metrics.keys() == expected.keys()
-        assert all(np.array_equal(record.metrics[k], expected[k]) for k in expected)
+        for k in expected:  # reductions: last bit may follow memory alignment (see above)
+            np.testing.assert_allclose(
+                record.metrics[k], expected[k], rtol=1e-13, atol=0, err_msg=k
+            )
 
 
 def test_process_pool_gives_identical_runs(serial_batch):

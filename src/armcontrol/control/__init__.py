@@ -1,9 +1,12 @@
 """Controllers, one family per module, mirroring the book's chapters."""
 
+from .anti_windup import AntiWindupPID
 from .base import Controller, Measurement, Reference
+from .cartesian_computed_torque import CartesianComputedTorque
 from .classical_joint import ClassicalJointPD, ClassicalJointPID, require_stable_ki, routh_ki_limit
 from .computed_torque import ComputedTorquePD
 from .computed_torque_pid import ComputedTorquePID
+from .discretisation import DigitalLTIController, StateSpace, discretise, pd_lead
 from .gain_design import LQOuterLoop, lq_diagonal_gains, lq_outer_loop, natural_frequency_gains
 from .pd import PD
 from .pd_gravity import PDGravity
@@ -24,4 +27,10 @@ __all__ = [
     "lq_outer_loop",
     "lq_diagonal_gains",
     "natural_frequency_gains",
+    "AntiWindupPID",
+    "StateSpace",
+    "discretise",
+    "pd_lead",
+    "DigitalLTIController",
+    "CartesianComputedTorque",
 ]
