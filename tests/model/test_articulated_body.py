@@ -84,7 +84,8 @@ def test_workspace_contents_do_not_matter():
     robot = _with_armature(random_arm(5, friction=True), 5)
     q, qd, _ = random_state(robot, 5)
     tau = np.linspace(-3, 3, robot.n)
-    expected = forward_dynamics(robot, q, qd, tau)  # ABA, fresh workspace
+    expected = np.empty(robot.n)  # the same compiled aba_in, on a fresh workspace
+    aba_in(robot.kin.chain, q, qd, tau, expected, workspace(robot.n))
     W = workspace(robot.n)
     for fill in (np.nan, 1e300, -7.0):
         W.fill(fill)
