@@ -137,6 +137,32 @@ def _validate(args) -> int:
     return 0
 
 
+def _example(args) -> int:
+    """Run a worked example of the book, write its figures and print its verdict."""
+    from .examples import EXAMPLES, get
+
+    if args.list:
+        for name in EXAMPLES:
+            doc = (get(name).__doc__ or "").strip().splitlines()
+            print(f"{name:8s} {doc[0] if doc else ''}")
+        return 0
+    if not args.id:
+        raise SystemExit("armcontrol example: name an example (see --list)")
+    if args.id not in EXAMPLES:
+        raise SystemExit(
+            f"armcontrol: unknown example {args.id!r}; known examples: {', '.join(EXAMPLES)}"
+        )
+    out = args.out if args.out is not None else f"armcontrol-example-{args.id}"
+    outcome = get(args.id).run(out_dir=out, quick=args.quick)
+    print(outcome.table())
+    print()
+    print(outcome.verdict)
+    print("\nwrote:")
+    for path in outcome.files:
+        print(f"  {path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
@@ -181,6 +207,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("file", help="the job file")
     p.add_argument("--show", action="store_true", help="print it with every default filled in")
     p.set_defaults(func=_validate)
+
+    p = sub.add_parser(
+        "example",
+        help="run a worked example of the book: figures, metrics and a verdict",
+    )
+    p.add_argument("id", nargs="?", help="the example, e.g. 4.4-1 (see --list)")
+    p.add_argument("--out", metavar="DIR", help="output folder (default: armcontrol-example-ID)")
+    p.add_argument("--quick", action="store_true", help="shorter runs where the example allows")
+    p.add_argument("--list", action="store_true", help="list the examples")
+    p.set_defaults(func=_example)
     return parser
 
 

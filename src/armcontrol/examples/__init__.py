@@ -1,0 +1,35 @@
+"""The book's worked examples, each runnable as ``armcontrol example ID``.
+
+:data:`EXAMPLES` maps an example ID ("4.4-1") to the module that implements it; every module has
+``run(out_dir=None, quick=False) -> ExampleResult`` and a docstring with the book's set-up, what
+the translation lost and the defaults chosen. Modules are imported on demand.
+"""
+
+from __future__ import annotations
+
+import importlib
+from types import MappingProxyType, ModuleType
+
+from .result import ExampleResult, Statement
+
+EXAMPLES = MappingProxyType(
+    {
+        "4.4-1": "armcontrol.examples.ex_4_4_1",
+        "4.5-1": "armcontrol.examples.ex_4_5_1",
+    }
+)
+
+
+def get(example: str) -> ModuleType:
+    """The module of ``example`` (an ID of :data:`EXAMPLES`)."""
+    if example not in EXAMPLES:
+        raise KeyError(f"unknown example {example!r}; known examples: {', '.join(EXAMPLES)}")
+    return importlib.import_module(EXAMPLES[example])
+
+
+def run(example: str, out_dir=None, quick: bool = False) -> ExampleResult:
+    """Run ``example`` (see :func:`get`)."""
+    return get(example).run(out_dir=out_dir, quick=quick)
+
+
+__all__ = ["EXAMPLES", "ExampleResult", "Statement", "get", "run"]

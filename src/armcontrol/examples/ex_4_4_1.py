@@ -1,0 +1,109 @@
+"""Example 4.4-1: simulation of PD computed-torque control (book §4.4, notes-ch4.md §2).
+
+Book set-up: the two-link planar elbow arm (m1 = m2 = 1 kg, a1 = a2 = 1 m), the law
+τ = M(q)(q̈_d + K_v ė + K_p e) + N(q, q̇) (4.63), e = q_d − q (4.64), the reference
+θ1d = 0.1 sin(2πt/2), θ2d = 0.1 cos(2πt/2) (4.65)–(4.66) and K_p = 100, K_v = 20 (time constant
+0.1 s, critical damping) (4.67), simulated continuously (TRESP, the controller inside F).
+
+Lost in the translation (notes §0.1): part c (the TRESP subroutines, Fig. 4.4.2) and **all
+simulation results**; the initial state and duration; the gravity vector ((4.61) prints M and V
+only, so G of ex. 3.2-2 with g = 9.8 is used).
+
+Documented defaults: start at rest at q = 0; 10 s (``quick``: 3 s); RK4 with 0.2 ms steps, the
+law evaluated at every RK stage (the book's CTL inside F), logged every 1 ms. With no printed
+result, the checks are derived ones (the exact closed loop ë + K_v ė + K_p e = 0 from the default
+initial state) and this implementation's own numbers (τ(0) and the steady tracking torques).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..sim import RigidArm, simulate
+from ..sim.metrics import max_error
+from . import chapter4_setup as setup
+from .result import ExampleResult, Statement
+
+TITLE = "PD computed-torque control of the two-link arm (continuous)"
+
+
+def run(out_dir=None, quick: bool = False) -> ExampleResult:
+    """Simulate ex. 4.4-1, check it, and (with ``out_dir``) write its figures."""
+    duration = 3.0 if quick else 10.0
+    robot = setup.arm()
+    q0, qd0 = setup.initial_state()
+    result = simulate(
+        RigidArm(robot),
+        setup.controller(robot),
+        setup.reference(),
+        duration,
+        q0=q0,
+        qd0=qd0,
+        output_interval=1e-3,
+        substeps=5,
+    )
+    t, e, tau = result.t, result.error, result.torque
+    deviation = float(np.max(np.abs(e - setup.analytic_error(t))))
+    i_peak = int(np.argmax(np.abs(e[:, 0])))
+    steady = t >= duration - 2.0
+    tau_steady = np.max(np.abs(tau[steady]), axis=0)
+
+    statements = [
+        Statement(
+            "K_p = 100, K_v = 20 give a critically damped error, time constant 0.1 s (4.67): "
+            "e decays without overshoot",
+            "book",
+            bool(np.all(e >= -1e-9)) and bool(np.all(np.abs(e[t >= 1.0]) < 1e-3)),
+            f"min e = {setup.fmt(e.min(axis=0))} rad (no sign change); "
+            f"max |e| for t ≥ 1 s = {setup.fmt(np.abs(e[t >= 1.0]).max(axis=0))} rad",
+        ),
+        Statement(
+            "e(t) equals the exact closed-loop solution of ë + 20ė + 100e = 0",
+            "derived",
+            deviation < 1e-6,
+            f"max |e − e_analytic| = {deviation:.2e} rad over {duration:g} s",
+        ),
+        Statement(
+            "peak e1 = 0.01π/e = 0.011557 rad at t = 0.1 s",
+            "derived",
+            abs(e[i_peak, 0] - 0.01 * np.pi / np.e) < 1e-5 and abs(t[i_peak] - 0.1) < 1.5e-3,
+            f"peak e1 = {e[i_peak, 0]:.6f} rad at t = {t[i_peak]:.3f} s",
+        ),
+        Statement(
+            "τ(0) = (78.84, 31.38) N·m",
+            "own",
+            bool(np.allclose(tau[0], [78.842, 31.379], atol=1e-2)),
+            f"τ(0) = {setup.fmt(tau[0], 5)} N·m",
+        ),
+        Statement(
+            "steady tracking torque peaks |τ1| ≈ 34.55, |τ2| ≈ 11.92 N·m",
+            "own",
+            bool(np.allclose(tau_steady, [34.55, 11.92], atol=0.05)),
+            f"max |τ| over the last 2 s = {setup.fmt(tau_steady, 5)} N·m",
+        ),
+    ]
+    metrics = [
+        ("continuous", "max |e| [rad]", setup.fmt(max_error(result))),
+        ("continuous", "max |e|, last 2 s [rad]", setup.fmt(max_error(result, start=duration - 2))),
+        ("continuous", "max |e − e_analytic| [rad]", f"{deviation:.2e}"),
+        ("continuous", "τ(0) [N·m]", setup.fmt(tau[0], 5)),
+        ("continuous", "max |τ|, last 2 s [N·m]", setup.fmt(tau_steady, 5)),
+    ]
+    outcome = ExampleResult(
+        example="4.4-1",
+        title=TITLE,
+        results={"continuous": result},
+        metrics=metrics,
+        statements=statements,
+        notes=[
+            "the translation prints no result for this example (part c is missing); "
+            "initial state q(0) = q̇(0) = 0 and the duration are documented defaults"
+        ],
+    )
+    if out_dir is not None:
+        from ..sim.figures import save_all
+
+        outcome.files = save_all(result, Path(out_dir), robot)
+    return outcome
