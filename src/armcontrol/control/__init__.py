@@ -5,9 +5,20 @@ from .base import Controller, Measurement, Reference
 from .cartesian_computed_torque import CartesianComputedTorque
 from .classical_joint import ClassicalJointPD, ClassicalJointPID, require_stable_ki, routh_ki_limit
 from .computed_torque import ComputedTorquePD
+from .computed_torque_like import ComputedTorqueLike
 from .computed_torque_pid import ComputedTorquePID
 from .discretisation import DigitalLTIController, StateSpace, discretise, pd_lead
-from .gain_design import LQOuterLoop, lq_diagonal_gains, lq_outer_loop, natural_frequency_gains
+from .gain_design import (
+    LQOuterLoop,
+    discrete_error_system,
+    error_system_hinf_norms,
+    error_transfer_functions,
+    hinf_norm,
+    lq_diagonal_gains,
+    lq_outer_loop,
+    natural_frequency_gains,
+    sampling_period_bound,
+)
 from .pd import PD
 from .pd_gravity import PDGravity
 
@@ -33,4 +44,10 @@ __all__ = [
     "pd_lead",
     "DigitalLTIController",
     "CartesianComputedTorque",
+    "ComputedTorqueLike",
+    "sampling_period_bound",
+    "discrete_error_system",
+    "error_transfer_functions",
+    "hinf_norm",
+    "error_system_hinf_norms",
 ]

@@ -113,3 +113,137 @@ def lq_diagonal_gains(q_p, q_v, r) -> tuple[np.ndarray, np.ndarray]:
         )
     kp = np.sqrt(qp / rr)
     return kp, np.sqrt(2.0 * kp + qv / rr)
+
+
+# --- Sampling-period bound (notes-ch4 §1.4 [derived]; absent from the translation) -------------
+
+
+def _per_joint_gains(kp, kv) -> tuple[np.ndarray, np.ndarray]:
+    """Per-joint (k_p, k_v) from scalars or vectors (the diagonal gains of (4.45)), all > 0."""
+    kp_, kv_ = np.broadcast_arrays(*(np.atleast_1d(np.asarray(x, dtype=float)) for x in (kp, kv)))
+    if kp_.ndim != 1:
+        raise ValueError(
+            f"kp, kv must be scalars or one number per joint, got shapes "
+            f"{np.shape(kp)}, {np.shape(kv)}"
+        )
+    for name, k in (("kp", kp_), ("kv", kv_)):
+        if not np.all(np.isfinite(k)) or np.any(k <= 0):
+            raise ValueError(f"gain {name} must be finite and > 0, got {k.tolist()}")
+    return kp_.astype(float), kv_.astype(float)
+
+
+def discrete_error_system(kp, kv, period: float) -> np.ndarray:
+    """Φ_cl = Φ − Γ[K_p K_v]: the sampled PD computed-torque error system x_{k+1} = Φ_cl x_k.
+
+    The exact inner loop leaves ë = u (4.37); the outer loop u_k = −K_p e_k − K_v ė_k is held
+    by a zero-order hold, so each joint is the ZOH-discretised double integrator
+    Φ = [[1, T], [0, 1]], Γ = [T²/2; T] (computed here by :func:`scipy.signal.cont2discrete`)
+    under state feedback. ``kp``, ``kv``: scalars or per-joint vectors; returns the (2n × 2n)
+    matrix in the order x = [e; ė] (as :func:`error_system`).
+    """
+    from scipy.signal import cont2discrete
+
+    kp_, kv_ = _per_joint_gains(kp, kv)
+    if not (np.isfinite(period) and period > 0):
+        raise ValueError(f"sampling period must be > 0 s, got {period!r}")
+    n = kp_.shape[0]
+    A, B = error_system(n)
+    phi, gamma, *_ = cont2discrete((A, B, np.eye(2 * n), np.zeros((2 * n, n))), period, "zoh")
+    return phi - gamma @ np.hstack([np.diag(kp_), np.diag(kv_)])
+
+
+def sampling_period_bound(kp, kv) -> float:
+    """The largest sampling period T* with the digital PD computed-torque loop stable for all
+    0 < T < T* (notes-ch4 §1.4/§1.5 [derived]; the translation has no such bound, §0.1).
+
+    Each joint's sampled error system (:func:`discrete_error_system`) has the characteristic
+    polynomial z² + a₁z + a₀, a₁ = k_pT²/2 + k_vT − 2, a₀ = 1 − k_vT + k_pT²/2. The Jury
+    conditions for a quadratic are
+
+        1 + a₁ + a₀ = k_pT² > 0              (always)
+        1 − a₁ + a₀ = 4 − 2k_vT > 0          ⇔ T < 2/k_v           (a real pole through z = −1)
+        a₀ < 1                               ⇔ T < 2k_v/k_p        (a complex pair through |z| = 1)
+        a₀ > −1                              ⇔ k_pT²/2 − k_vT + 2 > 0
+
+    The last holds for all T < 2/k_v (its smaller root, (k_v − √(k_v² − 4k_p))/k_p when real, is
+    ≥ 2/k_v), so T* = min_i min(2/k_vi, 2k_vi/k_pi). With k_p = ω_n², k_v = 2ζω_n:
+    T* = 1/(ζω_n) for ζ ≥ ½ (critical damping: ω_n T < 1) and 4ζ/ω_n for ζ < ½. Ex. 4.5-1
+    (k_p = 100, k_v = 20, T = 0.1 s) sits exactly on the bound: poles z = 0.5 and z = −1, the
+    sustained period-2T oscillation the book reports as a limit cycle.
+    """
+    kp_, kv_ = _per_joint_gains(kp, kv)
+    return float(np.min(np.minimum(2.0 / kv_, 2.0 * kv_ / kp_)))
+
+
+# --- Error-system transfer functions and H∞ norms (§4.4.2, (4.51)–(4.60)) ----------------------
+
+
+def error_transfer_functions(kp, kv) -> list[tuple[object, object]]:
+    """Per joint, (H, sH) with H(s) = 1/(s² + k_v s + k_p): the transfer functions from the
+    disturbance w = M⁻¹τ_d (4.33) to e and to ė of the PD computed-torque loop
+    ë + K_v ė + K_p e = w (4.42), (4.51)–(4.56). Returns :class:`scipy.signal.TransferFunction`
+    pairs; diagonal gains (4.45) make the error system n decoupled SISO loops.
+    """
+    from scipy.signal import TransferFunction
+
+    kp_, kv_ = _per_joint_gains(kp, kv)
+    return [
+        (TransferFunction([1.0], [1.0, v, p]), TransferFunction([1.0, 0.0], [1.0, v, p]))
+        for p, v in zip(kp_, kv_, strict=True)
+    ]
+
+
+def hinf_norm(system, *, points: int = 2000) -> float:
+    """‖G‖∞ = sup_ω |G(jω)| of a stable SISO :class:`scipy.signal.lti` system (or (num, den)).
+
+    The peak of :func:`scipy.signal.freqresp` over a dense log grid spanning the system's pole
+    and zero magnitudes (four decades either side), refined by bounded
+    :func:`scipy.optimize.minimize_scalar` in log ω around the best grid point; the DC gain and
+    the high-frequency limit (the direct feed-through) are included. Refuses unstable or
+    improper systems (the norm is infinite).
+    """
+    from scipy.optimize import minimize_scalar
+    from scipy.signal import TransferFunction, freqresp, lti
+
+    sys = system if isinstance(system, lti) else TransferFunction(*system)
+    tf = sys.to_tf() if hasattr(sys, "to_tf") else sys
+    num, den = np.atleast_1d(np.squeeze(tf.num)), np.atleast_1d(np.squeeze(tf.den))
+    poles = np.roots(den)
+    if np.any(poles.real >= 0):
+        raise ValueError(f"hinf_norm needs a stable system, got poles {poles.tolist()}")
+    if len(np.trim_zeros(num, "f")) > len(np.trim_zeros(den, "f")):
+        raise ValueError("hinf_norm needs a proper system (numerator degree ≤ denominator's)")
+    scales = np.abs(np.concatenate([poles, np.roots(num)]))
+    scales = scales[scales > 0]
+    lo = np.log10(scales.min()) - 4 if scales.size else -4.0
+    hi = np.log10(scales.max()) + 4 if scales.size else 4.0
+    w = np.logspace(lo, hi, points)
+    _, h = freqresp(sys, w)
+    mag = np.abs(h)
+    k = int(np.argmax(mag))
+
+    def negative_gain(log_w: float) -> float:
+        return -float(np.abs(freqresp(sys, [10.0**log_w])[1][0]))
+
+    a, b = np.log10(w[max(k - 1, 0)]), np.log10(w[min(k + 1, points - 1)])
+    refined = -minimize_scalar(
+        negative_gain, bounds=(a, b), method="bounded", options={"xatol": 1e-12}
+    ).fun
+    dc = abs(np.polyval(num, 0.0) / np.polyval(den, 0.0))
+    high = abs(num[0] / den[0]) if len(num) == len(den) else 0.0
+    return float(max(mag[k], refined, dc, high))
+
+
+def error_system_hinf_norms(kp, kv) -> tuple[float, float]:
+    """(‖H‖∞, ‖sH‖∞), the worst joint's, for the bounds ‖e‖ ≤ ‖H‖∞ d, ‖ė‖ ≤ ‖sH‖∞ d (4.55)–(4.56).
+
+    Closed forms (k_p = ω_n², k_v = 2ζω_n), which the tests check this numerical value against:
+    ‖H‖∞ = 1/(2ζ√(1−ζ²) ω_n²) for ζ < 1/√2 and 1/ω_n² otherwise; ‖sH‖∞ = 1/(2ζω_n), reached at
+    ω = ω_n. The text's (4.58) ‖H‖ = 1/(2ζω_n²) is only |H(jω_n)| (notes-ch4 §5 #9); (4.59) is
+    right; (4.60)'s ė bound d/ω_n is conservative by 2 at ζ = 1 (§5 #10).
+    """
+    pairs = error_transfer_functions(kp, kv)
+    return (
+        max(hinf_norm(h) for h, _ in pairs),
+        max(hinf_norm(sh) for _, sh in pairs),
+    )
