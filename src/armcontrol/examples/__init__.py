@@ -16,6 +16,7 @@ EXAMPLES = MappingProxyType(
     {
         "4.2-1": "armcontrol.examples.ex_4_2_1",
         "4.4-1": "armcontrol.examples.ex_4_4_1",
+        "4.4-2": "armcontrol.examples.ex_4_4_2",
         "4.4-3": "armcontrol.examples.ex_4_4_3",
         "4.4-4": "armcontrol.examples.ex_4_4_4",
         "4.5-1": "armcontrol.examples.ex_4_5_1",
