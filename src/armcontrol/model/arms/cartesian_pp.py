@@ -25,20 +25,14 @@ import math
 
 import numpy as np
 
-from ..link import Link, ModelError
+from ..link import Link
 from ..robot import Robot
 from ..spatial import homogeneous, rotx
+from ._parameters import check_parameter
 
 
 def _check(name: str, value: float, *, positive: bool) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        v = math.nan
-    if not math.isfinite(v) or v < 0.0 or (positive and v == 0.0):
-        bound = "> 0" if positive else ">= 0"
-        raise ModelError(f"cartesian_pp: {name} must be a finite number {bound}, got {value!r}")
-    return v
+    return check_parameter("cartesian_pp", name, value, positive=positive)
 
 
 def cartesian_pp(

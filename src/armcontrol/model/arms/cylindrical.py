@@ -35,19 +35,13 @@ import math
 
 import numpy as np
 
-from ..link import Link, ModelError
+from ..link import Link
 from ..robot import Robot
+from ._parameters import check_parameter
 
 
 def _check(name: str, value: float, *, positive: bool) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        v = math.nan
-    if not math.isfinite(v) or v < 0.0 or (positive and v == 0.0):
-        bound = "> 0" if positive else ">= 0"
-        raise ModelError(f"cylindrical: {name} must be a finite number {bound}, got {value!r}")
-    return v
+    return check_parameter("cylindrical", name, value, positive=positive)
 
 
 def cylindrical(*, m1: float = 1.0, m2: float = 1.0, J: float = 1.0, g: float = 9.8) -> Robot:

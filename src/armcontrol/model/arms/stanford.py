@@ -44,19 +44,13 @@ import numpy as np
 
 from ..link import Link, ModelError
 from ..robot import Robot
+from ._parameters import check_parameter
 
 _INCH = 0.0254
 
 
 def _check(name: str, value: float, *, positive: bool) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        v = math.nan
-    if not math.isfinite(v) or v < 0.0 or (positive and v == 0.0):
-        bound = "> 0" if positive else ">= 0"
-        raise ModelError(f"stanford: {name} must be a finite number {bound}, got {value!r}")
-    return v
+    return check_parameter("stanford", name, value, positive=positive)
 
 
 def stanford(
