@@ -46,74 +46,140 @@ def workspace(n: int) -> np.ndarray:
 
 @njit(**_JIT)
 def _articulated_to_parent(W, i, p, scratch):
-    """W[p, I^A] += ⁱX_pᵀ I^a ⁱX_p, with I^a the 6×6 block stored in W[i, I^A].
-
-    ⁱX_pᵀ = [[E, r×E], [0, E]] (the force transform child → parent). With I^a = [[A, B],
-    [Bᵀ, C]] rotated blockwise, A_r = E A Eᵀ, B_r = E B Eᵀ, C_r = E C Eᵀ, and K = r×:
-    C' = C_r, B' = B_r + K C_r, A' = A_r − (B_r K)ᵀ − B' K.
-    """
-    # rotate the three distinct blocks into scratch (6×6 row-major); A and C are symmetric
-    for P, Q in ((0, 0), (0, 3), (3, 3)):
-        for a in range(3):
-            # T[a, b] = Σ_c block[a, c] E[b, c]   (block · Eᵀ), kept in scratch[36 + 3a + b]
-            for b in range(3):
-                s = 0.0
-                for c in range(3):
-                    s += W[i, _IA + 6 * (P + a) + Q + c] * W[i, 3 * b + c]
-                scratch[36 + 3 * a + b] = s
-        if P == Q:
-            for a in range(3):
-                for b in range(a, 3):
-                    s = 0.0
-                    for c in range(3):
-                        s += W[i, 3 * a + c] * scratch[36 + 3 * c + b]
-                    scratch[6 * (P + a) + Q + b] = s
-                    scratch[6 * (P + b) + Q + a] = s
-        else:
-            for a in range(3):
-                for b in range(3):
-                    s = 0.0
-                    for c in range(3):
-                        s += W[i, 3 * a + c] * scratch[36 + 3 * c + b]
-                    scratch[6 * (P + a) + Q + b] = s
+    """W[p, I^A] += F I^a Fᵀ, F = [[E, K E], [0, E]] (force transform child → parent, K = r×),
+    with I^a = [[A, B], [Bᵀ, C]] the 6×6 block in W[i, I^A]:  A_r = E A Eᵀ, B_r = E B Eᵀ,
+    C_r = E C Eᵀ;  C' = C_r, B' = B_r + K C_r, A' = A_r + K B_rᵀ − B' K.  Written out in
+    scalars (generated; the loop form cost twice as much in numba)."""
+    e00 = W[i, 0]
+    e01 = W[i, 1]
+    e02 = W[i, 2]
+    e10 = W[i, 3]
+    e11 = W[i, 4]
+    e12 = W[i, 5]
+    e20 = W[i, 6]
+    e21 = W[i, 7]
+    e22 = W[i, 8]
     rx, ry, rz = W[i, 9], W[i, 10], W[i, 11]
-    # C' = C_r
-    for a in range(3):
-        for b in range(3):
-            W[p, _IA + 6 * (3 + a) + 3 + b] += scratch[6 * (3 + a) + 3 + b]
-    # B_r K (rows: m × r), stored in scratch[36:45]
-    for a in range(3):
-        x, y, z = _cross(scratch[6 * a + 3], scratch[6 * a + 4], scratch[6 * a + 5], rx, ry, rz)
-        scratch[36 + 3 * a] = x
-        scratch[36 + 3 * a + 1] = y
-        scratch[36 + 3 * a + 2] = z
-    # B' = B_r + K C_r (columns: r × column), overwrite B_r in scratch
-    for b in range(3):
-        x, y, z = _cross(
-            rx,
-            ry,
-            rz,
-            scratch[6 * 3 + 3 + b],
-            scratch[6 * 4 + 3 + b],
-            scratch[6 * 5 + 3 + b],
-        )
-        scratch[3 + b] += x
-        scratch[6 + 3 + b] += y
-        scratch[12 + 3 + b] += z
-    # A' = A_r − (B_r K)ᵀ − B' K
-    for a in range(3):
-        x, y, z = _cross(scratch[6 * a + 3], scratch[6 * a + 4], scratch[6 * a + 5], rx, ry, rz)
-        scratch[45 + 3 * a] = x
-        scratch[45 + 3 * a + 1] = y
-        scratch[45 + 3 * a + 2] = z
-    for a in range(3):
-        for b in range(3):
-            v = scratch[6 * a + b] - scratch[36 + 3 * b + a] - scratch[45 + 3 * a + b]
-            W[p, _IA + 6 * a + b] += v
-    for a in range(3):
-        for b in range(3):
-            W[p, _IA + 6 * a + 3 + b] += scratch[6 * a + 3 + b]
-            W[p, _IA + 6 * (3 + b) + a] += scratch[6 * a + 3 + b]
+    a00 = W[i, _IA + 0]
+    c00 = W[i, _IA + 21]
+    a01 = W[i, _IA + 1]
+    c01 = W[i, _IA + 22]
+    a02 = W[i, _IA + 2]
+    c02 = W[i, _IA + 23]
+    a11 = W[i, _IA + 7]
+    c11 = W[i, _IA + 28]
+    a12 = W[i, _IA + 8]
+    c12 = W[i, _IA + 29]
+    a22 = W[i, _IA + 14]
+    c22 = W[i, _IA + 35]
+    b00 = W[i, _IA + 3]
+    b01 = W[i, _IA + 4]
+    b02 = W[i, _IA + 5]
+    b10 = W[i, _IA + 9]
+    b11 = W[i, _IA + 10]
+    b12 = W[i, _IA + 11]
+    b20 = W[i, _IA + 15]
+    b21 = W[i, _IA + 16]
+    b22 = W[i, _IA + 17]
+    ea00 = e00 * a00 + e01 * a01 + e02 * a02
+    ea01 = e00 * a01 + e01 * a11 + e02 * a12
+    ea02 = e00 * a02 + e01 * a12 + e02 * a22
+    ea10 = e10 * a00 + e11 * a01 + e12 * a02
+    ea11 = e10 * a01 + e11 * a11 + e12 * a12
+    ea12 = e10 * a02 + e11 * a12 + e12 * a22
+    ea20 = e20 * a00 + e21 * a01 + e22 * a02
+    ea21 = e20 * a01 + e21 * a11 + e22 * a12
+    ea22 = e20 * a02 + e21 * a12 + e22 * a22
+    ec00 = e00 * c00 + e01 * c01 + e02 * c02
+    ec01 = e00 * c01 + e01 * c11 + e02 * c12
+    ec02 = e00 * c02 + e01 * c12 + e02 * c22
+    ec10 = e10 * c00 + e11 * c01 + e12 * c02
+    ec11 = e10 * c01 + e11 * c11 + e12 * c12
+    ec12 = e10 * c02 + e11 * c12 + e12 * c22
+    ec20 = e20 * c00 + e21 * c01 + e22 * c02
+    ec21 = e20 * c01 + e21 * c11 + e22 * c12
+    ec22 = e20 * c02 + e21 * c12 + e22 * c22
+    eb00 = e00 * b00 + e01 * b10 + e02 * b20
+    eb01 = e00 * b01 + e01 * b11 + e02 * b21
+    eb02 = e00 * b02 + e01 * b12 + e02 * b22
+    eb10 = e10 * b00 + e11 * b10 + e12 * b20
+    eb11 = e10 * b01 + e11 * b11 + e12 * b21
+    eb12 = e10 * b02 + e11 * b12 + e12 * b22
+    eb20 = e20 * b00 + e21 * b10 + e22 * b20
+    eb21 = e20 * b01 + e21 * b11 + e22 * b21
+    eb22 = e20 * b02 + e21 * b12 + e22 * b22
+    ar00 = ea00 * e00 + ea01 * e01 + ea02 * e02
+    ar01 = ea00 * e10 + ea01 * e11 + ea02 * e12
+    ar02 = ea00 * e20 + ea01 * e21 + ea02 * e22
+    ar11 = ea10 * e10 + ea11 * e11 + ea12 * e12
+    ar12 = ea10 * e20 + ea11 * e21 + ea12 * e22
+    ar22 = ea20 * e20 + ea21 * e21 + ea22 * e22
+    cr00 = ec00 * e00 + ec01 * e01 + ec02 * e02
+    cr01 = ec00 * e10 + ec01 * e11 + ec02 * e12
+    cr02 = ec00 * e20 + ec01 * e21 + ec02 * e22
+    cr11 = ec10 * e10 + ec11 * e11 + ec12 * e12
+    cr12 = ec10 * e20 + ec11 * e21 + ec12 * e22
+    cr22 = ec20 * e20 + ec21 * e21 + ec22 * e22
+    br00 = eb00 * e00 + eb01 * e01 + eb02 * e02
+    br01 = eb00 * e10 + eb01 * e11 + eb02 * e12
+    br02 = eb00 * e20 + eb01 * e21 + eb02 * e22
+    br10 = eb10 * e00 + eb11 * e01 + eb12 * e02
+    br11 = eb10 * e10 + eb11 * e11 + eb12 * e12
+    br12 = eb10 * e20 + eb11 * e21 + eb12 * e22
+    br20 = eb20 * e00 + eb21 * e01 + eb22 * e02
+    br21 = eb20 * e10 + eb21 * e11 + eb22 * e12
+    br22 = eb20 * e20 + eb21 * e21 + eb22 * e22
+    bp00 = br00 - rz * cr01 + ry * cr02
+    bp01 = br01 - rz * cr11 + ry * cr12
+    bp02 = br02 - rz * cr12 + ry * cr22
+    bp10 = br10 + rz * cr00 - rx * cr02
+    bp11 = br11 + rz * cr01 - rx * cr12
+    bp12 = br12 + rz * cr02 - rx * cr22
+    bp20 = br20 - ry * cr00 + rx * cr01
+    bp21 = br21 - ry * cr01 + rx * cr11
+    bp22 = br22 - ry * cr02 + rx * cr12
+    ap00 = ar00 - rz * br01 + ry * br02 - bp01 * rz + bp02 * ry
+    ap01 = ar01 - rz * br11 + ry * br12 + bp00 * rz - bp02 * rx
+    ap02 = ar02 - rz * br21 + ry * br22 - bp00 * ry + bp01 * rx
+    ap11 = ar11 + rz * br10 - rx * br12 + bp10 * rz - bp12 * rx
+    ap12 = ar12 + rz * br20 - rx * br22 - bp10 * ry + bp11 * rx
+    ap22 = ar22 - ry * br20 + rx * br21 - bp20 * ry + bp21 * rx
+    W[p, _IA + 0] += ap00
+    W[p, _IA + 3] += bp00
+    W[p, _IA + 18] += bp00
+    W[p, _IA + 21] += cr00
+    W[p, _IA + 1] += ap01
+    W[p, _IA + 4] += bp01
+    W[p, _IA + 24] += bp01
+    W[p, _IA + 22] += cr01
+    W[p, _IA + 2] += ap02
+    W[p, _IA + 5] += bp02
+    W[p, _IA + 30] += bp02
+    W[p, _IA + 23] += cr02
+    W[p, _IA + 6] += ap01
+    W[p, _IA + 9] += bp10
+    W[p, _IA + 19] += bp10
+    W[p, _IA + 27] += cr01
+    W[p, _IA + 7] += ap11
+    W[p, _IA + 10] += bp11
+    W[p, _IA + 25] += bp11
+    W[p, _IA + 28] += cr11
+    W[p, _IA + 8] += ap12
+    W[p, _IA + 11] += bp12
+    W[p, _IA + 31] += bp12
+    W[p, _IA + 29] += cr12
+    W[p, _IA + 12] += ap02
+    W[p, _IA + 15] += bp20
+    W[p, _IA + 20] += bp20
+    W[p, _IA + 33] += cr02
+    W[p, _IA + 13] += ap12
+    W[p, _IA + 16] += bp21
+    W[p, _IA + 26] += bp21
+    W[p, _IA + 34] += cr12
+    W[p, _IA + 14] += ap22
+    W[p, _IA + 17] += bp22
+    W[p, _IA + 32] += bp22
+    W[p, _IA + 35] += cr22
 
 
 @njit(**_JIT)
