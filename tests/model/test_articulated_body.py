@@ -152,3 +152,17 @@ def test_compiled_plant_step_matches_rk4_on_crba_cholesky():
         k4 = f(x + h * k3)
         x = x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
     assert rel_err(out, x) < 1e-12
+
+
+def test_nan_and_inf_propagate_despite_fast_math():
+    """The kernel allows reassociation and FMA but keeps NaN/Inf semantics, so a diverging
+    state still turns the acceleration non-finite (the simulator's stop test relies on it)."""
+    robot = puma560()
+    q = nominal_configuration()
+    for bad in (np.nan, np.inf):
+        tau = np.zeros(6)
+        tau[2] = bad
+        assert not np.all(np.isfinite(forward_dynamics(robot, q, np.zeros(6), tau)))
+        qd = np.zeros(6)
+        qd[4] = bad
+        assert not np.all(np.isfinite(forward_dynamics(robot, q, qd, np.zeros(6))))

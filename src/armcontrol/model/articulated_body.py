@@ -31,7 +31,10 @@ from numba import njit
 from . import kernels as _k
 from .kernels import _cross
 
-_JIT = dict(cache=True, fastmath=False, nogil=True)
+# Reassociation and contraction (FMA) allowed, NaN/Inf semantics kept (no 'nnan'/'ninf'):
+# a diverging state still turns the result NaN, which the simulator detects. Measured on the
+# PUMA 560 in a compiled loop: 0.63 → 0.55 µs a call.
+_JIT = dict(cache=True, fastmath={"contract", "reassoc", "nsz", "arcp"}, nogil=True)
 
 #: Columns of one workspace row (body i): E (9), r (3), v (6), c (6), I^A (36, 6×6 row-major),
 #: p^A (6), U (6), 1/D, u, a (6); row n is scratch for the 6×6 transform.
