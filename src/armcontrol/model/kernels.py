@@ -24,6 +24,8 @@ import numpy as np
 from numba import njit
 
 _JIT = dict(cache=True, fastmath=False, nogil=True)
+# for the regressor: reassociation and FMA contraction, NaN/Inf semantics kept
+_JIT_REGRESSOR = dict(cache=True, fastmath={"contract", "reassoc", "nsz", "arcp"}, nogil=True)
 
 CHAIN_WIDTH = 26
 TYPE, ROT, POS, PHI, ARMATURE, VISCOUS, COULOMB = 0, 1, 10, 13, 23, 24, 25
@@ -512,7 +514,7 @@ def coriolis_matrix(chain, q, qd, C):
                 _force_to_parent(W, i)
 
 
-@njit(**_JIT)
+@njit(**_JIT_REGRESSOR)
 def _body_regressor_apply(m0, m1, m2, m3, m4, m5, K):
     """K (6×10): the map φ ↦ I(φ)·(m_ang, m_lin) = (Ī m_ang + h × m_lin, m m_lin − h × m_ang)."""
     for a in range(6):
@@ -548,7 +550,7 @@ def _body_regressor_apply(m0, m1, m2, m3, m4, m5, K):
     K[5, 1] += -m1
 
 
-@njit(**_JIT)
+@njit(**_JIT_REGRESSOR)
 def _regressor_inertial(chain, param_map, q, u, w, acc, Y):
     """Y[:, 13i:13i+10] ← the regressor of link i's inertial parameters (link frame), 0 elsewhere.
 
@@ -722,7 +724,7 @@ def jacobian_dot_world(chain, q, qd, Jd):
             Jd[3, i], Jd[4, i], Jd[5, i] = 0.0, 0.0, 0.0
 
 
-@njit(**_JIT)
+@njit(**_JIT_REGRESSOR)
 def regressor_link_frames(chain, param_map, q, u, w, acc, Y):
     """Y (n, 13n): Y φ = M(q)acc + V_m(q, u)w + G(q) + F(u), φ per link in its own frame.
 
