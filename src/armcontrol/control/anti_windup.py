@@ -124,9 +124,6 @@ class AntiWindupPID(Controller):
     ) -> np.ndarray:
         return self.saturate(self.unsaturated(measurement, reference, state))
 
-    def state_rate(self, t, measurement, reference, state):
-        raise TypeError("AntiWindupPID is a discrete law: run it with a sample period T")
-
     def discrete_update(
         self,
         t: float,

@@ -72,6 +72,14 @@ class Controller:
     def state_rate(
         self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
     ) -> np.ndarray:
+        """dz/dt of the internal state (default: a static law, no state).
+
+        A controller that is discrete by nature (``continuous = False``) has no such law.
+        """
+        if not self.continuous:
+            raise TypeError(
+                f"{type(self).__name__} is a discrete law: run it with a sample period T"
+            )
         return np.zeros(self.state_size())
 
     def discrete_update(

@@ -174,9 +174,6 @@ class DigitalLTIController(Controller):
         q, qd = measurement.q, measurement.qd
         return two_velocity(self.model, q, qd, qd, reference.qdd + v)
 
-    def state_rate(self, t, measurement, reference, state):
-        raise TypeError("DigitalLTIController is a discrete law: run it with a sample period T")
-
     def discrete_update(
         self,
         t: float,
