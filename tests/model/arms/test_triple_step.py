@@ -233,3 +233,17 @@ def test_closed_form_accepts_a_mapping_and_checks_shapes():
         np.testing.assert_array_equal(a, b)
     with pytest.raises(ValueError, match="shape"):
         triple_step_closed_form(q[:2], qd, P)
+
+
+def test_closed_form_jacobians_equal_the_engine():
+    from armcontrol.model import jacobian, jacobian_dot
+    from armcontrol.model.arms.triple_step import triple_step_jacobian, triple_step_jacobian_dot
+
+    robot = triple_step_arm()
+    rng = np.random.default_rng(7)
+    q, qd = rng.uniform(-3, 3, (2, 20, 3))
+    J = triple_step_jacobian(q)
+    Jd = triple_step_jacobian_dot(q, qd)
+    for k in range(20):
+        np.testing.assert_allclose(J[k], jacobian(robot, q[k])[:3], atol=1e-14)
+        np.testing.assert_allclose(Jd[k], jacobian_dot(robot, q[k], qd[k])[:3], atol=1e-13)

@@ -300,6 +300,32 @@ def triple_step_closed_form(
     return M, C, G
 
 
+@dataclass(frozen=True, eq=False)
+class SmoothFriction:
+    """f_i(q̇) = c_i arctan(k q̇_i): the paper's friction law, validated once, cheap to call."""
+
+    c: np.ndarray
+    sharpness: float = 100.0
+
+    def __post_init__(self):
+        c = np.asarray(self.c, dtype=float)
+        if c.shape != (3,) or not np.all(np.isfinite(c)) or np.any(c < 0):
+            raise ValueError(f"c must be three finite coefficients >= 0, got {c.tolist()}")
+        k = float(self.sharpness)
+        if not (math.isfinite(k) and k > 0):
+            raise ValueError(f"sharpness must be finite and > 0, got {self.sharpness!r}")
+        c.setflags(write=False)
+        object.__setattr__(self, "c", c)
+        object.__setattr__(self, "sharpness", k)
+
+    def __call__(self, qd) -> np.ndarray:
+        return self.c * np.arctan(self.sharpness * qd)
+
+
+#: The paper's friction with its printed coefficients, f = (0.2, 0.25, 0.15)·arctan(100 q̇).
+PAPER_FRICTION_LAW = SmoothFriction(np.array(PAPER_FRICTION))
+
+
 def triple_step_friction(qd, c=PAPER_FRICTION, sharpness: float = 100.0) -> np.ndarray:
     """The paper's smooth friction f_i = c_i arctan(100 q̇_i), eq. (1) corrected.
 
@@ -309,14 +335,12 @@ def triple_step_friction(qd, c=PAPER_FRICTION, sharpness: float = 100.0) -> np.n
     This is **not** part of the Robot returned by :func:`triple_step_arm` (whose friction is
     zero), because the engine's friction F_v q̇ + F_c sgn(q̇) cannot represent arctan. The
     simulator adds it as a plant term; a controller that "knows" the friction adds it to u_s.
+    In a loop, call :data:`PAPER_FRICTION_LAW` (validated once) instead.
     """
     qd = np.asarray(qd, dtype=float)
-    c = np.asarray(c, dtype=float)
     if qd.shape[-1:] != (3,):
         raise ValueError(f"qd must have length 3 (last axis), got shape {qd.shape}")
-    if c.shape != (3,) or not np.all(np.isfinite(c)) or np.any(c < 0):
-        raise ValueError(f"c must be three finite coefficients >= 0, got {np.asarray(c).tolist()}")
-    return c * np.arctan(sharpness * qd)
+    return SmoothFriction(np.asarray(c, dtype=float), sharpness)(qd)
 
 
 def triple_step_position(q, l2: float = 0.5, l3: float = 0.5) -> np.ndarray:
@@ -332,12 +356,73 @@ def triple_step_position(q, l2: float = 0.5, l3: float = 0.5) -> np.ndarray:
     )
 
 
+def _lengths_of(l2: float, l3: float) -> tuple[float, float]:
+    l2, l3 = float(l2), float(l3)
+    if not (math.isfinite(l2) and math.isfinite(l3) and l2 > 0 and l3 > 0):
+        raise ValueError(f"l2 and l3 must be finite lengths > 0, got {l2!r}, {l3!r}")
+    return l2, l3
+
+
+def triple_step_jacobian(q, l2: float = 0.5, l3: float = 0.5) -> np.ndarray:
+    """∂p/∂q of :func:`triple_step_position`, shape (..., 3, 3), in closed form.
+
+    With r = l2 c2 + l3 c23 (horizontal reach), h = l2 s2 + l3 s23 (= z), w = l3 s23,
+    v = l3 c23: J = [[−s1 r, −c1 h, −c1 w], [c1 r, −s1 h, −s1 w], [0, r, v]].
+    """
+    l2, l3 = _lengths_of(l2, l3)
+    q = np.asarray(q, dtype=float)
+    if q.shape[-1:] != (3,):
+        raise ValueError(f"q must have length 3 (last axis), got shape {q.shape}")
+    s1, c1 = np.sin(q[..., 0]), np.cos(q[..., 0])
+    q23 = q[..., 1] + q[..., 2]
+    v, w = l3 * np.cos(q23), l3 * np.sin(q23)
+    r = l2 * np.cos(q[..., 1]) + v
+    h = l2 * np.sin(q[..., 1]) + w
+    zero = np.zeros_like(r)
+    rows = [[-s1 * r, -c1 * h, -c1 * w], [c1 * r, -s1 * h, -s1 * w], [zero, r, v]]
+    return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)
+
+
+def triple_step_jacobian_dot(q, qd, l2: float = 0.5, l3: float = 0.5) -> np.ndarray:
+    """dJ/dt of :func:`triple_step_jacobian` along q̇, shape (..., 3, 3), in closed form.
+
+    ṙ = −h q̇2 − w q̇3, ḣ = r q̇2 + v q̇3, ẇ = v (q̇2 + q̇3), v̇ = −w (q̇2 + q̇3), and
+    d(s1)/dt = c1 q̇1, d(c1)/dt = −s1 q̇1 applied entry by entry.
+    """
+    l2, l3 = _lengths_of(l2, l3)
+    q = np.asarray(q, dtype=float)
+    qd = np.asarray(qd, dtype=float)
+    if q.shape[-1:] != (3,) or qd.shape != q.shape:
+        raise ValueError(f"q and qd must have the same shape (..., 3), got {q.shape}, {qd.shape}")
+    s1, c1 = np.sin(q[..., 0]), np.cos(q[..., 0])
+    q23 = q[..., 1] + q[..., 2]
+    v, w = l3 * np.cos(q23), l3 * np.sin(q23)
+    r = l2 * np.cos(q[..., 1]) + v
+    h = l2 * np.sin(q[..., 1]) + w
+    w1, w2, w3 = qd[..., 0], qd[..., 1], qd[..., 2]
+    rd = -h * w2 - w * w3
+    hd = r * w2 + v * w3
+    wd = v * (w2 + w3)
+    vd = -w * (w2 + w3)
+    zero = np.zeros_like(r)
+    rows = [
+        [-c1 * w1 * r - s1 * rd, s1 * w1 * h - c1 * hd, s1 * w1 * w - c1 * wd],
+        [-s1 * w1 * r + c1 * rd, -c1 * w1 * h - s1 * hd, -c1 * w1 * w - s1 * wd],
+        [zero, rd, vd],
+    ]
+    return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)
+
+
 __all__ = [
     "TripleStepParameters",
+    "triple_step_jacobian",
+    "triple_step_jacobian_dot",
     "triple_step_arm",
     "triple_step_parameters",
     "triple_step_closed_form",
     "triple_step_friction",
+    "SmoothFriction",
+    "PAPER_FRICTION_LAW",
     "triple_step_position",
     "VARIANTS",
     "PAPER_FRICTION",
