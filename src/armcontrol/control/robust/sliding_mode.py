@@ -1,0 +1,245 @@
+"""Variable-structure (sliding-mode) controllers of book §5.3.2: Young, Slotine, Chen.
+
+**One sign convention for the library** (notes-ch5-6.md §5 item 15). With the book's error
+e = q_d − q (5.2):
+
+    s = ė + Λe = q̇_r − q̇,   q̇_r = q̇_d + Λe,   q̈_r = q̈_d + Λė,   Λ = diag(λ_i) > 0,
+
+and the switching term enters with a **plus** sign, τ = … + K sw(s). The translation prints
+(5.104) q̇_r = q̇_d − Λe, r = q̇ − q̇_r = s and (5.106) "−K sgn(s)", which hold only in Slotine's
+convention e = q − q_d, and (5.121) q̈_r = q̈_d − Λė, (5.143) q̇_r = q̇_d − Λe, wrong with
+e = q_d − q. Derivation: with V = ½sᵀMs (5.110) and Ṁ − 2V_m skew,
+M ṡ + V_m s = −(τ − Mq̈_r − V_m q̇_r − G − F − τ_d), so V̇ = −sᵀ(τ − Mq̈_r − V_m q̇_r − G − F − τ_d)
+and the law τ = M̂q̈_r + V̂_m q̇_r + Ĝ + K sgn(s) gives V̇ = −Σ k_i|s_i| − sᵀd,
+d = (M̂ − M)q̈_r + (V̂_m − V_m)q̇_r + Ĝ − G − F − τ_d (the book's (5.114)–(5.115) up to sign):
+V̇ ≤ −Σ β_i|s_i| when k_i ≥ |d_i| + β_i (5.116)–(5.117).
+
+Each law takes a switching function (:mod:`.switching`: "sign", "saturation" sat(s/φ), "tanh"
+tanh(g s)). The sign variants are discontinuous: simulate them in digital mode with a small
+period (e.g. T = 10⁻⁴ s), where the sliding mode becomes a chatter of width O(kT/μ_min) about
+s = 0; adaptive continuous solvers stall at the switching surface.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..base import Controller, Measurement, Reference, as_gain, tracking_error
+from .bounds import ElementwiseBounds, ReferenceBounds
+from .nominal_model import NominalModel, nominal_model
+from .switching import Switching, switching
+
+
+def _positive_diagonal(value, n: int, name: str) -> np.ndarray:
+    """A diagonal gain given as a number, n numbers or a diagonal matrix → its n > 0 entries."""
+    m = as_gain(value, n, name)
+    if np.any(m != np.diag(np.diag(m))):
+        raise ValueError(f"gain {name} must be diagonal (book (5.105), (5.107)), got {m.tolist()}")
+    d = np.diag(m).copy()
+    if np.any(d <= 0):
+        raise ValueError(f"gain {name} must have entries > 0, got {d.tolist()}")
+    d.setflags(write=False)
+    return d
+
+
+@dataclass(frozen=True, eq=False)
+class SlidingVariables:
+    """e, ė, s = ė + Λe, q̇_r = q̇_d + Λe, q̈_r = q̈_d + Λė at one instant (e = q_d − q)."""
+
+    e: np.ndarray
+    ed: np.ndarray
+    s: np.ndarray
+    qr_dot: np.ndarray
+    qr_ddot: np.ndarray
+
+
+def sliding_variables(measurement: Measurement, reference: Reference, lam) -> SlidingVariables:
+    """The sliding variables of the library convention; ``lam`` is the diagonal of Λ."""
+    e, ed = tracking_error(measurement, reference)
+    return SlidingVariables(
+        e=e,
+        ed=ed,
+        s=ed + lam * e,
+        qr_dot=reference.qd + lam * e,
+        qr_ddot=reference.qdd + lam * ed,
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class SlotineSlidingMode(Controller):
+    """Slotine's sliding-mode controller, thm 5.3-2 (5.106) in the library convention:
+
+        τ = M̂(q) q̈_r + V̂_m(q, q̇) q̇_r + Ĝ(q) + F̂(q̇) + K sw(s).
+
+    ``model`` is the nominal model (a Robot, or e.g. :class:`ConstantInertiaNominal` M̂ = 6I),
+    ``lam`` and ``k`` the diagonals of Λ and K. With k_i ≥ |d_i| + β_i (5.116) and sw = sgn,
+    s = 0 is reached within :func:`reaching_time_bound` and then e_i decays as e^{−λ_i t};
+    sat(s/φ) and tanh(g s) give a uniformly ultimately bounded error instead.
+    """
+
+    model: NominalModel
+    lam: np.ndarray
+    k: np.ndarray
+    switching: Switching
+
+    @classmethod
+    def create(cls, model, lam, k, switching_function="sign", *, width=None, gain=None):
+        """``switching_function``: "sign", "saturation" (with ``width`` φ) or "tanh" (with
+        ``gain`` g), or a :class:`Switching`."""
+        m = nominal_model(model)
+        return cls(
+            model=m,
+            lam=_positive_diagonal(lam, m.n, "Λ"),
+            k=_positive_diagonal(k, m.n, "K"),
+            switching=switching(switching_function, width=width, gain=gain),
+        )
+
+    @property
+    def n(self) -> int:
+        return self.model.n
+
+    def switching_gain(self, measurement: Measurement, v: SlidingVariables) -> np.ndarray:
+        """The k_i multiplying sw(s_i) now (constant for Slotine's law)."""
+        return self.k
+
+    def torque(
+        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
+    ) -> np.ndarray:
+        v = sliding_variables(measurement, reference, self.lam)
+        nominal = self.model.two_velocity(measurement.q, measurement.qd, v.qr_dot, v.qr_ddot)
+        return nominal + self.switching_gain(measurement, v) * self.switching(v.s)
+
+
+@dataclass(frozen=True, eq=False)
+class ChenSlidingMode(SlotineSlidingMode):
+    """Chen, Mita & Wakui's controller, thm 5.3-3 (5.119) (table 5.3.3, rebuilt in notes §3.1).
+
+    The law is (5.119) τ = M̂q̈_r + V̂_m q̇_r + Ĝ + K sw(s) (with (5.121) corrected to
+    q̈_r = q̈_d + Λė, see the module docstring), identical in form to Slotine's once the sign
+    convention is fixed; what Chen adds is the element-wise uncertainty bound (5.118)
+    |M_ij − M̂_ij| ≤ M̄_ij, |V_ij − V̂_ij| ≤ V̄_ij, |G_i − Ĝ_i| ≤ Ḡ_i. The proof's gain choice is
+    not printed ("using (4)–(??)"); the consistent one [inferred, notes §1.9], evaluated online:
+
+        k_i = Σ_j M̄_ij |q̈_r,j| + Σ_j V̄_ij(q̇) |q̇_r,j| + Ḡ_i + F̄_i(q̇) + d̄_i + β_i,
+
+    which makes V̇ ≤ −Σ β_i|s_i| (5.125) everywhere, not only in a designed box. With
+    ``bounds`` None the gain is the constant ``k`` (ex. 5.3-3: K = 50I); with ``bounds`` the
+    given ``k`` is the margin β.
+    """
+
+    bounds: ElementwiseBounds | None = None
+
+    @classmethod
+    def create(
+        cls, model, lam, k, switching_function="sign", *, width=None, gain=None, bounds=None
+    ):
+        base = SlotineSlidingMode.create(model, lam, k, switching_function, width=width, gain=gain)
+        if bounds is not None:
+            if not isinstance(bounds, ElementwiseBounds):
+                raise TypeError(f"bounds must be ElementwiseBounds, got {type(bounds).__name__}")
+            if bounds.n != base.n:
+                raise ValueError(f"bounds are for {bounds.n} joints, the model has {base.n}")
+        return cls(base.model, base.lam, base.k, base.switching, bounds)
+
+    def switching_gain(self, measurement: Measurement, v: SlidingVariables) -> np.ndarray:
+        if self.bounds is None:
+            return self.k
+        return self.k + self.bounds.uncertainty(measurement.qd, v.qr_dot, v.qr_ddot)
+
+
+@dataclass(frozen=True, eq=False)
+class YoungSetPointVSS(Controller):
+    """Young's (1978) variable-structure set-point regulator, book (5.102)–(5.103) (prose only):
+
+        τ_i = τ_i⁺ if r_i > 0,  τ_i⁻ if r_i < 0,   r_i = ė_i + λ_i e_i,  q̇_d = 0.
+
+    Written as τ = ½(τ⁺ + τ⁻) + ½(τ⁺ − τ⁻) sw(r) so that sat/tanh variants exist; τ⁺ > τ⁻
+    (with e = q_d − q, r_i > 0 asks for a positive push). No robot model is used, as the book
+    criticises; the levels must dominate gravity and the coupling for the sliding mode to exist.
+    """
+
+    tau_plus: np.ndarray
+    tau_minus: np.ndarray
+    lam: np.ndarray
+    switching: Switching
+
+    @classmethod
+    def create(cls, tau_plus, tau_minus, lam, switching_function="sign", *, width=None, gain=None):
+        plus = np.atleast_1d(np.asarray(tau_plus, dtype=float)).copy()
+        n = plus.shape[0]
+        minus = np.broadcast_to(np.asarray(tau_minus, dtype=float), (n,)).copy()
+        if not (np.all(np.isfinite(plus)) and np.all(np.isfinite(minus))):
+            raise ValueError(f"τ⁺, τ⁻ must be finite, got {plus.tolist()}, {minus.tolist()}")
+        if np.any(plus <= minus):
+            raise ValueError(
+                f"need τ⁺ > τ⁻ per joint (e = q_d − q, r > 0 asks for a positive push), "
+                f"got τ⁺ = {plus.tolist()}, τ⁻ = {minus.tolist()}"
+            )
+        for a in (plus, minus):
+            a.setflags(write=False)
+        return cls(
+            tau_plus=plus,
+            tau_minus=minus,
+            lam=_positive_diagonal(lam, n, "Λ"),
+            switching=switching(switching_function, width=width, gain=gain),
+        )
+
+    def torque(
+        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
+    ) -> np.ndarray:
+        e, ed = tracking_error(measurement, reference)
+        r = ed + self.lam * e
+        mid = 0.5 * (self.tau_plus + self.tau_minus)
+        half = 0.5 * (self.tau_plus - self.tau_minus)
+        return mid + half * self.switching(r)
+
+
+def design_switching_gain(
+    bounds: ElementwiseBounds,
+    reference: ReferenceBounds,
+    lam,
+    beta,
+    *,
+    error_bound,
+    rate_bound,
+) -> np.ndarray:
+    """Constant k_i satisfying the sliding condition (5.116) in an operating box.
+
+    k_i = max over the box of |[ΔM q̈_r + ΔV_m q̇_r + ΔG + ΔF + τ_d]_i| + β_i, bounded with the
+    element-wise bounds (5.118) at |q̇_r,i| ≤ max|q̇_d,i| + λ_i ē_i, |q̈_r,i| ≤ max|q̈_d,i| +
+    λ_i ē'_i, |q̇_i| ≤ max|q̇_d,i| + ē'_i, where |e_i| ≤ ē_i = ``error_bound`` and |ė_i| ≤ ē'_i =
+    ``rate_bound``. The guarantee holds while the motion stays in that box (check it).
+    """
+    n = bounds.n
+    lam = _positive_diagonal(lam, n, "Λ")
+    beta = np.broadcast_to(np.asarray(beta, dtype=float), (n,))
+    if not (np.all(np.isfinite(beta)) and np.all(beta > 0)):
+        raise ValueError(f"β must be > 0 (book (5.116)), got {beta!r}")
+    eb = np.broadcast_to(np.asarray(error_bound, dtype=float), (n,))
+    rb = np.broadcast_to(np.asarray(rate_bound, dtype=float), (n,))
+    if np.any(eb < 0) or np.any(rb < 0):
+        raise ValueError(f"error_bound and rate_bound must be >= 0, got {eb!r}, {rb!r}")
+    qd = reference.velocity + rb
+    qr_dot = reference.velocity + lam * eb
+    qr_ddot = reference.acceleration + lam * rb
+    return bounds.uncertainty(qd, qr_dot, qr_ddot) + beta
+
+
+def sliding_lyapunov(inertia: np.ndarray, s) -> float:
+    """V = ½ sᵀ M(q) s (5.110)."""
+    s = np.asarray(s, dtype=float)
+    return 0.5 * float(s @ inertia @ s)
+
+
+def reaching_time_bound(mu_max: float, v0: float, beta) -> float:
+    """t_r ≤ √(2 λmax(M) V(0)) / min β_i [derived, notes §1.8].
+
+    From V̇ ≤ −Σβ_i|s_i| ≤ −β_min‖s‖ ≤ −β_min √(2V/λmax(M)): d√V/dt ≤ −β_min/√(2λmax(M)).
+    """
+    beta = np.asarray(beta, dtype=float)
+    if not (mu_max > 0 and v0 >= 0 and np.all(beta > 0)):
+        raise ValueError(f"need μ_max > 0, V(0) ≥ 0, β > 0; got {mu_max!r}, {v0!r}, {beta!r}")
+    return math.sqrt(2.0 * mu_max * v0) / float(np.min(beta))

@@ -1,0 +1,112 @@
+"""The set-up shared by the variable-structure and saturation examples 5.3-2 … 5.3-6.
+
+Common ch. 5 data (text lines 4050–4062, notes-ch5-6.md §2): the two-link planar arm of ex. 3.2-2,
+m1 = m2 = 1 kg, a1 = a2 = 1 m, g = 9.8 (parameter set "ex5.2-1"); q_d = [sin t, cos t] (5.38).
+The nominal model is the examples' crude estimate M̂ = 6I, V̂_m = 0, Ĝ = 0 ((5.140), (5.148);
+ex. 5.3-2/5.3-3 state none, the same one is used, as the notes' computed numbers do).
+
+The translation states no initial state, duration, step or solver. Documented defaults: start
+on the reference, q(0) = q_d(0) = [0, 1], q̇(0) = q̇_d(0) = [1, 0] (e(0) = ė(0) = 0, which the
+text states for ex. 5.3-1 and 5.3-5); 6.3 s (about one period 2π of q_d) unless an example says
+otherwise.
+Sign (discontinuous) laws run in digital mode, zero-order hold, period T = 10⁻⁴ s (``quick``:
+2·10⁻⁴ s) with one RK4 step per period; sat(s/φ) with φ = 10⁻³ is stiff inside the layer
+(slope K/φ), so it runs continuous with scipy's LSODA; tanh and the saturation-type laws run
+with fixed-step RK4.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+
+from ..control.robust.nominal_model import ConstantInertiaNominal
+from ..model.arms.two_link import two_link_planar
+from ..sim import RigidArm, simulate
+from ..sim.metrics import control_total_variation, max_error
+from ..trajectory import Sinusoid
+
+LAMBDA = 5.0
+NOMINAL_INERTIA = 6.0
+DURATION = 6.3  # s, about one period 2π of q_d (a whole number of sample periods)
+
+
+def arm():
+    """The ch. 5 two-link arm (m = a = 1, g = 9.8)."""
+    return two_link_planar("ex5.2-1")
+
+
+def reference() -> Sinusoid:
+    """(5.38) q_d = [sin t, cos t]."""
+    return Sinusoid.create([0.0, 0.0], 1.0, 2.0 * math.pi, phase=[0.0, 0.5 * math.pi])
+
+
+def nominal() -> ConstantInertiaNominal:
+    """(5.140)/(5.148): M̂ = 6I, V̂_m = 0, Ĝ = 0."""
+    return ConstantInertiaNominal.create(NOMINAL_INERTIA, n=2)
+
+
+def initial_state() -> tuple[np.ndarray, np.ndarray]:
+    """The documented default: on the reference, q(0) = [0, 1], q̇(0) = [1, 0]."""
+    return np.array([0.0, 1.0]), np.array([1.0, 0.0])
+
+
+def sign_period(quick: bool) -> float:
+    return 2e-4 if quick else 1e-4
+
+
+def run(controller, duration: float, mode: str, *, quick: bool = False, robot=None):
+    """Simulate ``controller`` on the ch. 5 arm from the default state.
+
+    ``mode``: "digital" (T of :func:`sign_period`), "stiff" (continuous, LSODA, 1 ms logging),
+    "rk4" (continuous RK4, 0.5 ms steps, 1 ms logging) or "digital-coarse" (T = 0.5 ms).
+    """
+    q0, qd0 = initial_state()
+    plant = RigidArm(robot if robot is not None else arm())
+    common = dict(q0=q0, qd0=qd0)
+    if mode == "digital":
+        kw = dict(period=sign_period(quick), substeps=1)
+    elif mode == "digital-coarse":
+        kw = dict(period=5e-4, substeps=1)
+    elif mode == "stiff":
+        kw = dict(method="LSODA", output_interval=1e-3, rtol=1e-7, atol=1e-9)
+    elif mode == "rk4":
+        kw = dict(output_interval=1e-3, substeps=2)
+    else:
+        raise ValueError(f"mode must be digital, digital-coarse, stiff or rk4, got {mode!r}")
+    return simulate(plant, controller, reference(), duration, **common, **kw)
+
+
+def chattering(result) -> np.ndarray:
+    """Control total variation per second of run, per joint (sim.metrics)."""
+    return control_total_variation(result) / float(result.t[-1] - result.t[0])
+
+
+def error_peak(result, start: float = 0.0) -> np.ndarray:
+    return max_error(result, start=start)
+
+
+def fmt(values, digits: int = 3) -> str:
+    """A short text form of a number or a per-joint vector."""
+    a = np.atleast_1d(np.asarray(values, dtype=float))
+    body = ", ".join(f"{v:.{digits}g}" for v in a)
+    return body if a.size == 1 else f"({body})"
+
+
+def save_figures(results: dict, out_dir, robot) -> list[Path]:
+    """errors and torques figures of every run, named after the run."""
+    from ..sim.figures import torques, tracking_errors
+
+    folder = Path(out_dir)
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name, result in results.items():
+        slug = re.sub(r"[^A-Za-z0-9]+", "_", name).strip("_").lower()
+        for kind, draw in (("errors", tracking_errors), ("torques", torques)):
+            path = folder / f"{slug}_{kind}.png"
+            draw(result, robot, path=path)
+            paths.append(path)
+    return paths
