@@ -14,6 +14,7 @@ from ..robot import Robot
 ARMS: dict[str, str] = {
     "puma560": "puma560:puma560",  # app. C, full 6 joints, Armstrong–Khatib–Burdick / Corke data
     "two_link": "two_link:two_link_planar",  # ex. 3.2-2, planar elbow arm, point masses
+    "single_link": "single_link:single_link",  # ex. 6.5-1 (6.114), τ = m q̈ + b q̇, horizontal
     "polar": "polar:polar_rp",  # ex. 3.2-1, RP arm in a vertical plane
     "cylindrical": "cylindrical:cylindrical",  # ex. 3.2-3, three-link RPP arm
     "cartesian_pp": "cartesian_pp:cartesian_pp",  # ch. 9, two-link Cartesian PP arm

@@ -1,0 +1,93 @@
+"""Projection of a parameter update onto a priori bounds θ_min ≤ θ̂ ≤ θ_max.
+
+Craig's adaptive computed torque needs M̂(θ̂)⁻¹, and he resets θ̂ "in software" into a known
+region (book §6.2, prose after (6.38); the region is not specified, notes-ch5-6 §1.14). The
+a priori ranges of ex. 6.2-1 (m1 = 0.8 ± 0.05 kg, m2 = 2.3 ± 0.1 kg) are such a region. The
+book has no projection operator (notes §0.1: it is not in ch. 6); this is the standard one
+(Ioannou & Sun, *Robust Adaptive Control*, §8.5.1, for a box and a diagonal gain):
+
+    (Proj ρ)_i = 0    if θ̂_i ≥ θ_max,i and ρ_i > 0, or θ̂_i ≤ θ_min,i and ρ_i < 0,
+    (Proj ρ)_i = ρ_i  otherwise,
+
+applied to the rate ρ = θ̂̇ of any gradient law ρ = Γ(…) with Γ diagonal. If θ* lies in the box,
+every zeroed component has θ̃_i ρ_i ≤ 0 (θ̃ = θ* − θ̂), so −θ̃ᵀΓ⁻¹ Proj ρ ≤ −θ̃ᵀΓ⁻¹ρ: the
+projection never increases the Lyapunov derivative of the law it modifies. A digital law resets
+the estimate after each step (:meth:`BoxProjection.clip`, Craig's resetting), and a law that
+uses θ̂ uses the clipped value, so a box of physical link masses keeps M̂(θ̂) positive
+definite (invertible) even when an integrator stage overshoots the bound. (A continuous
+simulation of a stiff law, e.g. ex. 6.2-2's Γ = 500 with its large initial q̈, can carry the
+stored θ̂ past a bound by O(h |ρ|) in one RK4 step; the projected rate never pushes it further
+out and the law keeps using the clipped value. Measured in ex. 6.2-2 with h = 1 ms: the stored
+m̂2 reaches 8.3 kg in the first steps and is back inside the box by t ≈ 2.1 s.)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True, eq=False)
+class BoxProjection:
+    """The box θ_min ≤ θ ≤ θ_max (p entries each; ±inf for an unbounded side)."""
+
+    lower: np.ndarray
+    upper: np.ndarray
+
+    @classmethod
+    def create(cls, lower, upper) -> BoxProjection:
+        lo = np.array(lower, dtype=float).reshape(-1)
+        hi = np.array(upper, dtype=float).reshape(-1)
+        if lo.shape != hi.shape or lo.size == 0:
+            raise ValueError(
+                f"projection bounds lower {lo.tolist()} and upper {hi.tolist()} "
+                "must be non-empty and of one length"
+            )
+        if np.any(np.isnan(lo)) or np.any(np.isnan(hi)) or np.any(lo > hi):
+            raise ValueError(
+                f"projection bounds need lower ≤ upper, got {lo.tolist()}, {hi.tolist()}"
+            )
+        lo.setflags(write=False)
+        hi.setflags(write=False)
+        return cls(lo, hi)
+
+    @classmethod
+    def around(cls, centre, half_width) -> BoxProjection:
+        """The box centre ± half_width (e.g. ex. 6.2-1: (0.8, 2.3) ± (0.05, 0.1))."""
+        c = np.asarray(centre, dtype=float)
+        w = np.abs(np.asarray(half_width, dtype=float))
+        return cls.create(c - w, c + w)
+
+    @property
+    def size(self) -> int:
+        return self.lower.size
+
+    def check(self, p: int) -> None:
+        if self.size != p:
+            raise ValueError(f"projection has {self.size} bounds but the law estimates {p}")
+
+    def contains(self, theta) -> bool:
+        theta = np.asarray(theta, dtype=float)
+        return bool(np.all(theta >= self.lower) and np.all(theta <= self.upper))
+
+    def clip(self, theta) -> np.ndarray:
+        """The nearest point of the box (parameter resetting)."""
+        return np.clip(np.asarray(theta, dtype=float), self.lower, self.upper)
+
+    def project_rate(self, theta, rate) -> np.ndarray:
+        """Proj ρ: the components of ``rate`` that push θ̂ out of the box set to zero."""
+        theta = np.asarray(theta, dtype=float)
+        rate = np.array(rate, dtype=float)
+        out = ((theta >= self.upper) & (rate > 0)) | ((theta <= self.lower) & (rate < 0))
+        rate[out] = 0.0
+        return rate
+
+
+def require_diagonal(gamma: np.ndarray) -> None:
+    """The box projection preserves the Lyapunov argument only for a diagonal Γ."""
+    if np.any(gamma != np.diag(np.diag(gamma))):
+        raise ValueError("a box projection needs a diagonal adaptation gain gamma")
+
+
+__all__ = ["BoxProjection", "require_diagonal"]

@@ -1,0 +1,256 @@
+"""Slotine–Li adaptive control, the adaptive inertia-related controller (book §6.3, 表 6.2).
+
+With e = q_d − q (6.3) and Λ > 0,
+
+    r = ė + Λe,  q̇_r = q̇_d + Λe,  q̈_r = q̈_d + Λė                          (6.53), (6.57)
+    Y_θ θ + τ₀ = M(q) q̈_r + V_m(q, q̇) q̇_r + G(q) + F(q̇)                    (6.57)
+    τ = Y_θ θ̂ + τ₀ + K_v r                                                  (6.60)
+    θ̂̇ = Γ Y_θᵀ r                                                           (表 6.2)
+
+(Y_θ, τ₀) come from a :class:`~.parametrisation.LinearParametrisation` (φ = φ₀ + Bθ), so the
+law runs on any arm; for the two-link arm with θ = (m1, m2) Y_θ is the book's Y of
+(6.70)–(6.72) (corrected, notes-ch5-6 §5 #34). The closed loop is
+M ṙ + V_m r + K_v r = Y_θ θ̃ (θ̃ = θ* − θ̂), and V = ½rᵀMr + ½θ̃ᵀΓ⁻¹θ̃ (6.52) has
+V̇ = −rᵀK_v r (6.63) (skew symmetry of Ṁ − 2V_m): r, e, ė → 0, θ̂ bounded, and θ̂ → θ* when the
+reference is persistently exciting (§6.5).
+
+Corrections of the print: (6.56) τ = Mṙ + V_m r + Yφ → τ = −Mṙ − V_m r + Yφ, and (6.62) prints
+the update for φ̃; the law is φ̂̇ = +ΓYᵀr (表 6.2), i.e. φ̃̇ = −ΓYᵀr (notes §5 #32).
+
+:class:`SlotineLi` is the plain law (a compiled loop may evaluate it itself,
+:meth:`SlotineLi.compiled_law`); :class:`ModifiedSlotineLi` adds the robust modifications of
+§6.7 (K_d sgn(r) / sat(r/φ), switching σ-modification) and a parameter projection.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...model import Robot, inertia
+from ..base import Controller, Measurement, Reference, as_gain, tracking_error
+from .parametrisation import LinearParametrisation
+from .projection import BoxProjection, require_diagonal
+from .robust_term import SwitchingTerm
+from .sigma_modification import SwitchingSigma
+
+
+def check_theta(theta, p: int, name: str) -> np.ndarray:
+    """A p-vector of finite numbers, or a ValueError naming ``name``."""
+    a = np.array(theta, dtype=float).reshape(-1) if np.ndim(theta) else np.full(p, float(theta))
+    if a.shape != (p,) or not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be {p} finite numbers, got {theta!r}")
+    a.setflags(write=False)
+    return a
+
+
+def check_positive_definite(m: np.ndarray, name: str) -> None:
+    """Refuse a gain that is not symmetric positive definite, naming it."""
+    if not np.allclose(m, m.T) or np.linalg.eigvalsh(0.5 * (m + m.T)).min() <= 0:
+        raise ValueError(f"gain {name} must be symmetric positive definite, got {m.tolist()}")
+
+
+@dataclass(frozen=True, eq=False)
+class SlotineLi(Controller):
+    """Slotine–Li adaptive law (表 6.2). State: θ̂ (p entries, ``theta0`` at t0).
+
+    ``lam`` Λ (n×n), ``kv`` K_v (n×n), ``gamma`` Γ (p×p), all positive definite.
+    """
+
+    parametrisation: LinearParametrisation
+    lam: np.ndarray
+    kv: np.ndarray
+    gamma: np.ndarray
+    theta0: np.ndarray
+
+    @classmethod
+    def create(cls, parametrisation: LinearParametrisation, lam, kv, gamma, theta0=None, **extra):
+        """Validate the gains (scalar, diagonal or matrix); θ̂(0) defaults to the θ of the
+        controller's model, ``parametrisation.theta_of(parametrisation.model)``."""
+        n, p = parametrisation.model.n, parametrisation.size
+        lam, kv, gamma = as_gain(lam, n, "lam"), as_gain(kv, n, "kv"), as_gain(gamma, p, "gamma")
+        for m, name in ((lam, "lam"), (kv, "kv"), (gamma, "gamma")):
+            check_positive_definite(m, name)
+        if theta0 is None:
+            theta0 = parametrisation.theta_of(parametrisation.model)
+        theta0 = check_theta(theta0, p, "theta0")
+        return cls(parametrisation, lam, kv, gamma, theta0, **extra)
+
+    @property
+    def n(self) -> int:
+        return self.parametrisation.model.n
+
+    @property
+    def model(self) -> Robot:
+        return self.parametrisation.model
+
+    def state_size(self) -> int:
+        return self.parametrisation.size
+
+    def state_names(self) -> list[str]:
+        return [f"{name}_hat" for name in self.parametrisation.names]
+
+    def initial_state(
+        self, t0: float, measurement: Measurement, reference: Reference
+    ) -> np.ndarray:
+        return np.array(self.theta0, dtype=float)
+
+    # -- the law --------------------------------------------------------------------------
+    def signals(self, measurement: Measurement, reference: Reference):
+        """(r, q̇_r, q̈_r) = (ė + Λe, q̇_d + Λe, q̈_d + Λė)."""
+        e, ed = tracking_error(measurement, reference)
+        return ed + self.lam @ e, reference.qd + self.lam @ e, reference.qdd + self.lam @ ed
+
+    def regressor(self, measurement: Measurement, reference: Reference):
+        """(Y_θ, τ₀, r): Y_θ θ + τ₀ = M q̈_r + V_m(q, q̇) q̇_r + G + F (6.57)."""
+        r, v, a = self.signals(measurement, reference)
+        Y, tau0 = self.parametrisation.regressor(measurement.q, measurement.qd, v, a)
+        return Y, tau0, r
+
+    def torque(
+        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
+    ) -> np.ndarray:
+        """τ = Y_θ θ̂ + τ₀ + K_v r (6.60)."""
+        Y, tau0, r = self.regressor(measurement, reference)
+        return Y @ state + tau0 + self.kv @ r
+
+    def state_rate(
+        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
+    ) -> np.ndarray:
+        """θ̂̇ = Γ Y_θᵀ r (表 6.2)."""
+        Y, _, r = self.regressor(measurement, reference)
+        return self.gamma @ (Y.T @ r)
+
+    def compiled_law(self):
+        """("slotine_li", data) for a compiled loop, None for a subclass that changes the law."""
+        if type(self).torque is not SlotineLi.torque or (
+            type(self).state_rate is not SlotineLi.state_rate
+        ):
+            return None
+        kin = self.parametrisation.model.kin
+        return (
+            "slotine_li",
+            {
+                "lam": self.lam,
+                "kv": self.kv,
+                "gamma": self.gamma,
+                "basis": self.parametrisation.basis,
+                "offset": self.parametrisation.offset,
+                "chain": kin.chain,
+                "param_map": kin.param_map,
+            },
+        )
+
+    # -- analysis -------------------------------------------------------------------------
+    def lyapunov(
+        self, true_robot: Robot, measurement: Measurement, reference: Reference, state
+    ) -> float:
+        """V = ½rᵀM(q)r + ½θ̃ᵀΓ⁻¹θ̃ (6.52) with the true arm's M and θ* = theta_of(true_robot)."""
+        theta_true = self.parametrisation.theta_of(true_robot)
+        return slotine_li_lyapunov(
+            true_robot, self.lam, self.gamma, theta_true, measurement, reference, state
+        )
+
+
+def slotine_li_lyapunov(
+    true_robot: Robot, lam, gamma, theta_true, measurement: Measurement, reference, theta_hat
+) -> float:
+    """V = ½rᵀM(q)r + ½θ̃ᵀΓ⁻¹θ̃, r = ė + Λe, θ̃ = θ* − θ̂ (6.52)."""
+    e, ed = tracking_error(measurement, reference)
+    r = ed + lam @ e
+    tt = np.asarray(theta_true, dtype=float) - np.asarray(theta_hat, dtype=float)
+    M = inertia(true_robot, measurement.q)
+    return float(0.5 * r @ M @ r + 0.5 * tt @ np.linalg.solve(gamma, tt))
+
+
+def lyapunov_history(controller: SlotineLi, true_robot: Robot, result) -> np.ndarray:
+    """V(t_k) of (6.52) at every sample of a simulation ``result`` (its logged θ̂)."""
+    theta_true = controller.parametrisation.theta_of(true_robot)
+    theta_hat = result.controller_state[:, : controller.parametrisation.size]
+    out = np.empty(result.t.size)
+    for k in range(result.t.size):
+        meas = Measurement(q=result.q[k], qd=result.qd[k])
+        ref = Reference(q=result.q_ref[k], qd=result.qd_ref[k], qdd=result.qdd_ref[k])
+        out[k] = slotine_li_lyapunov(
+            true_robot, controller.lam, controller.gamma, theta_true, meas, ref, theta_hat[k]
+        )
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class ModifiedSlotineLi(SlotineLi):
+    """Slotine–Li with the robust modifications of §6.7 (each optional):
+
+        τ = Y_θ θ̂ + τ₀ + K_v r + K_d sgn(r) [or K_d sat(r/φ)]                      (6.178)
+        θ̂̇ = Proj(Γ Y_θᵀ r − σ_s(θ̂) Γ θ̂)                                          (6.189)
+
+    ``robust_term`` a :class:`~.robust_term.SwitchingTerm`, ``sigma_modification`` a
+    :class:`~.sigma_modification.SwitchingSigma`, ``projection`` a
+    :class:`~.projection.BoxProjection` (θ̂ used clipped to the box; a digital update resets into
+    it). A compiled loop does not evaluate this law (``compiled_law()`` is None).
+    """
+
+    robust_term: SwitchingTerm | None = None
+    sigma_modification: SwitchingSigma | None = None
+    projection: BoxProjection | None = None
+
+    @classmethod
+    def create(
+        cls,
+        parametrisation: LinearParametrisation,
+        lam,
+        kv,
+        gamma,
+        theta0=None,
+        *,
+        robust_term: SwitchingTerm | None = None,
+        sigma_modification: SwitchingSigma | None = None,
+        projection: BoxProjection | None = None,
+    ) -> ModifiedSlotineLi:
+        n, p = parametrisation.model.n, parametrisation.size
+        if robust_term is not None and robust_term.kd.shape != (n,):
+            raise ValueError(f"robust_term.kd must have {n} entries, got {robust_term.kd.shape}")
+        if projection is not None:
+            projection.check(p)
+            require_diagonal(as_gain(gamma, p, "gamma"))
+        return super().create(
+            parametrisation,
+            lam,
+            kv,
+            gamma,
+            theta0,
+            robust_term=robust_term,
+            sigma_modification=sigma_modification,
+            projection=projection,
+        )
+
+    def _used(self, state: np.ndarray) -> np.ndarray:
+        return state if self.projection is None else self.projection.clip(state)
+
+    def torque(
+        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
+    ) -> np.ndarray:
+        Y, tau0, r = self.regressor(measurement, reference)
+        tau = Y @ self._used(state) + tau0 + self.kv @ r
+        if self.robust_term is not None:
+            tau = tau + self.robust_term.torque(r)
+        return tau
+
+    def state_rate(
+        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
+    ) -> np.ndarray:
+        Y, _, r = self.regressor(measurement, reference)
+        rate = self.gamma @ (Y.T @ r)
+        if self.sigma_modification is not None:
+            rate = rate - self.sigma_modification.leakage(self._used(state), self.gamma)
+        if self.projection is not None:
+            rate = self.projection.project_rate(state, rate)
+        return rate
+
+    def discrete_update(self, t, measurement, reference, state, period):
+        nxt = super().discrete_update(t, measurement, reference, state, period)
+        return nxt if self.projection is None else self.projection.clip(nxt)
+
+
+__all__ = ["ModifiedSlotineLi", "SlotineLi", "lyapunov_history", "slotine_li_lyapunov"]

@@ -1,0 +1,31 @@
+"""Ex. 6.2-1 (quick run): the book's statements and the derived checks are reproduced.
+
+The translation prints no figure or number for this example; the numeric checks are those of
+the notes' authors or of this implementation (see the example's docstring).
+"""
+
+import pytest
+
+from armcontrol.examples import ex_6_2_1 as example
+
+pytestmark = pytest.mark.book
+
+
+@pytest.fixture(scope="module")
+def outcome():
+    return example.run(quick=True)
+
+
+def test_every_statement_reproduced(outcome):
+    failed = [s.text for s in outcome.statements if not s.reproduced]
+    assert not failed, outcome.verdict
+    assert any(s.source == "book" for s in outcome.statements)
+    assert "NOT REPRODUCED" not in outcome.verdict
+
+
+def test_steady_error_matches_the_notes(outcome):
+    import numpy as np
+
+    res = outcome.results["fixed estimate"]
+    steady = np.abs(res.error[res.t >= 5]).max(axis=0)
+    assert steady == pytest.approx([0.0138, 0.0450], abs=5e-4)

@@ -1,0 +1,46 @@
+"""Ex. 6.5-2: Slotine–Li on (a) sin t, (b) sin t + cos 3t with the printed data (6.125)–(6.126).
+
+Claim (a) of the book — sin t is not PE and the estimates do not converge — is FALSE for
+τ = m q̈ + b q̇ (notes §5 item 42): ∫_t^{t+2π}Y_dᵀY_d = πI and θ̂ → (1, 1). The example reports
+those two statements as not reproduced; this test checks that it does, with the evidence.
+"""
+
+import pytest
+
+from armcontrol.examples import ex_6_5_2
+
+pytestmark = pytest.mark.book
+
+
+@pytest.fixture(scope="module")
+def outcome():
+    return ex_6_5_2.run(quick=True)
+
+
+def test_claim_a_sin_t_not_pe_is_false(outcome):
+    s = outcome.statement("(a) q_d = sin t is not persistently exciting")
+    assert not s.reproduced and "[3.14159, 3.14159]" in s.measured
+    s = outcome.statement("(a) m̂ and b̂ do not converge")
+    assert not s.reproduced and "DO converge" in s.measured
+
+
+def test_the_estimates_converge_on_sin_t(outcome):
+    res = outcome.results["sin t"]
+    k = abs(res.t - 10.0).argmin()
+    assert res.controller_state[k] == pytest.approx([1.0007, 1.0012], abs=1e-4)
+    assert outcome.statement("(a) the tracking error converges").reproduced
+
+
+def test_claim_b_reproduced(outcome):
+    assert outcome.statement("(b) q_d = sin t + cos 3t is persistently exciting").reproduced
+    assert "diag(257.61, 31.42)" in outcome.statement("(b) q_d").measured
+    assert outcome.statement("(b) e → 0").reproduced
+    assert outcome.results["sin t + cos 3t"].controller_state[-1] == pytest.approx(
+        [1.0, 1.0], abs=1e-4
+    )
+
+
+def test_derived_and_own_numbers(outcome):
+    assert outcome.statement("the PE integral of sin t is πI").reproduced
+    assert outcome.statement("(a) θ̂(10 s)").reproduced
+    assert "NOT REPRODUCED" in outcome.verdict
