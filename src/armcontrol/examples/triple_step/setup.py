@@ -1,0 +1,193 @@
+"""The triple-step paper's §4 set-up: arm, paths, initial positions, plant, controllers, metrics.
+
+Everything the paper leaves open is chosen as in notes-triple-step §3 and stated here:
+
+* arm: :func:`~armcontrol.model.arms.triple_step.triple_step_arm` reading P0 (point-mass links,
+  r = l/2, joint-level inertias I2 = I3 = m l²/12, I1 = I2 + I3), table 1's m, l, g;
+* friction f_i = c_i arctan(100 q̇_i), c = (0.2, 0.25, 0.15) (eq. (1), argument corrected), in
+  the plant and known to the controller;
+* initial state: the printed end position mapped to joints by IK branch θ'_1, at rest, χ(0) = 0;
+* reference: :class:`~.reference.PaperReference` (the paper's nearest-solution IK rule);
+* digital control at T_s = 1 ms with zero-order hold, plant by RK4 with h = 0.25 ms (the paper
+  says only "MATLAB 2016b"); 20 s (``quick``: 8 s), "steady state" = the last 5 s (quick: 3 s);
+* payload: a 10 kg point mass at the tip, in the plant only (the robustness test), or also in
+  the controller's model ("known");
+* disturbance d = 3 sin 2t N·m added to every joint torque (plant only).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ...control.triple_step import PAPER_GAINS, RigidArmForm, TripleStep
+from ...model.arms.triple_step import PAPER_FRICTION_LAW, triple_step_arm, triple_step_position
+from ...model.inverse_kinematics.triple_step import triple_step_ik_solutions
+from ...sim import RigidArm, SimulationError, simulate
+from ...sim.metrics import control_total_variation, end_effector_error, settling_time
+from ...trajectory.trigonometric_path import TrigonometricPath
+from .reference import PaperReference
+
+PERIOD = 1e-3  # control sample period T_s (s)
+SUBSTEPS = 4  # RK4 steps per sample: h = 0.25 ms
+PAYLOAD = 10.0  # kg, §4
+HORIZON = 20.0
+QUICK_HORIZON = 8.0
+TOLERANCES = (1e-3, 1e-5)  # rad, settling-time tolerances of the issue (the paper claims 1e-5)
+
+#: §4.1 x = 0.4 + 0.3 sin t, y = 0.3 + 0.2 sin 2t, z = 0.
+LEMNISCATE = TrigonometricPath.create(
+    [0.4, 0.3, 0.0], terms=[(1.0, [0, 0, 0], [0.3, 0, 0]), (2.0, [0, 0, 0], [0, 0.2, 0])]
+)
+#: §4.2 x = 0.3 + 0.1 cos t, y = 0.3 + 0.1 sin t, z = 0.2 − 0.033 t.
+HELIX = TrigonometricPath.create(
+    [0.3, 0.3, 0.2], velocity=[0, 0, -0.033], terms=[(1.0, [0.1, 0, 0], [0, 0.1, 0])]
+)
+#: §4.3 p = (0.3, 0.3, 0.3) + 0.2 (u cos t + v sin t).
+CIRCLE = TrigonometricPath.create(
+    [0.3, 0.3, 0.3],
+    terms=[
+        (1.0, 0.2 * np.array([0.4243, 0.5657, 0.7071]), 0.2 * np.array([-0.5778, 0.7704, -0.2696]))
+    ],
+)
+PATHS = {"lemniscate": LEMNISCATE, "helix": HELIX, "circle": CIRCLE}
+
+#: The printed initial end positions (m): figs. 2, 3, 4 (lemniscate) and 5–8.
+STARTS = {
+    "fig2": (0.465, 0.264, 0.107),
+    "fig3": (0.234, 0.365, -0.134),
+    "fig4": (0.597, 0.408, 0.109),
+    "fig5": (0.373, 0.384, 0.4987),
+}
+
+
+def disturbance(t):
+    """d = 3 sin 2t on every joint (§4.3), as the plant's τ_d (shape (len(t), 3))."""
+    t = np.atleast_1d(np.asarray(t, dtype=float))
+    return np.repeat((3.0 * np.sin(2.0 * t))[:, None], 3, axis=1)
+
+
+def initial_joints(start) -> np.ndarray:
+    """IK branch θ'_1 of a printed end position (notes §3)."""
+    return triple_step_ik_solutions(np.asarray(start, dtype=float))[0]
+
+
+def _plant_friction(t, q, qd):
+    return PAPER_FRICTION_LAW(qd)
+
+
+def plant(payload: float = 0.0, disturbed: bool = False) -> RigidArm:
+    """The true arm: P0 reading, tip payload, the paper's friction, optional disturbance."""
+    return RigidArm(
+        triple_step_arm(payload=payload),
+        disturbance=disturbance if disturbed else None,
+        extra_torque=_plant_friction,
+    )
+
+
+def triple_step(payload_known: float = 0.0, gains=None) -> TripleStep:
+    """The paper's controller (table 1 gains); its model has no payload unless known."""
+    form = RigidArmForm(triple_step_arm(payload=payload_known), extra_friction=PAPER_FRICTION_LAW)
+    return TripleStep.create(form, **(gains or PAPER_GAINS))
+
+
+@dataclass
+class Case:
+    """One simulated case of §4: path, start, payload in the plant and in the controller."""
+
+    name: str
+    path: str
+    start: str
+    controller: str = "TS"  # "TS", or a sliding-mode baseline name
+    payload: float = 0.0
+    payload_known: bool = False
+    disturbed: bool = False
+    figure: str = ""
+    labels: dict = field(default_factory=dict)
+
+
+@dataclass
+class CaseOutcome:
+    """A case's result and its metrics (per joint where an array)."""
+
+    case: Case
+    result: object
+    q0: np.ndarray
+    steady_error: np.ndarray  # max |e_i| over the steady window, rad
+    settling: dict  # tolerance -> per-joint settling time, s (inf: never)
+    tip_error_steady: float  # max tip position error over the steady window, m
+    tip_error_max: float
+    peak_torque: np.ndarray
+    total_variation: np.ndarray
+    failed: str = ""
+
+
+def reference_for(case: Case, duration: float) -> tuple[PaperReference, np.ndarray]:
+    q0 = initial_joints(STARTS[case.start])
+    return PaperReference.create(PATHS[case.path], q0, duration, PERIOD), q0
+
+
+def run_case(case: Case, controller, duration: float, steady_window: float) -> CaseOutcome:
+    """Simulate one case and measure it; a diverged run keeps its partial result and reason."""
+    reference, q0 = reference_for(case, duration)
+    failed = ""
+    try:
+        result = simulate(
+            plant(case.payload, case.disturbed),
+            controller,
+            reference,
+            duration,
+            q0=q0,
+            period=PERIOD,
+            substeps=SUBSTEPS,
+        )
+    except SimulationError as exc:
+        result, failed = exc.result, str(exc)
+    t = result.t
+    steady = t >= t[-1] - steady_window
+    e = np.abs(result.error)
+    tip = end_effector_error(result, triple_step_arm()).position
+    return CaseOutcome(
+        case=case,
+        result=result,
+        q0=q0,
+        steady_error=e[steady].max(axis=0),
+        settling={tol: settling_time(result, tol) for tol in TOLERANCES},
+        tip_error_steady=float(tip[steady].max()),
+        tip_error_max=float(tip.max()),
+        peak_torque=np.abs(result.torque).max(axis=0),
+        total_variation=control_total_variation(result),
+        failed=failed,
+    )
+
+
+def tip_path(result) -> tuple[np.ndarray, np.ndarray]:
+    """(actual, reference) tip positions (N, 3) of a result (eq. (3), corrected)."""
+    return triple_step_position(result.q), triple_step_position(result.q_ref)
+
+
+def fmt(values, digits: int = 3) -> str:
+    values = np.atleast_1d(values)
+    return (
+        "(" + ", ".join("inf" if not math.isfinite(v) else f"{v:.{digits}g}" for v in values) + ")"
+    )
+
+
+def metric_rows(outcome: CaseOutcome) -> list[tuple[str, str, str]]:
+    """The per-case metrics table rows (run, quantity, value)."""
+    name = outcome.case.name
+    rows = [
+        (name, "steady max |e_i| (rad)", fmt(outcome.steady_error)),
+        *(
+            (name, f"settling time to {tol:g} rad (s)", fmt(outcome.settling[tol]))
+            for tol in TOLERANCES
+        ),
+        (name, "steady max tip error (m)", f"{outcome.tip_error_steady:.3g}"),
+        (name, "peak |τ_i| (N m)", fmt(outcome.peak_torque)),
+        (name, "control total variation (N m)", fmt(outcome.total_variation)),
+    ]
+    if outcome.failed:
+        rows.append((name, "FAILED", outcome.failed))
+    return rows
