@@ -43,6 +43,7 @@ EXAMPLES = MappingProxyType(
         "6.6-3": "armcontrol.examples.ex_6_6_3",
         "6.7-1": "armcontrol.examples.ex_6_7_1",
         "6.7-2": "armcontrol.examples.ex_6_7_2",
+        "ch5-6-mismatch": "armcontrol.examples.mismatch_comparison",
         "ts-4.1": "armcontrol.examples.triple_step.lemniscate",
         "ts-4.2": "armcontrol.examples.triple_step.helix",
         "ts-4.3": "armcontrol.examples.triple_step.circle",
