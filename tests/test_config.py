@@ -410,7 +410,7 @@ def test_a_registered_controller_is_accepted_and_its_keys_checked(monkeypatch):
         build_job(variant({"controller": {"type": "p_half_d", "kp": 8.0}}))
     assert err.value.paths() == ["controller.kp"]
     assert "allowed: type, model, allow_unstable, k" in str(err.value)
-    with pytest.raises(ConfigError, match="one of: pd, computed_torque, p_half_d"):
+    with pytest.raises(ConfigError, match="one of: pd, computed_torque, .*, p_half_d"):
         build_job(variant({"controller": {"type": "p_half"}}))
 
 
@@ -453,3 +453,34 @@ def test_every_bad_gain_is_refused_at_its_path(bad):
     with pytest.raises(ConfigError) as err:
         build_job(variant({"controller.kv": bad}))
     assert err.value.paths() == ["controller.kv"]
+
+
+@pytest.mark.parametrize(
+    ("table", "cls"),
+    [
+        ({"type": "computed_torque_pid", "kp": 100.0, "kv": 20.0, "ki": 50.0}, "ComputedTorquePID"),
+        ({"type": "triple_step"}, "TripleStep"),
+        ({"type": "sliding_mode", "lam": 5.0, "k": [20.0, 10.0]}, "SlotineSlidingMode"),
+        ({"type": "slotine_li", "lam": 5.0, "kv": 10.0, "estimate": "link_masses"}, "SlotineLi"),
+    ],
+)
+def test_the_chapter_5_6_and_triple_step_controllers_are_configurable(table, cls, tmp_path):
+    from armcontrol.config.run import run_job
+
+    job = build_job(variant({"controller": table, "reference": {"type": "sinusoid"}}))
+    assert type(job.controller).__name__ == cls
+    outcome = run_job(job, tmp_path, progress=False)
+    assert np.all(np.isfinite(outcome.result.error))
+
+
+def test_new_controller_keys_are_checked():
+    with pytest.raises(ConfigError) as err:
+        build_job(variant({"controller": {"type": "triple_step", "k0": -1.0}}))
+    assert err.value.paths() == ["controller.k0"]
+    with pytest.raises(ConfigError) as err:
+        build_job(
+            variant(
+                {"controller": {"type": "sliding_mode", "lam": 5.0, "k": 1.0, "switching": "sgn"}}
+            )
+        )
+    assert "did you mean 'sign'?" in str(err.value)

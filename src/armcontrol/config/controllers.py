@@ -13,7 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from .context import BuildContext
-from .fields import Field, Gain
+from .fields import Choice, Field, Gain, Real
 from .issues import MISSING
 
 
@@ -83,5 +83,118 @@ register_controller(
             "kv": _gain("outer-loop gain K_v: a number, n numbers or an n×n matrix"),
         },
         build=_build_computed_torque,
+    )
+)
+
+
+def _values(ctx: BuildContext, *names: str):
+    """The checked scalar settings, or None when one was refused (its issue is recorded)."""
+    return None if any(name not in ctx.params for name in names) else [ctx.params[n] for n in names]
+
+
+def _build_computed_torque_pid(model, ctx: BuildContext):
+    from ..control.computed_torque_pid import ComputedTorquePID
+
+    gains = _gains(ctx, "kp", "kv", "ki")
+    return None if gains is None else ComputedTorquePID.create(model, *gains)
+
+
+def _build_triple_step(model, ctx: BuildContext):
+    from ..control.triple_step import RigidArmForm, TripleStep
+
+    gains = _values(ctx, "k0", "k1", "k2")
+    return None if gains is None else TripleStep.create(RigidArmForm(model), *gains)
+
+
+def _build_sliding_mode(model, ctx: BuildContext):
+    from ..control.robust import SlotineSlidingMode
+
+    gains = _gains(ctx, "lam", "k")
+    options = _values(ctx, "switching", "width", "slope")
+    if gains is None or options is None:
+        return None
+    kind, width, slope = options
+    return SlotineSlidingMode.create(
+        model,
+        *gains,
+        kind,
+        width=width if kind == "saturation" else None,
+        gain=slope if kind == "tanh" else None,
+    )
+
+
+def _build_slotine_li(model, ctx: BuildContext):
+    from ..control.adaptive import LinearParametrisation, SlotineLi
+
+    gains = _gains(ctx, "lam", "kv")
+    options = _values(ctx, "gamma", "estimate")
+    if gains is None or options is None:
+        return None
+    gamma, estimate = options
+    if estimate == "payload":
+        parametrisation = LinearParametrisation.payload(model)
+    elif estimate == "link_masses":
+        parametrisation = LinearParametrisation.link_masses(model)
+    else:
+        parametrisation = LinearParametrisation.inertial(model, [model.n - 1])
+    return SlotineLi.create(parametrisation, *gains, gamma)
+
+
+register_controller(
+    ControllerType(
+        name="computed_torque_pid",
+        doc="computed torque with a PID outer loop, τ = M̂(q̈_d + K_v ė + K_p e + K_i ∫e) + N̂ (4.69)",
+        fields={
+            "kp": _gain("outer-loop gain K_p: a number, n numbers or an n×n matrix"),
+            "kv": _gain("outer-loop gain K_v: a number, n numbers or an n×n matrix"),
+            "ki": _gain("integral gain K_i: a number, n numbers or an n×n matrix"),
+        },
+        build=_build_computed_torque_pid,
+    )
+)
+register_controller(
+    ControllerType(
+        name="triple_step",
+        doc="triple-step controller u_s + u_f + u_e (Yu et al. 2020, eqs. (6), (7), (16))",
+        fields={
+            "k0": Real(5.0, "integral gain k₀ > 0 (paper: 5)", gt=0),
+            "k1": Real(15.0, "virtual-control gain k₁ > 0 (paper: 15)", gt=0),
+            "k2": Real(38.0, "error-feedback gain k₂ > 0 (paper: 38)", gt=0),
+        },
+        build=_build_triple_step,
+    )
+)
+register_controller(
+    ControllerType(
+        name="sliding_mode",
+        doc="Slotine's sliding mode, τ = M̂q̈_r + V̂_m q̇_r + Ĝ + K sw(s), s = ė + Λe (thm 5.3-2)",
+        fields={
+            "lam": _gain("sliding-surface slope Λ: a number or n numbers (diagonal)"),
+            "k": _gain("switching gain K: a number or n numbers (diagonal), N m"),
+            "switching": Choice(
+                ("sign", "saturation", "tanh"), "saturation", "switching function sw(s)"
+            ),
+            "width": Real(0.05, "boundary-layer width φ of sat(s/φ), rad/s", gt=0),
+            "slope": Real(100.0, "slope g of tanh(g s)", gt=0),
+        },
+        build=_build_sliding_mode,
+    )
+)
+register_controller(
+    ControllerType(
+        name="slotine_li",
+        doc="Slotine–Li adaptive control, τ = Y θ̂ + K_v r, θ̂' = Γ Yᵀ r (table 6.2)",
+        fields={
+            "lam": _gain("Λ of r = ė + Λe: a number, n numbers or an n×n matrix"),
+            "kv": _gain("K_v: a number, n numbers or an n×n matrix"),
+            "gamma": Real(10.0, "adaptation gain Γ = γ I, γ > 0", gt=0),
+            "estimate": Choice(
+                ("payload", "link_masses", "last_link_inertial"),
+                "payload",
+                "what is estimated: a tool payload's mass, the link masses, or the 10 "
+                "inertial parameters of the last link",
+            ),
+        },
+        build=_build_slotine_li,
     )
 )
