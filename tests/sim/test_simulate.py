@@ -624,3 +624,49 @@ def test_a_discrete_controller_is_refused_in_continuous_mode():
 
     with pytest.raises(ValueError, match="discrete by nature; give period=T"):
         simulate(RigidArm(TWO_LINK), DelayLine.create(2, 1, 1), REFERENCE, 1.0)
+
+
+class _AccelerationProbe:
+    """A PD whose state integrates the measured q̈ (so z(t) = q̇(t) − q̇(0) if q̈ is the plant's)."""
+
+    reference_order = 0
+    continuous = True
+    needs_acceleration = True
+
+    def state_size(self):
+        return 2
+
+    def state_names(self):
+        return ["z1", "z2"]
+
+    def initial_state(self, t0, measurement, reference):
+        return np.zeros(2)
+
+    def torque(self, t, measurement, reference, state):
+        assert measurement.qdd is None  # q̈ depends on this torque: never given to the law
+        return 30.0 * (reference.q - measurement.q) - 5.0 * measurement.qd
+
+    def state_rate(self, t, measurement, reference, state):
+        return np.asarray(measurement.qdd)
+
+    def discrete_update(self, t, measurement, reference, state, period):
+        return state + period * np.asarray(measurement.qdd)
+
+
+def test_the_plant_acceleration_reaches_the_state_update_of_a_controller_that_needs_it():
+    from armcontrol.model import forward_dynamics
+    from armcontrol.model.arms import get
+    from armcontrol.sim import RigidArm
+    from armcontrol.trajectory import Sinusoid
+
+    robot = get("two_link")
+    ref = Sinusoid.create([0.3, -0.2], amplitude=0.4, period=2.0)
+    res = simulate(RigidArm(robot), _AccelerationProbe(), ref, 1.0, q0=[0.0, 0.0],
+                   output_interval=1e-3, substeps=4)  # fmt: skip
+    np.testing.assert_allclose(res.controller_state, res.qd - res.qd[0], atol=1e-9)
+    # digital: z_{k+1} = z_k + T q̈(t_k⁺), q̈ of the plant under the held u_k
+    T = 1e-3
+    dig = simulate(RigidArm(robot), _AccelerationProbe(), ref, 0.05, q0=[0.0, 0.0], period=T)
+    qdd = [forward_dynamics(robot, dig.q[k], dig.qd[k], dig.torque[k]) for k in range(len(dig))]
+    expected = np.vstack([np.zeros(2), T * np.cumsum(qdd, axis=0)[:-1]])
+    np.testing.assert_allclose(dig.controller_state, expected, atol=1e-12)

@@ -34,14 +34,18 @@ class Measurement:
     """What the controller sees at one instant.
 
     ``qd`` is the measured or the estimated joint velocity (e.g. a filtered backward difference
-    of encoder counts); ``force`` (a wrist force/torque) and ``current`` (motor currents) are
-    present when the plant has those sensors.
+    of encoder counts); ``force`` (a wrist force/torque), ``current`` (motor currents) and
+    ``qdd`` (joint accelerations) are present when the plant has those sensors. A simulator
+    supplies ``qdd`` (the plant's q̈ under the torque just applied) to the state update of a
+    controller that sets :attr:`Controller.needs_acceleration`; the torque law never sees it,
+    since q̈ depends on that torque.
     """
 
     q: np.ndarray
     qd: np.ndarray
     force: np.ndarray | None = None
     current: np.ndarray | None = None
+    qdd: np.ndarray | None = None
 
 
 class Controller:
@@ -54,6 +58,9 @@ class Controller:
     #: Whether the internal state has a continuous-time law (``state_rate``). A controller
     #: whose state is discrete only sets this to False and cannot run in continuous mode.
     continuous: bool = True
+    #: Whether the state update (``state_rate`` / ``discrete_update``) reads the measured joint
+    #: acceleration ``measurement.qdd`` (Craig's adaptive computed torque, table 6.1).
+    needs_acceleration: bool = False
 
     def state_size(self) -> int:
         """Length of the internal state vector."""

@@ -293,6 +293,7 @@ def _digital(
     )
     pending: deque = deque()
     u_prev = np.zeros(n)
+    needs_qdd = getattr(controller, "needs_acceleration", False)
     for k in range(N + 1):
         t = k * T
         if k > 0:
@@ -319,6 +320,9 @@ def _digital(
             progress(k, N)
         if k == N:
             break
+        if needs_qdd:  # an ideal accelerometer: q̈ of the plant under the torque u just applied
+            _, qdd = plant.joint_state(plant.derivative(t, x, u))
+            meas = Measurement(q=meas.q, qd=meas.qd, qdd=qdd)
         z = np.asarray(controller.discrete_update(t, meas, ref, z, T), dtype=float)
         if method == "rk4":
             x_new = plant.advance(t, x, u, T, substeps)
@@ -405,8 +409,13 @@ def _continuous(
 
     def f(t, X):
         meas, ref, u, _, z = law(t, X)
-        dz = controller.state_rate(t, meas, ref, z) if s else np.zeros(0)
-        return np.concatenate([plant.derivative(t, X[:m], u), dz])
+        dx = plant.derivative(t, X[:m], u)
+        if not s:
+            return dx
+        # the state law may read q̈ (needs_acceleration): the plant's, under the torque u
+        _, qdd = plant.joint_state(dx)
+        meas = Measurement(q=meas.q, qd=meas.qd, qdd=qdd)
+        return np.concatenate([dx, controller.state_rate(t, meas, ref, z)])
 
     log = _Log(N + 1, n, m, s)
     info = dict(

@@ -43,7 +43,7 @@ def test_inertia_estimate_at_true_parameters_is_m():
 def test_measured_mode_needs_the_acceleration():
     c = AdaptiveComputedTorque.create(MASSES, 1, 1, 1)
     meas = Measurement(q=np.zeros(2), qd=np.zeros(2))
-    with pytest.raises(ValueError, match="MeasurementWithAcceleration"):
+    with pytest.raises(ValueError, match="needs the joint acceleration"):
         c.state_rate(0.0, meas, SINE(0.0), c.theta0)
     with pytest.raises(ValueError, match="K_v > ½I"):
         AdaptiveComputedTorque.create(MASSES, 1, 0.4, 1)

@@ -15,12 +15,12 @@ and then BᵀPx = ė + ½e (§5 #30). 表 6.1 omits F̂; it is included here (it
 friction-free model).
 
 **The acceleration q̈.** The update needs the joint acceleration, which the book assumes is
-measured. ``Measurement`` carries q and q̇ only, so two honest sources are offered:
+measured. Two honest sources are offered:
 
-* ``acceleration="measured"`` (default): the measurement must be a
-  :class:`MeasurementWithAcceleration` (an accelerometer, or a simulator that reports the
-  plant's q̈); a plain ``Measurement`` is refused with an error. This is the book's law, and
-  the Lyapunov identity above holds exactly.
+* ``acceleration="measured"`` (default): the measurement must carry ``qdd`` (an
+  accelerometer; :func:`armcontrol.sim.simulate` supplies the plant's q̈ to the state update
+  of a controller with ``needs_acceleration``); without it the update refuses to run. This is
+  the book's law, and the Lyapunov identity above holds exactly.
 * ``acceleration="filtered"``: q̈ is estimated by a first-order dirty derivative of q̇,
   ż = ω(q̇ − z), q̈̂ = ω(q̇ − z) (z(0) = q̇(0)), an extra controller state of n entries. This
   runs in any loop but is an approximation: V̇ = −½xᵀQx no longer holds exactly, and the
@@ -52,11 +52,9 @@ from .slotine_li import check_positive_definite, check_theta
 ACCELERATION_SOURCES = ("measured", "filtered")
 
 
-@dataclass(frozen=True, eq=False)
-class MeasurementWithAcceleration(Measurement):
-    """A measurement that also carries the joint acceleration ``qdd`` (n,)."""
-
-    qdd: np.ndarray | None = None
+#: Former name of a measurement with ``qdd``; :class:`~armcontrol.control.base.Measurement`
+#: carries ``qdd`` itself now.
+MeasurementWithAcceleration = Measurement
 
 
 def error_system(kp: np.ndarray, kv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -138,6 +136,11 @@ class AdaptiveComputedTorque(Controller):
     def n(self) -> int:
         return self.parametrisation.model.n
 
+    @property
+    def needs_acceleration(self) -> bool:
+        """The book's law reads the measured q̈ (``acceleration="measured"``)."""
+        return self.acceleration == "measured"
+
     def state_size(self) -> int:
         extra = self.n if self.acceleration == "filtered" else 0
         return self.parametrisation.size + extra
@@ -187,7 +190,8 @@ class AdaptiveComputedTorque(Controller):
         if qdd is None:
             raise ValueError(
                 "AdaptiveComputedTorque(acceleration='measured') needs the joint acceleration: "
-                "pass a MeasurementWithAcceleration(q, qd, qdd), or use acceleration='filtered'"
+                "pass a Measurement with qdd (simulate supplies the plant's), or use "
+                "acceleration='filtered'"
             )
         return np.asarray(qdd, dtype=float)
 
