@@ -15,7 +15,10 @@ RK4 with 5 sub-steps (T_R = 0.2 ms), 10 s from q(0) = q_d(0), q̇(0) = 0. Rows:
 (d) the Robotics Toolbox (``rne`` for the law, ``accel`` at each stage), on a shorter duration;
 (e) MuJoCo's own RK4 (``mjINT_RK4``, timestep T_R, 5 ``mj_step`` per sample), the law from
     MuJoCo itself (``mj_inverse`` with q̈ set to the commanded acceleration);
-(f) a batch of runs of 2 s with random sinusoid phases, against Pinocchio's loop run serially.
+(f) a batch of runs of 2 s with random sinusoid phases, against Pinocchio's loop run serially;
+(g) issue 5's adaptive job: the same arm, reference, T and RK4 for 10 s, the plant carrying a
+    2 kg payload the controller's model lacks, Slotine–Li (表 6.2) estimating the payload mass
+    (θ̂(0) = 0), timed beside row (a)'s compiled computed-torque job (target: ≤ 2× its CPU time).
 
 Every row must reach the same tracking error (max |e| over the last half of its run, 5 s of
 10 s); the run aborts with exit code 1 if any differs from row (a) by more than 1e-6 rad.
@@ -43,6 +46,7 @@ import numpy as np
 import pinocchio as pin
 
 import armcontrol.model as am
+from armcontrol.control.adaptive.parametrisation import LinearParametrisation
 from armcontrol.control.base import Controller, Measurement, tracking_error
 from armcontrol.control.computed_torque import ComputedTorquePD
 from armcontrol.model.arms.puma560 import nominal_configuration, puma560
@@ -66,6 +70,10 @@ TARGET_BUILTIN_VS_PIN = 5.0
 TARGET_BUILTIN_VS_MUJOCO = 2.5
 TARGET_PLAIN_VS_PIN = 1.0
 TARGET_BATCH_VS_PIN = 15.0
+# issue 5 target: the Slotine–Li job costs at most this many times the computed-torque job
+TARGET_ADAPTIVE_VS_CT = 2.0
+PAYLOAD = 2.0  # kg, at the tool-frame origin of the plant, unknown to the adaptive controller
+LAM_SL, KV_SL_SCALE, GAMMA_SL = 10.0, 10.0, 2.0
 
 
 # ---------------------------------------------------------------------------- the job ----
@@ -421,6 +429,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="batch processes")
     ap.add_argument("--no-peers", action="store_true", help="skip RTB and MuJoCo")
     ap.add_argument("--no-batch", action="store_true", help="skip the batch row")
+    ap.add_argument("--no-adaptive", action="store_true", help="skip the Slotine–Li job (g)")
     args = ap.parse_args(argv)
     duration = args.duration or (2.0 if args.quick else 10.0)
     rtb_duration = args.rtb_duration or (0.2 if args.quick else 1.0)
@@ -586,6 +595,11 @@ def main(argv: list[str] | None = None) -> int:
             print("  " + f)
         return 1
 
+    # (g) the adaptive job beside the computed-torque job
+    adaptive_ratio = None
+    if not args.no_adaptive:
+        adaptive_ratio = run_adaptive_row(job, builtin, repeats)
+
     # (f) the batch
     batch_result = None
     if not args.no_batch:
@@ -605,7 +619,12 @@ def main(argv: list[str] | None = None) -> int:
         )
     if batch_result is not None:
         verdict.append(("batch ≥ 15× serial Pinocchio", batch_result["ratio"], TARGET_BATCH_VS_PIN))
-    print("\nIssue 3 targets (best armcontrol path in row (a)):")
+    if adaptive_ratio is not None:
+        verdict.append(
+            ("Slotine–Li job ≤ 2× computed-torque job (issue 5)", adaptive_ratio,
+             TARGET_ADAPTIVE_VS_CT)
+        )  # fmt: skip
+    print("\nTargets of issues 3 and 5 (best armcontrol path in row (a)):")
     best = max((r for r in runs if r.name.startswith("(a)")), key=lambda r: r.rtf)
     if best is not ref_run:
         verdict[0] = (verdict[0][0], best.rtf / pin_run.rtf, TARGET_BUILTIN_VS_PIN)
@@ -613,12 +632,92 @@ def main(argv: list[str] | None = None) -> int:
             verdict[2] = (verdict[2][0], best.rtf / mj_run.rtf, TARGET_BUILTIN_VS_MUJOCO)
     missed = []
     for name, value, target in verdict:
-        ok = value >= target
+        ok = value <= target if name.startswith("Slotine") else value >= target
         print(f"  {name}: {value:.2f}× {'met' if ok else 'MISSED'}")
         if not ok:
             missed.append(name)
     print("missed targets: " + (", ".join(missed) if missed else "none"))
     return 0
+
+
+def slotine_li_job(job: Job):
+    """(plant, controller) of row (g): the plant carries ``PAYLOAD`` kg; the controller's model
+    is the bare arm, θ = the payload mass (``LinearParametrisation.payload``), θ̂(0) = 0.
+
+    Λ = 10 I, K_v = 10 M̂(q_n), Γ = 2: with the exact model r = ė + Λe decays as e^{−10t} and e
+    has the computed-torque job's double pole at −10; K_v scaled by M̂ keeps K_v T / M ≪ 1 on
+    the light wrist joints (M_66 ≈ 4e-5 kg m²), where a scalar K_v = 20 would be unstable at
+    T = 1 ms.
+    """
+    from armcontrol.control.adaptive.slotine_li import SlotineLi
+
+    robot = job.robot
+    kv = KV_SL_SCALE * am.inertia(robot, nominal_configuration())
+    par = LinearParametrisation.payload(robot)
+    controller = SlotineLi.create(par, LAM_SL, kv, GAMMA_SL, theta0=[0.0])
+    return RigidArm(robot.with_payload(PAYLOAD)), controller
+
+
+def run_adaptive_row(job: Job, builtin: Controller, repeats: int) -> float:
+    """Row (g) timed round-robin with row (a)'s compiled computed-torque job (CPU time, median
+    of ``repeats``); returns CPU(g) / CPU(a)."""
+    plant, controller = slotine_li_job(job)
+    kw = dict(period=PERIOD, substeps=SUBSTEPS)
+    if "compiled" in inspect.signature(simulate).parameters:
+        kw["compiled"] = True
+    warm = make_job(0.01)
+    simulate(plant, controller, warm.reference, warm.duration, **kw)
+    simulate(RigidArm(job.robot), builtin, warm.reference, warm.duration, **kw)
+    times: dict[str, list[float]] = {"ct": [], "sl": []}
+    out = {}
+    for _ in range(repeats):
+        for name, p, c in (("ct", RigidArm(job.robot), builtin), ("sl", plant, controller)):
+            t0 = time.process_time()
+            out[name] = simulate(p, c, job.reference, job.duration, **kw)
+            times[name].append(time.process_time() - t0)
+    cpu = {k: statistics.median(v) for k, v in times.items()}
+    ratio = cpu["sl"] / cpu["ct"]
+    # for context, untimed: computed torque with the bare model on the payload plant
+    fixed = simulate(plant, builtin, job.reference, job.duration, **kw)
+    sl, ct = out["sl"], out["ct"]
+    samples = job.samples + 1
+    rows = [
+        [
+            "(a) ComputedTorquePD, exact model" + (" compiled=True" if "compiled" in kw else ""),
+            f"{job.duration:g}",
+            f"{cpu['ct']:.3f}",
+            f"{job.duration / cpu['ct']:.1f}",
+            f"{cpu['ct'] / samples * 1e6:.2f}",
+            f"{window_error(ct.t, ct.error, job.duration):.3e}",
+            "1.00",
+        ],
+        [
+            f"(g) SlotineLi, {PAYLOAD:g} kg payload unknown, θ = payload mass",
+            f"{job.duration:g}",
+            f"{cpu['sl']:.3f}",
+            f"{job.duration / cpu['sl']:.1f}",
+            f"{cpu['sl'] / samples * 1e6:.2f}",
+            f"{window_error(sl.t, sl.error, job.duration):.3e}",
+            f"{ratio:.2f}",
+        ],
+    ]
+    table(
+        "Adaptive job (issue 5) beside the computed-torque job, one process (CPU time)",
+        ["row", "sim s", "CPU s", "RTF", "µs/sample", "max|e| last half", "CPU ÷ (a)"],
+        rows,
+    )
+    theta = sl.controller_state[:, 0]
+    print(
+        f"  (g): Λ = {LAM_SL:g} I, K_v = {KV_SL_SCALE:g} M̂(q_n), Γ = {GAMMA_SL:g}; θ̂ = payload "
+        f"mass: 0 → {theta[job.samples // 10]:.4f} kg at t = {job.duration / 10:g} s → "
+        f"{theta[-1]:.4f} kg at the end (true {PAYLOAD:g}); loop: {sl.info.get('loop')!r}"
+    )
+    print(
+        f"  for context (untimed): ComputedTorquePD with the bare model on the payload plant "
+        f"reaches max|e| = {window_error(fixed.t, fixed.error, job.duration):.3e} rad over the "
+        "last half"
+    )
+    return ratio
 
 
 def run_batch_row(robot, pmodel, pdata, args, runs: int) -> dict:
@@ -638,14 +737,22 @@ def run_batch_row(robot, pmodel, pdata, args, runs: int) -> dict:
     pin_rate = 1.0 / statistics.median(pin_cpu)
 
     t0 = time.perf_counter()
+    own0 = time.process_time()
     children0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     records, how, backend = run_batch_any(robot, offsets, D, args.workers)
     wall = time.perf_counter() - t0
+    own = time.process_time() - own0
     children1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    # CPU of the worker processes (counted once they have exited, i.e. after the pool closed)
+    # CPU of the worker processes (counted once they have exited, i.e. after the pool closed);
+    # with one worker run_batch runs in this process, whose own CPU time is then the batch's
     worker_cpu = (children1.ru_utime + children1.ru_stime) - (
         children0.ru_utime + children0.ru_stime
     )
+    cpu_label = "the workers' CPU time (getrusage of exited children)"
+    startup = "process start-up included"
+    if worker_cpu <= 0.0:
+        worker_cpu, cpu_label = own, "the batch's CPU time (this process: it ran in-process)"
+        startup = "no worker start-up"
     rate = runs / wall
     errs = np.array([m["window_error"] for m in records])
     finals = np.array([[m[f"final_e_{i}"] for i in range(robot.n)] for m in records])
@@ -693,9 +800,9 @@ def run_batch_row(robot, pmodel, pdata, args, runs: int) -> dict:
         f"{worst_pin:.1e} rad"
     )
     print(
-        f"  the workers' CPU time (getrusage of exited children): {worker_cpu:.2f} s, i.e. "
+        f"  {cpu_label}: {worker_cpu:.2f} s, i.e. "
         f"{runs / worker_cpu:.2f} runs per CPU-second ({runs / worker_cpu / pin_rate:.2f}× the "
-        f"serial Pinocchio loop per CPU-second; process start-up included); load average "
+        f"serial Pinocchio loop per CPU-second; {startup}); load average "
         + ", ".join(f"{x:.2f}" for x in os.getloadavg())
     )
     return {"ratio": rate / pin_rate, "failed": failed}

@@ -1,9 +1,15 @@
 """The compiled digital loop gives the Python loop's results, errors and partial results."""
 
+from dataclasses import dataclass
+
 import numpy as np
 import pytest
 
 from armcontrol.control import PD, ComputedTorquePD
+from armcontrol.control.adaptive.parametrisation import LinearParametrisation
+from armcontrol.control.base import Controller, as_gain, tracking_error
+from armcontrol.model import inertia, regressor
+from armcontrol.model.arms import get
 from armcontrol.model.arms.puma560 import nominal_configuration, puma560
 from armcontrol.sim import Actuation, RigidArm, Sensors, SimulationError, compiled_loop, simulate
 from armcontrol.sim.result import ARRAYS
@@ -182,3 +188,229 @@ def _meas(result, k):
     from armcontrol.control import Measurement
 
     return Measurement(q=result.q_measured[k], qd=result.qd_measured[k])
+
+
+# --- the RK4 stages' cos/sin by angle addition ----------------------------------------------
+def test_trig_near_a_base_equals_libm_to_rounding():
+    """joint_trig_near (used for RK4 stages 2–4) gives libm's cos/sin to a few ulp, for
+    offsets up to 1/32 rad and beyond it (where it calls libm), and keeps NaN."""
+    from armcontrol.model.articulated_body import NEAR, joint_trig, joint_trig_near, workspace
+
+    chain = ROBOT.kin.chain
+    rng = np.random.default_rng(5)
+    base = rng.uniform(-4, 4, 6)
+    W = workspace(6)
+    joint_trig(chain, base, 0, W)
+    cs = np.ascontiguousarray(np.vstack([W[:6, 32:34].T, base]))
+    for scale in (1e-6, 1e-3, NEAR, 0.5):
+        q = base + rng.uniform(-scale, scale, 6)
+        joint_trig_near(chain, q, cs, W)
+        np.testing.assert_allclose(W[:6, 32], np.cos(q), rtol=0, atol=4e-16)
+        np.testing.assert_allclose(W[:6, 33], np.sin(q), rtol=0, atol=4e-16)
+    q = base.copy()
+    q[2] = np.nan
+    joint_trig_near(chain, q, cs, W)
+    assert np.isnan(W[2, 32]) and np.isnan(W[2, 33]) and np.all(np.isfinite(W[[0, 1], 32:34]))
+
+
+@pytest.mark.parametrize("joints", ["RPRPRPR", "PPRRRPR"])
+def test_integrator_on_mixed_joints_equals_rk4_on_crba(joints):
+    """The integrator both loops use (ABA passes, angle-added cos/sin on the revolute joints,
+    none on the prismatic ones, a time-varying τ_d) against classical RK4 written here on
+    CRBA + Cholesky forward dynamics with libm trig."""
+    from armcontrol.model.dynamics import forward_dynamics_crba
+    from armcontrol.sim import kernels as sk
+
+    from arms_for_tests import random_arm
+
+    robot = random_arm(21, joints=joints, friction=True)
+    n, h, steps = robot.n, 2e-3, 4
+    rng = np.random.default_rng(4)
+    x0 = np.concatenate([rng.uniform(-2, 2, n), rng.uniform(-3, 3, n)])
+    u = rng.uniform(-5, 5, n)
+    times = 0.5 * h * np.arange(2 * steps + 1)
+    dist = np.outer(np.sin(7.0 * times), rng.uniform(-1, 1, n))
+    out = np.empty(2 * n)
+    sk.rk4_rigid(robot.kin.chain, x0, u, dist, h, steps, out)
+
+    def f(x, j):
+        return np.concatenate([x[n:], forward_dynamics_crba(robot, x[:n], x[n:], u - dist[j])])
+
+    x = x0.copy()
+    for s in range(steps):
+        k1 = f(x, 2 * s)
+        k2 = f(x + 0.5 * h * k1, 2 * s + 1)
+        k3 = f(x + 0.5 * h * k2, 2 * s + 1)
+        k4 = f(x + h * k3, 2 * s + 2)
+        x = x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+    assert np.max(np.abs(out - x0)) > 1e-3  # it moved
+    # rounding only: ABA vs CRBA + Cholesky (cond M ~ 1e2 here) and angle addition vs libm
+    np.testing.assert_allclose(out, x, rtol=0, atol=1e-12 * np.max(np.abs(x)))
+
+
+# --- Slotine–Li: a controller with an internal state ----------------------------------------
+@dataclass(frozen=True, eq=False)
+class _StandInSlotineLi(Controller):
+    """The Slotine–Li law of the contract, written here on ``armcontrol.model.regressor``:
+    r = ė + Λe, q̇_r = q̇_d + Λe, q̈_r = q̈_d + Λė, Y = Y(q, q̇, q̇_r, q̈_r),
+    τ = Y(φ₀ + Bθ̂) + K_v r, θ̂̇ = Γ Bᵀ Yᵀ r (表 6.2)."""
+
+    parametrisation: LinearParametrisation
+    lam: np.ndarray
+    kv: np.ndarray
+    gamma: np.ndarray
+    theta0: np.ndarray
+
+    @classmethod
+    def create(cls, parametrisation, lam, kv, gamma, theta0=None):
+        n, p = parametrisation.model.n, parametrisation.size
+        if theta0 is None:
+            theta0 = parametrisation.theta_of(parametrisation.model)
+        return cls(
+            parametrisation,
+            as_gain(lam, n, "lam"),
+            as_gain(kv, n, "kv"),
+            as_gain(gamma, p, "gamma"),
+            np.array(theta0, dtype=float).reshape(p),
+        )
+
+    def state_size(self):
+        return self.parametrisation.size
+
+    def initial_state(self, t0, measurement, reference):
+        return self.theta0.copy()
+
+    def _signals(self, meas, ref):
+        e, ed = tracking_error(meas, ref)
+        r = ed + self.lam @ e
+        Y = regressor(
+            self.parametrisation.model, meas.q, meas.qd, ref.qd + self.lam @ e,
+            ref.qdd + self.lam @ ed,
+        )  # fmt: skip
+        return Y, r
+
+    def torque(self, t, measurement, reference, state):
+        Y, r = self._signals(measurement, reference)
+        return Y @ self.parametrisation.phi(state) + self.kv @ r
+
+    def state_rate(self, t, measurement, reference, state):
+        Y, r = self._signals(measurement, reference)
+        return self.gamma @ (self.parametrisation.basis.T @ (Y.T @ r))
+
+    def compiled_law(self):
+        kin = self.parametrisation.model.kin
+        par = self.parametrisation
+        return (
+            "slotine_li",
+            {
+                "lam": self.lam,
+                "kv": self.kv,
+                "gamma": self.gamma,
+                "basis": par.basis,
+                "offset": par.offset,
+                "chain": kin.chain,
+                "param_map": kin.param_map,
+            },
+        )
+
+
+PAYLOAD = 2.0
+PLANT_WITH_PAYLOAD = RigidArm(ROBOT.with_payload(PAYLOAD))
+# Λ = 10, K_v = 10 M̂(q_n): with the exact model r decays as e^{−10t} and e as the computed-
+# torque job's (double pole at −10); K_v scaled by M̂ keeps K_v T / M ≪ 1 on the light wrist
+LAM_SL = 10.0
+KV_SL = 10.0 * inertia(ROBOT, nominal_configuration())
+
+
+def _slotine_li_classes():
+    classes = [_StandInSlotineLi]
+    try:
+        from armcontrol.control.adaptive.slotine_li import SlotineLi
+    except ImportError:
+        return classes
+    return classes + [SlotineLi]
+
+
+@pytest.mark.parametrize("cls", _slotine_li_classes(), ids=lambda c: c.__name__)
+def test_slotine_li_payload_estimate_as_the_python_loop(calls, cls):
+    """θ = the payload mass, unknown to the controller (θ̂(0) = 0 kg, the plant carries 2 kg)."""
+    par = LinearParametrisation.payload(ROBOT)
+    ctl = cls.create(par, LAM_SL, KV_SL, 2.0)
+    assert ctl.compiled_law()[0] == "slotine_li"
+    a, b = both(PLANT_WITH_PAYLOAD, ctl, REF, 0.4, calls, period=1e-3, substeps=5)
+    assert_same(a, b)
+    assert b.controller_state.shape == (401, 1)
+    # the estimate moves towards the true payload (not a trivially equal pair of constants)
+    assert b.controller_state[0, 0] == 0.0
+    assert 0.05 < b.controller_state[-1, 0] < 2.5 * PAYLOAD
+
+
+@pytest.mark.parametrize("cls", _slotine_li_classes(), ids=lambda c: c.__name__)
+def test_slotine_li_last_link_inertials_with_sensors_and_actuation(calls, cls):
+    """p = 10 (link 6's inertial parameters), with noise, the velocity filter, a delay and
+    saturation: every logged array, the estimates included, as the Python loop's."""
+    par = LinearParametrisation.inertial(ROBOT, [5])
+    ctl = cls.create(par, np.diag([8, 8, 8, 10, 10, 10]), KV_SL, 0.5 * np.eye(10))
+    sens = Sensors(resolution=1e-5, position_noise=1e-5, velocity="difference", seed=3)
+    act = Actuation(delay=1, torque_limit=[60, 90, 40, 8, 8, 4])
+    a, b = both(
+        PLANT_WITH_PAYLOAD, ctl, REF, 0.2, calls, period=1e-3, substeps=2, sensors=sens,
+        actuation=act,
+    )  # fmt: skip
+    assert_same(a, b)
+    assert b.controller_state.shape == (201, 10)
+    assert np.max(np.abs(b.controller_state[-1] - b.controller_state[0])) > 1e-6
+
+
+def test_slotine_li_estimate_beyond_the_bound_stops_both_loops_alike(calls):
+    """A diverging *controller* state (θ̂ past state_bound) stops the run as the Python loop
+    stops it: same message, same partial result."""
+    par = LinearParametrisation.payload(ROBOT)
+    ctl = _StandInSlotineLi.create(par, LAM_SL, KV_SL, 2e3, theta0=[4.0])
+    kw = dict(period=1e-3, state_bound=5.0)
+    with pytest.raises(SimulationError) as python_run:
+        simulate(PLANT_WITH_PAYLOAD, ctl, REF, 1.0, compiled=False, **kw)
+    with pytest.raises(SimulationError) as compiled_run:
+        simulate(PLANT_WITH_PAYLOAD, ctl, REF, 1.0, **kw)
+    assert len(calls) == 1
+    assert "|state| reached" in str(compiled_run.value)
+    assert str(python_run.value) == str(compiled_run.value)
+    a, b = python_run.value.result, compiled_run.value.result
+    assert np.all(np.abs(b.state) < 5.0)  # the plant did not diverge: θ̂ did
+    assert_same(a, b)
+
+
+class _ImplicitUpdate(_StandInSlotineLi):
+    def discrete_update(self, t, measurement, reference, state, period):
+        return state + 0.5 * period * self.state_rate(t, measurement, reference, state)
+
+
+def test_what_the_compiled_loop_refuses_of_a_stateful_law(calls):
+    par = LinearParametrisation.payload(ROBOT)
+    plant = PLANT_WITH_PAYLOAD
+    why = compiled_loop.unsupported(
+        plant, _ImplicitUpdate.create(par, LAM_SL, KV_SL, 2.0), "rk4", Sensors(), Actuation()
+    )
+    assert "discrete update" in why
+    ok = _StandInSlotineLi.create(par, LAM_SL, KV_SL, 2.0)
+    assert compiled_loop.unsupported(plant, ok, "rk4", Sensors(), Actuation()) is None
+    bad_keys = _StandInSlotineLi.create(par, LAM_SL, KV_SL, 2.0)
+    law = bad_keys.compiled_law()
+    del law[1]["param_map"]
+    with pytest.raises(ValueError, match="keys"):
+        compiled_loop._law_data(law, 6)
+    two_link = LinearParametrisation.payload(get("two_link"))
+    other = _StandInSlotineLi.create(two_link, 5.0, 2.0, 2.0)
+    assert "does not fit" in compiled_loop.unsupported(plant, other, "rk4", Sensors(), Actuation())
+    try:
+        from armcontrol.control.adaptive.robust_term import SwitchingTerm
+        from armcontrol.control.adaptive.slotine_li import ModifiedSlotineLi
+    except ImportError:
+        return
+    # the real class's variant with a robust term changes the law: the Python loop runs it
+    modified = ModifiedSlotineLi.create(
+        par, LAM_SL, KV_SL, 2.0, robust_term=SwitchingTerm.create(1e-3, 6)
+    )
+    assert modified.compiled_law() is None
+    simulate(plant, modified, REF, 0.005, period=1e-3)
+    assert len(calls) == 0

@@ -1,12 +1,14 @@
 """The digital closed loop of :mod:`armcontrol.sim.simulate`, compiled whole (numba).
 
-For a built-in controller that offers ``compiled_law()`` (PD, computed-torque PD) driving a
-:class:`~armcontrol.sim.plant.RigidArm` without ``extra_torque``, one compiled function runs
-every sample of app. B's loop in the Python loop's order: sensors (quantization, seeded noise,
-measured or filtered-difference velocity, ch. 1 §1.4.2), the control law once per sample,
-delay, rate limit and saturation, zero-order hold, and ``substeps`` RK4 steps of
-M(q)q̈ + V_m q̇ + G + F + τ_d = u with forward dynamics by the articulated-body algorithm
-(:mod:`armcontrol.model.articulated_body`). It writes the same arrays as the Python loop.
+For a built-in controller that offers ``compiled_law()`` (PD, computed-torque PD, Slotine–Li)
+driving a :class:`~armcontrol.sim.plant.RigidArm` without ``extra_torque``, one compiled
+function runs every sample of app. B's loop in the Python loop's order: sensors
+(quantization, seeded noise, measured or filtered-difference velocity, ch. 1 §1.4.2), the
+control law once per sample, delay, rate limit and saturation, zero-order hold, and
+``substeps`` RK4 steps of M(q)q̈ + V_m q̇ + G + F + τ_d = u with forward dynamics by the
+articulated-body algorithm (:mod:`armcontrol.model.articulated_body`), the integrator the
+Python loop's plant uses too (:func:`armcontrol.sim.kernels.rk4_steps`). It writes the same
+arrays as the Python loop, the controller's internal state included.
 
 What stays in Python, done once per chunk of samples so the results are the Python loop's:
 the reference (q_d, q̇_d, q̈_d) sampled at the sample instants, the noise drawn from the same
@@ -15,7 +17,12 @@ callbacks.
 
 The laws, with e = q_d − p, ė = q̇_d − v (p, v the measurements):
 PD τ = K_p e + K_v ė (§4.4); computed torque τ = M̂(p)(q̈_d + K_v ė + K_p e) + V̂_m(p, v)v + Ĝ(p)
-+ F̂(v) (4.32)–(4.37), in one Newton–Euler pass of the controller's model.
++ F̂(v) (4.32)–(4.37), in one Newton–Euler pass of the controller's model; Slotine–Li (表 6.2,
+(6.53)–(6.60)) with the internal state θ̂: r = ė + Λe, q̇_r = q̇_d + Λe, q̈_r = q̈_d + Λė,
+Y = Y(p, v, q̇_r, q̈_r) (the two-velocity regressor, n × 13n, of the controller's model),
+Y_θ = Y B, τ₀ = Y φ₀ (φ = φ₀ + Bθ), τ = Y_θ θ̂ + τ₀ + K_v r, and the digital update of the
+Python loop's default ``discrete_update``, forward Euler θ̂_{k+1} = θ̂_k + T Γ Y_θᵀ r with the
+same Y. The state is logged before its update, as the Python loop logs ``controller_state``.
 """
 
 from __future__ import annotations
@@ -23,11 +30,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..control.base import Controller
 from ..model import kernels as _mk
 from ..model.articulated_body import WORKSPACE_WIDTH
 from ..trajectory.sinusoid import Sinusoid
 from .actuation import Actuation
-from .kernels import _rigid_rate
+from .kernels import rk4_steps
 from .plant import RigidArm
 from .result import Result, digital_run_info
 from .sensors import Sensors
@@ -35,11 +43,13 @@ from .sensors import Sensors
 _JIT = dict(cache=True, nogil=True)
 
 #: Law codes of the compiled loop, by the kind ``compiled_law()`` names.
-KINDS = {"pd": 0, "computed_torque": 1}
+KINDS = {"pd": 0, "computed_torque": 1, "slotine_li": 2}
 _CHUNK = 1000  # samples per compiled call when progress or a disturbance needs Python
 
 # status codes of _run_samples
 _OK, _TORQUE_NOT_FINITE, _DIVERGED = 0, 1, 2
+
+_SLOTINE_LI_KEYS = {"lam", "kv", "gamma", "basis", "offset", "chain", "param_map"}
 
 
 def unsupported(plant, controller, method: str, sensors: Sensors, actuation: Actuation):
@@ -52,19 +62,74 @@ def unsupported(plant, controller, method: str, sensors: Sensors, actuation: Act
         return "the plant has an extra_torque (a Python function)"
     get_law = getattr(controller, "compiled_law", None)
     law = get_law() if callable(get_law) else None
+    name = type(controller).__name__
     if law is None:
-        return f"{type(controller).__name__} offers no compiled law"
-    kind, kp, kv, model_chain = law
-    if kind not in KINDS:
-        return f"{type(controller).__name__}'s law {kind!r} is not one the loop knows"
-    if controller.state_size() != 0 or getattr(controller, "reference_order", 0) != 0:
-        return f"{type(controller).__name__} has an internal state or needs higher derivatives"
-    n = plant.n
-    if np.shape(kp) != (n, n) or np.shape(kv) != (n, n):
-        return f"the controller's gains are not {n}×{n} for this {n}-joint plant"
-    if model_chain is not None and np.shape(model_chain)[0] != n + 1:
-        return f"the controller's model does not have the plant's {n} joints"
+        return f"{name} offers no compiled law"
+    if law[0] not in KINDS:
+        return f"{name}'s law {law[0]!r} is not one the loop knows"
+    if getattr(controller, "reference_order", 0) != 0:
+        return f"{name} needs higher derivatives of the reference"
+    try:
+        data = _law_data(law, plant.n)
+    except ValueError as exc:
+        return f"{name}'s compiled law does not fit this plant: {exc}"
+    if controller.state_size() != data.p:
+        return f"{name} has a state of {controller.state_size()} entries, its law {data.p}"
+    if data.p and type(controller).discrete_update is not Controller.discrete_update:
+        return f"{name}'s discrete update is not the forward Euler step of its state rate"
     return None
+
+
+class _LawData:
+    """The arrays of one compiled law, in the one layout :func:`_run_samples` reads.
+
+    ``g1`` is K_p (PD, computed torque) or Λ (Slotine–Li), ``g2`` K_v; ``gamma`` (p × p),
+    ``basis`` (13n × p), ``offset`` (13n), ``chain`` and ``param_map`` the controller's model
+    (zeros where a law has none); ``p`` the size of the law's internal state.
+    """
+
+    def __init__(self, kind, g1, g2, chain, n, gamma=None, basis=None, offset=None, pmap=None):
+        self.kind = KINDS[kind]
+        self.g1 = _gain(g1, (n, n), "K_p" if kind != "slotine_li" else "lam")
+        self.g2 = _gain(g2, (n, n), "kv")
+        if chain is None:
+            chain = np.zeros((n + 1, _mk.CHAIN_WIDTH))
+        self.chain = _gain(chain, (n + 1, _mk.CHAIN_WIDTH), "the model chain")
+        if kind == "slotine_li":
+            self.basis = _gain(basis, (13 * n, np.shape(basis)[-1]), "basis")
+            self.p = self.basis.shape[1]
+            self.gamma = _gain(gamma, (self.p, self.p), "gamma")
+            self.offset = _gain(offset, (13 * n,), "offset")
+            self.param_map = _gain(pmap, (n, 10, 10), "param_map")
+        else:
+            self.p = 0
+            self.gamma = np.zeros((0, 0))
+            self.basis = np.zeros((13 * n, 0))
+            self.offset = np.zeros(13 * n)
+            self.param_map = np.zeros((n, 10, 10))
+
+
+def _gain(value, shape, name):
+    a = np.ascontiguousarray(value, dtype=float)
+    if a.shape != shape:
+        raise ValueError(f"{name} has shape {a.shape}, not {shape}")
+    return a
+
+
+def _law_data(law, n) -> _LawData:
+    """``compiled_law()``'s answer as :class:`_LawData`: (kind, K_p, K_v, chain or None) for
+    PD and computed torque, ("slotine_li", {lam, kv, gamma, basis, offset, chain, param_map})."""
+    kind = law[0]
+    if kind == "slotine_li":
+        _, d = law
+        if set(d) != _SLOTINE_LI_KEYS:
+            raise ValueError(f"its data must have the keys {sorted(_SLOTINE_LI_KEYS)}")
+        return _LawData(
+            kind, d["lam"], d["kv"], d["chain"], n, d["gamma"], d["basis"], d["offset"],
+            d["param_map"],
+        )  # fmt: skip
+    kind, kp, kv, model_chain = law
+    return _LawData(kind, kp, kv, model_chain, n)
 
 
 def run_compiled(
@@ -92,15 +157,17 @@ def run_compiled(
         raise ValueError(f"duration {duration} s is not a whole number of periods T = {T} s")
     n = plant.n
     m = x0.size
-    kind, kp, kv, model_chain = controller.compiled_law()
-    kp = np.ascontiguousarray(kp, dtype=float)
-    kv = np.ascontiguousarray(kv, dtype=float)
-    model_chain = np.zeros((n + 1, _mk.CHAIN_WIDTH)) if model_chain is None else model_chain
-    # the controller's initial state (empty) is asked for as the Python loop asks for it
+    law = _law_data(controller.compiled_law(), n)
+    # the controller's initial state, asked for at t = 0 with the reference there; the
+    # measurement passed is the plant's exact (q, q̇) (the compiled laws' initial states do not
+    # read it; the Python loop passes its first sensor reading)
     ref0 = reference(0.0)
     z0 = np.asarray(controller.initial_state(0.0, _first_measurement(x0, n), ref0), dtype=float)
-    if z0.size:
-        raise ValueError(f"{type(controller).__name__} has an internal state; use compiled=False")
+    if z0.shape != (law.p,):
+        raise ValueError(
+            f"{type(controller).__name__}'s initial state has shape {z0.shape}, its law "
+            f"needs ({law.p},)"
+        )
 
     step = sensors.step or 0.0
     velocity_mode = 0 if sensors.velocity == "measured" else 1
@@ -124,6 +191,7 @@ def run_compiled(
         "qdd_ref": np.empty((rows, n)),
         "torque": np.empty((rows, n)),
         "torque_commanded": np.empty((rows, n)),
+        "controller_state": np.empty((rows, law.p)),
     }
     info = digital_run_info(
         period=T,
@@ -141,6 +209,8 @@ def run_compiled(
     no_disturbance = np.zeros((1, 1, n))
     x = np.array(x0, dtype=float)
     x_new = np.empty(m)
+    z = z0.copy()
+    z_new = np.empty(law.p)
     work = np.empty((n + 1, WORKSPACE_WIDTH))
     chunk = rows if (progress is None and plant.disturbance is None) else _CHUNK
     for k0 in range(0, rows, chunk):
@@ -167,10 +237,16 @@ def run_compiled(
             x,
             x_new,
             plant.robot.kin.chain,
-            KINDS[kind],
-            kp,
-            kv,
-            model_chain,
+            law.kind,
+            law.g1,
+            law.g2,
+            law.chain,
+            law.gamma,
+            law.basis,
+            law.offset,
+            law.param_map,
+            z,
+            z_new,
             q_d,
             qd_d,
             qdd_d,
@@ -199,6 +275,7 @@ def run_compiled(
             out["qdd_ref"],
             out["torque"],
             out["torque_commanded"],
+            out["controller_state"],
             work,
         )
         done = k if status == _TORQUE_NOT_FINITE else (k + 1 if status == _DIVERGED else k1)
@@ -216,7 +293,7 @@ def run_compiled(
             )
         if status == _DIVERGED:
             t = k * T
-            why = _diverged(x_new, bound)
+            why = _diverged(x_new, bound) or _diverged(z_new, bound)
             info["status"] = f"stopped at t = {t + T:.6g} s: {why}"
             raise SimulationError(
                 f"simulation stopped at t = {t + T:.6g} s (after sample {k}): {why}; "
@@ -234,7 +311,6 @@ def _first_measurement(x0, n):
 
 def _result(out, count, controller, info) -> Result:
     arrays = {name: a[:count] for name, a in out.items()}
-    arrays["controller_state"] = np.zeros((count, 0))
     return Result(**arrays, state_names=list(controller.state_names()), info=info)
 
 
@@ -274,29 +350,89 @@ def _sample_disturbance(plant, times, offsets, n):
 
 
 @njit(**_JIT)
-def _law(kind, kp, kv, model_chain, p, v, qd_r, qdd_r, qr, e, ed, acc, tau):
-    n = p.shape[0]
+def _errors(p, v, q_d, qd_d, e, ed):
+    for i in range(p.shape[0]):
+        e[i] = q_d[i] - p[i]
+        ed[i] = qd_d[i] - v[i]
+
+
+@njit(**_JIT)
+def _pd(kp, kv, e, ed, tau):
+    """τ = K_p e + K_v ė (§4.4)."""
+    n = e.shape[0]
     for i in range(n):
-        e[i] = qr[i] - p[i]
-        ed[i] = qd_r[i] - v[i]
-    if kind == 0:
+        s1 = 0.0
+        s2 = 0.0
+        for j in range(n):
+            s1 += kp[i, j] * e[j]
+            s2 += kv[i, j] * ed[j]
+        tau[i] = s1 + s2
+
+
+@njit(**_JIT)
+def _computed_torque(kp, kv, model_chain, p, v, qdd_d, e, ed, acc, tau):
+    """τ = M̂(p)(q̈_d + K_v ė + K_p e) + V̂_m(p, v)v + Ĝ(p) + F̂(v) (4.32)–(4.37)."""
+    n = e.shape[0]
+    for i in range(n):
+        s1 = 0.0
+        s2 = 0.0
+        for j in range(n):
+            s1 += kv[i, j] * ed[j]
+            s2 += kp[i, j] * e[j]
+        acc[i] = qdd_d[i] + s1 + s2
+    _mk.rnea_two_velocity(model_chain, p, v, v, acc, 1.0, tau)
+    _mk.friction(model_chain, v, tau)
+
+
+@njit(**_JIT)
+def _slotine_li(
+    lam, kv, gamma, basis, offset, model_chain, param_map, p, v, qd_d, qdd_d, z, T, e, ed,
+    tau, z_new, r, qdr, qddr, Y, Yb, tau0, yr,
+):  # fmt: skip
+    """τ = Y_θ θ̂ + τ₀ + K_v r and θ̂_{k+1} = θ̂ + T Γ Y_θᵀ r → ``z_new`` (表 6.2), with
+    r = ė + Λe, q̇_r = q̇_d + Λe, q̈_r = q̈_d + Λė, Y = Y(p, v, q̇_r, q̈_r), Y_θ = Y B,
+    τ₀ = Y φ₀; in the order of operations of ``SlotineLi.torque`` / ``state_rate``."""
+    n = e.shape[0]
+    for i in range(n):
+        le = 0.0
+        led = 0.0
+        for j in range(n):
+            le += lam[i, j] * e[j]
+            led += lam[i, j] * ed[j]
+        r[i] = ed[i] + le
+        qdr[i] = qd_d[i] + le
+        qddr[i] = qdd_d[i] + led
+    _mk.regressor_link_frames(model_chain, param_map, p, v, qdr, qddr, Y)
+    n_phi = basis.shape[0]
+    n_theta = basis.shape[1]
+    for i in range(n):  # Y_θ = Y B, τ₀ = Y φ₀
+        t0 = 0.0
+        for c in range(n_phi):
+            t0 += Y[i, c] * offset[c]
+        tau0[i] = t0
+        for b in range(n_theta):
+            acc_b = 0.0
+            for c in range(n_phi):
+                acc_b += Y[i, c] * basis[c, b]
+            Yb[i, b] = acc_b
+    for i in range(n):  # τ = Y_θ θ̂ + τ₀ + K_v r
+        s1 = 0.0
+        for b in range(n_theta):
+            s1 += Yb[i, b] * z[b]
+        s2 = 0.0
+        for j in range(n):
+            s2 += kv[i, j] * r[j]
+        tau[i] = s1 + tau0[i] + s2
+    for b in range(n_theta):  # Y_θᵀ r
+        acc_b = 0.0
         for i in range(n):
-            s1 = 0.0
-            s2 = 0.0
-            for j in range(n):
-                s1 += kp[i, j] * e[j]
-                s2 += kv[i, j] * ed[j]
-            tau[i] = s1 + s2
-    else:
-        for i in range(n):
-            s1 = 0.0
-            s2 = 0.0
-            for j in range(n):
-                s1 += kv[i, j] * ed[j]
-                s2 += kp[i, j] * e[j]
-            acc[i] = qdd_r[i] + s1 + s2
-        _mk.rnea_two_velocity(model_chain, p, v, v, acc, 1.0, tau)
-        _mk.friction(model_chain, v, tau)
+            acc_b += Yb[i, b] * r[i]
+        yr[b] = acc_b
+    for a in range(n_theta):  # θ̂ + T Γ (Y_θᵀ r)
+        acc_a = 0.0
+        for b in range(n_theta):
+            acc_a += gamma[a, b] * yr[b]
+        z_new[a] = z[a] + T * acc_a
 
 
 @njit(**_JIT)
@@ -311,9 +447,15 @@ def _run_samples(
     x_new,
     chain,
     kind,
-    kp,
-    kv,
+    g1,
+    g2,
     model_chain,
+    gamma,
+    basis,
+    offset,
+    param_map,
+    z,
+    z_new,
     q_d,
     qd_d,
     qdd_d,
@@ -342,14 +484,17 @@ def _run_samples(
     qddr,
     torque,
     torque_cmd,
+    z_out,
     work,
 ):
-    """Samples k0 … k1−1 of the digital loop; x holds the plant state at t_k0 (in and out).
+    """Samples k0 … k1−1 of the digital loop; x holds the plant state and z the controller
+    state at t_k0 (in and out).
 
     Returns (status, k): (0, k1) when all ran, (1, k) when the torque at sample k is not
-    finite, (2, k) when the state after sample k (left in ``x_new``) is NaN/Inf or beyond
-    ``bound``. The velocity filter, the delay line and the rate limit read their past from
-    the output arrays, so consecutive calls continue one run.
+    finite, (2, k) when the plant state after sample k (left in ``x_new``) or the controller
+    state (left in ``z_new``) is NaN/Inf or beyond ``bound``. The velocity filter, the delay
+    line and the rate limit read their past from the output arrays, so consecutive calls
+    continue one run.
     """
     m = x.shape[0]
     n = chain.shape[0] - 1
@@ -360,13 +505,20 @@ def _run_samples(
     acc = np.empty(n)
     u_cmd = np.empty(n)
     u = np.empty(n)
-    tau = np.empty(n)
-    qdd = np.empty(n)
-    k1s = np.empty(m)
-    k2s = np.empty(m)
-    k3s = np.empty(m)
-    k4s = np.empty(m)
-    xs = np.empty(m)
+    n_theta = z.shape[0]
+    # Slotine–Li scratch: r, q̇_r, q̈_r, Y (n × 13n), Y_θ (n × p), τ₀, Y_θᵀ r
+    sl = (
+        np.empty(n),
+        np.empty(n),
+        np.empty(n),
+        np.empty((n, 13 * n)),
+        np.empty((n, n_theta)),
+        np.empty(n),
+        np.empty(n_theta),
+    )
+    # rk4_steps scratch: u − τ_d (3 × n), a1 … a4, the stage state, cos/sin/q at the start, W
+    scratch = (np.empty((3, n)), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(m))
+    scratch = scratch + (np.empty((3, n)), work)
     varying = dist.shape[1] > 1
     for k in range(k0, k1):
         r = k - k0
@@ -389,7 +541,16 @@ def _run_samples(
                 vi = ((p[i] - qm[k - 1, i]) / T + alpha * qdm[k - 1, i]) / (1.0 + alpha)
             v[i] = vi
         # 2. the control law, once per sample
-        _law(kind, kp, kv, model_chain, p, v, qd_d[r], qdd_d[r], q_d[r], e, ed, acc, u_cmd)
+        _errors(p, v, q_d[r], qd_d[r], e, ed)
+        if kind == 0:
+            _pd(g1, g2, e, ed, u_cmd)
+        elif kind == 1:
+            _computed_torque(g1, g2, model_chain, p, v, qdd_d[r], e, ed, acc, u_cmd)
+        else:
+            _slotine_li(
+                g1, g2, gamma, basis, offset, model_chain, param_map, p, v, qd_d[r], qdd_d[r],
+                z, T, e, ed, u_cmd, z_new, sl[0], sl[1], sl[2], sl[3], sl[4], sl[5], sl[6],
+            )  # fmt: skip
         # 3. delay, rate limit, saturation
         for i in range(n):
             if delay == 0:
@@ -426,35 +587,27 @@ def _run_samples(
             qddr[k, i] = qdd_d[r, i]
             torque[k, i] = u[i]
             torque_cmd[k, i] = u_cmd[i]
+        for i in range(n_theta):
+            z_out[k, i] = z[i]
         for i in range(n):
             if not np.isfinite(u[i]):
                 return 1, k
         if k == N:
             return 0, k1
-        # 5. the plant over one period: RK4 with T_R = T/substeps, u held (as kernels.rk4_rigid)
+        # 5. the plant over one period: RK4 with T_R = T/substeps, u held (kernels.rk4_steps)
         for i in range(m):
             x_new[i] = x[i]
-        dr = r if varying else 0
-        for s in range(substeps):
-            j = 2 * s if varying else 0
-            jm = j + 1 if varying else 0
-            je = j + 2 if varying else 0
-            _rigid_rate(chain, x_new, u, dist[dr, j], k1s, tau, qdd, work)
-            for i in range(m):
-                xs[i] = x_new[i] + 0.5 * h * k1s[i]
-            _rigid_rate(chain, xs, u, dist[dr, jm], k2s, tau, qdd, work)
-            for i in range(m):
-                xs[i] = x_new[i] + 0.5 * h * k2s[i]
-            _rigid_rate(chain, xs, u, dist[dr, jm], k3s, tau, qdd, work)
-            for i in range(m):
-                xs[i] = x_new[i] + h * k3s[i]
-            _rigid_rate(chain, xs, u, dist[dr, je], k4s, tau, qdd, work)
-            for i in range(m):
-                x_new[i] += (h / 6.0) * (k1s[i] + 2.0 * k2s[i] + 2.0 * k3s[i] + k4s[i])
+        rk4_steps(chain, x_new, u, dist[r if varying else 0], h, substeps, *scratch)
         for i in range(m):
             xi = x_new[i]
             if not np.isfinite(xi) or abs(xi) > bound:
                 return 2, k
+        for i in range(n_theta):
+            zi = z_new[i]
+            if not np.isfinite(zi) or abs(zi) > bound:
+                return 2, k
         for i in range(m):
             x[i] = x_new[i]
+        for i in range(n_theta):
+            z[i] = z_new[i]
     return 0, k1
