@@ -407,3 +407,22 @@ def test_run_batch_refuses_bad_input():
         run_batch(two_link_job(), [Scenario()], workers=0, progress=False)
     with pytest.raises(ValueError, match="must be picklable"):
         run_batch(lambda s: None, [Scenario(), Scenario()], workers=2, progress=False)
+
+
+def _dies_on_run_3(scenario: Scenario):
+    """A make_run whose worker process dies (module level: it is pickled into the workers)."""
+    import os
+
+    if scenario.index == 3:
+        os._exit(3)
+    return two_link_job()(scenario)
+
+
+def test_a_lost_worker_becomes_error_records_not_a_crash():
+    scenarios = [Scenario(index=i, label=f"run {i}", sensor_seed=i) for i in range(6)]
+    res = run_batch(_dies_on_run_3, scenarios, workers=2, progress=False)
+    assert len(res.runs) == 6 and [r.index for r in res.runs] == list(range(6))
+    lost = [r for r in res.runs if r.status == "error"]
+    assert any(r.index == 3 for r in lost)
+    assert all("the worker running it failed" in r.message for r in lost)
+    assert all(r.status == "completed" for r in res.runs if r not in lost)

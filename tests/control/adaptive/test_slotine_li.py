@@ -97,6 +97,12 @@ def test_compiled_law_contract():
             return super().torque(t, measurement, reference, state)
 
     assert Changed(c.parametrisation, c.lam, c.kv, c.gamma, c.theta0).compiled_law() is None
+
+    class OtherSignals(SlotineLi):  # a changed sliding variable changes the law as well
+        def signals(self, measurement, reference):
+            return super().signals(measurement, reference)
+
+    assert OtherSignals(c.parametrisation, c.lam, c.kv, c.gamma, c.theta0).compiled_law() is None
     robust = ModifiedSlotineLi.create(MASSES, 2.5, 10, 20, robust_term=SwitchingTerm.create(3, 2))
     assert robust.compiled_law() is None
 

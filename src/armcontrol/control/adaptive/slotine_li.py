@@ -124,9 +124,8 @@ class SlotineLi(Controller):
 
     def compiled_law(self):
         """("slotine_li", data) for a compiled loop, None for a subclass that changes the law."""
-        if type(self).torque is not SlotineLi.torque or (
-            type(self).state_rate is not SlotineLi.state_rate
-        ):
+        law = ("torque", "state_rate", "signals", "regressor", "initial_state", "discrete_update")
+        if any(getattr(type(self), name) is not getattr(SlotineLi, name) for name in law):
             return None
         kin = self.parametrisation.model.kin
         return (

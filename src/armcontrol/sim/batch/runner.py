@@ -140,6 +140,19 @@ def _check_picklable(what: str, obj) -> None:
         ) from None
 
 
+def _execute_chunk(make_run, chunk, metrics, keep) -> list[RunRecord]:
+    """Several runs in one worker task: ``make_run`` and ``metrics`` are unpickled once."""
+    return [execute_run(make_run, i, s, metrics, keep) for i, s in chunk]
+
+
+def _chunks(scenarios, count: int) -> list[list[tuple[int, Scenario]]]:
+    """Consecutive runs in tasks of ≈ N/(16·workers): few enough that shipping the job to the
+    workers does not cost more than the runs, many enough to balance the load at the end."""
+    items = list(enumerate(scenarios))
+    size = max(1, len(items) // (16 * count))
+    return [items[k : k + size] for k in range(0, len(items), size)]
+
+
 def _in_processes(make_run, scenarios, count, metrics, keep, bar) -> list[RunRecord]:
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -150,14 +163,19 @@ def _in_processes(make_run, scenarios, count, metrics, keep, bar) -> list[RunRec
     context = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(max_workers=count, mp_context=context) as pool:
         futures = {
-            pool.submit(execute_run, make_run, i, s, metrics, keep): i
-            for i, s in enumerate(scenarios)
+            pool.submit(_execute_chunk, make_run, chunk, metrics, keep): chunk
+            for chunk in _chunks(scenarios, count)
         }
         try:
             for future in as_completed(futures):
-                i = futures[future]
-                records[i] = _collect(future, i, scenarios[i])
-                bar.update(1)
+                chunk = futures[future]
+                try:
+                    done = future.result()
+                except Exception as exc:  # the worker died or a record did not pickle
+                    done = [_lost(i, s, exc) for i, s in chunk]
+                for record in done:
+                    records[record.index] = record
+                bar.update(len(chunk))
         except BaseException:
             pool.shutdown(wait=False, cancel_futures=True)
             raise
@@ -211,11 +229,15 @@ def _collect(future, i: int, scenario: Scenario) -> RunRecord:
     try:
         return future.result()
     except Exception as exc:
-        return RunRecord(
-            index=i,
-            scenario=scenario,
-            status="error",
-            message=f"the worker running it failed: {type(exc).__name__}: {exc}",
-            wall_time=math.nan,
-            cpu_time=math.nan,
-        )
+        return _lost(i, scenario, exc)
+
+
+def _lost(i: int, scenario: Scenario, exc: BaseException) -> RunRecord:
+    return RunRecord(
+        index=i,
+        scenario=scenario,
+        status="error",
+        message=f"the worker running it failed: {type(exc).__name__}: {exc}",
+        wall_time=math.nan,
+        cpu_time=math.nan,
+    )
