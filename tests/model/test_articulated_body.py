@@ -135,7 +135,7 @@ def test_compiled_plant_step_matches_rk4_on_crba_cholesky():
     x0 = np.concatenate([nominal_configuration(), np.full(6, 0.2)])
     u = np.linspace(-5, 5, 6)
     out = np.empty(12)
-    sk.rk4_rigid(chain, x0, u, np.zeros((1, 6)), 2e-4, 5, out)
+    sk.rk4_rigid(chain, x0, u, np.zeros((1, 6)), 2e-4, 5, np.zeros((0, 2)), out)
     # reference: the same RK4 on kernels.forward_dynamics, in Python
     x = x0.copy()
     h = 2e-4

@@ -231,7 +231,7 @@ def test_integrator_on_mixed_joints_equals_rk4_on_crba(joints):
     times = 0.5 * h * np.arange(2 * steps + 1)
     dist = np.outer(np.sin(7.0 * times), rng.uniform(-1, 1, n))
     out = np.empty(2 * n)
-    sk.rk4_rigid(robot.kin.chain, x0, u, dist, h, steps, out)
+    sk.rk4_rigid(robot.kin.chain, x0, u, dist, h, steps, np.zeros((0, 2)), out)
 
     def f(x, j):
         return np.concatenate([x[n:], forward_dynamics_crba(robot, x[:n], x[n:], u - dist[j])])
@@ -414,3 +414,22 @@ def test_what_the_compiled_loop_refuses_of_a_stateful_law(calls):
     assert modified.compiled_law() is None
     simulate(plant, modified, REF, 0.005, period=1e-3)
     assert len(calls) == 0
+
+
+def test_smooth_friction_plant_in_the_compiled_loop_equals_the_python_loop():
+    from armcontrol.control import ComputedTorquePD
+    from armcontrol.model.arms.triple_step import PAPER_FRICTION_LAW, triple_step_arm
+    from armcontrol.sim import RigidArm, simulate
+    from armcontrol.trajectory import Sinusoid
+
+    robot = triple_step_arm()
+    plant = RigidArm(robot, smooth_friction=PAPER_FRICTION_LAW)
+    ctrl = ComputedTorquePD.create(robot, 100.0, 20.0)
+    ref = Sinusoid.create([0.2, 0.4, 0.8], amplitude=0.3, period=3.0)
+    a = simulate(plant, ctrl, ref, 0.5, period=1e-3, substeps=4)
+    b = simulate(plant, ctrl, ref, 0.5, period=1e-3, substeps=4, compiled=False)
+    assert a.info["loop"] == "compiled" and b.info["loop"] == "python"
+    np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-13)
+    # the controller does not know the friction: it shows in the error
+    frictionless = simulate(RigidArm(robot), ctrl, ref, 0.5, period=1e-3, substeps=4)
+    assert np.abs(frictionless.q - a.q).max() > 1e-6

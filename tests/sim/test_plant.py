@@ -210,3 +210,28 @@ def test_initial_state_and_disturbance_shapes_are_checked():
     bad = RigidArm(get("two_link"), disturbance=lambda t: np.zeros((np.size(t), 3)))
     with pytest.raises(ValueError, match=r"disturbance\(t\) must return shape"):
         bad.advance(0.0, np.zeros(4), np.zeros(2), 1e-3, 2)
+
+
+def test_smooth_friction_is_integrated_in_compiled_code_like_its_python_form():
+    """RigidArm(smooth_friction=c·atan(k q̇)) stays compiled and equals RK4 of its derivative."""
+    from armcontrol.model.arms.triple_step import PAPER_FRICTION_LAW, triple_step_arm
+    from armcontrol.sim.plant import rk4_python
+
+    arm = RigidArm(triple_step_arm(), smooth_friction=PAPER_FRICTION_LAW)
+    assert arm.compiled
+    x0 = np.array([0.3, 0.2, 0.9, 0.02, -0.01, 0.005])  # slow joints: the arctan is steep here
+    u = np.array([1.0, 60.0, 10.0])
+    compiled = arm.advance(0.0, x0, u, 1e-3, 4)
+    python = rk4_python(arm.derivative, 0.0, x0, u, 1e-3, 4)
+    np.testing.assert_allclose(compiled, python, rtol=1e-12, atol=1e-14)
+    without = RigidArm(triple_step_arm()).advance(0.0, x0, u, 1e-3, 4)
+    assert np.abs(without - compiled).max() > 1e-5  # the friction is really applied
+
+
+def test_smooth_friction_must_fit_the_arm():
+    from armcontrol.model.smooth_friction import SmoothFriction
+
+    with pytest.raises(ValueError, match="smooth_friction must be a SmoothFriction for the 2"):
+        RigidArm(get("two_link"), smooth_friction=SmoothFriction([0.1, 0.2, 0.3]))
+    with pytest.raises(ValueError, match="sharpness must be finite and > 0"):
+        SmoothFriction([0.1], sharpness=0.0)

@@ -277,6 +277,7 @@ def run_compiled(
             out["torque_commanded"],
             out["controller_state"],
             work,
+            plant.friction_table(),
         )
         done = k if status == _TORQUE_NOT_FINITE else (k + 1 if status == _DIVERGED else k1)
         if progress is not None:
@@ -486,6 +487,7 @@ def _run_samples(
     torque_cmd,
     z_out,
     work,
+    friction,
 ):
     """Samples k0 … k1−1 of the digital loop; x holds the plant state and z the controller
     state at t_k0 (in and out).
@@ -518,7 +520,7 @@ def _run_samples(
     )
     # rk4_steps scratch: u − τ_d (3 × n), a1 … a4, the stage state, cos/sin/q at the start, W
     scratch = (np.empty((3, n)), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(m))
-    scratch = scratch + (np.empty((3, n)), work)
+    scratch = scratch + (np.empty((3, n)), work, friction, np.empty(n))
     varying = dist.shape[1] > 1
     for k in range(k0, k1):
         r = k - k0

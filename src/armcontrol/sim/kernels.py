@@ -27,9 +27,22 @@ _JIT = dict(cache=True, nogil=True)
 _COS, _SIN = WORKSPACE_WIDTH - 2, WORKSPACE_WIDTH - 1  # cos q_i, sin q_i in the ABA workspace
 
 
+@njit(**_JIT, inline="always")
+def _with_friction(fr, tau, x, n, tf):
+    """tau − c arctan(k q̇) at the state x = (q, q̇) into tf, or tau itself without friction."""
+    if fr.shape[0] == 0:
+        return tau
+    for i in range(n):
+        tf[i] = tau[i] - fr[i, 0] * np.arctan(fr[i, 1] * x[n + i])
+    return tf
+
+
 @njit(**_JIT)
-def rk4_steps(chain, x, u, dist, h, substeps, tau, a1, a2, a3, a4, xs, cs, W):
+def rk4_steps(chain, x, u, dist, h, substeps, tau, a1, a2, a3, a4, xs, cs, W, fr, tf):
     """x ← x after ``substeps`` RK4 steps of length h with u held (in place).
+
+    ``fr`` (n, 2) holds rows (c_i, k) of a smooth friction c_i arctan(k q̇_i) subtracted from
+    u − τ_d at every stage's velocity (shape (0, 2): none); ``tf`` (n) is its scratch.
 
     ``dist`` holds τ_d at the stage times t + j·h/2, j = 0 … 2·substeps (one row of zeros when
     there is no disturbance); ``tau`` (3, n), ``a1`` … ``a4`` (n), ``xs`` (2n), ``cs`` (3, n)
@@ -67,28 +80,28 @@ def rk4_steps(chain, x, u, dist, h, substeps, tau, a1, a2, a3, a4, xs, cs, W):
         if s > 0:
             joint_trig_near(chain, x, cs, W)
         outward_velocities(chain, x, 0, x, n, W)
-        inward_inertias(chain, x, n, tau_start, W)
+        inward_inertias(chain, x, n, _with_friction(fr, tau_start, x, n, tf), W)
         outward_accelerations(chain, a1, W)
         for i in range(n):
             xs[i] = x[i] + half * x[n + i]
             xs[n + i] = x[n + i] + half * a1[i]
         joint_trig_near(chain, xs, cs, W)
         outward_velocities(chain, xs, 0, xs, n, W)
-        inward_inertias(chain, xs, n, tau_mid, W)
+        inward_inertias(chain, xs, n, _with_friction(fr, tau_mid, xs, n, tf), W)
         outward_accelerations(chain, a2, W)
         for i in range(n):
             xs[i] = x[i] + half * (x[n + i] + half * a1[i])
             xs[n + i] = x[n + i] + half * a2[i]
         joint_trig_near(chain, xs, cs, W)
         outward_velocities(chain, xs, 0, xs, n, W)
-        inward_inertias(chain, xs, n, tau_mid, W)
+        inward_inertias(chain, xs, n, _with_friction(fr, tau_mid, xs, n, tf), W)
         outward_accelerations(chain, a3, W)
         for i in range(n):
             xs[i] = x[i] + h * (x[n + i] + half * a2[i])
             xs[n + i] = x[n + i] + h * a3[i]
         joint_trig_near(chain, xs, cs, W)
         outward_velocities(chain, xs, 0, xs, n, W)
-        inward_inertias(chain, xs, n, tau_end, W)
+        inward_inertias(chain, xs, n, _with_friction(fr, tau_end, xs, n, tf), W)
         outward_accelerations(chain, a4, W)
         for i in range(n):
             v1 = x[n + i]
@@ -100,12 +113,12 @@ def rk4_steps(chain, x, u, dist, h, substeps, tau, a1, a2, a3, a4, xs, cs, W):
 
 
 @njit(**_JIT)
-def rk4_rigid(chain, x0, u, dist, h, substeps, out):
+def rk4_rigid(chain, x0, u, dist, h, substeps, fr, out):
     """out ← x after ``substeps`` RK4 steps of ẋ = [q̇; M⁻¹(u − τ_d − V_m q̇ − G − F)].
 
     ``dist`` holds τ_d at the stage times t + j·h/2, j = 0 … 2·substeps (one row of zeros when
-    there is no disturbance). Forward dynamics by the articulated-body algorithm; the
-    arithmetic is :func:`rk4_steps`'.
+    there is no disturbance); ``fr`` a smooth friction table ((0, 2): none). Forward dynamics
+    by the articulated-body algorithm; the arithmetic is :func:`rk4_steps`'.
     """
     m = x0.shape[0]
     n = m // 2
@@ -126,4 +139,6 @@ def rk4_rigid(chain, x0, u, dist, h, substeps, out):
         np.empty(m),
         np.empty((3, n)),
         np.empty((n + 1, WORKSPACE_WIDTH)),
+        fr,
+        np.empty(n),
     )

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model import Robot, forward_dynamics
+from ..model.smooth_friction import SmoothFriction
 from . import kernels as _k
 
 
@@ -32,13 +33,31 @@ class RigidArm:
         accept an array of times and return shape (len(t), n) (it is sampled at every
         integrator stage).
     extra_torque : callable (t, q, q̇) ↦ (n,), optional
-        Further joint forces on the left side (e.g. a smooth friction law, contact). A plant
-        with it is integrated in Python rather than in compiled code.
+        Further joint forces on the left side (e.g. contact). A plant with it is integrated in
+        Python rather than in compiled code.
+    smooth_friction : SmoothFriction, optional
+        Joint friction c_i arctan(k q̇_i) beside the Robot's own F_v q̇ + F_c sgn(q̇) (e.g. the
+        triple-step paper's arm), integrated in compiled code.
     """
 
     robot: Robot
     disturbance: Callable | None = None
     extra_torque: Callable | None = None
+    smooth_friction: SmoothFriction | None = None
+
+    def __post_init__(self):
+        f = self.smooth_friction
+        if f is not None and (not isinstance(f, SmoothFriction) or f.n != self.robot.n):
+            raise ValueError(
+                f"smooth_friction must be a SmoothFriction for the {self.robot.n} joints of "
+                f"{self.robot.name}, got {f!r}"
+            )
+
+    def friction_table(self) -> np.ndarray:
+        """(c_i, k) rows of the smooth friction for the compiled integrator ((0, 2): none)."""
+        if self.smooth_friction is None:
+            return _NO_FRICTION
+        return self.smooth_friction.table()
 
     @property
     def n(self) -> int:
@@ -69,6 +88,8 @@ class RigidArm:
             tau = tau - np.asarray(self.disturbance(np.atleast_1d(t)), dtype=float).reshape(n)
         if self.extra_torque is not None:
             tau = tau - np.asarray(self.extra_torque(t, q, qd), dtype=float)
+        if self.smooth_friction is not None:
+            tau = tau - self.smooth_friction(qd)
         return np.concatenate([qd, forward_dynamics(self.robot, q, qd, tau)])
 
     @property
@@ -96,12 +117,20 @@ class RigidArm:
                 )
         out = np.empty_like(x)
         _k.rk4_rigid(
-            self.robot.kin.chain, x, np.ascontiguousarray(u, dtype=float), dist, h, substeps, out
+            self.robot.kin.chain,
+            x,
+            np.ascontiguousarray(u, dtype=float),
+            dist,
+            h,
+            substeps,
+            self.friction_table(),
+            out,
         )
         return out
 
 
 _NO_DISTURBANCE: dict[int, np.ndarray] = {}
+_NO_FRICTION = np.zeros((0, 2))  # writable like a friction table: one compiled signature
 
 
 def rk4_python(f, t: float, x: np.ndarray, u, dt: float, substeps: int) -> np.ndarray:

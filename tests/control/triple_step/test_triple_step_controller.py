@@ -17,7 +17,11 @@ from armcontrol.control.triple_step import (
 )
 from armcontrol.model import forward_dynamics
 from armcontrol.model.arms import get
-from armcontrol.model.arms.triple_step import triple_step_arm, triple_step_friction
+from armcontrol.model.arms.triple_step import (
+    PAPER_FRICTION_LAW,
+    triple_step_arm,
+    triple_step_friction,
+)
 from armcontrol.sim import RigidArm, simulate
 from armcontrol.trajectory import Reference, Sinusoid
 
@@ -101,7 +105,7 @@ def test_bad_gains_are_refused_naming_the_gain():
 def test_simulated_error_matches_the_analytic_error_dynamics():
     """Exact model, continuous control: e(t) solves χ⃛ + 53χ̈ + 576χ̇ + 190χ = 0."""
     ctrl = TripleStep.create(RigidArmForm(ARM, extra_friction=triple_step_friction))
-    plant = RigidArm(ARM, extra_torque=lambda t, q, qd: triple_step_friction(qd))
+    plant = RigidArm(ARM, smooth_friction=PAPER_FRICTION_LAW)
     ref = Sinusoid.create([0.3, 0.4, 0.5], amplitude=0.2, period=4.0)
     q0 = np.array([0.35, 0.3, 0.6])
     res = simulate(plant, ctrl, ref, 3.0, q0=q0, output_interval=2e-3, substeps=4)

@@ -74,16 +74,12 @@ def initial_joints(start) -> np.ndarray:
     return triple_step_ik_solutions(np.asarray(start, dtype=float))[0]
 
 
-def _plant_friction(t, q, qd):
-    return PAPER_FRICTION_LAW(qd)
-
-
 def plant(payload: float = 0.0, disturbed: bool = False) -> RigidArm:
     """The true arm: P0 reading, tip payload, the paper's friction, optional disturbance."""
     return RigidArm(
         triple_step_arm(payload=payload),
         disturbance=disturbance if disturbed else None,
-        extra_torque=_plant_friction,
+        smooth_friction=PAPER_FRICTION_LAW,
     )
 
 

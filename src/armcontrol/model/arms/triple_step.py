@@ -53,6 +53,7 @@ import numpy as np
 
 from ..link import Link, ModelError
 from ..robot import Robot
+from ..smooth_friction import SmoothFriction
 
 VARIANTS = ("P0", "P2")
 PAPER_FRICTION = (0.2, 0.25, 0.15)
@@ -300,28 +301,6 @@ def triple_step_closed_form(
     return M, C, G
 
 
-@dataclass(frozen=True, eq=False)
-class SmoothFriction:
-    """f_i(q̇) = c_i arctan(k q̇_i): the paper's friction law, validated once, cheap to call."""
-
-    c: np.ndarray
-    sharpness: float = 100.0
-
-    def __post_init__(self):
-        c = np.asarray(self.c, dtype=float)
-        if c.shape != (3,) or not np.all(np.isfinite(c)) or np.any(c < 0):
-            raise ValueError(f"c must be three finite coefficients >= 0, got {c.tolist()}")
-        k = float(self.sharpness)
-        if not (math.isfinite(k) and k > 0):
-            raise ValueError(f"sharpness must be finite and > 0, got {self.sharpness!r}")
-        c.setflags(write=False)
-        object.__setattr__(self, "c", c)
-        object.__setattr__(self, "sharpness", k)
-
-    def __call__(self, qd) -> np.ndarray:
-        return self.c * np.arctan(self.sharpness * qd)
-
-
 #: The paper's friction with its printed coefficients, f = (0.2, 0.25, 0.15)·arctan(100 q̇).
 PAPER_FRICTION_LAW = SmoothFriction(np.array(PAPER_FRICTION))
 
@@ -340,7 +319,10 @@ def triple_step_friction(qd, c=PAPER_FRICTION, sharpness: float = 100.0) -> np.n
     qd = np.asarray(qd, dtype=float)
     if qd.shape[-1:] != (3,):
         raise ValueError(f"qd must have length 3 (last axis), got shape {qd.shape}")
-    return SmoothFriction(np.asarray(c, dtype=float), sharpness)(qd)
+    c = np.asarray(c, dtype=float)
+    if c.shape != (3,):
+        raise ValueError(f"c must be three finite coefficients >= 0, got {c.tolist()}")
+    return SmoothFriction(c, sharpness)(qd)
 
 
 def triple_step_position(q, l2: float = 0.5, l3: float = 0.5) -> np.ndarray:
