@@ -114,9 +114,9 @@ def _poles_explain(o) -> Statement:
     ed0 = ref0.qd_ref[0] - ref0.qd[0]
     predicted = settling_time_estimate(5, 15, 38, e0, ed0, 1e-3, horizon=float(ref0.t[-1]))
     measured = o.settling[1e-3]
-    finite = np.isfinite(predicted) & np.isfinite(measured)
-    same = np.where(finite, np.abs(np.where(finite, predicted - measured, 0.0)) <= 0.1, False)
-    ok = bool(np.all(same | (np.isinf(predicted) & np.isinf(measured))))
+    with np.errstate(invalid="ignore"):  # inf − inf: both unsettled, compared below
+        close = np.abs(predicted - measured) <= 0.1
+    ok = bool(np.all(close | (np.isinf(predicted) & np.isinf(measured))))
     return Statement(
         f"{o.case.name}: the settling time to 1e-3 rad is the one the error poles "
         f"({_poles_text()}) predict; the slow pole −0.340 (integral term) sets it",
