@@ -127,7 +127,7 @@ def test_boundary_layer_ultimate_bound_shrinks_with_phi(layer_runs):
     assert finals[0] > finals[1] > finals[2]
 
 
-def test_chattering_ordered_sign_saturation_tanh():
+def test_sign_chatters_orders_of_magnitude_more_than_both_smooth_laws():
     """Same job, same K and period T = 10⁻⁴ s: the total variation of sgn is orders of magnitude
     above sat(s/0.05) and tanh(3s). Between sat and tanh the gap is only a factor (ex. 5.3-4 test,
     book parameters φ = 0.001 vs g = 3); a layer thinner than ≈ kTλmax(M⁻¹) chatters in
@@ -174,3 +174,20 @@ def test_young_set_point_regulation():
         substeps=4,
     )
     assert np.abs(res.error[-1]).max() < 0.02
+
+
+def test_chattering_is_set_by_the_layer_slope_not_the_function():
+    """The issue's ordering sign ≫ saturation ≫ tanh holds for the book's parameters (ex. 5.3-2
+    and 5.3-4: sat(s/0.001) against tanh(3s), K = 75): the thin layer chatters at T = 10⁻⁴ s
+    almost like sgn. At the same slope (φ = 1/g) sat and tanh chatter alike."""
+    nom = ConstantInertiaNominal.create(6.0, n=2)
+
+    def tv(name, **kw):
+        c = SlotineSlidingMode.create(nom, LAM, 75.0, name, **kw)
+        res = simulate(RigidArm(ARM), c, REF, 0.6, q0=Q0, qd0=[1.0, 0.0], period=1e-4, substeps=1)
+        return control_total_variation(res).sum()
+
+    sign, sat_book, tanh_book = tv("sign"), tv("saturation", width=1e-3), tv("tanh", gain=3.0)
+    assert sign >= sat_book > 1000 * tanh_book
+    sat_wide, tanh_same = tv("saturation", width=0.05), tv("tanh", gain=20.0)
+    assert 0.5 < sat_wide / tanh_same < 2.0
