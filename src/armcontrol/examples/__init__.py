@@ -47,6 +47,7 @@ EXAMPLES = MappingProxyType(
         "ts-4.1": "armcontrol.examples.triple_step.lemniscate",
         "ts-4.2": "armcontrol.examples.triple_step.helix",
         "ts-4.3": "armcontrol.examples.triple_step.circle",
+        "ts-variants": "armcontrol.examples.triple_step.variants",
     }
 )
 

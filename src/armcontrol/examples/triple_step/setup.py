@@ -19,10 +19,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import partial
 
 import numpy as np
 
 from ...control.triple_step import PAPER_GAINS, RigidArmForm, TripleStep
+from ...model import inertia
 from ...model.arms.triple_step import PAPER_FRICTION_LAW, triple_step_arm, triple_step_position
 from ...model.inverse_kinematics.triple_step import triple_step_ik_solutions
 from ...sim import RigidArm, SimulationError, simulate
@@ -69,29 +71,44 @@ def disturbance(t):
     return np.repeat((3.0 * np.sin(2.0 * t))[:, None], 3, axis=1)
 
 
-def initial_joints(start) -> np.ndarray:
-    """IK branch θ'_1 of a printed end position (notes §3)."""
-    return triple_step_ik_solutions(np.asarray(start, dtype=float))[0]
+def initial_joints(start, branch: int = 0) -> np.ndarray:
+    """IK solution θ'_{branch+1} of a printed end position (default θ'_1, notes §3)."""
+    return triple_step_ik_solutions(np.asarray(start, dtype=float))[branch]
 
 
-def plant(payload: float = 0.0, disturbed: bool = False) -> RigidArm:
-    """The true arm: P0 reading, tip payload, the paper's friction, optional disturbance."""
+def acceleration_disturbance(t, q, qd, arm):
+    """d = 3 sin 2t added to q̈ itself (eq. (19)'s reading): the joint force −M(q) d."""
+    return -inertia(arm, q) @ np.full(3, 3.0 * np.sin(2.0 * t))
+
+
+def plant(payload: float = 0.0, disturbed: bool = False, arm_options=None, on="torque"):
+    """The true arm (reading P0 unless ``arm_options`` say otherwise), tip payload, the paper's
+    friction, optional disturbance d = 3 sin 2t on the joint torques or (``on="acceleration"``)
+    on q̈."""
+    arm = triple_step_arm(payload=payload, **(arm_options or {}))
+    if disturbed and on == "acceleration":
+        return RigidArm(
+            arm,
+            extra_torque=partial(acceleration_disturbance, arm=arm),
+            smooth_friction=PAPER_FRICTION_LAW,
+        )
     return RigidArm(
-        triple_step_arm(payload=payload),
-        disturbance=disturbance if disturbed else None,
-        smooth_friction=PAPER_FRICTION_LAW,
+        arm, disturbance=disturbance if disturbed else None, smooth_friction=PAPER_FRICTION_LAW
     )
 
 
-def triple_step(payload_known: float = 0.0, gains=None) -> TripleStep:
+def triple_step(payload_known: float = 0.0, gains=None, arm_options=None) -> TripleStep:
     """The paper's controller (table 1 gains); its model has no payload unless known."""
-    form = RigidArmForm(triple_step_arm(payload=payload_known), extra_friction=PAPER_FRICTION_LAW)
+    model = triple_step_arm(payload=payload_known, **(arm_options or {}))
+    form = RigidArmForm(model, extra_friction=PAPER_FRICTION_LAW)
     return TripleStep.create(form, **(gains or PAPER_GAINS))
 
 
 @dataclass
 class Case:
-    """One simulated case of §4: path, start, payload in the plant and in the controller."""
+    """One simulated case of §4: path, start, payload in the plant and in the controller, and
+    the assumptions a variant changes (arm reading, initial IK branch, where the disturbance
+    enters, control period: None for continuous-time control)."""
 
     name: str
     path: str
@@ -100,8 +117,11 @@ class Case:
     payload: float = 0.0
     payload_known: bool = False
     disturbed: bool = False
-    figure: str = ""
-    labels: dict = field(default_factory=dict)
+    arm: dict = field(default_factory=dict)
+    branch: int = 0
+    disturbance_on: str = "torque"
+    period: float | None = PERIOD
+    substeps: int = SUBSTEPS
 
 
 @dataclass
@@ -121,8 +141,9 @@ class CaseOutcome:
 
 
 def reference_for(case: Case, duration: float) -> tuple[PaperReference, np.ndarray]:
-    q0 = initial_joints(STARTS[case.start])
-    return PaperReference.create(PATHS[case.path], q0, duration, PERIOD), q0
+    q0 = initial_joints(STARTS[case.start], case.branch)
+    grid = case.period or PERIOD
+    return PaperReference.create(PATHS[case.path], q0, duration, grid), q0
 
 
 def run_case(case: Case, controller, duration: float, steady_window: float) -> CaseOutcome:
@@ -131,13 +152,14 @@ def run_case(case: Case, controller, duration: float, steady_window: float) -> C
     failed = ""
     try:
         result = simulate(
-            plant(case.payload, case.disturbed),
+            plant(case.payload, case.disturbed, case.arm, case.disturbance_on),
             controller,
             reference,
             duration,
             q0=q0,
-            period=PERIOD,
-            substeps=SUBSTEPS,
+            period=case.period,
+            substeps=case.substeps,
+            output_interval=None if case.period else PERIOD,
         )
     except SimulationError as exc:
         result, failed = exc.result, str(exc)

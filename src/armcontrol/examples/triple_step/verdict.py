@@ -30,7 +30,8 @@ def _poles_text() -> str:
 
 def controller_for(case: S.Case):
     if case.controller == "TS":
-        return S.triple_step(payload_known=case.payload if case.payload_known else 0.0)
+        known = case.payload if case.payload_known else 0.0
+        return S.triple_step(payload_known=known, arm_options=case.arm)
     from .baseline import sliding_mode
 
     return sliding_mode(case.controller, payload_known=case.payload if case.payload_known else 0.0)
