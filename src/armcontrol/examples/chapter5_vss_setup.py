@@ -110,3 +110,46 @@ def save_figures(results: dict, out_dir, robot) -> list[Path]:
             draw(result, robot, path=path)
             paths.append(path)
     return paths
+
+
+def last_periods(result) -> tuple[np.ndarray, np.ndarray]:
+    """max |e| over the last-but-one and the last period 2π of q_d (the error is periodic
+    once the transient is over)."""
+    end, period = float(result.t[-1]), 2.0 * np.pi
+    e, t = np.abs(result.error), result.t
+    previous = e[(t >= end - 2 * period) & (t < end - period)].max(axis=0)
+    return previous, e[t >= end - period].max(axis=0)
+
+
+def ultimate_bound_statements(results: dict, layer: str):
+    """The saturation-type examples' two checks on runs "no v_r", "eps=1", "eps=0.1": the
+    error is ultimately bounded (the last period no worse than the one before, book), and
+    the bound shrinks as ε decreases (derived; ``layer`` names the robust term's layer).
+    Returns (statements, max |e| over the last period per run)."""
+    from .result import Statement
+
+    halves = {name: last_periods(r) for name, r in results.items()}
+    late = {name: h[1] for name, h in halves.items()}
+    bounded = all(np.all(h[1] <= 1.02 * h[0] + 1e-4) for h in halves.values())
+    ordered = bool(
+        np.all(late["no v_r"] > late["eps=1"]) and np.all(late["eps=1"] > late["eps=0.1"])
+    )
+    statements = [
+        Statement(
+            "the errors are ultimately bounded (long runs): the last period is no worse than "
+            "the one before",
+            "book",
+            bounded,
+            "; ".join(
+                f"{n}: max |e| previous period {fmt(h[0])}, last period {fmt(h[1])} rad"
+                for n, h in halves.items()
+            ),
+        ),
+        Statement(
+            f"the ultimate bound shrinks as ε decreases ({layer})",
+            "derived",
+            ordered,
+            "max |e| over the last period: " + ", ".join(f"{n} {fmt(v)}" for n, v in late.items()),
+        ),
+    ]
+    return statements, late

@@ -29,15 +29,6 @@ KP, KV = 50.0, 25.0
 EPSILONS = (1.0, 0.1)
 
 
-def _halves(result) -> tuple[np.ndarray, np.ndarray]:
-    """max |e| over the last-but-one and the last period 2π of q_d (the error is periodic
-    once the transient is over)."""
-    end, period = float(result.t[-1]), 2.0 * np.pi
-    e, t = np.abs(result.error), result.t
-    previous = e[(t >= end - 2 * period) & (t < end - period)].max(axis=0)
-    return previous, e[t >= end - period].max(axis=0)
-
-
 def run(out_dir=None, quick: bool = False) -> ExampleResult:
     """Simulate ex. 5.3-5, check it, and (with ``out_dir``) write its figures."""
     robot = setup.arm()
@@ -48,30 +39,8 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
     for eps in EPSILONS:
         runs[f"eps={eps:g}"] = SpongSaturation.create(nominal, KP, KV, rho, eps)
     results = {name: setup.run(c, duration, "digital-coarse") for name, c in runs.items()}
-    halves = {name: _halves(r) for name, r in results.items()}
-    late = {name: h[1] for name, h in halves.items()}
-    bounded = all(np.all(h[1] <= 1.02 * h[0] + 1e-4) for h in halves.values())
-    ordered = bool(
-        np.all(late["no v_r"] > late["eps=1"]) and np.all(late["eps=1"] > late["eps=0.1"])
-    )
-    statements = [
-        Statement(
-            "the errors are ultimately bounded (long runs): the last period is no worse than "
-            "the one before",
-            "book",
-            bounded,
-            "; ".join(
-                f"{n}: max |e| previous period {setup.fmt(h[0])}, last period {setup.fmt(h[1])} rad"
-                for n, h in halves.items()
-            ),
-        ),
-        Statement(
-            "the ultimate bound shrinks as ε decreases (v_r = ρ w/ε inside ‖w‖ ≤ ε)",
-            "derived",
-            ordered,
-            "max |e| over the last period: "
-            + ", ".join(f"{n} {setup.fmt(v)}" for n, v in late.items()),
-        ),
+    statements, late = setup.ultimate_bound_statements(results, "v_r = ρ w/ε inside ‖w‖ ≤ ε")
+    statements += [
         Statement(
             f"ρ from the model-error bounds: β0 = {rho.beta0:.3g}, β1 = {rho.beta1:.3g}",
             "own",

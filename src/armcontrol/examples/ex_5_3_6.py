@@ -20,7 +20,6 @@ import numpy as np
 from ..control.robust.bounds import ReferenceBounds, dawson_bounding_function
 from ..control.robust.saturation_type import DawsonSaturation
 from . import chapter5_vss_setup as setup
-from .ex_5_3_5 import _halves
 from .result import ExampleResult, Statement
 
 TITLE = "Dawson saturation-type control, M̂ = 6I, K_p = 100, K_v = 20, Λ = 5"
@@ -41,30 +40,8 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
     for eps in EPSILONS:
         runs[f"eps={eps:g}"] = DawsonSaturation.create(nominal, lam, KP, KV, rho, eps)
     results = {name: setup.run(c, duration, "digital-coarse") for name, c in runs.items()}
-    halves = {name: _halves(r) for name, r in results.items()}
-    late = {name: h[1] for name, h in halves.items()}
-    bounded = all(np.all(h[1] <= 1.02 * h[0] + 1e-4) for h in halves.values())
-    ordered = bool(
-        np.all(late["no v_r"] > late["eps=1"]) and np.all(late["eps=1"] > late["eps=0.1"])
-    )
-    statements = [
-        Statement(
-            "the error is ultimately bounded (long run): the last period is no worse than "
-            "the one before",
-            "book",
-            bounded,
-            "; ".join(
-                f"{n}: max |e| previous period {setup.fmt(h[0])}, last period {setup.fmt(h[1])} rad"
-                for n, h in halves.items()
-            ),
-        ),
-        Statement(
-            "the ultimate bound shrinks as ε decreases (v_r = ρ s/ε inside ‖s‖ ≤ ε)",
-            "derived",
-            ordered,
-            "max |e| over the last period: "
-            + ", ".join(f"{n} {setup.fmt(v)}" for n, v in late.items()),
-        ),
+    statements, late = setup.ultimate_bound_statements(results, "v_r = ρ s/ε inside ‖s‖ ≤ ε")
+    statements += [
         Statement(
             f"ρ from the model-error bounds: β = ({rho.beta0:.3g}, {rho.beta1:.3g}, "
             f"{rho.beta2:.3g})",
