@@ -153,3 +153,13 @@ def ultimate_bound_statements(results: dict, layer: str):
         ),
     ]
     return statements, late
+
+
+def vss_metrics(results: dict) -> list[tuple[str, str, str]]:
+    """The variable-structure examples' table: max |e|, max |τ| and TV(τ)/s of every run."""
+    rows = []
+    for name, res in results.items():
+        rows.append((name, "max |e| [rad]", fmt(error_peak(res))))
+        rows.append((name, "max |τ| [N·m]", fmt(np.abs(res.torque).max(axis=0))))
+        rows.append((name, "TV(τ)/s [N·m/s]", fmt(chattering(res))))
+    return rows

@@ -76,11 +76,7 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
         ),
     ]
     results = {"sgn K=10": r_sign, "sat K=75 phi=0.001": r_layer}
-    metrics = []
-    for name, res in results.items():
-        metrics.append((name, "max |e| [rad]", setup.fmt(setup.error_peak(res))))
-        metrics.append((name, "max |τ| [N·m]", setup.fmt(np.abs(res.torque).max(axis=0))))
-        metrics.append((name, "TV(τ)/s [N·m/s]", setup.fmt(setup.chattering(res))))
+    metrics = setup.vss_metrics(results)
     outcome = ExampleResult(
         example="5.3-2",
         title=TITLE,

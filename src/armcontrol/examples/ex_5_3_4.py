@@ -120,11 +120,7 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
             f"{setup.fmt(err['tanh K=75 g=3'])}, {setup.fmt(err['tanh K=50 g=3'])} rad",
         ),
     ]
-    metrics = []
-    for name, res in results.items():
-        metrics.append((name, "max |e| [rad]", setup.fmt(err[name])))
-        metrics.append((name, "max |τ| [N·m]", setup.fmt(np.abs(res.torque).max(axis=0))))
-        metrics.append((name, "TV(τ)/s [N·m/s]", setup.fmt(tv[name])))
+    metrics = setup.vss_metrics(results)
     outcome = ExampleResult(
         example="5.3-4",
         title=TITLE,
