@@ -21,6 +21,7 @@ from ..model import Robot, coriolis
 from ..model.arms.two_link import two_link_planar
 from ..sim import RigidArm, simulate
 from ..trajectory import Sinusoid
+from .run_figures import write_run_figures
 
 #: The examples' crude nominal inertia (5.140): M̂ = 6I, N̂ = 0.
 MHAT = 6.0
@@ -97,10 +98,4 @@ def fmt(values, digits: int = 4) -> str:
 
 def save_figures(outcome, out_dir, robot) -> None:
     """tracking/error/torque figures of every run into ``out_dir/<run name>/``."""
-    from pathlib import Path
-
-    from ..sim.figures import save_all
-
-    for name, result in outcome.results.items():
-        folder = Path(out_dir) / "".join(c if c.isalnum() else "_" for c in name)
-        outcome.files.extend(save_all(result, folder, robot))
+    outcome.files.extend(write_run_figures(outcome.results, out_dir, robot))

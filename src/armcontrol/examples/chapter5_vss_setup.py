@@ -18,7 +18,6 @@ with fixed-step RK4.
 from __future__ import annotations
 
 import math
-import re
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +27,7 @@ from ..model.arms.two_link import two_link_planar
 from ..sim import RigidArm, simulate
 from ..sim.metrics import control_total_variation, max_error
 from ..trajectory import Sinusoid
+from .run_figures import slug
 
 LAMBDA = 5.0
 NOMINAL_INERTIA = 6.0
@@ -104,9 +104,8 @@ def save_figures(results: dict, out_dir, robot) -> list[Path]:
     folder.mkdir(parents=True, exist_ok=True)
     paths = []
     for name, result in results.items():
-        slug = re.sub(r"[^A-Za-z0-9]+", "_", name).strip("_").lower()
         for kind, draw in (("errors", tracking_errors), ("torques", torques)):
-            path = folder / f"{slug}_{kind}.png"
+            path = folder / f"{slug(name)}_{kind}.png"
             draw(result, robot, path=path)
             paths.append(path)
     return paths

@@ -18,6 +18,7 @@ from ..model.arms.two_link import two_link_planar
 from ..sim import RigidArm, simulate
 from ..trajectory import Sinusoid
 from .chapter4_setup import fmt
+from .run_figures import write_run_figures
 
 __all__ = ["fmt"]
 
@@ -51,9 +52,5 @@ def run(controller, duration: float, disturbance=None):
 
 
 def figures(results: dict, out_dir) -> list[Path]:
-    from ..sim.figures import save_all
-
-    files: list[Path] = []
-    for name, result in results.items():
-        files += save_all(result, Path(out_dir) / name.replace(" ", "_"), arm())
-    return files
+    """Every figure of each run into ``out_dir/<run name>/``."""
+    return write_run_figures(results, out_dir, arm())

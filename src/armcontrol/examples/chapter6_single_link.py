@@ -167,8 +167,3 @@ def figures(result, folder, robot: Robot, estimate_names) -> list:
     torques(result, robot, path=paths[1])
     controller_states(result, names=list(estimate_names), path=paths[2])
     return paths
-
-
-def slug(name: str) -> str:
-    """A file-name-safe form of a reference name."""
-    return "".join(c if c.isalnum() else "_" for c in name).strip("_")

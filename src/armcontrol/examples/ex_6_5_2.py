@@ -27,6 +27,7 @@ import numpy as np
 from ..control.adaptive.persistency_of_excitation import reference_excitation
 from . import chapter6_single_link as setup
 from .result import ExampleResult, Statement
+from .run_figures import slug
 
 TITLE = "Single link, Slotine–Li adaptation: (a) q_d = sin t, (b) q_d = sin t + cos 3t"
 RUNS = {"a": "sin t", "b": "sin t + cos 3t"}
@@ -146,7 +147,7 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
         files = []
         for name, res in results.items():
             names = setup.slotine_li(par).state_names()
-            files += setup.figures(res, folder / setup.slug(name), robot, names)
+            files += setup.figures(res, folder / slug(name), robot, names)
         files.append(
             setup.excitation_figure(reports, folder / "excitation.png", "ex. 6.5-2: excitation")
         )

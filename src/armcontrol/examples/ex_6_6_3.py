@@ -31,6 +31,7 @@ from ..sim import RigidArm, simulate
 from ..trajectory.reference import Reference
 from . import chapter6_single_link as setup
 from .result import ExampleResult, Statement
+from .run_figures import slug
 
 TITLE = "Composite adaptive control of the single link (consistent and printed updates)"
 P0, BANDWIDTH = 10.0, 1.0
@@ -225,7 +226,7 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
         folder = Path(out_dir)
         files = []
         for key, res in results.items():
-            sub = folder / setup.slug(key)
+            sub = folder / slug(key)
             files += setup.figures(res, sub, robot, ctrls[key].state_names()[:2])
             files.append(_excitation(res.t, hist[key][3], sub / "excitation.png", key))
         outcome.files = files
