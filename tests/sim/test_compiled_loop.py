@@ -433,3 +433,52 @@ def test_smooth_friction_plant_in_the_compiled_loop_equals_the_python_loop():
     # the controller does not know the friction: it shows in the error
     frictionless = simulate(RigidArm(robot), ctrl, ref, 0.5, period=1e-3, substeps=4)
     assert np.abs(frictionless.q - a.q).max() > 1e-6
+
+
+def test_computed_torque_pid_in_the_compiled_loop_equals_the_python_loop():
+    from armcontrol.control import ComputedTorquePID
+    from armcontrol.model.arms import get
+    from armcontrol.sim import RigidArm, Sensors, simulate
+    from armcontrol.trajectory import Sinusoid
+
+    robot = get("puma560")
+    ctrl = ComputedTorquePID.create(robot.with_payload(0.5), 100.0, 20.0, 50.0)
+    plant = RigidArm(robot.with_payload(1.5))  # an unknown payload: the integral has work
+    ref = Sinusoid.create(np.array([0.0, 0.8, -3.0, 0.0, 0.8, 0.0]), amplitude=0.3, period=3.0)
+    sensors = Sensors(counts_per_revolution=2**18, velocity="difference", filter_alpha=2.0)
+    kw = dict(period=1e-3, substeps=3, sensors=sensors)
+    a = simulate(plant, ctrl, ref, 0.6, **kw)
+    b = simulate(plant, ctrl, ref, 0.6, compiled=False, **kw)
+    assert a.info["loop"] == "compiled" and b.info["loop"] == "python"
+    np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(a.controller_state, b.controller_state, rtol=0, atol=1e-13)
+    assert np.abs(a.controller_state[-1]).max() > 1e-4  # the integral moved
+
+
+def test_triple_step_runs_compiled_as_its_reduced_form():
+    """TripleStep on a RigidArmForm with the paper's smooth friction: the compiled loop runs
+    (17); the Python loop runs the three literal parts; they agree to rounding."""
+    from armcontrol.control.triple_step import RigidArmForm, TripleStep
+    from armcontrol.model.arms.triple_step import PAPER_FRICTION_LAW, triple_step_arm
+    from armcontrol.sim import RigidArm, simulate
+    from armcontrol.trajectory import Sinusoid
+
+    robot = triple_step_arm()
+    ctrl = TripleStep.create(RigidArmForm(robot, extra_friction=PAPER_FRICTION_LAW))
+    plant = RigidArm(triple_step_arm(payload=5.0), smooth_friction=PAPER_FRICTION_LAW)
+    ref = Sinusoid.create([0.2, 0.4, 0.8], amplitude=0.3, period=3.0)
+    a = simulate(plant, ctrl, ref, 1.0, q0=[0.3, 0.3, 0.9], period=1e-3, substeps=4)
+    b = simulate(plant, ctrl, ref, 1.0, q0=[0.3, 0.3, 0.9], period=1e-3, substeps=4,
+                 compiled=False)  # fmt: skip
+    assert a.info["loop"] == "compiled" and b.info["loop"] == "python"
+    np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(a.controller_state, b.controller_state, rtol=0, atol=1e-11)
+
+    class Changed(TripleStep):
+        def parts(self, t, measurement, reference, state):
+            return super().parts(t, measurement, reference, state)
+
+    changed = Changed(ctrl.form, ctrl.k0, ctrl.k1, ctrl.k2, ctrl.integral0)
+    assert changed.compiled_law() is None
+    other = TripleStep.create(RigidArmForm(robot, extra_friction=lambda qd: 0.1 * qd))
+    assert other.compiled_law() is None  # a Python friction law cannot be compiled

@@ -81,6 +81,15 @@ class ComputedTorquePID(Controller):
         """ε̇ = e (4.71)."""
         return reference.q - measurement.q
 
+    def compiled_law(self):
+        """("computed_torque_pid", {kp, kv, ki, chain, friction}) for a compiled loop (the law
+        above with the forward-Euler ε update); None for a subclass that changes any part."""
+        parts = ("torque", "state_rate", "initial_state", "discrete_update")
+        if any(getattr(type(self), name) is not getattr(ComputedTorquePID, name) for name in parts):
+            return None
+        data = {"kp": self.kp, "kv": self.kv, "ki": self.ki, "chain": self.model.kin.chain}
+        return ("computed_torque_pid", {**data, "friction": None})
+
     def error_system_matrix(self) -> np.ndarray:
         """The 3n × 3n matrix of (4.72) acting on [ε; e; ė] (exact model, w = 0)."""
         n = self.model.n

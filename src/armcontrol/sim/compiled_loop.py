@@ -1,6 +1,7 @@
 """The digital closed loop of :mod:`armcontrol.sim.simulate`, compiled whole (numba).
 
-For a built-in controller that offers ``compiled_law()`` (PD, computed-torque PD, Slotine–Li)
+For a built-in controller that offers ``compiled_law()`` (PD, computed-torque PD and PID, the
+triple-step controller on a rigid arm, Slotine–Li)
 driving a :class:`~armcontrol.sim.plant.RigidArm` without ``extra_torque``, one compiled
 function runs every sample of app. B's loop in the Python loop's order: sensors
 (quantization, seeded noise, measured or filtered-difference velocity, ch. 1 §1.4.2), the
@@ -17,7 +18,9 @@ callbacks.
 
 The laws, with e = q_d − p, ė = q̇_d − v (p, v the measurements):
 PD τ = K_p e + K_v ė (§4.4); computed torque τ = M̂(p)(q̈_d + K_v ė + K_p e) + V̂_m(p, v)v + Ĝ(p)
-+ F̂(v) (4.32)–(4.37), in one Newton–Euler pass of the controller's model; Slotine–Li (表 6.2,
++ F̂(v) (4.32)–(4.37), in one Newton–Euler pass of the controller's model; with a PID loop
+(4.69) the integral ε advances as ε + T e, and a smooth friction c arctan(k v) may be added (the
+triple-step controller's reduced form (17)); Slotine–Li (表 6.2,
 (6.53)–(6.60)) with the internal state θ̂: r = ė + Λe, q̇_r = q̇_d + Λe, q̈_r = q̈_d + Λė,
 Y = Y(p, v, q̇_r, q̈_r) (the two-velocity regressor, n × 13n, of the controller's model),
 Y_θ = Y B, τ₀ = Y φ₀ (φ = φ₀ + Bθ), τ = Y_θ θ̂ + τ₀ + K_v r, and the digital update of the
@@ -43,13 +46,14 @@ from .sensors import Sensors
 _JIT = dict(cache=True, nogil=True)
 
 #: Law codes of the compiled loop, by the kind ``compiled_law()`` names.
-KINDS = {"pd": 0, "computed_torque": 1, "slotine_li": 2}
+KINDS = {"pd": 0, "computed_torque": 1, "slotine_li": 2, "computed_torque_pid": 3}
 _CHUNK = 1000  # samples per compiled call when progress or a disturbance needs Python
 
 # status codes of _run_samples
 _OK, _TORQUE_NOT_FINITE, _DIVERGED = 0, 1, 2
 
 _SLOTINE_LI_KEYS = {"lam", "kv", "gamma", "basis", "offset", "chain", "param_map"}
+_PID_KEYS = {"kp", "kv", "ki", "chain", "friction"}
 
 
 def unsupported(plant, controller, method: str, sensors: Sensors, actuation: Actuation):
@@ -83,13 +87,21 @@ def unsupported(plant, controller, method: str, sensors: Sensors, actuation: Act
 class _LawData:
     """The arrays of one compiled law, in the one layout :func:`_run_samples` reads.
 
-    ``g1`` is K_p (PD, computed torque) or Λ (Slotine–Li), ``g2`` K_v; ``gamma`` (p × p),
-    ``basis`` (13n × p), ``offset`` (13n), ``chain`` and ``param_map`` the controller's model
-    (zeros where a law has none); ``p`` the size of the law's internal state.
+    ``g1`` is K_p (PD, computed torque) or Λ (Slotine–Li), ``g2`` K_v; ``gamma`` (p × p) Γ
+    or, for computed torque with PID, K_i; ``basis`` (13n × p), ``offset`` (13n), ``chain``
+    and ``param_map`` the controller's model (zeros where a law has none); ``friction`` the
+    rows (c_i, k) of a smooth friction c_i arctan(k v_i) the law adds ((0, 2): none); ``p``
+    the size of the law's internal state.
     """
 
-    def __init__(self, kind, g1, g2, chain, n, gamma=None, basis=None, offset=None, pmap=None):
+    def __init__(
+        self, kind, g1, g2, chain, n, gamma=None, basis=None, offset=None, pmap=None,
+        friction=None,
+    ):  # fmt: skip
         self.kind = KINDS[kind]
+        self.friction = (
+            np.zeros((0, 2)) if friction is None else _gain(friction, (n, 2), "friction")
+        )
         self.g1 = _gain(g1, (n, n), "K_p" if kind != "slotine_li" else "lam")
         self.g2 = _gain(g2, (n, n), "kv")
         if chain is None:
@@ -101,6 +113,12 @@ class _LawData:
             self.gamma = _gain(gamma, (self.p, self.p), "gamma")
             self.offset = _gain(offset, (13 * n,), "offset")
             self.param_map = _gain(pmap, (n, 10, 10), "param_map")
+        elif kind == "computed_torque_pid":
+            self.p = n
+            self.gamma = _gain(gamma, (n, n), "ki")
+            self.basis = np.zeros((13 * n, 0))
+            self.offset = np.zeros(13 * n)
+            self.param_map = np.zeros((n, 10, 10))
         else:
             self.p = 0
             self.gamma = np.zeros((0, 0))
@@ -120,6 +138,13 @@ def _law_data(law, n) -> _LawData:
     """``compiled_law()``'s answer as :class:`_LawData`: (kind, K_p, K_v, chain or None) for
     PD and computed torque, ("slotine_li", {lam, kv, gamma, basis, offset, chain, param_map})."""
     kind = law[0]
+    if kind == "computed_torque_pid":
+        _, d = law
+        if set(d) != _PID_KEYS:
+            raise ValueError(f"its data must have the keys {sorted(_PID_KEYS)}")
+        return _LawData(
+            kind, d["kp"], d["kv"], d["chain"], n, gamma=d["ki"], friction=d["friction"]
+        )
     if kind == "slotine_li":
         _, d = law
         if set(d) != _SLOTINE_LI_KEYS:
@@ -245,6 +270,7 @@ def run_compiled(
             law.basis,
             law.offset,
             law.param_map,
+            law.friction,
             z,
             z_new,
             q_d,
@@ -386,6 +412,32 @@ def _computed_torque(kp, kv, model_chain, p, v, qdd_d, e, ed, acc, tau):
 
 
 @njit(**_JIT)
+def _computed_torque_pid(
+    kp, kv, ki, model_chain, fr, p, v, qdd_d, z, T, e, ed, acc, tau, z_new
+):  # fmt: skip
+    """τ = M̂(p)(q̈_d + K_v ė + K_p e + K_i χ) + V̂_m(p, v)v + Ĝ(p) + F̂(v) + c arctan(k v)
+    and χ_{k+1} = χ + T e → ``z_new`` ((4.69), (4.71); the triple-step controller's reduced
+    form (17) for a rigid arm, with its smooth friction ``fr``), in the order of
+    ``ComputedTorquePID.torque``."""
+    n = e.shape[0]
+    for i in range(n):
+        s1 = 0.0
+        s2 = 0.0
+        s3 = 0.0
+        for j in range(n):
+            s1 += kv[i, j] * ed[j]
+            s2 += kp[i, j] * e[j]
+            s3 += ki[i, j] * z[j]
+        acc[i] = qdd_d[i] + s1 + s2 + s3
+    _mk.rnea_two_velocity(model_chain, p, v, v, acc, 1.0, tau)
+    _mk.friction(model_chain, v, tau)
+    for i in range(fr.shape[0]):
+        tau[i] += fr[i, 0] * np.arctan(fr[i, 1] * v[i])
+    for i in range(n):
+        z_new[i] = z[i] + T * e[i]
+
+
+@njit(**_JIT)
 def _slotine_li(
     lam, kv, gamma, basis, offset, model_chain, param_map, p, v, qd_d, qdd_d, z, T, e, ed,
     tau, z_new, r, qdr, qddr, Y, Yb, tau0, yr,
@@ -455,6 +507,7 @@ def _run_samples(
     basis,
     offset,
     param_map,
+    law_friction,
     z,
     z_new,
     q_d,
@@ -548,6 +601,11 @@ def _run_samples(
             _pd(g1, g2, e, ed, u_cmd)
         elif kind == 1:
             _computed_torque(g1, g2, model_chain, p, v, qdd_d[r], e, ed, acc, u_cmd)
+        elif kind == 3:
+            _computed_torque_pid(
+                g1, g2, gamma, model_chain, law_friction, p, v, qdd_d[r], z, T, e, ed, acc,
+                u_cmd, z_new,
+            )  # fmt: skip
         else:
             _slotine_li(
                 g1, g2, gamma, basis, offset, model_chain, param_map, p, v, qd_d[r], qdd_d[r],

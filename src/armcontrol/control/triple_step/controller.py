@@ -178,6 +178,31 @@ class TripleStep(Controller):
         """χ̇ = e₁."""
         return reference.q - measurement.q
 
+    def compiled_law(self):
+        """For a :class:`RigidArmForm` (with no friction beyond the Robot's, or a
+        :class:`~armcontrol.model.smooth_friction.SmoothFriction`), the reduced form (17) as
+        ("computed_torque_pid", …) for a compiled loop: the same torque as the three parts to
+        rounding (tests). None otherwise, or for a subclass that changes any part of the law."""
+        from ...model.smooth_friction import SmoothFriction
+
+        form = self.form
+        parts = ("torque", "parts", "state_rate", "initial_state", "discrete_update")
+        if any(getattr(type(self), name) is not getattr(TripleStep, name) for name in parts):
+            return None
+        if type(form) is not RigidArmForm:
+            return None
+        friction = form.extra_friction
+        if friction is not None and not isinstance(friction, SmoothFriction):
+            return None
+        data = {
+            "kp": np.diag(self.kp),
+            "kv": np.diag(self.kd),
+            "ki": np.diag(self.ki),
+            "chain": form.model.kin.chain,
+            "friction": None if friction is None else friction.table(),
+        }
+        return ("computed_torque_pid", data)
+
     def lyapunov(self, measurement: Measurement, reference: Reference, state: np.ndarray) -> float:
         """V₂ = ½k₀χ² + ½e₁² + ½e₃² summed over joints (after (20)); V̇₂ = −k₁e₁² − k₂e₃² ≤ 0
         along the exact closed loop."""

@@ -10,6 +10,9 @@ Everything the paper leaves open is chosen as in notes-triple-step §3 and state
 * reference: :class:`~.reference.PaperReference` (the paper's nearest-solution IK rule);
 * digital control at T_s = 1 ms with zero-order hold, plant by RK4 with h = 0.25 ms (the paper
   says only "MATLAB 2016b"); 20 s (``quick``: 8 s), "steady state" = the last 5 s (quick: 3 s);
+  the triple-step controller then runs in the compiled loop as its reduced form (17), equal to
+  the three literal parts to rounding (``tests/sim/test_compiled_loop.py``); ``compiled=False``
+  in :func:`armcontrol.sim.simulate` runs the parts themselves;
 * payload: a 10 kg point mass at the tip, in the plant only (the robustness test), or also in
   the controller's model ("known");
 * disturbance d = 3 sin 2t N·m added to every joint torque (plant only).
