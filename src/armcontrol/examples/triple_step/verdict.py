@@ -41,8 +41,11 @@ def run_example(example, title, cases, statements, out_dir, quick, stem) -> Exam
     """Run ``cases`` (20 s, steady = last 5 s; quick: 8 s / last 3 s), judge, draw."""
     duration = S.QUICK_HORIZON if quick else S.HORIZON
     window = 3.0 if quick else 5.0
+    from tqdm.auto import tqdm
+
     outcomes = {}
-    for case in cases:
+    # progress on a terminal only (disable=None: off when stderr is not a TTY)
+    for case in tqdm(cases, desc=example, unit="case", disable=None, leave=False):
         outcomes[case.name] = S.run_case(case, controller_for(case), duration, window)
     metrics = [row for o in outcomes.values() for row in S.metric_rows(o)]
     notes = [
