@@ -21,6 +21,7 @@ from ..model import Robot, coriolis
 from ..model.arms.two_link import two_link_planar
 from ..sim import RigidArm, simulate
 from ..trajectory import Sinusoid
+from .chapter4_setup import fmt as fmt  # re-exported: examples call setup.fmt
 from .run_figures import write_run_figures
 
 #: The examples' crude nominal inertia (5.140): M̂ = 6I, N̂ = 0.
@@ -87,13 +88,6 @@ class VelocityCompensatedNominal(NominalModel):
 
     def friction_coefficients(self) -> tuple[np.ndarray, np.ndarray]:
         return np.zeros(self.n), np.zeros(self.n)
-
-
-def fmt(values, digits: int = 4) -> str:
-    """A short text form of a number or a per-joint vector."""
-    a = np.atleast_1d(np.asarray(values, dtype=float))
-    body = ", ".join(f"{v:.{digits}g}" for v in a)
-    return body if a.size == 1 else f"({body})"
 
 
 def save_figures(outcome, out_dir, robot) -> None:

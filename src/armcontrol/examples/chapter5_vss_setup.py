@@ -27,6 +27,7 @@ from ..model.arms.two_link import two_link_planar
 from ..sim import RigidArm, simulate
 from ..sim.metrics import control_total_variation, max_error
 from ..trajectory import Sinusoid
+from .chapter4_setup import fmt as fmt  # re-exported: examples call setup.fmt
 from .run_figures import slug
 
 LAMBDA = 5.0
@@ -87,13 +88,6 @@ def chattering(result) -> np.ndarray:
 
 def error_peak(result, start: float = 0.0) -> np.ndarray:
     return max_error(result, start=start)
-
-
-def fmt(values, digits: int = 3) -> str:
-    """A short text form of a number or a per-joint vector."""
-    a = np.atleast_1d(np.asarray(values, dtype=float))
-    body = ", ".join(f"{v:.{digits}g}" for v in a)
-    return body if a.size == 1 else f"({body})"
 
 
 def save_figures(results: dict, out_dir, robot) -> list[Path]:

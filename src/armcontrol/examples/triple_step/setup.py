@@ -20,7 +20,6 @@ Everything the paper leaves open is chosen as in notes-triple-step §3 and state
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from functools import partial
 
@@ -33,6 +32,7 @@ from ...model.inverse_kinematics.triple_step import triple_step_ik_solutions
 from ...sim import RigidArm, SimulationError, simulate
 from ...sim.metrics import control_total_variation, end_effector_error, settling_time
 from ...trajectory.trigonometric_path import TrigonometricPath
+from ..chapter4_setup import fmt as fmt  # re-exported: examples call setup.fmt
 from .reference import PaperReference
 
 PERIOD = 1e-3  # control sample period T_s (s)
@@ -187,13 +187,6 @@ def run_case(case: Case, controller, duration: float, steady_window: float) -> C
 def tip_path(result) -> tuple[np.ndarray, np.ndarray]:
     """(actual, reference) tip positions (N, 3) of a result (eq. (3), corrected)."""
     return triple_step_position(result.q), triple_step_position(result.q_ref)
-
-
-def fmt(values, digits: int = 3) -> str:
-    values = np.atleast_1d(values)
-    return (
-        "(" + ", ".join("inf" if not math.isfinite(v) else f"{v:.{digits}g}" for v in values) + ")"
-    )
 
 
 def metric_rows(outcome: CaseOutcome) -> list[tuple[str, str, str]]:
