@@ -13,6 +13,7 @@ from ...control.triple_step import (
     PAPER_GAINS,
     analytic_error,
     error_poles,
+    pid_gains,
     settling_time_estimate,
 )
 from ..result import ExampleResult, Statement
@@ -23,8 +24,20 @@ from . import setup as S
 SAME_FACTOR = 3.0
 
 
+#: The gains every triple-step case runs with (table 1), in the order (k0, k1, k2).
+GAINS = (PAPER_GAINS["k0"], PAPER_GAINS["k1"], PAPER_GAINS["k2"])
+
+
+def _gains_text() -> str:
+    return ", ".join(f"{k:g}" for k in GAINS)
+
+
+def _slow_pole() -> float:
+    return float(error_poles(*GAINS)[0].real)
+
+
 def _poles_text() -> str:
-    p = error_poles(**PAPER_GAINS)
+    p = error_poles(*GAINS)
     return ", ".join(f"{z.real:.3f}" for z in p)
 
 
@@ -49,9 +62,10 @@ def run_example(example, title, cases, statements, out_dir, quick, stem) -> Exam
         outcomes[case.name] = S.run_case(case, controller_for(case), duration, window)
     metrics = [row for o in outcomes.values() for row in S.metric_rows(o)]
     notes = [
-        f"error poles of the exact closed loop (k0, k1, k2 = 5, 15, 38): {_poles_text()} 1/s; "
-        "time constant of the slow pole 2.94 s",
-        f"horizon {duration:g} s, steady window the last {window:g} s, T_s = 1 ms, RK4 h = 0.25 ms",
+        f"error poles of the exact closed loop (k0, k1, k2 = {_gains_text()}): {_poles_text()} "
+        f"1/s; time constant of the slow pole {-1.0 / _slow_pole():.3g} s",
+        f"horizon {duration:g} s, steady window the last {window:g} s, T_s = 1 ms, RK4 h = "
+        "0.25 ms unless a case's name says otherwise",
     ]
     files = []
     if out_dir is not None:
@@ -116,14 +130,14 @@ def _poles_explain(o) -> Statement:
     ref0 = o.result
     e0 = ref0.q_ref[0] - ref0.q[0]
     ed0 = ref0.qd_ref[0] - ref0.qd[0]
-    predicted = settling_time_estimate(5, 15, 38, e0, ed0, 1e-3, horizon=float(ref0.t[-1]))
+    predicted = settling_time_estimate(*GAINS, e0, ed0, 1e-3, horizon=float(ref0.t[-1]))
     measured = o.settling[1e-3]
     with np.errstate(invalid="ignore"):  # inf − inf: both unsettled, compared below
         close = np.abs(predicted - measured) <= 0.1
     ok = bool(np.all(close | (np.isinf(predicted) & np.isinf(measured))))
     return Statement(
         f"{o.case.name}: the settling time to 1e-3 rad is the one the error poles "
-        f"({_poles_text()}) predict; the slow pole −0.340 (integral term) sets it",
+        f"({_poles_text()}) predict; the slow pole {_slow_pole():.3f} (integral term) sets it",
         "derived",
         ok,
         f"simulated {S.fmt(measured)} s, from the analytic error dynamics {S.fmt(predicted)} s",
@@ -134,11 +148,12 @@ def analytic_match(o) -> Statement:
     """With the exact model the sampled loop follows the continuous error dynamics."""
     r = o.result
     e0, ed0 = r.q_ref[0] - r.q[0], r.qd_ref[0] - r.qd[0]
-    deviation = float(np.abs(r.error - analytic_error(r.t, 5, 15, 38, e0, ed0)).max())
+    deviation = float(np.abs(r.error - analytic_error(r.t, *GAINS, e0, ed0)).max())
     scale = float(np.abs(e0).max())
     return Statement(
         f"{o.case.name}: with the exact model the joint error follows the analytic solution of "
-        "χ⃛ + 53χ̈ + 576χ̇ + 190χ = 0 (to 1 % of the initial error; the rest is the 1 ms sampling)",
+        "χ⃛ + {2:g}χ̈ + {0:g}χ̇ + {1:g}χ = 0 (to 1 % of the initial error; the rest is the 1 ms "
+        "sampling)".format(*pid_gains(*GAINS)),
         "derived",
         deviation <= 0.01 * scale,
         f"max deviation {deviation:.3g} rad, initial error {scale:.3g} rad",
