@@ -27,10 +27,11 @@ def test_robust_and_adaptive_beat_fixed_computed_torque(outcome):
 
 
 def test_one_run_of_the_batch_equals_the_same_run_alone(outcome):
+    """A worker process's run is bitwise the run made here, alone."""
     from armcontrol.examples import mismatch_comparison as m
 
     scenario = m.scenarios(m.QUICK_DURATION)[-1]  # Slotine–Li, 2 kg
-    alone = m.window_metrics(m.run_scenario(scenario))
-    row = [r for r in outcome.metrics if r[0] == "Slotine–Li, payload 2 kg" and "max |e|" in r[1]]
-    assert row and float(row[0][2]) == pytest.approx(alone["max_error"], rel=1e-2)
-    assert np.isfinite(alone["max_error"])
+    alone = m.run_scenario(scenario)
+    batch = outcome.results["Slotine–Li, payload 2 kg"]
+    np.testing.assert_array_equal(batch.error, alone.error)
+    np.testing.assert_array_equal(batch.controller_state, alone.controller_state)

@@ -30,6 +30,7 @@ the batch's per-run metrics.
 
 from __future__ import annotations
 
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -56,8 +57,12 @@ def reference():
     return Sinusoid.create([0.0, 0.0], amplitude=1.0, period=2 * np.pi)
 
 
+@cache
 def controller(name: str):
-    """The controller ``name`` of :data:`CONTROLLERS`, on the nominal arm (module docstring)."""
+    """The controller ``name`` of :data:`CONTROLLERS`, on the nominal arm (module docstring).
+
+    Built once per process (controllers are immutable values): the sliding mode's gain comes
+    from element-wise bounds sampled over joint space, which every run would otherwise redo."""
     model = nominal_arm()
     worst = model.with_payload(max(PAYLOADS))
     if name == "CT":
@@ -150,11 +155,13 @@ def run(out_dir=None, quick: bool = False, workers: int | None = None) -> Exampl
     )
     table = {}
     rows = []
+    results = {}
     for record in batch.runs:
         m = record.metrics
         key = (record.scenario.label, record.scenario.payload_mass)
         table[key] = m
         run_name = f"{key[0]}, payload {key[1]:g} kg"
+        results[run_name] = record.result
         if record.status != "completed":
             rows.append((run_name, "status", f"{record.status}: {record.message}"))
         rows += [
@@ -213,7 +220,7 @@ def run(out_dir=None, quick: bool = False, workers: int | None = None) -> Exampl
     return ExampleResult(
         example="ch5-6-mismatch",
         title=TITLE,
-        results={},
+        results=results,
         metrics=rows,
         statements=statements,
         files=files,
