@@ -407,14 +407,16 @@ def _continuous(
         u = actuation.apply(u_cmd, u_cmd, None)
         return meas, ref, u, u_cmd, z
 
+    needs_qdd = getattr(controller, "needs_acceleration", False)
+
     def f(t, X):
         meas, ref, u, _, z = law(t, X)
         dx = plant.derivative(t, X[:m], u)
         if not s:
             return dx
-        # the state law may read q̈ (needs_acceleration): the plant's, under the torque u
-        _, qdd = plant.joint_state(dx)
-        meas = Measurement(q=meas.q, qd=meas.qd, qdd=qdd)
+        if needs_qdd:  # the state law reads q̈: the plant's, under the torque u
+            _, qdd = plant.joint_state(dx)
+            meas = Measurement(q=meas.q, qd=meas.qd, qdd=qdd)
         return np.concatenate([dx, controller.state_rate(t, meas, ref, z)])
 
     log = _Log(N + 1, n, m, s)
