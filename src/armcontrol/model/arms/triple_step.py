@@ -51,6 +51,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ..inverse_kinematics.triple_step import check_link_lengths
 from ..link import Link, ModelError
 from ..robot import Robot
 from ..smooth_friction import SmoothFriction
@@ -338,20 +339,13 @@ def triple_step_position(q, l2: float = 0.5, l3: float = 0.5) -> np.ndarray:
     )
 
 
-def _lengths_of(l2: float, l3: float) -> tuple[float, float]:
-    l2, l3 = float(l2), float(l3)
-    if not (math.isfinite(l2) and math.isfinite(l3) and l2 > 0 and l3 > 0):
-        raise ValueError(f"l2 and l3 must be finite lengths > 0, got {l2!r}, {l3!r}")
-    return l2, l3
-
-
 def triple_step_jacobian(q, l2: float = 0.5, l3: float = 0.5) -> np.ndarray:
     """∂p/∂q of :func:`triple_step_position`, shape (..., 3, 3), in closed form.
 
     With r = l2 c2 + l3 c23 (horizontal reach), h = l2 s2 + l3 s23 (= z), w = l3 s23,
     v = l3 c23: J = [[−s1 r, −c1 h, −c1 w], [c1 r, −s1 h, −s1 w], [0, r, v]].
     """
-    l2, l3 = _lengths_of(l2, l3)
+    l2, l3 = check_link_lengths(l2, l3)
     q = np.asarray(q, dtype=float)
     if q.shape[-1:] != (3,):
         raise ValueError(f"q must have length 3 (last axis), got shape {q.shape}")
@@ -371,7 +365,7 @@ def triple_step_jacobian_dot(q, qd, l2: float = 0.5, l3: float = 0.5) -> np.ndar
     ṙ = −h q̇2 − w q̇3, ḣ = r q̇2 + v q̇3, ẇ = v (q̇2 + q̇3), v̇ = −w (q̇2 + q̇3), and
     d(s1)/dt = c1 q̇1, d(c1)/dt = −s1 q̇1 applied entry by entry.
     """
-    l2, l3 = _lengths_of(l2, l3)
+    l2, l3 = check_link_lengths(l2, l3)
     q = np.asarray(q, dtype=float)
     qd = np.asarray(qd, dtype=float)
     if q.shape[-1:] != (3,) or qd.shape != q.shape:

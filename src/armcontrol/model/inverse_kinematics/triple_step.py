@@ -40,7 +40,8 @@ class UnreachableError(ValueError):
     """The requested tip position lies outside the arm's workspace |l2 − l3| ≤ ‖p‖ ≤ l2 + l3."""
 
 
-def _lengths(l2: float, l3: float) -> tuple[float, float]:
+def check_link_lengths(l2: float, l3: float) -> tuple[float, float]:
+    """(l2, l3) as floats, refused unless finite and > 0 (naming the length)."""
     out = []
     for name, value in (("l2", l2), ("l3", l3)):
         value = float(value)
@@ -75,7 +76,7 @@ def triple_step_ik_solutions(
     UnreachableError
         If a point is outside the workspace |l2 − l3| ≤ ‖p‖ ≤ l2 + l3 (beyond ``tol``).
     """
-    l2, l3 = _lengths(l2, l3)
+    l2, l3 = check_link_lengths(l2, l3)
     p = np.asarray(p, dtype=float)
     if p.shape[-1:] != (3,):
         raise ValueError(f"p must have length 3 (x, y, z) on its last axis, got shape {p.shape}")
