@@ -128,14 +128,13 @@ def test_wrong_lengths_are_refused():
 
 def test_compiled_plant_step_matches_rk4_on_crba_cholesky():
     """The plant's compiled RK4 (now on ABA) and one on CRBA + Cholesky agree to rounding."""
-    from armcontrol.sim import kernels as sk
+    from armcontrol.sim import RigidArm
 
     robot = puma560()
     chain = robot.kin.chain
     x0 = np.concatenate([nominal_configuration(), np.full(6, 0.2)])
     u = np.linspace(-5, 5, 6)
-    out = np.empty(12)
-    sk.rk4_rigid(chain, x0, u, np.zeros((1, 6)), 2e-4, 5, np.zeros((0, 2)), out)
+    out = RigidArm(robot).advance(0.0, x0, u, 1e-3, 5)
     # reference: the same RK4 on kernels.forward_dynamics, in Python
     x = x0.copy()
     h = 2e-4

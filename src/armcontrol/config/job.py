@@ -136,7 +136,7 @@ def build_job(data: dict, *, source: str | None = None, base_dir=None) -> Job:
 
     if issues:
         raise ConfigError(_in_file_order(issues), source)
-    from ..sim.plant import RigidArm
+    from ..sim.plants import RigidArm
 
     out = config["outputs"]
     outputs = Outputs(

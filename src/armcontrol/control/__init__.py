@@ -19,11 +19,18 @@ from .gain_design import (
     natural_frequency_gains,
     sampling_period_bound,
 )
+from .law import Law, LawError, Measured, pack
+from .law_controller import LawController
 from .pd import PD
 from .pd_gravity import PDGravity
 
 __all__ = [
     "Controller",
+    "Law",
+    "LawController",
+    "LawError",
+    "Measured",
+    "pack",
     "Measurement",
     "Reference",
     "PD",

@@ -13,6 +13,13 @@ A controller is a value. The caller owns time and state:
   integrates ``state_rate`` by one forward-Euler step, which is how a digital implementation
   of a continuous law advances its state.
 
+A built-in law is one compiled kernel (:mod:`armcontrol.control.law`): the controller's
+:meth:`Controller.compiled_law` returns it with its parameters, and the base class's ``torque``,
+``state_rate`` and ``discrete_update`` evaluate that kernel, so the Python methods, the
+simulator's compiled loop and a real-time loop all run the same code. A controller written in
+plain Python overrides ``torque`` (and ``state_rate`` / ``discrete_update``) instead; a
+subclass of a built-in law that overrides any of the three is run through its Python methods.
+
 Nothing here knows the simulator: the same object runs in ``armcontrol.sim`` and in a
 real-time loop against hardware.
 """
@@ -24,9 +31,19 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..trajectory.reference import Reference
+from .law import Law, measured, reference_rows
 
 EMPTY = np.zeros(0)
 EMPTY.setflags(write=False)
+
+
+def python_fallback(method):
+    """Mark a ``torque`` / ``state_rate`` / ``discrete_update`` that evaluates the law kernel
+    when the controller has one and a Python form otherwise (a law whose compiled form exists
+    only for some configurations, e.g. the triple-step controller on a Python affine form):
+    such an override keeps the compiled law."""
+    method.python_fallback = True
+    return method
 
 
 @dataclass(frozen=True, eq=False)
@@ -35,10 +52,12 @@ class Measurement:
 
     ``qd`` is the measured or the estimated joint velocity (e.g. a filtered backward difference
     of encoder counts); ``force`` (a wrist force/torque), ``current`` (motor currents) and
-    ``qdd`` (joint accelerations) are present when the plant has those sensors. A simulator
-    supplies ``qdd`` (the plant's q̈ under the torque just applied) to the state update of a
-    controller that sets :attr:`Controller.needs_acceleration`; the torque law never sees it,
-    since q̈ depends on that torque.
+    ``qdd`` (joint accelerations) are present when the plant has those sensors; ``extra``
+    holds the plant's further measured states (e.g. motor angles and velocities of a
+    flexible-joint arm, named by the plant's ``output_names``). A simulator supplies ``qdd``
+    (the plant's q̈ under the torque just applied) to the state update of a controller that
+    sets :attr:`Controller.needs_acceleration`; the torque law never sees it, since q̈ depends
+    on that torque.
     """
 
     q: np.ndarray
@@ -46,11 +65,20 @@ class Measurement:
     force: np.ndarray | None = None
     current: np.ndarray | None = None
     qdd: np.ndarray | None = None
+    extra: np.ndarray | None = None
+
+    def for_law(self):
+        """The :data:`~armcontrol.control.law.Measured` a law kernel reads."""
+        return measured(self.q, self.qd, self.qdd, self.force, self.current, self.extra)
 
 
 class Controller:
-    """Base class of every controller; subclasses override :meth:`torque` and, if stateful,
-    :attr:`state_size`, :meth:`initial_state`, :meth:`state_rate` or :meth:`discrete_update`.
+    """Base class of every controller.
+
+    A built-in law overrides :meth:`compiled_law` (and :meth:`state_size`, :meth:`initial_state`,
+    :meth:`state_names` if stateful); a plain-Python controller overrides :meth:`torque` and,
+    if stateful, :meth:`state_size`, :meth:`initial_state`, :meth:`state_rate` or
+    :meth:`discrete_update`.
     """
 
     #: Number of reference derivatives beyond q̈_d the controller needs (0: q_d, q̇_d, q̈_d).
@@ -61,6 +89,50 @@ class Controller:
     #: Whether the state update (``state_rate`` / ``discrete_update``) reads the measured joint
     #: acceleration ``measurement.qdd`` (Craig's adaptive computed torque, table 6.1).
     needs_acceleration: bool = False
+
+    def compiled_law(self) -> Law | None:
+        """The controller's compiled law (kernel and parameters), or None for a Python law."""
+        return None
+
+    def built_law(self) -> Law | None:
+        """:meth:`compiled_law`, built once (what the base class's Python methods evaluate)."""
+        cache = self.__dict__.get("_law_cache")
+        if cache is None:
+            law = self.compiled_law()
+            if law is not None and law.state_size != self.state_size():
+                raise ValueError(
+                    f"{type(self).__name__}: its law has a state of {law.state_size} entries, "
+                    f"state_size() says {self.state_size()}"
+                )
+            cache = (law,)
+            object.__setattr__(self, "_law_cache", cache)
+        return cache[0]
+
+    def compiled(self) -> Law | None:
+        """The law a compiled loop may run in place of the Python methods: :meth:`built_law`,
+        unless a subclass overrides ``torque``, ``state_rate`` or ``discrete_update`` (it is then
+        run through those methods)."""
+        cls = type(self)
+        own = all(
+            getattr(cls, name) is getattr(Controller, name)
+            or getattr(getattr(cls, name), "python_fallback", False)
+            for name in ("torque", "state_rate", "discrete_update")
+        )
+        return self.built_law() if own else None
+
+    def _law_or_raise(self) -> Law:
+        law = self.built_law()
+        if law is None:
+            raise NotImplementedError(
+                f"{type(self).__name__} must define torque() (a Python law) or compiled_law() "
+                "(a kernel)"
+            )
+        return law
+
+    def _evaluate(self, t, period, measurement, reference, state):
+        law = self._law_or_raise()
+        ref = reference_rows(reference, law.reference_order)
+        return law.evaluate(t, period, measurement.for_law(), ref, state)
 
     def state_size(self) -> int:
         """Length of the internal state vector."""
@@ -74,20 +146,26 @@ class Controller:
     def torque(
         self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
     ) -> np.ndarray:
-        raise NotImplementedError
+        """The torque now: the law kernel's first output."""
+        return self._evaluate(t, 0.0, measurement, reference, state)[0]
 
     def state_rate(
         self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
     ) -> np.ndarray:
-        """dz/dt of the internal state (default: a static law, no state).
+        """dz/dt of the internal state (a static law has none: an empty array).
 
         A controller that is discrete by nature (``continuous = False``) has no such law.
         """
-        if not self.continuous:
+        law = self.built_law()
+        if not self.continuous or (law is not None and not law.continuous):
             raise TypeError(
                 f"{type(self).__name__} is a discrete law: run it with a sample period T"
             )
-        return np.zeros(self.state_size())
+        if law is None:
+            return np.zeros(self.state_size())
+        if law.update == "none":
+            return np.zeros(0)
+        return self._evaluate(t, 0.0, measurement, reference, state)[1]
 
     def discrete_update(
         self,
@@ -97,9 +175,13 @@ class Controller:
         state: np.ndarray,
         period: float,
     ) -> np.ndarray:
-        """The state at t + period (default: forward Euler on :meth:`state_rate`)."""
+        """The state at t + period: a discrete law's own update, else forward Euler on
+        :meth:`state_rate` (how a digital implementation advances a continuous law)."""
         if self.state_size() == 0:
             return state
+        law = self.built_law()
+        if law is not None and law.update == "next":
+            return self._evaluate(t, period, measurement, reference, state)[1]
         return state + period * self.state_rate(t, measurement, reference, state)
 
     def state_names(self) -> list[str]:

@@ -13,8 +13,37 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model import Robot, two_velocity
-from .base import Controller, Measurement, Reference, as_gain, tracking_error
+from ..jit import kernel
+from ..model import Robot
+from ..model import kernels as mk
+from .base import Controller, as_gain
+from .law import Law, pack, take_matrix
+
+
+@kernel(inline="always")
+def model_torque(chain, q, qd, acc, tau):
+    """tau ← M̂(q) acc + V̂_m(q, q̇)q̇ + Ĝ(q) + F̂(q̇), one Newton–Euler pass of the model."""
+    mk.rnea_two_velocity(chain, q, qd, qd, acc, 1.0, tau)
+    mk.friction(chain, qd, tau)
+
+
+@kernel
+def computed_torque_law(t, period, measured, reference, state, params, work):
+    """τ = M̂(q)(q̈_d + K_v ė + K_p e) + N̂(q, q̇) (4.32)–(4.37); params (K_p, K_v, model)."""
+    n = measured.q.shape[0]
+    kp, o = take_matrix(params, 0, n, n)
+    kv, o = take_matrix(params, o, n, n)
+    chain, o = take_matrix(params, o, n + 1, mk.CHAIN_WIDTH)
+    acc = work[:n]
+    tau = work[n : 2 * n]
+    for i in range(n):
+        s = reference[2, i]
+        for j in range(n):
+            s += kv[i, j] * (reference[1, j] - measured.qd[j])
+            s += kp[i, j] * (reference[0, j] - measured.q[j])
+        acc[i] = s
+    model_torque(chain, measured.q, measured.qd, acc, tau)
+    return tau, state
 
 
 @dataclass(frozen=True, eq=False)
@@ -33,20 +62,6 @@ class ComputedTorquePD(Controller):
     def n(self) -> int:
         return self.model.n
 
-    def torque(
-        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
-    ) -> np.ndarray:
-        e, ed = tracking_error(measurement, reference)
-        u = reference.qdd + self.kv @ ed + self.kp @ e
-        # M̂ u + V̂_m(q, q̇) q̇ + Ĝ + F̂ in one Newton–Euler pass
-        return two_velocity(self.model, measurement.q, measurement.qd, measurement.qd, u)
-
-    def compiled_law(self) -> tuple[str, np.ndarray, np.ndarray, np.ndarray | None] | None:
-        """("computed_torque", K_p, K_v, model chain): what a compiled loop needs to evaluate
-        this law itself (the model as the kernels' ``chain`` array, see model/kernels.py).
-
-        None for a subclass that overrides :meth:`torque` (its law is no longer this one).
-        """
-        if type(self).torque is not ComputedTorquePD.torque:
-            return None
-        return ("computed_torque", self.kp, self.kv, self.model.kin.chain)
+    def compiled_law(self) -> Law:
+        params = pack(self.kp, self.kv, self.model.kin.chain)
+        return Law(computed_torque_law, params, work_size=2 * self.n, name="ComputedTorquePD")

@@ -21,8 +21,49 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model import Robot, two_velocity
-from .base import Controller, Measurement, Reference, as_gain, tracking_error
+from ..jit import kernel
+from ..model import Robot
+from ..model import kernels as mk
+from .base import Controller, Measurement, Reference, as_gain
+from .computed_torque import model_torque
+from .law import Law, pack, take_matrix
+
+
+@kernel
+def computed_torque_pid_law(t, period, measured, reference, state, params, work):
+    """τ = M̂(q)(q̈_d + K_v ė + K_p e + K_i ε) + N̂(q, q̇) + c arctan(k q̇) and ε̇ = e (4.69),
+    (4.71); params (K_p, K_v, K_i, model, rows of a smooth friction (c_i, k) or none: the
+    triple-step controller's reduced form (17) adds the paper's)."""
+    n = measured.q.shape[0]
+    kp, o = take_matrix(params, 0, n, n)
+    kv, o = take_matrix(params, o, n, n)
+    ki, o = take_matrix(params, o, n, n)
+    chain, o = take_matrix(params, o, n + 1, mk.CHAIN_WIDTH)
+    nf = int(params[o])
+    fr, o = take_matrix(params, o + 1, nf, 2)
+    acc = work[:n]
+    tau = work[n : 2 * n]
+    rate = work[2 * n : 3 * n]
+    for i in range(n):
+        s = reference[2, i]
+        for j in range(n):
+            s += kv[i, j] * (reference[1, j] - measured.qd[j])
+            s += kp[i, j] * (reference[0, j] - measured.q[j])
+            s += ki[i, j] * state[j]
+        acc[i] = s
+        rate[i] = reference[0, i] - measured.q[i]
+    model_torque(chain, measured.q, measured.qd, acc, tau)
+    for i in range(nf):
+        tau[i] += fr[i, 0] * np.arctan(fr[i, 1] * measured.qd[i])
+    return tau, rate
+
+
+def pid_law(model: Robot, kp, kv, ki, friction_table=None, name="") -> Law:
+    """The computed-torque PID law on ``model`` (gains n × n; ``friction_table`` (n, 2))."""
+    fr = np.zeros((0, 2)) if friction_table is None else np.asarray(friction_table, dtype=float)
+    params = pack(kp, kv, ki, model.kin.chain, fr.shape[0], fr)
+    n = model.n
+    return Law(computed_torque_pid_law, params, n, "rate", 3 * n, name=name)
 
 
 @dataclass(frozen=True, eq=False)
@@ -67,28 +108,9 @@ class ComputedTorquePID(Controller):
     ) -> np.ndarray:
         return self.integral0.copy()
 
-    def torque(
-        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
-    ) -> np.ndarray:
-        e, ed = tracking_error(measurement, reference)
-        a = reference.qdd + self.kv @ ed + self.kp @ e + self.ki @ state
-        # M̂ a + V̂_m(q, q̇) q̇ + Ĝ + F̂ in one Newton–Euler pass
-        return two_velocity(self.model, measurement.q, measurement.qd, measurement.qd, a)
-
-    def state_rate(
-        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
-    ) -> np.ndarray:
-        """ε̇ = e (4.71)."""
-        return reference.q - measurement.q
-
-    def compiled_law(self):
-        """("computed_torque_pid", {kp, kv, ki, chain, friction}) for a compiled loop (the law
-        above with the forward-Euler ε update); None for a subclass that changes any part."""
-        parts = ("torque", "state_rate", "initial_state", "discrete_update")
-        if any(getattr(type(self), name) is not getattr(ComputedTorquePID, name) for name in parts):
-            return None
-        data = {"kp": self.kp, "kv": self.kv, "ki": self.ki, "chain": self.model.kin.chain}
-        return ("computed_torque_pid", {**data, "friction": None})
+    def compiled_law(self) -> Law:
+        """τ as above, ε̇ = e: the base class advances ε_{k+1} = ε_k + T e_k digitally."""
+        return pid_law(self.model, self.kp, self.kv, self.ki, name="ComputedTorquePID")
 
     def error_system_matrix(self) -> np.ndarray:
         """The 3n × 3n matrix of (4.72) acting on [ε; e; ė] (exact model, w = 0)."""

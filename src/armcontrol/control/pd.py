@@ -6,7 +6,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .base import Controller, Measurement, Reference, as_gain, tracking_error
+from ..jit import kernel
+from .base import Controller, as_gain
+from .law import Law, pack, take_matrix
+
+
+@kernel
+def pd_law(t, period, measured, reference, state, params, work):
+    """τ = K_p e + K_v ė, e = q_d − q; params (K_p, K_v)."""
+    n = measured.q.shape[0]
+    kp, o = take_matrix(params, 0, n, n)
+    kv, o = take_matrix(params, o, n, n)
+    tau = work[:n]
+    for i in range(n):
+        s = 0.0
+        for j in range(n):
+            s += kp[i, j] * (reference[0, j] - measured.q[j])
+            s += kv[i, j] * (reference[1, j] - measured.qd[j])
+        tau[i] = s
+    return tau, state
 
 
 @dataclass(frozen=True, eq=False)
@@ -25,17 +43,5 @@ class PD(Controller):
     def create(cls, n: int, kp, kv) -> PD:
         return cls(kp=as_gain(kp, n, "kp"), kv=as_gain(kv, n, "kv"), n=n)
 
-    def torque(
-        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
-    ) -> np.ndarray:
-        e, ed = tracking_error(measurement, reference)
-        return self.kp @ e + self.kv @ ed
-
-    def compiled_law(self) -> tuple[str, np.ndarray, np.ndarray, np.ndarray | None] | None:
-        """("pd", K_p, K_v, None): the data a compiled loop needs to evaluate this law itself.
-
-        None for a subclass that overrides :meth:`torque` (its law is no longer this one).
-        """
-        if type(self).torque is not PD.torque:
-            return None
-        return ("pd", self.kp, self.kv, None)
+    def compiled_law(self) -> Law:
+        return Law(pd_law, pack(self.kp, self.kv), work_size=self.n, name="PD")

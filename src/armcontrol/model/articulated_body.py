@@ -37,8 +37,8 @@ simulation loop, where a call into Pinocchio's Python bindings is not possible.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from ..jit import kernel
 from . import kernels as _k
 from .kernels import _cross
 
@@ -58,7 +58,7 @@ def workspace(n: int) -> np.ndarray:
     return np.empty((n + 1, WORKSPACE_WIDTH))
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def aba_in(chain, q, qd, tau, qdd, W):
     """qdd ← M⁻¹(τ − V_m q̇ − G − F) by the articulated-body algorithm, in workspace ``W``.
 
@@ -68,8 +68,8 @@ def aba_in(chain, q, qd, tau, qdd, W):
     decrements it on exit (atomic operations) unless its pruning pass removes the pair, which
     it does in small functions but not in one of the whole algorithm's size; called from a
     loop that owns the arrays, the three cost nothing of the kind. The integrator
-    (:func:`armcontrol.sim.kernels.rk4_steps`) calls them directly for that reason (measured
-    on the PUMA 560's closed-loop job: ~10 % of the run).
+    (:func:`armcontrol.sim.plants.rigid_arm.rk4_steps`) calls them directly for that reason
+    (measured on the PUMA 560's closed-loop job: ~10 % of the run).
     """
     joint_trig(chain, q, 0, W)
     outward_velocities(chain, q, 0, qd, 0, W)
@@ -77,7 +77,7 @@ def aba_in(chain, q, qd, tau, qdd, W):
     outward_accelerations(chain, qdd, W)
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def joint_trig(chain, q, q0, W):
     """W[i, 32:34] ← (cos q_i, sin q_i) for the revolute joints, q_i = q[q0 + i] (libm)."""
     for i in range(chain.shape[0] - 1):
@@ -90,7 +90,7 @@ def joint_trig(chain, q, q0, W):
 NEAR = 1.0 / 32.0
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def joint_trig_near(chain, q, cs, W):
     """W[i, 32:34] ← (cos q_i, sin q_i) from cs[:, i] = (cos b_i, sin b_i, b_i) at a nearby
     angle b_i: with δ = q_i − b_i, cos q = cos b cos δ − sin b sin δ,
@@ -123,7 +123,7 @@ def joint_trig_near(chain, q, cs, W):
                 W[i, _SIN] = np.sin(q[i])
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def outward_velocities(chain, q, q0, qd, qd0, W):
     """Pass 1 of :func:`aba_in`: E_i, r_i, c_i, p_i into W, with cos q_i, sin q_i read from
     W[i, 32:34] (q_i = q[q0 + i], q̇_i = qd[qd0 + i])."""
@@ -191,7 +191,7 @@ def outward_velocities(chain, q, q0, qd, qd0, W):
         v0, v1, v2 = nv0, nv1, nv2
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def inward_inertias(chain, qd, qd0, tau, W):
     """Pass 2 of :func:`aba_in`: U_i, 1/D_i, u_i into W (q̇_i = qd[qd0 + i])."""
     n = chain.shape[0] - 1
@@ -365,7 +365,7 @@ def inward_inertias(chain, qd, qd0, tau, W):
         kc00, kc01, kc02, kc11, kc12, kc22 = cr00, cr01, cr02, cr11, cr12, cr22
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def outward_accelerations(chain, qdd, W):
     """Pass 3 of :func:`aba_in`: q̈ from W."""
     n = chain.shape[0] - 1
@@ -402,7 +402,7 @@ def outward_accelerations(chain, qdd, W):
         a0, a1, a2 = x3, x4, x5
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def aba(chain, q, qd, tau, qdd):
     """qdd ← M⁻¹(τ − V_m q̇ − G − F) by the articulated-body algorithm (checked lengths).
 

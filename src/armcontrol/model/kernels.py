@@ -21,7 +21,8 @@ Kernels cache their machine code on disk and compile on first call, not at impor
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from ..jit import kernel
 
 _JIT = dict(cache=True, fastmath=False, nogil=True)
 # for the regressor: reassociation and FMA contraction, NaN/Inf semantics kept
@@ -47,18 +48,18 @@ def chain_array(jtype, xrot, xpos, phi, armature, viscous, coulomb, gravity, too
     return chain
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def _check(chain, x):
     if x.shape[0] != chain.shape[0] - 1:
         raise ValueError("joint-space vector has the wrong length for this robot")
 
 
-@njit(inline="always")
+@kernel(inline="always")
 def _cross(ax, ay, az, bx, by, bz):
     return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
 
 
-@njit(inline="always")
+@kernel(inline="always")
 def _force_to_parent(W, i):
     """W[i−1, 12:18] += ⁱX_{i−1}* applied to body i's force W[i, 12:18] = (n, f):
     f_p = E f,  n_p = E n + r × (E f)  (E = W[i, 0:9], r = W[i, 9:12])."""
@@ -74,7 +75,7 @@ def _force_to_parent(W, i):
     W[i - 1, 17] += g2
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def _chain_local(chain, q, W):
     """W[i, 0:9] ← rotation E_i (row-major) and W[i, 9:12] ← origin r_i of joint frame i.
 
@@ -99,7 +100,7 @@ def _chain_local(chain, q, W):
                 W[i, 9 + a] = chain[i, 10 + a] + chain[i, 3 + 3 * a] * q[i]
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def frames_world(chain, q, Rw, pw):
     """World rotation Rw (n,3,3) and origin pw (n,3) of every joint frame."""
     _check(chain, q)
@@ -125,7 +126,7 @@ def frames_world(chain, q, Rw, pw):
                     Rw[i, a, b] = s
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def rnea_two_velocity(chain, q, u, w, acc, gscale, tau):
     """tau ← M(q)·acc + V_m(q, u)·w + gscale·G(q)   (no friction; armature included in M).
 
@@ -255,7 +256,7 @@ def rnea_two_velocity(chain, q, u, w, acc, gscale, tau):
             _force_to_parent(W, i)
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def friction(chain, qd, out):
     """out += F(q̇) = F_v q̇ + F_d sgn(q̇)   (3.150)–(3.152), sgn(0) = 0."""
     _check(chain, qd)
@@ -269,7 +270,7 @@ def friction(chain, qd, out):
         out[i] += chain[i, 24] * qd[i] + chain[i, 25] * s
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def crba(chain, q, M):
     """Joint-space inertia M(q) by the composite-rigid-body algorithm (Featherstone table 6.2).
 
@@ -316,7 +317,7 @@ def crba(chain, q, M):
             M[j, k] = val
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def _add_transformed_inertia(W, i, parent):
     """W[parent, 12:22] += composite parameters of body i (W[i, 12:22]) in the parent frame.
 
@@ -358,7 +359,7 @@ def _add_transformed_inertia(W, i, parent):
     W[parent, 21] += e20 * t02 + e21 * t12 + e22 * t22 + pdh2 - 2.0 * rh2 * p2 + m * (pp - p2 * p2)
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def cholesky_solve(M, b, x):
     """x ← M⁻¹ b for symmetric positive definite M (in-place Cholesky of a copy)."""
     n = M.shape[0]
@@ -386,7 +387,7 @@ def cholesky_solve(M, b, x):
         x[i] = s / L[i, i]
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def forward_dynamics(chain, q, qd, tau, qdd):
     """qdd ← M⁻¹(τ − V_m q̇ − G − F)   (3.211) via CRBA and Cholesky."""
     _check(chain, q)
@@ -406,7 +407,7 @@ def forward_dynamics(chain, q, qd, tau, qdd):
     cholesky_solve(M, rhs, qdd)
 
 
-@njit(inline="always")
+@kernel(inline="always")
 def _motion_to_child(W, i, v, out):
     """out ← X_i v: a motion vector (ω, v) of the parent expressed in joint frame i."""
     cx, cy, cz = _cross(v[0], v[1], v[2], W[i, 9], W[i, 10], W[i, 11])
@@ -420,7 +421,7 @@ def _motion_to_child(W, i, v, out):
     out[0], out[1], out[2] = o0, o1, o2
 
 
-@njit(inline="always")
+@kernel(inline="always")
 def _inertia_times(chain, i, v, out):
     """out ← I_i (ω, v) = (Ī ω + h × v, m v − h × ω)."""
     m = chain[i, 13]
@@ -435,7 +436,7 @@ def _inertia_times(chain, i, v, out):
     out[5] = m * v[5] - cz
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def coriolis_matrix(chain, q, qd, C):
     """C[:, j] ← V_m(q, q̇) e_j, the Christoffel-form Coriolis/centripetal matrix (3.144).
 
@@ -514,7 +515,7 @@ def coriolis_matrix(chain, q, qd, C):
                 _force_to_parent(W, i)
 
 
-@njit(**_JIT_REGRESSOR)
+@kernel(**_JIT_REGRESSOR)
 def _body_regressor_apply(m0, m1, m2, m3, m4, m5, K):
     """K (6×10): the map φ ↦ I(φ)·(m_ang, m_lin) = (Ī m_ang + h × m_lin, m m_lin − h × m_ang)."""
     for a in range(6):
@@ -550,7 +551,7 @@ def _body_regressor_apply(m0, m1, m2, m3, m4, m5, K):
     K[5, 1] += -m1
 
 
-@njit(**_JIT_REGRESSOR)
+@kernel(**_JIT_REGRESSOR)
 def _regressor_inertial(chain, param_map, q, u, w, acc, Y):
     """Y[:, 13i:13i+10] ← the regressor of link i's inertial parameters (link frame), 0 elsewhere.
 
@@ -636,7 +637,7 @@ def _regressor_inertial(chain, param_map, q, u, w, acc, Y):
             j -= 1
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def jacobian_world(chain, q, J):
     """Geometric Jacobian (6×n) of the tool frame in the world, app. A (A.3.34)–(A.3.36).
 
@@ -665,7 +666,7 @@ def jacobian_world(chain, q, J):
             J[3, i], J[4, i], J[5, i] = 0.0, 0.0, 0.0
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def jacobian_dot_world(chain, q, qd, Jd):
     """J̇(q, q̇) (6×n) of :func:`jacobian_world`.
 
@@ -724,7 +725,7 @@ def jacobian_dot_world(chain, q, qd, Jd):
             Jd[3, i], Jd[4, i], Jd[5, i] = 0.0, 0.0, 0.0
 
 
-@njit(**_JIT_REGRESSOR)
+@kernel(**_JIT_REGRESSOR)
 def regressor_link_frames(chain, param_map, q, u, w, acc, Y):
     """Y (n, 13n): Y φ = M(q)acc + V_m(q, u)w + G(q) + F(u), φ per link in its own frame.
 
@@ -744,7 +745,7 @@ def regressor_link_frames(chain, param_map, q, u, w, acc, Y):
         Y[i, 13 * i + 12] = 1.0 if u[i] > 0.0 else (-1.0 if u[i] < 0.0 else 0.0)
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def inverse_dynamics(chain, q, qd, qdd, with_friction, tau):
     """tau ← M q̈ + V_m q̇ + G (+ F(q̇)), checked lengths (the entry point from Python)."""
     _check(chain, q)
@@ -756,7 +757,7 @@ def inverse_dynamics(chain, q, qd, qdd, with_friction, tau):
         friction(chain, qd, tau)
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def two_velocity(chain, q, qd, v, a, with_friction, tau):
     """tau ← M a + V_m(q, q̇) v + G (+ F(q̇)), checked lengths."""
     _check(chain, q)
@@ -769,7 +770,7 @@ def two_velocity(chain, q, qd, v, a, with_friction, tau):
         friction(chain, qd, tau)
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def gravity_torque(chain, q, tau):
     """tau ← G(q), checked lengths.
 
@@ -797,7 +798,7 @@ def gravity_torque(chain, q, tau):
             _force_to_parent(W, i)
 
 
-@njit(**_JIT)
+@kernel(**_JIT)
 def coriolis_torque(chain, q, qd, tau):
     """tau ← V_m(q, q̇) q̇, checked lengths."""
     _check(chain, q)

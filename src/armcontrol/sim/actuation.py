@@ -1,10 +1,28 @@
-"""What happens between the controller's output and the joints: delay, saturation, rate limit."""
+"""What happens between the controller's output and the joints: delay, saturation, rate limit.
+
+One kernel, :func:`actuate`, applies them in every loop: the command computed at sample k − d
+(d samples of delay; zero before the first arrives), then the rate limit against the torque
+applied over the previous period, then the saturation.
+"""
 
 from __future__ import annotations
 
+from collections import namedtuple
 from dataclasses import dataclass
 
 import numpy as np
+from numba import types
+
+from ..jit import kernel
+
+#: What :func:`actuate` reads: per-joint limit and rate step (rate · T), and which are on.
+ActuationArgs = namedtuple(
+    "ActuationArgs", ("limit", "has_limit", "rate_step", "has_rate", "delay")
+)
+ACTUATION_ARGS_TYPE = types.NamedTuple(
+    (types.float64[::1], types.int64, types.float64[::1], types.int64, types.int64),
+    ActuationArgs,
+)
 
 
 @dataclass(frozen=True)
@@ -38,15 +56,36 @@ class Actuation:
                 f"actuation.delay must be a whole number of samples >= 0, got {self.delay!r}"
             )
 
+    def args(self, n: int, period: float | None) -> ActuationArgs:
+        """What :func:`actuate` reads, for n joints and sample period T (None: continuous)."""
+
+        def per_joint(v, name):
+            try:
+                return np.array(np.broadcast_to(np.asarray(v, dtype=float), (n,)))
+            except ValueError:
+                raise ValueError(
+                    f"actuation.{name} must be one number or {n} (one per joint), got {v!r}"
+                ) from None
+
+        zeros = np.zeros(n)
+        limit = zeros if self.torque_limit is None else per_joint(self.torque_limit, "torque_limit")
+        rate = zeros if self.rate_limit is None else per_joint(self.rate_limit, "rate_limit")
+        has_rate = self.rate_limit is not None and period is not None
+        return ActuationArgs(
+            limit, int(self.torque_limit is not None), rate * (period or 0.0), int(has_rate),
+            int(self.delay),
+        )  # fmt: skip
+
     def apply(self, u: np.ndarray, previous: np.ndarray, period: float | None) -> np.ndarray:
-        """Rate limit (against the previously applied torque), then saturation."""
-        out = np.array(u, dtype=float)
-        if self.rate_limit is not None and period is not None:
-            step = np.asarray(self.rate_limit, dtype=float) * period
-            out = previous + np.clip(out - previous, -step, step)
-        if self.torque_limit is not None:
-            lim = np.asarray(self.torque_limit, dtype=float)
-            out = np.clip(out, -lim, lim)
+        """Rate limit (against the previously applied torque), then saturation, of a command
+        with no delay (one step of :func:`actuate`)."""
+        u = np.array(u, dtype=float).reshape(-1)
+        n = u.size
+        args = self.args(n, period)._replace(delay=0)
+        commanded = np.vstack([np.zeros(n), u])
+        applied = np.vstack([np.asarray(previous, dtype=float).reshape(n), np.zeros(n)])
+        out = np.empty(n)
+        actuate(1, args, commanded, applied, out)
         return out
 
 
@@ -54,3 +93,35 @@ def is_trivial(actuation: Actuation | None) -> bool:
     return actuation is None or (
         actuation.torque_limit is None and actuation.rate_limit is None and actuation.delay == 0
     )
+
+
+@kernel
+def actuate(k, args, commanded, applied, u):
+    """u ← the torque applied over sample k: ``commanded[k − delay]`` (zero before it exists),
+    rate-limited against ``applied[k − 1]``, then saturated. ``commanded`` and ``applied`` are
+    the run's logs (rows up to k filled)."""
+    n = u.shape[0]
+    d = args.delay
+    for i in range(n):
+        if d == 0:
+            ui = commanded[k, i]
+        elif k >= d:
+            ui = commanded[k - d, i]
+        else:
+            ui = 0.0
+        if args.has_rate:
+            prev = applied[k - 1, i] if k > 0 else 0.0
+            step = args.rate_step[i]
+            du = ui - prev
+            if du < -step:
+                du = -step
+            elif du > step:
+                du = step
+            ui = prev + du
+        if args.has_limit:
+            lim = args.limit[i]
+            if ui < -lim:
+                ui = -lim
+            elif ui > lim:
+                ui = lim
+        u[i] = ui

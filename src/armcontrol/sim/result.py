@@ -21,15 +21,21 @@ ARRAYS = (
     "torque_commanded",
     "controller_state",
 )
+#: Present when a digital run logs every integration step (``log_substeps``).
+SUBSTEP_ARRAYS = ("t_substeps", "state_substeps")
 
 
 @dataclass(eq=False)
 class Result:
     """Samples k = 0 … N of one run (all arrays have N+1 rows).
 
-    ``torque`` is the torque applied over [t_k, t_{k+1}) (after delay, rate limit and
-    saturation), ``torque_commanded`` what the controller asked for at t_k. ``info`` holds the
-    settings and the run's status ("completed" or "stopped: …").
+    ``torque`` is the torque (or, for an electrically driven plant, the voltage) applied over
+    [t_k, t_{k+1}) (after delay, rate limit and saturation), ``torque_commanded`` what the
+    controller asked for at t_k. ``state`` is the plant's whole state, labelled by
+    ``plant_state_names`` (motor angles, currents, … beyond q, q̇). With ``log_substeps`` a
+    digital run also keeps the state at every integration step (``t_substeps``,
+    ``state_substeps``, app. B's TRESP output). ``info`` holds the settings and the run's
+    status ("completed" or "stopped: …").
     """
 
     t: np.ndarray
@@ -46,6 +52,9 @@ class Result:
     controller_state: np.ndarray
     state_names: list[str] = field(default_factory=list)
     info: dict = field(default_factory=dict)
+    plant_state_names: list[str] = field(default_factory=list)
+    t_substeps: np.ndarray | None = None
+    state_substeps: np.ndarray | None = None
 
     @property
     def error(self) -> np.ndarray:
@@ -85,8 +94,12 @@ class Result:
             f.attrs["version"] = 1
             f.attrs["info"] = json.dumps(self.info, default=_jsonable)
             f.attrs["state_names"] = json.dumps(list(self.state_names))
-            for name in ARRAYS:
-                d = f.create_dataset(name, data=getattr(self, name))
+            f.attrs["plant_state_names"] = json.dumps(list(self.plant_state_names))
+            for name in ARRAYS + SUBSTEP_ARRAYS:
+                value = getattr(self, name)
+                if value is None:
+                    continue
+                d = f.create_dataset(name, data=value)
                 d.attrs["description"] = _DESCRIPTIONS[name]
 
     @classmethod
@@ -97,9 +110,11 @@ class Result:
             if f.attrs.get("format") != "armcontrol.sim.Result":
                 raise ValueError(f"{path} is not an armcontrol result file")
             arrays = {name: np.array(f[name]) for name in ARRAYS}
+            arrays.update({name: np.array(f[name]) for name in SUBSTEP_ARRAYS if name in f})
             info = json.loads(f.attrs["info"])
             names = json.loads(f.attrs["state_names"])
-        return cls(**arrays, state_names=names, info=info)
+            plant_names = json.loads(f.attrs.get("plant_state_names", "[]"))
+        return cls(**arrays, state_names=names, info=info, plant_state_names=plant_names)
 
     def slice(self, stop: int) -> Result:
         """The first ``stop`` samples."""
@@ -107,15 +122,23 @@ class Result:
         for name in ARRAYS:
             kw[name] = kw[name][:stop]
         kw["state_names"] = list(self.state_names)
+        kw["plant_state_names"] = list(self.plant_state_names)
         kw["info"] = dict(self.info)
+        if self.t_substeps is not None:
+            substeps = int(self.info["substeps"])
+            rows = max(0, (stop - 1) * substeps) + 1
+            kw["t_substeps"] = self.t_substeps[:rows]
+            kw["state_substeps"] = self.state_substeps[:rows]
         return Result(**kw)
 
 
 def digital_run_info(
-    *, period, substeps, method, duration, controller, actuation, sensors, loop
+    *, period, substeps, method, duration, controller, actuation, sensors, loop, plant=None
 ) -> dict:
     """The ``info`` of a digital run (the same keys whichever loop ran it)."""
     return dict(
+        plant=type(plant).__name__ if plant is not None else None,
+        input=getattr(plant, "input_name", "torque"),
         mode="digital",
         period=period,
         substeps=substeps,
@@ -144,6 +167,8 @@ _DESCRIPTIONS = {
     "torque": "torque applied over [t_k, t_k+1) [N m or N]",
     "torque_commanded": "torque computed by the controller at t_k",
     "controller_state": "controller internal state",
+    "t_substeps": "the instants of every integration step [s]",
+    "state_substeps": "plant state at every integration step",
 }
 
 

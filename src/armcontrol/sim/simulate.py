@@ -1,4 +1,4 @@
-"""The sampled-data simulator: the book's TRESP (app. B, §4.3) in Python.
+"""The sampled-data simulator: the book's TRESP (app. B, §4.3).
 
 Digital mode (``period=T``), per sample k, in app. B's order:
 
@@ -16,6 +16,11 @@ Continuous mode (``period=None``): controller law and controller state are integ
 plant, the law evaluated at every integrator stage (Ex. 4.4-1's CTL inside F); samples are
 logged every ``output_interval``.
 
+Which loop runs: a controller with a compiled law (every built-in one, or a user's kernel, see
+:mod:`armcontrol.control.law`) on a compiled plant runs wholly in compiled code
+(:mod:`.digital_loop`, :mod:`.continuous_loop`); otherwise the controller's Python methods are
+called once per sample (:mod:`.python_loop`). ``result.info["loop"]`` says which ran.
+
 A run that produces NaN/Inf or leaves ``state_bound`` stops with :class:`SimulationError`,
 which says when and why and carries the partial :class:`Result` (every sample computed so far).
 """
@@ -23,26 +28,19 @@ which says when and why and carries the partial :class:`Result` (every sample co
 from __future__ import annotations
 
 import math
-from collections import deque
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
-from ..control.base import Controller, Measurement
+from ..control.base import Controller
 from .actuation import Actuation
-from .plant import rk4_python
-from .result import Result, digital_run_info
+from .loop_parts import SimulationError
+from .plants.base import as_plant
+from .result import Result
 from .sensors import Sensors
 
 METHODS = ("rk4", "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
 
-
-class SimulationError(RuntimeError):
-    """A run that could not go on; ``result`` holds every sample computed before it stopped."""
-
-    def __init__(self, message: str, result: Result):
-        super().__init__(message)
-        self.result = result
+__all__ = ["METHODS", "SimulationError", "simulate", "why_not_compiled"]
 
 
 def simulate(
@@ -65,13 +63,14 @@ def simulate(
     atol: float = 1e-10,
     progress=None,
     compiled: bool | None = None,
+    log_substeps: bool = False,
 ) -> Result:
     """Simulate ``controller`` driving ``plant`` along ``reference`` for ``duration`` seconds.
 
     Parameters
     ----------
     plant
-        e.g. :class:`~armcontrol.sim.plant.RigidArm`.
+        A plant of :mod:`armcontrol.sim.plants` (e.g. :class:`~armcontrol.sim.RigidArm`).
     controller : Controller
     reference : callable t ↦ Reference
         e.g. a :class:`~armcontrol.trajectory.Trajectory`.
@@ -92,12 +91,16 @@ def simulate(
     progress : callable(k, N), optional
         Called after every sample (e.g. a progress bar's update).
     compiled : bool, optional
-        Digital mode only. None (default): run the whole loop in compiled code
-        (:mod:`~armcontrol.sim.compiled_loop`) when plant, controller and settings allow it
-        (a built-in controller, a RigidArm without extra_torque, RK4), else in Python.
-        False: always the Python loop. True: the compiled loop, or an error saying why not.
+        None (default): run the whole loop in compiled code when the controller has a
+        compiled law and the plant is compiled, else the Python loop. False: always the
+        Python loop (the controller's Python methods). True: the compiled loop, or an error
+        saying why not.
+    log_substeps : bool
+        Digital mode, RK4: also keep the plant state at every integration step
+        (``result.t_substeps``, ``result.state_substeps``), as app. B's TRESP shows x(t).
     """
     _check_settings(duration, period, substeps, method, output_interval, state_bound)
+    plant = as_plant(plant)
     sensors = sensors or Sensors()
     actuation = actuation or Actuation()
     order = getattr(controller, "reference_order", 0)
@@ -107,61 +110,57 @@ def simulate(
     x0 = np.asarray(x0, dtype=float)
     if x0.shape != (plant.state_size(),):
         raise ValueError(f"x0 must have {plant.state_size()} entries, got shape {x0.shape}")
+    if log_substeps and (period is None or method != "rk4"):
+        raise ValueError("log_substeps needs a digital run (a period T) with method 'rk4'")
+    law = None
+    if compiled is not False:
+        why = why_not_compiled(plant, controller, method, period)
+        if compiled and why:
+            raise ValueError(f"compiled=True, but the compiled loop cannot run this: {why}")
+        law = None if why else controller.compiled()
     if period is not None:
-        if compiled is not False:
-            from . import compiled_loop
+        if law is not None and method == "rk4":
+            from .digital_loop import run_digital
 
-            why = compiled_loop.unsupported(plant, controller, method, sensors, actuation)
-            if why is None:
-                return compiled_loop.run_compiled(
-                    plant,
-                    controller,
-                    reference,
-                    duration,
-                    x0,
-                    period,
-                    substeps,
-                    sensors,
-                    actuation,
-                    state_bound,
-                    progress,
-                )
-            if compiled:
-                raise ValueError(f"compiled=True, but the compiled loop cannot run this: {why}")
-        return _digital(
-            plant,
-            controller,
-            reference,
-            order,
-            duration,
-            x0,
-            period,
-            substeps,
-            method,
-            sensors,
-            actuation,
-            state_bound,
-            rtol,
-            atol,
-            progress,
-        )
-    return _continuous(
-        plant,
-        controller,
-        reference,
-        order,
-        duration,
-        x0,
-        output_interval or 1e-3,
-        substeps,
-        method,
-        sensors,
-        actuation,
-        state_bound,
-        rtol,
-        atol,
-        progress,
-    )
+            return run_digital(
+                plant, controller, law, reference, duration, x0, period, substeps, sensors,
+                actuation, state_bound, progress, log_substeps,
+            )  # fmt: skip
+        from .python_loop import run_python
+
+        return run_python(
+            plant, controller, reference, order, duration, x0, period, substeps, method,
+            sensors, actuation, state_bound, rtol, atol, progress, log_substeps,
+        )  # fmt: skip
+    from .continuous_loop import check_continuous, run_continuous, run_continuous_python
+
+    check_continuous(controller, sensors, actuation)
+    dt_out = output_interval or 1e-3
+    if law is not None:
+        return run_continuous(
+            plant, controller, law, reference, duration, x0, dt_out, substeps, method,
+            actuation, state_bound, rtol, atol, progress,
+        )  # fmt: skip
+    return run_continuous_python(
+        plant, controller, reference, order, duration, x0, dt_out, substeps, method, actuation,
+        state_bound, rtol, atol, progress,
+    )  # fmt: skip
+
+
+def why_not_compiled(plant, controller, method: str, period) -> str:
+    """Why the compiled loop cannot run this job (a phrase), or "" when it can."""
+    name = type(controller).__name__
+    if not getattr(plant, "compiled", False):
+        return f"the plant ({type(plant).__name__}) has a part written in Python"
+    if not callable(getattr(controller, "compiled", None)):
+        return f"{name} is not a Controller with a law kernel"
+    if controller.compiled() is None:
+        if controller.compiled_law() is not None:
+            return f"{name} overrides the Python methods of its law"
+        return f"{name} is written in Python (it has no law kernel)"
+    if period is not None and method != "rk4":
+        return f"method {method!r} is not the fixed-step RK4"
+    return ""
 
 
 def _check_settings(duration, period, substeps, method, output_interval, state_bound):
@@ -177,320 +176,3 @@ def _check_settings(duration, period, substeps, method, output_interval, state_b
         raise ValueError(f"output_interval must be > 0 s, got {output_interval!r}")
     if not state_bound > 0:
         raise ValueError(f"state_bound must be > 0, got {state_bound!r}")
-
-
-class _Log:
-    """Preallocated sample arrays, filled row by row."""
-
-    def __init__(self, rows: int, n: int, m: int, s: int):
-        z = lambda *shape: np.full(shape, np.nan)
-        self.a = {
-            "t": z(rows),
-            "state": z(rows, m),
-            "q": z(rows, n),
-            "qd": z(rows, n),
-            "q_measured": z(rows, n),
-            "qd_measured": z(rows, n),
-            "q_ref": z(rows, n),
-            "qd_ref": z(rows, n),
-            "qdd_ref": z(rows, n),
-            "torque": z(rows, n),
-            "torque_commanded": z(rows, n),
-            "controller_state": z(rows, s),
-        }
-        self.count = 0
-
-    def write(self, k, t, x, q, qd, meas, ref, u, u_cmd, zc):
-        a = self.a
-        a["t"][k] = t
-        a["state"][k] = x
-        a["q"][k] = q
-        a["qd"][k] = qd
-        a["q_measured"][k] = meas.q
-        a["qd_measured"][k] = meas.qd
-        a["q_ref"][k] = ref.q
-        a["qd_ref"][k] = ref.qd
-        a["qdd_ref"][k] = ref.qdd
-        a["torque"][k] = u
-        a["torque_commanded"][k] = u_cmd
-        a["controller_state"][k] = zc
-        self.count = k + 1
-
-    def result(self, controller, info) -> Result:
-        arrays = {name: v[: self.count] for name, v in self.a.items()}
-        return Result(**arrays, state_names=list(controller.state_names()), info=info)
-
-
-def _diverged(x: np.ndarray, bound: float) -> str | None:
-    if x.size == 0:
-        return None
-    if not np.all(np.isfinite(x)):
-        return "the state became NaN or infinite"
-    big = float(np.max(np.abs(x)))
-    if big > bound:
-        return f"|state| reached {big:.3g}, beyond state_bound = {bound:g}"
-    return None
-
-
-class _NotFinite(ArithmeticError):
-    """A scipy right-hand side returned NaN/Inf (scipy's step control would retry forever)."""
-
-    def __init__(self, t: float):
-        super().__init__(t)
-        self.t = t
-
-
-def _finite(rate):
-    """``rate`` for solve_ivp, raising :class:`_NotFinite` where it is NaN or infinite."""
-
-    def checked(t, y):
-        dy = rate(t, y)
-        if not np.all(np.isfinite(dy)):
-            raise _NotFinite(t)
-        return dy
-
-    return checked
-
-
-def _digital(
-    plant,
-    controller,
-    reference,
-    order,
-    duration,
-    x0,
-    T,
-    substeps,
-    method,
-    sensors,
-    actuation,
-    bound,
-    rtol,
-    atol,
-    progress,
-) -> Result:
-    N = int(round(duration / T))
-    if abs(N * T - duration) > 1e-9 * duration:
-        raise ValueError(f"duration {duration} s is not a whole number of periods T = {T} s")
-    n = plant.n
-    sens = sensors.start(n)
-    x = x0.copy()
-    q, qd = plant.joint_state(x)
-    p, v = sens.read(q, qd, T)
-    ref = reference(0.0, order) if order else reference(0.0)
-    meas = Measurement(q=p, qd=v)
-    z = np.asarray(controller.initial_state(0.0, meas, ref), dtype=float)
-    log = _Log(N + 1, n, x.size, z.size)
-    info = digital_run_info(
-        period=T,
-        substeps=substeps,
-        method=method,
-        duration=duration,
-        controller=controller,
-        actuation=actuation,
-        sensors=sensors,
-        loop="python",
-    )
-    pending: deque = deque()
-    u_prev = np.zeros(n)
-    needs_qdd = getattr(controller, "needs_acceleration", False)
-    for k in range(N + 1):
-        t = k * T
-        if k > 0:
-            q, qd = plant.joint_state(x)
-            p, v = sens.read(q, qd, T)
-            ref = reference(t, order) if order else reference(t)
-            meas = Measurement(q=p, qd=v)
-        u_cmd = np.asarray(controller.torque(t, meas, ref, z), dtype=float)
-        if actuation.delay:
-            pending.append(u_cmd)
-            u_use = pending.popleft() if len(pending) > actuation.delay else np.zeros(n)
-        else:
-            u_use = u_cmd
-        u = actuation.apply(u_use, u_prev, T)
-        log.write(k, t, x, q, qd, meas, ref, u, u_cmd, z)
-        if not np.all(np.isfinite(u)):
-            info["status"] = f"stopped at t = {t:.6g} s: the controller's torque is not finite"
-            raise SimulationError(
-                f"simulation stopped at t = {t:.6g} s (sample {k}): the "
-                f"controller returned a torque that is NaN or infinite: {u_cmd}",
-                log.result(controller, info),
-            )
-        if progress is not None:
-            progress(k, N)
-        if k == N:
-            break
-        if needs_qdd:  # an ideal accelerometer: q̈ of the plant under the torque u just applied
-            _, qdd = plant.joint_state(plant.derivative(t, x, u))
-            meas = Measurement(q=meas.q, qd=meas.qd, qdd=qdd)
-        z = np.asarray(controller.discrete_update(t, meas, ref, z, T), dtype=float)
-        if method == "rk4":
-            x_new = plant.advance(t, x, u, T, substeps)
-        else:
-            try:
-                sol = solve_ivp(
-                    _finite(lambda s, y, u=u: plant.derivative(s, y, u)),
-                    (t, t + T),
-                    x,
-                    method=method,
-                    rtol=rtol,
-                    atol=atol,
-                )
-                failed = None if sol.success else f"the {method} solver failed: {sol.message}"
-            except _NotFinite as exc:
-                failed = f"the state derivative became NaN or infinite at t = {exc.t:.6g} s"
-            if failed:  # sol.y[:, -1] would be a state short of t + T
-                info["status"] = f"stopped at t = {t:.6g} s: {failed}"
-                raise SimulationError(
-                    f"simulation stopped at t = {t:.6g} s (sample {k}): {failed}; "
-                    f"the result holds the {k + 1} samples before it",
-                    log.result(controller, info),
-                )
-            x_new = sol.y[:, -1]
-        why = _diverged(x_new, bound) or _diverged(z, bound)
-        if why:
-            info["status"] = f"stopped at t = {t + T:.6g} s: {why}"
-            raise SimulationError(
-                f"simulation stopped at t = {t + T:.6g} s (after sample {k}): {why}; "
-                f"the result holds the {k + 1} samples before it",
-                log.result(controller, info),
-            )
-        x = x_new
-        u_prev = u
-    return log.result(controller, info)
-
-
-def _continuous(
-    plant,
-    controller,
-    reference,
-    order,
-    duration,
-    x0,
-    dt_out,
-    substeps,
-    method,
-    sensors,
-    actuation,
-    bound,
-    rtol,
-    atol,
-    progress,
-) -> Result:
-    if sensors != Sensors():
-        raise ValueError(
-            "continuous mode measures q and q̇ exactly; sensor models need a "
-            "digital controller (give period=T)"
-        )
-    if actuation.delay or actuation.rate_limit is not None:
-        raise ValueError("delay and rate limits need a digital controller (give period=T)")
-    if not getattr(controller, "continuous", True):
-        raise ValueError(f"{type(controller).__name__} is discrete by nature; give period=T")
-    N = int(round(duration / dt_out))
-    if abs(N * dt_out - duration) > 1e-9 * duration:
-        raise ValueError(
-            f"duration {duration} s is not a whole number of output intervals {dt_out} s"
-        )
-    n = plant.n
-    m = x0.size
-    ref0 = reference(0.0, order) if order else reference(0.0)
-    q, qd = plant.joint_state(x0)
-    z0 = np.asarray(controller.initial_state(0.0, Measurement(q=q, qd=qd), ref0), dtype=float)
-    s = z0.size
-
-    def law(t, X):
-        x, z = X[:m], X[m:]
-        q, qd = plant.joint_state(x)
-        ref = reference(t, order) if order else reference(t)
-        meas = Measurement(q=q, qd=qd)
-        u_cmd = np.asarray(controller.torque(t, meas, ref, z), dtype=float)
-        u = actuation.apply(u_cmd, u_cmd, None)
-        return meas, ref, u, u_cmd, z
-
-    needs_qdd = getattr(controller, "needs_acceleration", False)
-
-    def f(t, X):
-        meas, ref, u, _, z = law(t, X)
-        dx = plant.derivative(t, X[:m], u)
-        if not s:
-            return dx
-        if needs_qdd:  # the state law reads q̈: the plant's, under the torque u
-            _, qdd = plant.joint_state(dx)
-            meas = Measurement(q=meas.q, qd=meas.qd, qdd=qdd)
-        return np.concatenate([dx, controller.state_rate(t, meas, ref, z)])
-
-    log = _Log(N + 1, n, m, s)
-    info = dict(
-        mode="continuous",
-        output_interval=dt_out,
-        substeps=substeps,
-        method=method,
-        duration=duration,
-        controller=type(controller).__name__,
-        torque_limit=actuation.torque_limit,
-        status="completed",
-    )
-    X = np.concatenate([x0, z0])
-    times = dt_out * np.arange(N + 1)
-    if method != "rk4":
-
-        def escape(t, X):
-            return bound - np.max(np.abs(X)) if np.all(np.isfinite(X)) else -1.0
-
-        escape.terminal = True
-        failed = None
-        try:
-            sol = solve_ivp(
-                _finite(f), (0.0, duration), X, method=method, t_eval=times, rtol=rtol,
-                atol=atol, events=escape,
-            )  # fmt: skip
-            states = sol.y.T
-            t_stop = sol.t_events[0][0] if sol.t_events[0].size else sol.t[-1]
-            if sol.status == -1:
-                failed = f"the {method} solver failed: {sol.message}"
-        except _NotFinite as exc:
-            # solve_ivp returns nothing then: integrate again up to the last sample before it
-            failed = f"the state derivative became NaN or infinite at t = {exc.t:.6g} s"
-            t_stop, keep = exc.t, times[times < exc.t]
-            states = X[None, :]
-            if keep.size > 1:
-                try:
-                    states = solve_ivp(
-                        _finite(f), (0.0, keep[-1]), X, method=method, t_eval=keep, rtol=rtol,
-                        atol=atol,
-                    ).y.T  # fmt: skip
-                except _NotFinite:
-                    pass
-    else:
-        states = None
-    for k in range(N + 1):
-        if method == "rk4":
-            if k > 0:
-                X = rk4_python(lambda t, Y, _u: f(t, Y), times[k - 1], X, None, dt_out, substeps)
-        else:
-            if k >= states.shape[0]:
-                why = failed or f"|state| reached state_bound = {bound:g} (or became NaN)"
-                info["status"] = f"stopped at t = {t_stop:.6g} s: " + (
-                    failed or "the state left state_bound"
-                )
-                raise SimulationError(
-                    f"simulation stopped at t = {t_stop:.6g} s: {why}; "
-                    f"the result holds the {k} samples before it",
-                    log.result(controller, info),
-                )
-            X = states[k]
-        why = _diverged(X, bound)
-        if why:
-            info["status"] = f"stopped at t = {times[k]:.6g} s: {why}"
-            raise SimulationError(
-                f"simulation stopped at t = {times[k]:.6g} s (sample {k}): {why}; "
-                f"the result holds the {k} samples before it",
-                log.result(controller, info),
-            )
-        meas, ref, u, u_cmd, z = law(times[k], X)
-        x = X[:m]
-        q, qd = plant.joint_state(x)
-        log.write(k, times[k], x, q, qd, meas, ref, u, u_cmd, z)
-        if progress is not None:
-            progress(k, N)
-    return log.result(controller, info)

@@ -45,7 +45,6 @@ def test_digital_slotine_li_with_projection_stays_in_the_box():
 
     par = LinearParametrisation.link_masses(two_link_planar("ex6.2-1-estimate"))
     c = ModifiedSlotineLi.create(par, 2.5, 10, 20, projection=BOX)
-    assert c.compiled_law() is None
     ref = Sinusoid.create([0.0, 0.0], 1.0, 2 * math.pi)
     res = simulate(RigidArm(two_link_planar("ex6.2-1")), c, ref, 4.0, q0=[0, 0], qd0=[0, 0],
                    period=2e-3, substeps=2)  # fmt: skip

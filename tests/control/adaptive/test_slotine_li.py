@@ -2,7 +2,7 @@
 
 Proven: V = ½rᵀMr + ½θ̃ᵀΓ⁻¹θ̃ non-increasing along the continuous closed loop (fine RK4),
 e → 0, θ̂ → θ* under the PE reference q_d = sin t (notes §4 item 12) and not under a
-non-exciting set-point; the compiled_law contract; the digital update is forward Euler.
+non-exciting set-point; the law contract; the digital update is forward Euler.
 """
 
 import math
@@ -13,8 +13,7 @@ from adaptive_setup import MASSES, SINE, THETA_TRUE, TRUE
 from scipy.integrate import cumulative_simpson
 
 from armcontrol.control.adaptive.parametrisation import LinearParametrisation
-from armcontrol.control.adaptive.robust_term import SwitchingTerm
-from armcontrol.control.adaptive.slotine_li import ModifiedSlotineLi, SlotineLi, lyapunov_history
+from armcontrol.control.adaptive.slotine_li import SlotineLi, lyapunov_history
 from armcontrol.control.base import Measurement
 from armcontrol.model import arms, inertia
 from armcontrol.sim import RigidArm, simulate
@@ -84,27 +83,20 @@ def test_puma_unknown_payload_converges():
     assert res.controller_state[-1, 0] == pytest.approx(2.0, abs=5e-3)
 
 
-def test_compiled_law_contract():
+def test_law_contract():
+    """The law is one kernel; a subclass that overrides a Python method of the law runs that
+    method instead (no compiled law)."""
+    from armcontrol.control.adaptive.slotine_li import slotine_li_law
+
     c = ex631()
-    kind, data = c.compiled_law()
-    assert kind == "slotine_li"
-    assert set(data) == {"lam", "kv", "gamma", "basis", "offset", "chain", "param_map"}
-    assert data["basis"] is MASSES.basis and data["chain"] is MASSES.model.kin.chain
-    assert np.array_equal(data["lam"], 2.5 * np.eye(2))
+    law = c.compiled()
+    assert law.kernel is slotine_li_law and law.update == "rate" and law.state_size == 2
 
     class Changed(SlotineLi):
         def torque(self, t, measurement, reference, state):
             return super().torque(t, measurement, reference, state)
 
-    assert Changed(c.parametrisation, c.lam, c.kv, c.gamma, c.theta0).compiled_law() is None
-
-    class OtherSignals(SlotineLi):  # a changed sliding variable changes the law as well
-        def signals(self, measurement, reference):
-            return super().signals(measurement, reference)
-
-    assert OtherSignals(c.parametrisation, c.lam, c.kv, c.gamma, c.theta0).compiled_law() is None
-    robust = ModifiedSlotineLi.create(MASSES, 2.5, 10, 20, robust_term=SwitchingTerm.create(3, 2))
-    assert robust.compiled_law() is None
+    assert Changed(c.parametrisation, c.lam, c.kv, c.gamma, c.theta0).compiled() is None
 
 
 def test_defaults_and_errors():

@@ -25,6 +25,7 @@ from ...model import Robot, parameter_names, parameters, regressor
 from ...model.link import ModelError
 from ...model.robot import PARAMETERS_PER_LINK
 from ...model.spatial import parameters_from_body, transform_parameters
+from ..law import pack
 
 _P = PARAMETERS_PER_LINK
 
@@ -133,6 +134,12 @@ class LinearParametrisation:
                 f"(residual {residual:.3g})"
             )
         return theta
+
+    def packed(self) -> np.ndarray:
+        """B, φ₀, the model's chain and parameter map, flat, as the law kernels read them
+        (:func:`~.slotine_li.unpack_parametrisation`)."""
+        kin = self.model.kin
+        return pack(self.basis, self.offset, kin.chain, kin.param_map)
 
     def regressor(self, q, qd, v, a) -> tuple[np.ndarray, np.ndarray]:
         """(Y_θ, τ₀) = (Y B, Y φ₀) with Y = Y(q, q̇, v, a) of the model (3.158)."""

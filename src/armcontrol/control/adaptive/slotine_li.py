@@ -17,9 +17,9 @@ reference is persistently exciting (§6.5).
 Corrections of the print: (6.56) τ = Mṙ + V_m r + Yφ → τ = −Mṙ − V_m r + Yφ, and (6.62) prints
 the update for φ̃; the law is φ̂̇ = +ΓYᵀr (表 6.2), i.e. φ̃̇ = −ΓYᵀr (notes §5 #32).
 
-:class:`SlotineLi` is the plain law (a compiled loop may evaluate it itself,
-:meth:`SlotineLi.compiled_law`); :class:`ModifiedSlotineLi` adds the robust modifications of
-§6.7 (K_d sgn(r) / sat(r/φ), switching σ-modification) and a parameter projection.
+:class:`SlotineLi` is the plain law (its kernel :func:`slotine_li_law`);
+:class:`ModifiedSlotineLi` adds the robust modifications of §6.7 (K_d sgn(r) / sat(r/φ),
+switching σ-modification) and a parameter projection.
 """
 
 from __future__ import annotations
@@ -28,8 +28,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...jit import kernel
 from ...model import Robot, inertia
+from ...model import kernels as mk
 from ..base import Controller, Measurement, Reference, as_gain, tracking_error
+from ..law import Law, pack, take_array3, take_matrix, take_vector
 from .parametrisation import LinearParametrisation
 from .projection import BoxProjection, require_diagonal
 from .robust_term import SwitchingTerm
@@ -49,6 +52,98 @@ def check_positive_definite(m: np.ndarray, name: str) -> None:
     """Refuse a gain that is not symmetric positive definite, naming it."""
     if not np.allclose(m, m.T) or np.linalg.eigvalsh(0.5 * (m + m.T)).min() <= 0:
         raise ValueError(f"gain {name} must be symmetric positive definite, got {m.tolist()}")
+
+
+@kernel(inline="always")
+def filtered_signals(lam, measured, reference, r, qdr, qddr):
+    """r = ė + Λe, q̇_r = q̇_d + Λe, q̈_r = q̈_d + Λė (6.53), (6.57), e = q_d − q."""
+    n = r.shape[0]
+    for i in range(n):
+        le = 0.0
+        led = 0.0
+        for j in range(n):
+            le += lam[i, j] * (reference[0, j] - measured.q[j])
+            led += lam[i, j] * (reference[1, j] - measured.qd[j])
+        r[i] = reference[1, i] - measured.qd[i] + le
+        qdr[i] = reference[1, i] + le
+        qddr[i] = reference[2, i] + led
+
+
+@kernel(inline="always")
+def parametrised_regressor(chain, param_map, basis, offset, q, qd, v, a, Y, Yb, tau0):
+    """Y_θ = Y B → Yb and τ₀ = Y φ₀ with Y = Y(q, q̇, v, a) (n × 13n, the model's regressor):
+    Y_θ θ + τ₀ = M(q)a + V_m(q, q̇)v + G(q) + F(q̇) for φ = φ₀ + Bθ."""
+    mk.regressor_link_frames(chain, param_map, q, qd, v, a, Y)
+    n = Y.shape[0]
+    n_phi = basis.shape[0]
+    p = basis.shape[1]
+    for i in range(n):
+        t0 = 0.0
+        for c in range(n_phi):
+            t0 += Y[i, c] * offset[c]
+        tau0[i] = t0
+        for b in range(p):
+            acc = 0.0
+            for c in range(n_phi):
+                acc += Y[i, c] * basis[c, b]
+            Yb[i, b] = acc
+
+
+@kernel(inline="always")
+def unpack_parametrisation(params, o, n, p):
+    """(basis B, offset φ₀, model chain, parameter map, next offset) as
+    :meth:`~.parametrisation.LinearParametrisation.packed` stores them."""
+    basis, o = take_matrix(params, o, 13 * n, p)
+    offset, o = take_vector(params, o, 13 * n)
+    chain, o = take_matrix(params, o, n + 1, mk.CHAIN_WIDTH)
+    param_map, o = take_array3(params, o, n, 10, 10)
+    return basis, offset, chain, param_map, o
+
+
+@kernel
+def slotine_li_law(t, period, measured, reference, state, params, work):
+    """τ = Y_θ θ̂ + τ₀ + K_v r (6.60) and θ̂̇ = Γ Y_θᵀ r (表 6.2), with Y_θ, τ₀ at
+    (q, q̇, q̇_r, q̈_r); params (Λ, K_v, Γ, the parametrisation)."""
+    n = measured.q.shape[0]
+    p = state.shape[0]
+    lam, o = take_matrix(params, 0, n, n)
+    kv, o = take_matrix(params, o, n, n)
+    gamma, o = take_matrix(params, o, p, p)
+    basis, offset, chain, param_map, o = unpack_parametrisation(params, o, n, p)
+    r, w = take_vector(work, 0, n)
+    qdr, w = take_vector(work, w, n)
+    qddr, w = take_vector(work, w, n)
+    tau0, w = take_vector(work, w, n)
+    tau, w = take_vector(work, w, n)
+    rate, w = take_vector(work, w, p)
+    Y, w = take_matrix(work, w, n, 13 * n)
+    Yb, w = take_matrix(work, w, n, p)
+    filtered_signals(lam, measured, reference, r, qdr, qddr)
+    parametrised_regressor(
+        chain, param_map, basis, offset, measured.q, measured.qd, qdr, qddr, Y, Yb, tau0
+    )
+    for i in range(n):
+        s1 = 0.0
+        for b in range(p):
+            s1 += Yb[i, b] * state[b]
+        s2 = 0.0
+        for j in range(n):
+            s2 += kv[i, j] * r[j]
+        tau[i] = s1 + tau0[i] + s2
+    for a in range(p):
+        acc = 0.0
+        for b in range(p):
+            yr = 0.0
+            for i in range(n):
+                yr += Yb[i, b] * r[i]
+            acc += gamma[a, b] * yr
+        rate[a] = acc
+    return tau, rate
+
+
+def slotine_li_work(n: int, p: int) -> int:
+    """Scratch of :func:`slotine_li_law`: r, q̇_r, q̈_r, τ₀, τ (n each), θ̂̇ (p), Y, Y_θ."""
+    return 5 * n + p + n * 13 * n + n * p
 
 
 @dataclass(frozen=True, eq=False)
@@ -108,38 +203,11 @@ class SlotineLi(Controller):
         Y, tau0 = self.parametrisation.regressor(measurement.q, measurement.qd, v, a)
         return Y, tau0, r
 
-    def torque(
-        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
-    ) -> np.ndarray:
-        """τ = Y_θ θ̂ + τ₀ + K_v r (6.60)."""
-        Y, tau0, r = self.regressor(measurement, reference)
-        return Y @ state + tau0 + self.kv @ r
-
-    def state_rate(
-        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
-    ) -> np.ndarray:
-        """θ̂̇ = Γ Y_θᵀ r (表 6.2)."""
-        Y, _, r = self.regressor(measurement, reference)
-        return self.gamma @ (Y.T @ r)
-
-    def compiled_law(self):
-        """("slotine_li", data) for a compiled loop, None for a subclass that changes the law."""
-        law = ("torque", "state_rate", "signals", "regressor", "initial_state", "discrete_update")
-        if any(getattr(type(self), name) is not getattr(SlotineLi, name) for name in law):
-            return None
-        kin = self.parametrisation.model.kin
-        return (
-            "slotine_li",
-            {
-                "lam": self.lam,
-                "kv": self.kv,
-                "gamma": self.gamma,
-                "basis": self.parametrisation.basis,
-                "offset": self.parametrisation.offset,
-                "chain": kin.chain,
-                "param_map": kin.param_map,
-            },
-        )
+    def compiled_law(self) -> Law:
+        """τ = Y_θ θ̂ + τ₀ + K_v r (6.60), θ̂̇ = Γ Y_θᵀ r (表 6.2)."""
+        n, p = self.n, self.parametrisation.size
+        params = pack(self.lam, self.kv, self.gamma, self.parametrisation.packed())
+        return Law(slotine_li_law, params, p, "rate", slotine_li_work(n, p), name="SlotineLi")
 
     # -- analysis -------------------------------------------------------------------------
     def lyapunov(

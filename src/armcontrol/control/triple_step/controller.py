@@ -26,6 +26,13 @@ the (13) text drops −k₀χ from ė₁.
 Gains may be scalars (the paper: k₀ = 5, k₁ = 15, k₂ = 38) or one value per joint (diagonal
 gains commute, so (17) holds joint by joint). The internal state is χ (n entries); a digital
 implementation advances it by forward Euler, χ_{k+1} = χ_k + T e₁,k (base class).
+
+Compiled forms (:meth:`TripleStep.compiled_law`), for a :class:`RigidArmForm` whose extra
+friction is none or a :class:`~armcontrol.model.smooth_friction.SmoothFriction`: the literal
+three parts (:func:`triple_step_parts_law`: M(q) by the composite-rigid-body algorithm, f₂ = −M⁻¹N,
+g₂ = B = M⁻¹, A = 0, then (6), (7), (16) with their matrix solves), or with ``reduced=True``
+the one-pass form (17) (computed torque with PID). On any other :class:`AffineForm` (Python
+functions f₁, g₁, f₂, g₂) the controller runs its Python :meth:`TripleStep.parts`.
 """
 
 from __future__ import annotations
@@ -35,8 +42,13 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ...jit import kernel
+from ...model import kernels as mk
 from ...model import two_velocity
-from ..base import Controller, Measurement, Reference, tracking_error
+from ...model.smooth_friction import SmoothFriction
+from ..base import Controller, Measurement, Reference, python_fallback, tracking_error
+from ..computed_torque_pid import pid_law
+from ..law import Law, pack, take_matrix, take_vector
 from .affine_form import AffineForm, RigidArmForm
 
 #: The paper's gains, table 1.
@@ -67,6 +79,46 @@ def _positive_gain(name: str, value, n: int) -> np.ndarray:
     return a
 
 
+@kernel
+def triple_step_parts_law(t, period, measured, reference, state, params, work):
+    """u = u_s + u_f + u_e (6), (7), (16), (18) on a rigid arm's affine form, and χ̇ = e₁;
+    params (k₀, k₁, k₂ per joint, model, smooth friction rows (c_i, k) or none)."""
+    n = measured.q.shape[0]
+    q = measured.q
+    qd = measured.qd
+    k0, o = take_vector(params, 0, n)
+    k1, o = take_vector(params, o, n)
+    k2, o = take_vector(params, o, n)
+    chain, o = take_matrix(params, o, n + 1, mk.CHAIN_WIDTH)
+    nf = int(params[o])
+    fr, o = take_matrix(params, o + 1, nf, 2)
+    # the affine form of the arm: f₁ = 0, g₁ = I (ẏ = q̇), f₂ = −M⁻¹N, g₂ = M⁻¹, A = 0, B = M⁻¹
+    M = np.empty((n, n))
+    mk.crba(chain, q, M)
+    N = np.zeros(n)
+    mk.rnea_two_velocity(chain, q, qd, qd, np.zeros(n), 1.0, N)
+    mk.friction(chain, qd, N)
+    for i in range(nf):
+        N[i] += fr[i, 0] * np.arctan(fr[i, 1] * qd[i])
+    g2 = np.linalg.inv(M)
+    f2 = -(g2 @ N)
+    B = g2
+    A = np.zeros((n, n))
+    y_rate = qd
+    e1 = reference[0] - q
+    e1d = reference[1] - y_rate
+    u_s = -np.linalg.solve(g2, f2)  # (6)
+    u_f = np.linalg.solve(B, reference[2] - A @ reference[1])  # (7)
+    e3 = -k1 * e1 - k0 * state - e1d  # e₃ = e₂* − e₂, (11)
+    u_e = np.linalg.solve(B, (np.diag(k1) + A) @ e1d + (1.0 + k0) * e1 - k2 * e3)  # (16)
+    tau = work[:n]
+    rate = work[n : 2 * n]
+    for i in range(n):
+        tau[i] = u_s[i] + u_f[i] + u_e[i]
+        rate[i] = e1[i]
+    return tau, rate
+
+
 @dataclass(frozen=True, eq=False)
 class TripleStep(Controller):
     """The triple-step controller of eqs. (6), (7), (16)–(18) for an :class:`AffineForm`.
@@ -79,6 +131,7 @@ class TripleStep(Controller):
     k1: np.ndarray
     k2: np.ndarray
     integral0: np.ndarray
+    reduced: bool = False
 
     @classmethod
     def create(
@@ -88,8 +141,10 @@ class TripleStep(Controller):
         k1=PAPER_GAINS["k1"],
         k2=PAPER_GAINS["k2"],
         integral0=None,
+        reduced: bool = False,
     ) -> TripleStep:
-        """The controller with gains k₀, k₁, k₂ > 0 (defaults: the paper's table 1)."""
+        """The controller with gains k₀, k₁, k₂ > 0 (defaults: the paper's table 1);
+        ``reduced`` evaluates the rigid arm's one-pass form (17) instead of the three parts."""
         n = form.n
         z0 = np.zeros(n) if integral0 is None else np.asarray(integral0, dtype=float)
         if z0.shape != (n,) or not np.all(np.isfinite(z0)):
@@ -100,6 +155,7 @@ class TripleStep(Controller):
             k1=_positive_gain("k1", k1, n),
             k2=_positive_gain("k2", k2, n),
             integral0=z0,
+            reduced=bool(reduced),
         )
 
     @property
@@ -151,10 +207,15 @@ class TripleStep(Controller):
         )
         return TripleStepParts(u_s, u_f, u_e)
 
+    @python_fallback
     def torque(
         self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
     ) -> np.ndarray:
-        """u = u_s + u_f + u_e (18)."""
+        """u = u_s + u_f + u_e (18): the compiled law where there is one, else :meth:`parts`."""
+        if self.built_law() is not None:
+            return super().torque(t, measurement, reference, state)
+        if self.reduced:
+            return self.reduced_torque(t, measurement, reference, state)
         return self.parts(t, measurement, reference, state).total
 
     def reduced_torque(
@@ -172,36 +233,36 @@ class TripleStep(Controller):
             u = u + np.asarray(form.extra_friction(qd), dtype=float)
         return u
 
+    @python_fallback
     def state_rate(
         self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
     ) -> np.ndarray:
         """χ̇ = e₁."""
+        if self.built_law() is not None:
+            return super().state_rate(t, measurement, reference, state)
         return reference.q - measurement.q
 
-    def compiled_law(self):
-        """For a :class:`RigidArmForm` (with no friction beyond the Robot's, or a
-        :class:`~armcontrol.model.smooth_friction.SmoothFriction`), the reduced form (17) as
-        ("computed_torque_pid", …) for a compiled loop: the same torque as the three parts to
-        rounding (tests). None otherwise, or for a subclass that changes any part of the law."""
-        from ...model.smooth_friction import SmoothFriction
-
+    def compiled_law(self) -> Law | None:
+        """For a :class:`RigidArmForm` with no friction beyond the Robot's, or a
+        :class:`~armcontrol.model.smooth_friction.SmoothFriction`: the literal three parts
+        (:func:`triple_step_parts_law`), or the reduced form (17) with ``reduced``. None on any
+        other form (the Python :meth:`parts` run)."""
         form = self.form
-        parts = ("torque", "parts", "state_rate", "initial_state", "discrete_update")
-        if any(getattr(type(self), name) is not getattr(TripleStep, name) for name in parts):
-            return None
         if type(form) is not RigidArmForm:
             return None
         friction = form.extra_friction
         if friction is not None and not isinstance(friction, SmoothFriction):
             return None
-        data = {
-            "kp": np.diag(self.kp),
-            "kv": np.diag(self.kd),
-            "ki": np.diag(self.ki),
-            "chain": form.model.kin.chain,
-            "friction": None if friction is None else friction.table(),
-        }
-        return ("computed_torque_pid", data)
+        table = None if friction is None else friction.table()
+        if self.reduced:
+            return pid_law(
+                form.model, np.diag(self.kp), np.diag(self.kd), np.diag(self.ki), table,
+                name="TripleStep (reduced form (17))",
+            )  # fmt: skip
+        fr = np.zeros((0, 2)) if table is None else table
+        params = pack(self.k0, self.k1, self.k2, form.model.kin.chain, fr.shape[0], fr)
+        n = self.n
+        return Law(triple_step_parts_law, params, n, "rate", 2 * n, name="TripleStep")
 
     def lyapunov(self, measurement: Measurement, reference: Reference, state: np.ndarray) -> float:
         """V₂ = ½k₀χ² + ½e₁² + ½e₃² summed over joints (after (20)); V̇₂ = −k₁e₁² − k₂e₃² ≤ 0

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ...model import Robot
-from ..plant import RigidArm
+from ..plants import RigidArm
 from ..result import Result
 from ..simulate import simulate
 from .controllers import computed_torque_pd
@@ -59,7 +59,7 @@ class Job:
     payload_com : (3,) sequence
         Where the scenarios' payload sits, in the tool frame [m].
     disturbance : callable, optional
-        τ_d(t) of the plant (see :class:`~armcontrol.sim.plant.RigidArm`).
+        τ_d(t) of the plant (see :class:`~armcontrol.sim.plants.RigidArm`).
     robot_options : mapping
         Keywords of the named arm's constructor.
     """

@@ -1,0 +1,196 @@
+"""Compiled kernels: numba with an on-disk cache that can never be stale.
+
+Every kernel of the package is decorated with :func:`kernel` (``numba.njit`` with
+``cache=True``, ``nogil=True`` by default). numba keys a cached kernel on the content of its
+own file only, so a caller in ``control/`` whose callee in ``model/kernels.py`` was edited would
+load the old machine code. :class:`DependencyCacheLocator` replaces numba's key by a digest of
+the kernel's file *and of every armcontrol module it imports, transitively* (read from the
+import statements), so editing any file a kernel can reach invalidates it
+(``tests/test_jit.py`` edits a callee in a copy of the package and sees the new result).
+
+The caches live in ``$ARMCONTROL_CACHE_DIR/numba`` if that is set, else
+``$XDG_CACHE_HOME/armcontrol/numba`` (``~/.cache/armcontrol/numba``): a pip-installed package
+in a read-only site-packages can write there. The locator also serves a user's file that
+imports armcontrol, so a user's kernel that calls the package's kernels is recompiled when the
+package changes.
+"""
+
+from __future__ import annotations
+
+import ast
+import hashlib
+import os
+from functools import cache
+from pathlib import Path
+
+from numba import njit
+from numba.core import caching
+
+PACKAGE_DIR = Path(__file__).resolve().parent
+_DEFAULTS = dict(cache=True, nogil=True)
+
+
+def cache_root() -> Path:
+    """``$ARMCONTROL_CACHE_DIR``, else ``$XDG_CACHE_HOME/armcontrol``, else ~/.cache/armcontrol."""
+    env = os.environ.get("ARMCONTROL_CACHE_DIR")
+    if env:
+        return Path(env)
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    return (Path(xdg) if xdg else Path.home() / ".cache") / "armcontrol"
+
+
+def kernel(fn=None, *, signature=None, **options):
+    """``numba.njit`` with the package's defaults (``cache=True``, ``nogil=True``).
+
+    Use as ``@kernel`` or ``@kernel(inline="always", fastmath=...)``; ``signature`` compiles
+    eagerly for that one signature (a loop that takes kernels as first-class functions).
+    """
+    opts = {**_DEFAULTS, **options}
+    args = () if signature is None else (signature,)
+    if fn is None:
+        return lambda f: njit(*args, **opts)(f)
+    return njit(*args, **opts)(fn)
+
+
+# --- the dependency closure -------------------------------------------------------------------
+def _module_name(path: Path) -> str | None:
+    """The dotted name of a file inside the package (None outside it)."""
+    try:
+        rel = path.resolve().relative_to(PACKAGE_DIR)
+    except ValueError:
+        return None
+    parts = list(rel.with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+    return ".".join(["armcontrol", *parts])
+
+
+def _module_file(name: str) -> Path | None:
+    """The file of an armcontrol module name (None if it is not one)."""
+    parts = name.split(".")
+    if parts[0] != "armcontrol":
+        return None
+    base = PACKAGE_DIR.joinpath(*parts[1:])
+    for candidate in (base.with_suffix(".py"), base / "__init__.py"):
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+@cache
+def _imports(path: Path, mtime: float, size: int) -> tuple[str, ...]:
+    """The armcontrol modules whose names the import statements of ``path`` bind.
+
+    ``from X import Y`` binds module X.Y if there is one, else a name defined (or re-exported)
+    by X; ``import X`` binds X. Relative imports are resolved against the file's package.
+    Parent packages run on import but bind nothing a kernel can call, so they are not listed.
+    """
+    try:
+        tree = ast.parse(path.read_bytes())
+    except (OSError, SyntaxError, ValueError):
+        return ()
+    own = _module_name(path)
+    package = None
+    if own is not None:
+        package = own if path.name == "__init__.py" else own.rpartition(".")[0]
+    found: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                if package is None:
+                    continue
+                parts = package.split(".")
+                base = ".".join(parts[: len(parts) - node.level + 1])
+                mod = f"{base}.{node.module}" if node.module else base
+            else:
+                mod = node.module or ""
+            for a in node.names:
+                sub = f"{mod}.{a.name}"
+                found.add(sub if _module_file(sub) is not None else mod)
+    return tuple(sorted(m for m in found if m.split(".")[0] == "armcontrol"))
+
+
+def _stat_key(path: Path):
+    st = path.stat()
+    return path, st.st_mtime, st.st_size
+
+
+@cache
+def _digest(path: Path, mtime: float, size: int) -> bytes:
+    return hashlib.sha256(path.read_bytes()).digest()
+
+
+def dependency_files(path) -> list[Path]:
+    """``path`` and every armcontrol file it imports, transitively (sorted)."""
+    start = Path(path).resolve()
+    seen: set[Path] = set()
+    todo = [start]
+    while todo:
+        p = todo.pop()
+        if p in seen or not p.is_file():
+            continue
+        seen.add(p)
+        for name in _imports(*_stat_key(p)):
+            f = _module_file(name)
+            if f is not None and f not in seen:
+                todo.append(f.resolve())
+    return sorted(seen)
+
+
+def dependency_stamp(path) -> str:
+    """The digest of ``path`` and of every armcontrol file it reaches by imports."""
+    h = hashlib.sha256()
+    for f in dependency_files(path):
+        h.update(str(f).encode())
+        h.update(_digest(*_stat_key(f)))
+    return h.hexdigest()
+
+
+def _uses_armcontrol(path: Path) -> bool:
+    if _module_name(path) is not None:
+        return True
+    return any(m.startswith("armcontrol") for m in _imports(*_stat_key(path)))
+
+
+class DependencyCacheLocator(caching._CacheLocator):
+    """numba cache locator: cache under :func:`cache_root`/numba, stamp = the digest of the
+    kernel's file and every armcontrol module it imports (:func:`dependency_stamp`)."""
+
+    def __init__(self, py_func, py_file):
+        self._py_file = str(Path(py_file).resolve())
+        self._lineno = py_func.__code__.co_firstlineno
+        self._cache_path = str(
+            cache_root() / "numba" / self.get_suitable_cache_subpath(self._py_file)
+        )
+
+    def get_cache_path(self):
+        return self._cache_path
+
+    def get_source_stamp(self):
+        return dependency_stamp(self._py_file)
+
+    def get_disambiguator(self):
+        return str(self._lineno)
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        path = Path(py_file)
+        if not path.is_file() or not _uses_armcontrol(path):
+            return None
+        self = cls(py_func, py_file)
+        try:
+            self.ensure_cache_path()
+        except OSError:
+            return None
+        return self
+
+
+def _install() -> None:
+    classes = caching.CacheImpl._locator_classes
+    if DependencyCacheLocator not in classes:
+        classes.insert(0, DependencyCacheLocator)
+
+
+_install()

@@ -1,0 +1,26 @@
+"""Plants: what a controller drives (the Plant protocol and its implementations).
+
+* :class:`RigidArm` — M q̈ + V_m q̇ + G + F + τ_d = u (torques).
+* :class:`MotorDrivenArm` — the arm with DC motors, inductance neglected (§3.6.1; voltages).
+* :class:`ElectricallyDrivenArm` — with inductance, x = [q, q̇, I] (§3.6.2, the RLED arm).
+* :class:`ElasticJointArm` — flexible joints, x = [q, q_M, q̇, q̇_M] (§3.6.3, the RLFJ arm).
+"""
+
+from .base import Plant, PlantKernels, PythonPlant, as_plant, rk4_advance, rk4_python
+from .elastic_joint_arm import ElasticJointArm
+from .electrically_driven_arm import ElectricallyDrivenArm
+from .motor_driven_arm import MotorDrivenArm
+from .rigid_arm import RigidArm
+
+__all__ = [
+    "ElasticJointArm",
+    "ElectricallyDrivenArm",
+    "MotorDrivenArm",
+    "Plant",
+    "PlantKernels",
+    "PythonPlant",
+    "RigidArm",
+    "as_plant",
+    "rk4_advance",
+    "rk4_python",
+]
