@@ -45,7 +45,8 @@ def builtin_controllers() -> set[type]:
 def test_every_builtin_controller_has_an_example_or_a_reason():
     covered = {type(example.build()) for example in EXAMPLES}
     missing = builtin_controllers() - covered - set(NOT_COMPILED)
-    assert not missing, f"controllers with no example in tests/catalogue: {sorted(map(str, missing))}"
+    names = sorted(f"{c.__module__}.{c.__name__}" for c in missing)
+    assert not missing, f"controllers with no example in tests/catalogue: {names}"
 
 
 def assert_same(a, b, tol=1e-12):
