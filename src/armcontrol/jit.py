@@ -194,3 +194,49 @@ def _install() -> None:
 
 
 _install()
+
+
+class compile_notice:
+    """A context manager that says on stderr what is being compiled when it takes long.
+
+    If the block is still running after ``after`` seconds (a first run: numba compiles and
+    caches; later runs load the cache in milliseconds), one line is written, and when the block
+    ends a second line says how long it took. Nothing is printed when the cache is warm.
+    """
+
+    def __init__(self, what: str, after: float = 0.5):
+        self.what = what
+        self.after = after
+        self._printed = False
+
+    def _say(self):
+        import sys
+        import time
+
+        self._printed = True
+        self._t_said = time.perf_counter()
+        print(
+            f"armcontrol: compiling {self.what} (first use; cached for later runs)…",
+            file=sys.stderr,
+            flush=True,
+        )
+
+    def __enter__(self):
+        import threading
+        import time
+
+        self._t0 = time.perf_counter()
+        self._timer = threading.Timer(self.after, self._say)
+        self._timer.daemon = True
+        self._timer.start()
+        return self
+
+    def __exit__(self, *exc):
+        import sys
+        import time
+
+        self._timer.cancel()
+        if self._printed:
+            dt = time.perf_counter() - self._t0
+            print(f"armcontrol: compiled {self.what} in {dt:.1f} s", file=sys.stderr, flush=True)
+        return False

@@ -5,12 +5,17 @@ oscillation; position-only: larger initial transient, otherwise comparable). The
 what a correct implementation gives (the z = −1 pole, the filter-pole mapping, own numbers).
 """
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
+from armcontrol.control import PD
+from armcontrol.examples import chapter4_setup as setup
 from armcontrol.examples import get
-from armcontrol.examples.ex_4_5_1 import error_poles, filter_alpha
-from armcontrol.examples.filtered_reference import FilteredReferenceVelocity
+from armcontrol.examples.ex_4_5_1 import error_poles, filter_alpha, intersample_error
+from armcontrol.model.arms import get as get_arm
+from armcontrol.sim import RigidArm, Sensors, simulate
 from armcontrol.trajectory import Sinusoid
 
 pytestmark = pytest.mark.book
@@ -74,15 +79,28 @@ def test_filter_pole_mapping():
         filter_alpha(1.0)
 
 
-def test_filtered_reference_is_the_sensor_filter_of_q_d():
-    """The second filter (on e) via D[q_d]: a ramp q_d = t gives d_k = 1 − ν^k (d_0 = 0)."""
-    ramp = Sinusoid.create([0.0], 1e3, 2e6)  # ≈ q_d = 2π·1e3/2e6 · t over 1 s: a ramp
+def test_the_error_filter_hands_the_law_the_filtered_reference_velocity():
+    """The second filter (on e) via D[q_d]: a ramp q_d = t gives d_k = 1 − ν^k (d_0 = 0); with
+    the arm at rest at 0, a PD law with K_p = 0, K_v = 1 returns ė_k = D[q_d]_k − v_k = d_k."""
+    ramp = Sinusoid.create([0.0, 0.0], 1e3, 2e6)  # ≈ q_d = 2π·1e3/2e6 · t over 1 s: a ramp
     slope = ramp(0.0).qd[0]
-    ref = FilteredReferenceVelocity(ramp, 0.01, 1 / 9)
-    d = np.array([ref(0.01 * k).qd[0] for k in range(6)])
-    np.testing.assert_allclose(d, slope * (1 - 0.1 ** np.arange(6)), rtol=1e-6)
-    with pytest.raises(ValueError, match="multiples"):
-        ref(0.005)
+    arm = replace(get_arm("two_link"), gravity=np.zeros(3))
+    sensors = Sensors(velocity="difference", filter_alpha=1 / 9, error_filter=True)
+    res = simulate(RigidArm(arm), PD.create(2, 0.0, 1.0), ramp, 0.05,
+                   period=0.01, q0=[0.0, 0.0], sensors=sensors)  # fmt: skip
+    d = res.torque_commanded[:6, 0] + res.qd_measured[:6, 0]
+    np.testing.assert_allclose(d, slope * (1 - 0.1 ** np.arange(6)), rtol=1e-5)
+    np.testing.assert_allclose(res.qd_ref[:, 0], slope)  # the result logs the true reference
+
+
+def test_intersample_error_is_logged_at_every_rk_step(outcome):
+    """The T = 0.1 s run keeps the state at every 5 ms step; its sample instants are the
+    logged samples."""
+    slow = outcome.results["T = 0.1 s"]
+    t, e = intersample_error(slow, setup.reference())
+    assert t.size == 20 * (len(slow) - 1)
+    np.testing.assert_allclose(t[::20], slow.t[:-1], atol=1e-12)
+    np.testing.assert_allclose(e[::20], slow.error[:-1], atol=1e-12)
 
 
 def test_own_numbers_torque_swing_and_4_115(outcome):

@@ -26,7 +26,8 @@ so the integral is pulled back by the part of the command the actuator could not
 Without saturation u_k = v_k and the law is the plain digital PID, bit for bit (tested); the
 test suite also checks this closed form against the literal polynomial recursion.
 
-The state ε is advanced in :meth:`discrete_update` (``continuous = False``): a digital law.
+The law is one kernel, :func:`anti_windup_pid_law`, with ``update="next"``: it returns u_k and
+ε_{k+1} (``continuous = False``: a digital law, it has no continuous-time form).
 """
 
 from __future__ import annotations
@@ -35,7 +36,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .base import Controller, Measurement, Reference, tracking_error
+from ..jit import kernel
+from .base import Controller
+from .law import Law, pack, take_vector
 
 
 def _per_joint(value, n: int, name: str) -> np.ndarray:
@@ -48,6 +51,43 @@ def _per_joint(value, n: int, name: str) -> np.ndarray:
         raise ValueError(f"{name} must be finite, got {a.tolist()}")
     a.setflags(write=False)
     return a
+
+
+@kernel
+def anti_windup_pid_law(t, period, measured, reference, state, params, work):
+    """u_k = sat(v_k), v_k = K_v ė_k + K_p e_k + K_i ε_k, and the next integral
+    ε_{k+1} = ε_k + T e_k + (1 − a₀)(u_k − v_k)/K_i (corrected (4.113), A₀ = 1 − a₀ z⁻¹; the
+    pull-back only where K_i ≠ 0 and with anti-windup on).
+
+    params (K_p, K_v, K_i, τ_max, each (n,), a₀, anti-windup 1/0); ``update="next"``: T is
+    ``period``. sat(v) = min(max(v, −τ_max), τ_max) (Ex. 4.4-4).
+    """
+    n = measured.q.shape[0]
+    kp, o = take_vector(params, 0, n)
+    kv, o = take_vector(params, o, n)
+    ki, o = take_vector(params, o, n)
+    lim, o = take_vector(params, o, n)
+    a0 = params[o]
+    on = params[o + 1] != 0.0
+    u = work[:n]
+    nxt = work[n : 2 * n]
+    for i in range(n):
+        e = reference[0, i] - measured.q[i]
+        ed = reference[1, i] - measured.qd[i]
+        v = kv[i] * ed + kp[i] * e + ki[i] * state[i]
+        sat = v  # NaN stays NaN
+        if v > lim[i]:
+            sat = lim[i]
+        elif v < -lim[i]:
+            sat = -lim[i]
+        u[i] = sat
+        nxt[i] = state[i] + period * e
+        if on:
+            back = 0.0
+            if ki[i] != 0.0:
+                back = (1.0 - a0) * (sat - v) / ki[i]  # exactly 0.0 where nothing saturates
+            nxt[i] = nxt[i] + back
+    return u, nxt
 
 
 @dataclass(frozen=True, eq=False)
@@ -110,36 +150,10 @@ class AntiWindupPID(Controller):
     def state_names(self) -> list[str]:
         return [f"integral_e{i + 1}" for i in range(self.n)]
 
-    def unsaturated(self, measurement: Measurement, reference: Reference, state) -> np.ndarray:
-        """v_k = K_v ė_k + K_p e_k + K_i ε_k (the PID output before the actuator)."""
-        e, ed = tracking_error(measurement, reference)
-        return self.kv * ed + self.kp * e + self.ki * state
-
-    def saturate(self, v: np.ndarray) -> np.ndarray:
-        """u = min(max(v, −τ_max), τ_max) (Ex. 4.4-4)."""
-        return np.clip(v, -self.torque_limit, self.torque_limit)
-
-    def torque(
-        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
-    ) -> np.ndarray:
-        return self.saturate(self.unsaturated(measurement, reference, state))
-
-    def discrete_update(
-        self,
-        t: float,
-        measurement: Measurement,
-        reference: Reference,
-        state: np.ndarray,
-        period: float,
-    ) -> np.ndarray:
-        """ε_{k+1} = ε_k + T e_k + (1 − a₀)(u_k − v_k)/K_i (corrected (4.113), A₀ = 1 − a₀z⁻¹)."""
-        e = reference.q - measurement.q
-        nxt = state + period * e
-        if not self.anti_windup:
-            return nxt
-        v = self.unsaturated(measurement, reference, state)
-        excess = self.saturate(v) - v  # exactly 0.0 where nothing saturates
-        active = self.ki != 0.0
-        back = np.zeros(self.n)
-        back[active] = (1.0 - self.observer_pole) * excess[active] / self.ki[active]
-        return nxt + back
+    def compiled_law(self) -> Law:
+        """:func:`anti_windup_pid_law` (``update="next"``: the kernel returns ε_{k+1})."""
+        params = pack(
+            self.kp, self.kv, self.ki, self.torque_limit, self.observer_pole,
+            1.0 if self.anti_windup else 0.0,
+        )  # fmt: skip
+        return Law(anti_windup_pid_law, params, self.n, "next", 2 * self.n, name="AntiWindupPID")

@@ -20,7 +20,8 @@ they are PD/PID with gains N² k. Closed loops (corrected (4.95)–(4.96), (4.10
     PD   Δ_c = J s² + (B + k_v) s + k_p;  set-point gravity error |e_θ| ≤ r g_b / k_p (4.97)
     PID  Δ_c = J s³ + (B + k_v) s² + k_p s + k_i;  stable iff 0 < k_i < (B + k_v) k_p / J (4.102)
 
-so PD leaves a gravity offset that shrinks as k_p grows and PID removes it.
+so PD leaves a gravity offset that shrinks as k_p grows and PID removes it. Both are one kernel,
+:func:`classical_joint_law` (the PID's integral ε = ∫ e dt is its state, ε̇ = e).
 """
 
 from __future__ import annotations
@@ -29,7 +30,36 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .base import Controller, Measurement, Reference, tracking_error
+from ..jit import kernel
+from .base import Controller
+from .law import Law, pack, take_vector
+
+
+@kernel
+def classical_joint_law(t, period, measured, reference, state, params, work):
+    """τ = N v, v = k_v ė_θ + k_p e_θ (+ k_i ∫ e_θ dt), e_θ = N e, e = q_d − q, per joint
+    ((4.94), (4.99) with the stabilising sign); params (k_p, k_v, k_i, N), each (n,).
+
+    With a state (ε = ∫ e dt, n entries: the PID) it returns ε̇ = e (``update="rate"``: a
+    digital run advances ε_{k+1} = ε_k + T e_k, (4.110)); with none (the PD) k_i is unused.
+    """
+    n = measured.q.shape[0]
+    kp, o = take_vector(params, 0, n)
+    kv, o = take_vector(params, o, n)
+    ki, o = take_vector(params, o, n)
+    gear, o = take_vector(params, o, n)
+    integral = state.shape[0] == n
+    tau = work[:n]
+    rate = work[n : 2 * n]
+    for i in range(n):
+        e = reference[0, i] - measured.q[i]
+        ed = reference[1, i] - measured.qd[i]
+        v = kv[i] * (gear[i] * ed) + kp[i] * (gear[i] * e)
+        if integral:
+            v += ki[i] * (gear[i] * state[i])
+            rate[i] = e
+        tau[i] = gear[i] * v
+    return tau, (rate if integral else state)
 
 
 def _per_joint(value, n: int, name: str, *, positive: bool = False) -> np.ndarray:
@@ -127,15 +157,10 @@ class ClassicalJointPD(Controller):
             n=n,
         )
 
-    def motor_command(self, e: np.ndarray, ed: np.ndarray, integral: np.ndarray) -> np.ndarray:
-        N = self.gear_ratio
-        return self.kv * (N * ed) + self.kp * (N * e)
-
-    def torque(
-        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
-    ) -> np.ndarray:
-        e, ed = tracking_error(measurement, reference)
-        return self.gear_ratio * self.motor_command(e, ed, state)
+    def compiled_law(self) -> Law:
+        """:func:`classical_joint_law` without a state (k_i unused)."""
+        params = pack(self.kp, self.kv, np.zeros(self.n), self.gear_ratio)
+        return Law(classical_joint_law, params, work_size=2 * self.n, name="ClassicalJointPD")
 
     def gravity_offset_bound(self, gravity_bound) -> np.ndarray:
         """|e_i| ≤ g_b,i / (N_i² k_p,i) in joint units: (4.97) |e_θ| ≤ r g_b / k_p, e = r e_θ."""
@@ -183,18 +208,10 @@ class ClassicalJointPID(Controller):
     def state_names(self) -> list[str]:
         return [f"integral_e{i + 1}" for i in range(self.n)]
 
-    def torque(
-        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
-    ) -> np.ndarray:
-        e, ed = tracking_error(measurement, reference)
-        return self.gear_ratio * self.motor_command(e, ed, state)
-
-    def motor_command(self, e: np.ndarray, ed: np.ndarray, integral: np.ndarray) -> np.ndarray:
-        N = self.gear_ratio
-        return self.kv * (N * ed) + self.kp * (N * e) + self.ki * (N * integral)
-
-    def state_rate(
-        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
-    ) -> np.ndarray:
-        """ε̇ = e."""
-        return reference.q - measurement.q
+    def compiled_law(self) -> Law:
+        """:func:`classical_joint_law` with the integral state: ε̇ = e (a digital run advances
+        ε_{k+1} = ε_k + T e_k)."""
+        params = pack(self.kp, self.kv, self.ki, self.gear_ratio)
+        return Law(
+            classical_joint_law, params, self.n, "rate", 2 * self.n, name="ClassicalJointPID"
+        )

@@ -49,6 +49,10 @@ others leave a bounded tracking error driven by q̈_d and the model terms they o
 predicted ordering on the ex. 4.4-1 arm (ex. 4.4-3, 4.4-4): computed torque ≺ PD-gravity ≺
 classical PD (which carries the gravity offset |e| ≲ g_b/k_p (4.97)), each shrinking as the
 gains grow.
+
+Every row is one kernel, :func:`computed_torque_like_law`, the row a code in its parameters; it
+evaluates M̂ a + N̂ in its cheap form (one Newton–Euler pass of the model where M̂ or N̂ needs
+it, the ``"pd_gravity"`` row the very code of :class:`~armcontrol.control.PDGravity`).
 """
 
 from __future__ import annotations
@@ -57,8 +61,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..jit import kernel
 from ..model import Robot, gravity, inertia, two_velocity
+from ..model import kernels as mk
 from .base import Controller, Measurement, Reference, as_gain, tracking_error
+from .computed_torque import model_torque
+from .law import Law, pack, take_matrix
+from .pd_gravity import pd_gravity_torque
 
 #: The laws of table 4.4.1 (reconstructed) this class implements; see the module docstring.
 LAWS = (
@@ -71,6 +80,72 @@ LAWS = (
     "pd_acceleration",
     "pd",
 )
+
+
+@kernel
+def computed_torque_like_law(t, period, measured, reference, state, params, work):
+    """τ = M̂ a + N̂, a = q̈_d + K_v ė + K_p e (4.73), for the row of table 4.4.1 coded by
+    params[0] (its index in :data:`LAWS`); params (code, K_p, K_v, model chain, M̂₀ (n × n,
+    zeros unless ``"fixed_inertia"``)). Model terms include friction at the velocity they are
+    evaluated at (q̇, or q̇_d on the desired trajectory). Static: ``work`` holds a, τ, scratch.
+
+    0 computed_torque          τ = M(q)a + N(q, q̇)                   (one Newton–Euler pass)
+    1 desired_computed_torque  τ = M(q_d)a + N(q_d, q̇_d)
+    2 pd_feedforward           τ = a − q̈_d + M(q_d)q̈_d + N(q_d, q̇_d)
+    3 fixed_inertia            τ = M̂₀ a + N(q, q̇)
+    4 pd_gravity_acceleration  τ = a + G(q)
+    5 pd_gravity               τ = K_v ė + K_p e + G(q)                (:class:`PDGravity`'s code)
+    6 pd_acceleration          τ = a
+    7 pd                       τ = a − q̈_d
+    """
+    n = measured.q.shape[0]
+    code = int(params[0])
+    kp, o = take_matrix(params, 1, n, n)
+    kv, o = take_matrix(params, o, n, n)
+    chain, o = take_matrix(params, o, n + 1, mk.CHAIN_WIDTH)
+    m0, o = take_matrix(params, o, n, n)
+    q, qd = measured.q, measured.qd
+    a = work[:n]
+    tau = work[n : 2 * n]
+    tmp = work[2 * n : 3 * n]
+    if code == 5:
+        pd_gravity_torque(kp, kv, chain, q, qd, reference[0], reference[1], tau)
+        return tau, state
+    for i in range(n):
+        sv = 0.0
+        sp = 0.0
+        for j in range(n):
+            sv += kv[i, j] * (reference[1, j] - qd[j])
+            sp += kp[i, j] * (reference[0, j] - q[j])
+        a[i] = reference[2, i] + sv + sp
+    if code == 0:
+        model_torque(chain, q, qd, a, tau)
+    elif code == 1:
+        model_torque(chain, reference[0], reference[1], a, tau)
+    elif code == 2:
+        model_torque(chain, reference[0], reference[1], reference[2], tmp)
+        for i in range(n):
+            tau[i] = (a[i] - reference[2, i]) + tmp[i]
+    elif code == 3:
+        for i in range(n):
+            tmp[i] = 0.0
+        model_torque(chain, q, qd, tmp, tau)  # N(q, q̇): zero acceleration
+        for i in range(n):
+            s = 0.0
+            for j in range(n):
+                s += m0[i, j] * a[j]
+            tau[i] = s + tau[i]
+    elif code == 4:
+        mk.gravity_torque(chain, q, tmp)
+        for i in range(n):
+            tau[i] = a[i] + tmp[i]
+    elif code == 6:
+        for i in range(n):
+            tau[i] = a[i]
+    else:  # 7, "pd"
+        for i in range(n):
+            tau[i] = a[i] - reference[2, i]
+    return tau, state
 
 
 @dataclass(frozen=True, eq=False)
@@ -163,22 +238,13 @@ class ComputedTorqueLike(Controller):
             return eye, zero
         return eye, -reference.qdd  # "pd"
 
-    def torque(
-        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
-    ) -> np.ndarray:
-        e, ed = tracking_error(measurement, reference)
-        a = reference.qdd + self.kv @ ed + self.kp @ e
-        law, q, qd = self.law, measurement.q, measurement.qd
-        # the cheap forms of M̂ a + N̂ (one Newton–Euler pass where the model is needed)
-        if law == "computed_torque":
-            return two_velocity(self.model, q, qd, qd, a)
-        if law == "desired_computed_torque":
-            return two_velocity(self.model, reference.q, reference.qd, reference.qd, a)
-        if law == "pd_feedforward":
-            ff = two_velocity(self.model, reference.q, reference.qd, reference.qd, reference.qdd)
-            return a - reference.qdd + ff
-        m_hat, n_hat = self.model_terms(measurement, reference)
-        return m_hat @ a + n_hat
+    def compiled_law(self) -> Law:
+        """:func:`computed_torque_like_law` for this row (its index in :data:`LAWS`)."""
+        n = self.n
+        m0 = np.zeros((n, n)) if self.inertia_estimate is None else self.inertia_estimate
+        params = pack(LAWS.index(self.law), self.kp, self.kv, self.model.kin.chain, m0)
+        name = f"ComputedTorqueLike({self.law})"
+        return Law(computed_torque_like_law, params, work_size=3 * n, name=name)
 
     def error_acceleration(
         self, plant: Robot, measurement: Measurement, reference: Reference, disturbance=None

@@ -21,7 +21,8 @@ the derivative taken from the measured ė as an input).
 :class:`DigitalLTIController` runs such a discrete compensator on the tracking error, either
 alone (τ = v, an independent-joint law) or as the outer loop of computed torque,
 τ = M̂(q̈_d + v) + N̂, i.e. (4.35) with u = −v = −K e (4.108), which gives ë = −v with an
-exact model (4.37).
+exact model (4.37). The law is one kernel, :func:`digital_lti_law` (``update="next"``: it returns
+v_k's torque and x_{k+1}; a digital law with no continuous-time form).
 """
 
 from __future__ import annotations
@@ -31,8 +32,12 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import cont2discrete
 
-from ..model import Robot, two_velocity
-from .base import Controller, Measurement, Reference, tracking_error
+from ..jit import kernel
+from ..model import Robot
+from ..model import kernels as mk
+from .base import Controller
+from .computed_torque import model_torque
+from .law import Law, pack, take_matrix
 
 METHODS = ("euler", "bilinear")
 
@@ -123,12 +128,72 @@ def pd_lead(kp, kd, pole, n: int | None = None) -> StateSpace:
     return StateSpace.create(np.diag(-N), np.eye(N.size), np.diag(-kd * N**2), np.diag(kp + kd * N))
 
 
+@kernel
+def digital_lti_law(t, period, measured, reference, state, params, work):
+    """The discrete compensator x_{k+1} = Φ x_k + Γ ξ_k, v_k = C_d x_k + D_d ξ_k on the tracking
+    error ξ_k = e_k or [e_k; ė_k] (e = q_d − q), and τ = v_k or, with a model, the computed
+    torque τ = M̂(q)(q̈_d + v_k) + N̂(q, q̇) ((4.35) with u = −v, (4.108)–(4.111)).
+
+    params (n_x, width of ξ, T_c the period Φ, Γ were made for, model 1/0, Φ, Γ, C_d, D_d, then
+    the model chain if any); ``update="next"``: returns (τ, x_{k+1}). A digital run at a period
+    T ≠ T_c raises (``period`` is 0 when only the torque is asked for: no check then).
+    """
+    n = measured.q.shape[0]
+    nx = int(params[0])
+    w = int(params[1])
+    tc = params[2]
+    with_model = params[3] != 0.0
+    phi, o = take_matrix(params, 4, nx, nx)
+    gamma, o = take_matrix(params, o, nx, w)
+    c, o = take_matrix(params, o, n, nx)
+    d, o = take_matrix(params, o, n, w)
+    if period > 0.0 and abs(period - tc) > 1e-12 * tc:
+        raise ValueError(
+            "DigitalLTIController: the compensator was discretised for another sample period "
+            "than the one it runs at (discretise it for the run's period T)"
+        )
+    xi = work[:w]
+    v = work[w : w + n]
+    tau = work[w + n : w + 2 * n]
+    nxt = work[w + 2 * n : w + 2 * n + nx]
+    for i in range(n):
+        xi[i] = reference[0, i] - measured.q[i]
+        if w > n:
+            xi[n + i] = reference[1, i] - measured.qd[i]
+    for i in range(n):
+        sx = 0.0
+        for j in range(nx):
+            sx += c[i, j] * state[j]
+        se = 0.0
+        for j in range(w):
+            se += d[i, j] * xi[j]
+        v[i] = sx + se
+    for i in range(nx):
+        sx = 0.0
+        for j in range(nx):
+            sx += phi[i, j] * state[j]
+        se = 0.0
+        for j in range(w):
+            se += gamma[i, j] * xi[j]
+        nxt[i] = sx + se
+    if with_model:
+        chain, o = take_matrix(params, o, n + 1, mk.CHAIN_WIDTH)
+        for i in range(n):
+            v[i] = reference[2, i] + v[i]
+        model_torque(chain, measured.q, measured.qd, v, tau)
+    else:
+        for i in range(n):
+            tau[i] = v[i]
+    return tau, nxt
+
+
 @dataclass(frozen=True, eq=False)
 class DigitalLTIController(Controller):
     """A discrete compensator on the tracking error, state advanced once per sample.
 
     Input ξ_k = e_k (``use_velocity=False``, position-only sensing) or [e_k; ė_k]; output
-    v_k = C_d x_k + D_d ξ_k; state x_{k+1} = Φ x_k + Γ ξ_k in :meth:`discrete_update`.
+    v_k = C_d x_k + D_d ξ_k; state x_{k+1} = Φ x_k + Γ ξ_k, once per sample
+    (:func:`digital_lti_law`).
     Torque: τ = v_k, or with a ``model``, the computed-torque law τ = M̂(q̈_d + v_k) + N̂.
     """
 
@@ -160,31 +225,13 @@ class DigitalLTIController(Controller):
     def state_names(self) -> list[str]:
         return [f"compensator_x{i + 1}" for i in range(self.state_size())]
 
-    def _input(self, measurement: Measurement, reference: Reference) -> np.ndarray:
-        e, ed = tracking_error(measurement, reference)
-        return np.concatenate([e, ed]) if self.use_velocity else e
-
-    def torque(
-        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
-    ) -> np.ndarray:
-        c = self.compensator
-        v = c.C @ state + c.D @ self._input(measurement, reference)
-        if self.model is None:
-            return v
-        q, qd = measurement.q, measurement.qd
-        return two_velocity(self.model, q, qd, qd, reference.qdd + v)
-
-    def discrete_update(
-        self,
-        t: float,
-        measurement: Measurement,
-        reference: Reference,
-        state: np.ndarray,
-        period: float,
-    ) -> np.ndarray:
-        c = self.compensator
-        if abs(period - c.period) > 1e-12 * c.period:
-            raise ValueError(
-                f"the compensator was discretised for T = {c.period} s but runs at {period} s"
-            )
-        return c.A @ state + c.B @ self._input(measurement, reference)
+    def compiled_law(self) -> Law:
+        """:func:`digital_lti_law` with (Φ, Γ, C_d, D_d) and, if given, the model."""
+        c, n = self.compensator, self.n
+        chain = self.model.kin.chain if self.model is not None else np.zeros(0)
+        params = pack(
+            c.states, c.inputs, c.period, 0.0 if self.model is None else 1.0, c.A, c.B, c.C,
+            c.D, chain,
+        )  # fmt: skip
+        work = c.inputs + 2 * n + c.states
+        return Law(digital_lti_law, params, c.states, "next", work, name="DigitalLTIController")

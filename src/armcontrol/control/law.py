@@ -21,8 +21,11 @@ work          1-D array (``work_size``)   scratch the kernel may use (outputs in
 It returns ``torque`` (n,), the joint torque (or motor voltage) now, and ``state_out`` (p,):
 ż for a law with ``update="rate"`` (a digital run advances z ← z + T ż, a continuous run
 integrates it), z at the next sample for ``update="next"`` (delay lines, anti-windup, digital
-filters), and the (empty) state itself for a static law. Both may be views into ``work``: the
-caller copies them before the next call.
+filters), and the (empty) state itself for a static law. A ``"next"`` law declared
+``continuous=True`` has a continuous-time form too: called with ``period = 0`` it returns ż
+(e.g. an adaptation law whose digital update is a forward-Euler step followed by a reset into a
+box, or a covariance reset: the reset has no continuous counterpart). Both outputs may be views
+into ``work``: the caller copies them before the next call.
 
 Why this form (measured with numba 0.68, see ``benchmarks/README.md``): the simulator's
 compiled loop and the platform's servo loop take a law as a numba *first-class function*
@@ -137,6 +140,9 @@ class Law:
     needs_acceleration : bool
         The state update reads ``measured.qdd`` (the plant's q̈ under the torque just applied);
         the loops call the kernel a second time, with q̈, for the state output only.
+    continuous : bool, optional
+        Whether the law runs in continuous time (default: unless ``update="next"``); a
+        ``"next"`` law with ``continuous=True`` returns ż when called with ``period = 0``.
     reference_order : int
         Reference derivatives beyond q̈_d the kernel reads.
     name : str
@@ -151,6 +157,7 @@ class Law:
     needs_acceleration: bool = False
     reference_order: int = 0
     name: str = ""
+    continuous: bool | None = None
     _checked: dict = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self):
@@ -169,6 +176,8 @@ class Law:
                 f"law {self.label}: a law with a state of {self.state_size} entries needs "
                 'update="rate" or "next"'
             )
+        if self.continuous is None:
+            object.__setattr__(self, "continuous", self.update != "next")
         if not hasattr(self.kernel, "compile"):
             raise LawError(
                 f"law {self.label}: kernel must be a numba function (decorate it with "
@@ -178,11 +187,6 @@ class Law:
     @property
     def label(self) -> str:
         return self.name or getattr(self.kernel, "__name__", "?")
-
-    @property
-    def continuous(self) -> bool:
-        """Whether the law has a continuous-time state (or none), so it runs without a period."""
-        return self.update != "next"
 
     def compile(self):
         """Compile the kernel for :data:`LAW_SIGNATURE`, or raise :class:`LawError` saying why."""

@@ -20,8 +20,40 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model import Robot, gravity, inertia
-from .base import Controller, Measurement, Reference, as_gain, tracking_error
+from ..jit import kernel
+from ..model import Robot, inertia
+from ..model import kernels as mk
+from .base import Controller, as_gain
+from .law import Law, pack, take_matrix
+
+
+@kernel(inline="always")
+def pd_gravity_torque(kp, kv, chain, q, qd, q_ref, qd_ref, tau):
+    """tau ← K_v ė + K_p e + Ĝ(q), e = q_d − q (the shared body of the PD-gravity laws)."""
+    n = q.shape[0]
+    mk.gravity_torque(chain, q, tau)
+    for i in range(n):
+        sv = 0.0
+        sp = 0.0
+        for j in range(n):
+            sv += kv[i, j] * (qd_ref[j] - qd[j])
+            sp += kp[i, j] * (q_ref[j] - q[j])
+        tau[i] = sv + sp + tau[i]
+
+
+@kernel
+def pd_gravity_law(t, period, measured, reference, state, params, work):
+    """τ = K_v ė + K_p e + Ĝ(q), e = q_d − q ((4.88), sign corrected); params (K_p, K_v, model).
+
+    Static: no state, ``work`` holds τ.
+    """
+    n = measured.q.shape[0]
+    kp, o = take_matrix(params, 0, n, n)
+    kv, o = take_matrix(params, o, n, n)
+    chain, o = take_matrix(params, o, n + 1, mk.CHAIN_WIDTH)
+    tau = work[:n]
+    pd_gravity_torque(kp, kv, chain, measured.q, measured.qd, reference[0], reference[1], tau)
+    return tau, state
 
 
 @dataclass(frozen=True, eq=False)
@@ -47,11 +79,10 @@ class PDGravity(Controller):
     def n(self) -> int:
         return self.model.n
 
-    def torque(
-        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
-    ) -> np.ndarray:
-        e, ed = tracking_error(measurement, reference)
-        return self.kv @ ed + self.kp @ e + gravity(self.model, measurement.q)
+    def compiled_law(self) -> Law:
+        """:func:`pd_gravity_law` with this controller's gains and model."""
+        params = pack(self.kp, self.kv, self.model.kin.chain)
+        return Law(pd_gravity_law, params, work_size=self.n, name="PDGravity")
 
     def lyapunov(self, q, qd, q_desired) -> float:
         """V = ½ q̇ᵀ M(q) q̇ + ½ eᵀ K_p e (4.81), M from the controller's model."""

@@ -17,8 +17,8 @@ Documented defaults: rest at q = 0; 10 s (``quick`` changes nothing: the limit c
 long run to settle, and the whole example takes about a second). The filter is the simulator's
 filtered backward difference (:class:`~armcontrol.sim.sensors.Sensors`, velocity="difference"):
 v_k = [(q_k − q_k−1)/T + α v_k−1]/(1 + α), unit DC gain, pole ν = α/(1 + α); the book's ν = 0.1
-is therefore **α = ν/(1 − ν) = 1/9**. The filter on e_k is realised by feeding the controller the
-same filter applied to q_d (:mod:`.filtered_reference`; D[e] = D[q_d] − v_k since D is linear).
+is therefore **α = ν/(1 − ν) = 1/9**. The filter on e_k is the sensors' ``error_filter``, which
+hands the law the same filter applied to q_d (D[e] = D[q_d] − v_k since D is linear).
 The (4.115) variant ė_k = q̇_dk − v_k is also run, for its own numbers.
 
 Why T = 0.1 s oscillates [derived]: the exact-model digital loop is a ZOH double integrator per
@@ -36,7 +36,6 @@ import numpy as np
 from ..sim import RigidArm, Sensors, simulate
 from ..sim.metrics import max_error
 from . import chapter4_setup as setup
-from .filtered_reference import FilteredReferenceVelocity
 from .result import ExampleResult, Statement
 
 TITLE = "digital computed-torque control: sample period and position-only sensing"
@@ -60,20 +59,14 @@ def error_poles(period: float, kp: float = setup.KP, kv: float = setup.KV) -> np
     return np.roots([1.0, a + kv * period - 2.0, 1.0 - kv * period + a])
 
 
-def intersample_error(result, plant, reference, substeps: int) -> tuple[np.ndarray, np.ndarray]:
-    """e(t) at every RK step, by re-integrating each sample period from the logged state with the
-    held torque (the same RK4 steps the simulator took)."""
-    T = float(result.info["period"])
-    h = T / substeps
-    times, errors = [], []
-    for k in range(len(result.t) - 1):
-        x = np.array(result.state[k], dtype=float)
-        for j in range(substeps):
-            t = result.t[k] + j * h
-            times.append(t)
-            errors.append(reference(t).q - x[: plant.n])
-            x = plant.advance(t, x, result.torque[k], h, 1)
-    return np.array(times), np.array(errors)
+def intersample_error(result, reference) -> tuple[np.ndarray, np.ndarray]:
+    """e(t) at every RK step of a run made with ``log_substeps`` (the start of each step:
+    t_k + j T_R, j = 0 … substeps − 1), as app. B's TRESP shows it."""
+    times = result.t_substeps[:-1]
+    states = result.state_substeps[:-1]
+    n = result.q.shape[1]
+    desired = np.array([reference(t).q for t in times])
+    return times, desired - states[:, :n]
 
 
 def _alternation(deviation: np.ndarray) -> float:
@@ -93,6 +86,7 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
     common = dict(q0=q0, qd0=qd0)
     alpha = filter_alpha(FILTER_POLE)
     sensors = Sensors(velocity="difference", filter_alpha=alpha)
+    two_filters = Sensors(velocity="difference", filter_alpha=alpha, error_filter=True)
 
     def digital(T, reference=ref, **kw):
         substeps = int(round(T / RK_PERIOD))
@@ -105,10 +99,8 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
             plant, law, ref, duration, output_interval=RK_PERIOD, substeps=5, **common
         ),
         "T = 5 ms": digital(5e-3),
-        "T = 0.1 s": digital(0.1),
-        "position only, T = 5 ms": digital(
-            5e-3, FilteredReferenceVelocity(ref, 5e-3, alpha), sensors=sensors
-        ),
+        "T = 0.1 s": digital(0.1, log_substeps=True),
+        "position only, T = 5 ms": digital(5e-3, sensors=two_filters),
         "position only (4.115), T = 5 ms": digital(5e-3, sensors=sensors),
     }
     cont, fast, slow = runs["continuous"], runs["T = 5 ms"], runs["T = 0.1 s"]
@@ -132,7 +124,7 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
     fl = fast.t >= late
     tau2_fast = (float(fast.torque[fl, 1].min()), float(fast.torque[fl, 1].max()))
     poles = error_poles(0.1)
-    t_dense, e_dense = intersample_error(slow, plant, ref, every)
+    t_dense, e_dense = intersample_error(slow, ref)
     inter = np.max(np.abs(e_dense[t_dense >= late]), axis=0)
     # e between samples minus the T = 5 ms error, averaged over each 0.1 s period
     d_e = (e_dense - fast.error[: len(t_dense)]).reshape(-1, every, 2).mean(axis=1)
@@ -217,7 +209,7 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
             f"filter pole ν = {FILTER_POLE} mapped to Sensors(filter_alpha = ν/(1 − ν) = "
             f"{alpha:.4g})",
             "at T = 0.1 s the error at the sample instants is small; between samples it is "
-            f"{setup.fmt(inter)} rad (re-integrated at T_R = 5 ms): the oscillation is mostly "
+            f"{setup.fmt(inter)} rad (logged at every T_R = 5 ms step): the oscillation is mostly "
             "inter-sample, the book's loss of observability under sampling",
             "initial state q(0) = q̇(0) = 0 and the duration are documented defaults",
         ],

@@ -19,7 +19,7 @@ from scipy.integrate import solve_ivp
 
 from ..control.base import Measurement
 from ..control.law import LAW_TYPE, Measured
-from ..jit import kernel
+from ..jit import compile_notice, kernel
 from .actuation import ACTUATION_ARGS_TYPE
 from .digital_loop import _initial_state
 from .loop_parts import (
@@ -272,7 +272,10 @@ def run_continuous(
     n = plant.n
     pk = plant._kernels()
     m = x0.size
-    law.compile()
+    with compile_notice(f"the law {law.label}, the plant and the continuous-time loop"):
+        law.compile()
+        pk.compile()
+        _get("run" if method == "rk4" else "rate")
     order = law.reference_order
     ref0 = reference(0.0, order) if order else reference(0.0)
     z0 = _initial_state(controller, plant, x0, ref0, law.state_size)

@@ -24,7 +24,7 @@ import numpy as np
 from numba import types
 
 from ..control.law import LAW_TYPE, Measured
-from ..jit import kernel
+from ..jit import compile_notice, kernel
 from .actuation import ACTUATION_ARGS_TYPE, actuate
 from .loop_parts import (
     DATA_TYPE,
@@ -208,7 +208,10 @@ def run_digital(
     n = plant.n
     m = x0.size
     pk = plant._kernels()
-    law.compile()
+    with compile_notice(f"the law {law.label}, the plant and the simulation loop"):
+        law.compile()
+        pk.compile()
+        loop = run_samples()
     order = law.reference_order
     ref0 = reference(0.0, order) if order else reference(0.0)
     z0 = _initial_state(controller, plant, x0, ref0, law.state_size)
@@ -231,7 +234,6 @@ def run_digital(
     x_new = np.empty(m)
     z = z0.copy()
     z_new = z0.copy()
-    loop = run_samples()
     rows = N + 1
     chunk = rows if (progress is None and plant.disturbance is None) else CHUNK
     for k0 in range(0, rows, chunk):

@@ -33,7 +33,14 @@ identically and the law would never adapt.
 not given. Give ``projection`` (a :class:`~.projection.BoxProjection`, e.g. ex. 6.2-1's a priori
 ranges 0.8 ± 0.05, 2.3 ± 0.1 kg): the rate is projected, the torque and update use θ̂ clipped
 into the box, a digital update resets into it. Without it the transient of ex. 6.2-2 drives
-det M̂ through 0 (notes §2, ex. 6.2-2), and the law raises when M̂ is singular.
+det M̂ through 0 (notes §2, ex. 6.2-2), and the law fails when M̂ is singular: the kernel returns
+a NaN state output (a loop stops there, the controller state being NaN) and the controller's
+Python ``state_rate`` / ``discrete_update`` raise, naming θ̂.
+
+The law is one kernel, :func:`adaptive_computed_torque_law`. With a projection box it is a
+``"next"`` law with a continuous form: its digital update (forward Euler, then θ̂ reset into the
+box) is written in the kernel for a sample period T > 0, and in continuous time (T = 0) the
+kernel returns the projected rate.
 """
 
 from __future__ import annotations
@@ -43,11 +50,25 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import solve_continuous_lyapunov
 
+from ...jit import kernel
 from ...model import Robot
-from ..base import Controller, Measurement, Reference, as_gain, tracking_error
+from ..base import Controller, Measurement, Reference, as_gain, python_fallback, tracking_error
+from ..law import Law, pack, take_matrix, take_vector
 from .parametrisation import LinearParametrisation
-from .projection import BoxProjection, require_diagonal
-from .slotine_li import check_positive_definite, check_theta
+from .projection import (
+    BoxProjection,
+    box_clip,
+    box_params,
+    box_project_rate,
+    require_diagonal,
+    unpack_box,
+)
+from .slotine_li import (
+    check_positive_definite,
+    check_theta,
+    parametrised_regressor,
+    unpack_parametrisation,
+)
 
 ACCELERATION_SOURCES = ("measured", "filtered")
 
@@ -62,6 +83,135 @@ def error_system(kp: np.ndarray, kv: np.ndarray) -> tuple[np.ndarray, np.ndarray
     n = kp.shape[0]
     eye, zero = np.eye(n), np.zeros((n, n))
     return np.block([[zero, eye], [-kp, -kv]]), np.vstack([zero, eye])
+
+
+@kernel
+def adaptive_computed_torque_law(t, period, measured, reference, state, params, work):
+    """Craig's adaptive computed torque (表 6.1), θ̂_c = clip(θ̂) into the box (θ̂ without one):
+
+        τ = W_θ(q, q̇, q̇, u) θ̂_c + τ₀,  u = q̈_d + K_v ė + K_p e                  (6.19)
+        θ̂̇ = Proj(Γ W_θ(q, q̇, q̇, q̈)ᵀ M̂(q; θ̂_c)⁻¹ BᵀPx),  BᵀPx = P₂₁e + P₂₂ė      (6.34)
+
+    M̂ column j = [W_θ θ̂_c + τ₀](q, 0, 0, e_j) − [W_θ θ̂_c + τ₀](q, 0, 0, 0). q̈ is
+    ``measured.qdd`` (NaN in the torque call of a loop, so the state output is NaN there), or,
+    filtered, ω(q̇ − z) with ż = ω(q̇ − z) (z the last n state entries). Proj acts at the stored
+    θ̂. A singular M̂ gives a NaN state output. With a box and T > 0 the state output is the
+    digital update θ̂⁺ = clip(θ̂ + T θ̂̇), z⁺ = z + T ż; otherwise it is the rate.
+    params (filtered?, ω, K_p, K_v, Γ, P₂₁, P₂₂, the box, the parametrisation)."""
+    n = measured.q.shape[0]
+    filtered = params[0] != 0.0
+    omega = params[1]
+    p = state.shape[0] - (n if filtered else 0)
+    kp, o = take_matrix(params, 2, n, n)
+    kv, o = take_matrix(params, o, n, n)
+    gamma, o = take_matrix(params, o, p, p)
+    p21, o = take_matrix(params, o, n, n)
+    p22, o = take_matrix(params, o, n, n)
+    has_box, lower, upper, o = unpack_box(params, o, p)
+    basis, offset, chain, param_map, o = unpack_parametrisation(params, o, n, p)
+    u, w = take_vector(work, 0, n)
+    tau0, w = take_vector(work, w, n)
+    tau, w = take_vector(work, w, n)
+    qdd, w = take_vector(work, w, n)
+    bpx, w = take_vector(work, w, n)
+    zero, w = take_vector(work, w, n)
+    unit, w = take_vector(work, w, n)
+    base, w = take_vector(work, w, n)
+    wr, w = take_vector(work, w, p)
+    sol, w = take_vector(work, w, n)
+    used, w = take_vector(work, w, p)
+    rate, w = take_vector(work, w, p + n)
+    out, w = take_vector(work, w, p + n)
+    Y, w = take_matrix(work, w, n, 13 * n)
+    Yb, w = take_matrix(work, w, n, p)
+    Mhat, w = take_matrix(work, w, n, n)
+    if has_box:
+        box_clip(lower, upper, state[:p], used)
+    else:
+        used[:] = state[:p]
+    # the torque
+    for i in range(n):
+        s_kv = 0.0
+        s_kp = 0.0
+        for j in range(n):
+            s_kv += kv[i, j] * (reference[1, j] - measured.qd[j])
+            s_kp += kp[i, j] * (reference[0, j] - measured.q[j])
+        u[i] = reference[2, i] + s_kv + s_kp
+    parametrised_regressor(
+        chain, param_map, basis, offset, measured.q, measured.qd, measured.qd, u, Y, Yb, tau0
+    )
+    for i in range(n):
+        s = 0.0
+        for b in range(p):
+            s += Yb[i, b] * used[b]
+        tau[i] = s + tau0[i]
+    # M̂(q; θ̂_c), column by column
+    zero[:] = 0.0
+    unit[:] = 0.0
+    parametrised_regressor(
+        chain, param_map, basis, offset, measured.q, zero, zero, zero, Y, Yb, base
+    )
+    for i in range(n):
+        s = 0.0
+        for b in range(p):
+            s += Yb[i, b] * used[b]
+        base[i] = s + base[i]
+    for j in range(n):
+        unit[j] = 1.0
+        parametrised_regressor(
+            chain, param_map, basis, offset, measured.q, zero, zero, unit, Y, Yb, sol
+        )
+        unit[j] = 0.0
+        for i in range(n):
+            s = 0.0
+            for b in range(p):
+                s += Yb[i, b] * used[b]
+            Mhat[i, j] = s + sol[i] - base[i]
+    # BᵀPx and M̂⁻¹BᵀPx
+    for i in range(n):
+        s1 = 0.0
+        s2 = 0.0
+        for j in range(n):
+            s1 += p21[i, j] * (reference[0, j] - measured.q[j])
+            s2 += p22[i, j] * (reference[1, j] - measured.qd[j])
+        bpx[i] = s1 + s2
+    singular = False
+    try:
+        sol[:] = np.linalg.solve(Mhat, bpx)
+    except Exception:  # noqa: BLE001 (numba: LinAlgError of a singular M̂)
+        singular = True
+    # q̈ and W_θ(q, q̇, q̇, q̈)
+    for i in range(n):
+        if filtered:
+            qdd[i] = omega * (measured.qd[i] - state[p + i])
+        else:
+            qdd[i] = measured.qdd[i]
+    parametrised_regressor(
+        chain, param_map, basis, offset, measured.q, measured.qd, measured.qd, qdd, Y, Yb, base
+    )
+    for b in range(p):
+        s = 0.0
+        for i in range(n):
+            s += Yb[i, b] * sol[i]
+        wr[b] = s
+    for a in range(p):
+        s = 0.0
+        for b in range(p):
+            s += gamma[a, b] * wr[b]
+        rate[a] = np.nan if singular else s
+    if has_box:
+        box_project_rate(lower, upper, state[:p], rate[:p])
+    m = p
+    if filtered:
+        m = p + n
+        for i in range(n):
+            rate[p + i] = qdd[i]
+    if has_box and period > 0.0:
+        for a in range(m):
+            out[a] = state[a] + period * rate[a]
+        box_clip(lower, upper, out[:p], out[:p])
+        return tau, out[:m]
+    return tau, rate[:m]
 
 
 @dataclass(frozen=True, eq=False)
@@ -173,57 +323,61 @@ class AdaptiveComputedTorque(Controller):
             cols.append(Y @ theta + tau0 - base)
         return np.column_stack(cols)
 
-    def torque(
+    def compiled_law(self) -> Law:
+        """:func:`adaptive_computed_torque_law`: with a projection box ``update="next"`` with
+        a continuous form (the digital update resets θ̂ into the box), else "rate"; it reads the
+        measured q̈ (``needs_acceleration``) unless q̈ is filtered."""
+        n, npar = self.n, self.parametrisation.size
+        params = pack(
+            float(self.acceleration == "filtered"), self.bandwidth, self.kp, self.kv, self.gamma,
+            self.p[n:, :n], self.p[n:, n:], box_params(self.projection, npar),
+            self.parametrisation.packed(),
+        )  # fmt: skip
+        update = "rate" if self.projection is None else "next"
+        work = 11 * n + 4 * npar + n * 13 * n + n * npar + n * n
+        return Law(
+            adaptive_computed_torque_law, params, self.state_size(), update, work,
+            needs_acceleration=self.needs_acceleration, name="AdaptiveComputedTorque",
+            continuous=True,
+        )  # fmt: skip
+
+    @python_fallback
+    def state_rate(
         self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
     ) -> np.ndarray:
-        """τ = M̂(q̈_d + K_v ė + K_p e) + V̂_m q̇ + Ĝ + F̂ = W_θ(q, q̇, u)θ̂ + τ₀ (6.19)."""
-        e, ed = tracking_error(measurement, reference)
-        u = reference.qdd + self.kv @ ed + self.kp @ e
-        Y, tau0 = self.parametrisation.regressor(measurement.q, measurement.qd, measurement.qd, u)
-        return Y @ self.estimate(state) + tau0
+        """θ̂̇ = Proj(Γ W_θᵀ M̂⁻¹ BᵀPx) (6.34), ż = ω(q̇ − z) if filtered: the kernel's, after
+        checking that a measured q̈ is there; a singular M̂ raises, naming θ̂."""
+        self._check_acceleration(measurement)
+        rate = super().state_rate(t, measurement, reference, state)
+        return self._check_finite(measurement, state, rate)
 
-    def joint_acceleration(self, measurement: Measurement, state: np.ndarray) -> np.ndarray:
-        """q̈ for the update: measured, or ω(q̇ − z) from the dirty-derivative filter."""
-        if self.acceleration == "filtered":
-            return self.bandwidth * (measurement.qd - state[self.parametrisation.size :])
-        qdd = getattr(measurement, "qdd", None)
-        if qdd is None:
+    @python_fallback
+    def discrete_update(self, t, measurement, reference, state, period):
+        """The kernel's digital update (forward Euler, then the reset into the box, if any),
+        with the checks of :meth:`state_rate`."""
+        self._check_acceleration(measurement)
+        nxt = super().discrete_update(t, measurement, reference, state, period)
+        return self._check_finite(measurement, state, nxt)
+
+    def _check_acceleration(self, measurement: Measurement) -> None:
+        if self.acceleration == "measured" and getattr(measurement, "qdd", None) is None:
             raise ValueError(
                 "AdaptiveComputedTorque(acceleration='measured') needs the joint acceleration: "
                 "pass a Measurement with qdd (simulate supplies the plant's), or use "
                 "acceleration='filtered'"
             )
-        return np.asarray(qdd, dtype=float)
 
-    def state_rate(
-        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
-    ) -> np.ndarray:
-        """θ̂̇ = Proj(Γ W_θᵀ M̂⁻¹ BᵀPx) (6.34); ż = ω(q̇ − z) if filtered."""
-        theta = self.estimate(state)
-        qdd = self.joint_acceleration(measurement, state)
-        e, ed = tracking_error(measurement, reference)
-        W, _ = self.parametrisation.regressor(measurement.q, measurement.qd, measurement.qd, qdd)
-        bpx = self.p[self.n :, : self.n] @ e + self.p[self.n :, self.n :] @ ed  # BᵀPx
-        M_hat = self.inertia_estimate(measurement.q, theta)
-        try:
-            z = np.linalg.solve(M_hat, bpx)
-        except np.linalg.LinAlgError:
-            raise ValueError(
-                f"M̂(θ̂) is singular at θ̂ = {theta.tolist()}: give a projection box"
-            ) from None
-        rate = self.gamma @ (W.T @ z)
-        if self.projection is not None:
-            rate = self.projection.project_rate(state[: self.parametrisation.size], rate)
-        if self.acceleration == "filtered":
-            rate = np.concatenate([rate, qdd])  # ż = ω(q̇ − z) = q̈̂
-        return rate
-
-    def discrete_update(self, t, measurement, reference, state, period):
-        nxt = super().discrete_update(t, measurement, reference, state, period)
-        if self.projection is not None:
-            npar = self.parametrisation.size
-            nxt = np.concatenate([self.projection.clip(nxt[:npar]), nxt[npar:]])
-        return nxt
+    def _check_finite(self, measurement: Measurement, state, out: np.ndarray) -> np.ndarray:
+        """``out``, or the ValueError of a singular M̂(θ̂) (the kernel returns NaN for it)."""
+        if not np.all(np.isfinite(out)):
+            theta = self.estimate(np.asarray(state, dtype=float))
+            try:
+                np.linalg.solve(self.inertia_estimate(measurement.q, theta), np.ones(self.n))
+            except np.linalg.LinAlgError:
+                raise ValueError(
+                    f"M̂(θ̂) is singular at θ̂ = {theta.tolist()}: give a projection box"
+                ) from None
+        return out
 
     def lyapunov(
         self, true_robot: Robot, measurement: Measurement, reference: Reference, state,

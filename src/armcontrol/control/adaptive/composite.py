@@ -26,12 +26,15 @@ on q_d = 1 − e^{−2t} the integral stays bounded and θ̂ stops short of θ.
 V̇ contains θ̃ᵀ(P⁻¹Γ − I)Y_θᵀr of either sign, so no Lyapunov function is known.
 
 Internal state: θ̂ (p), P stored *full* row-major (p², symmetrised when read), then the filter
-states (:class:`TorqueFilter`). The filter input is the torque the law commands: in continuous
-mode τ(t) is recomputed inside :meth:`state_rate` from the same state (τ depends on θ̂, not on
-τ_f, so there is no algebraic loop); a digital implementation advances the state by forward
-Euler (``discrete_update``) with the torque held over the sample, and applies the covariance
-reset there. With actuator saturation the commanded torque is not the applied one, and the
-filter should be fed the measured torque instead (not modelled here).
+states (:class:`TorqueFilter`). The law is one kernel, :func:`composite_law`. The filter input
+is the torque the law commands, computed in the same kernel call from the same state (τ depends
+on θ̂, not on τ_f, so there is no algebraic loop); a digital implementation advances the state
+by forward Euler with the torque held over the sample, and applies the covariance reset after
+the step: with ``reset_below`` > 0 the kernel writes that whole digital update (a
+``"next"`` law with a continuous form: the next state for a sample period T > 0, the rate in
+continuous time, where the reset, an event, is not applied). With actuator saturation the
+commanded torque is not the applied one, and the filter should be fed the measured torque
+instead (not modelled here).
 """
 
 from __future__ import annotations
@@ -40,12 +43,112 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...jit import kernel
 from ..base import Controller, Measurement, as_gain, tracking_error
-from .least_squares import LeastSquares, spd_matrix
+from ..law import Law, pack, take_matrix, take_vector
+from .least_squares import LeastSquares, covariance_reset, least_squares_rates, spd_matrix
 from .parametrisation import LinearParametrisation
-from .torque_filtering import TorqueFilter
+from .slotine_li import (
+    filtered_signals,
+    parametrised_regressor,
+    regressor_torque,
+    unpack_parametrisation,
+)
+from .torque_filtering import (
+    TorqueFilter,
+    filter_inputs_kernel,
+    filter_inputs_work,
+    filter_rate_and_outputs,
+)
 
 FORMS = ("consistent", "printed")
+
+
+@kernel
+def composite_law(t, period, measured, reference, state, params, work):
+    """The composite adaptive law (table 6.4, corrected), state (θ̂, P, filter states):
+
+        τ = Y_θ θ̂ + τ₀ + K_v r,  (Y_θ, τ₀) at (q, q̇, q̇_r, q̈_r)                   (6.60)
+        θ̂̇ = G Y_θᵀ r − P_s W_fᵀ (W_f θ̂ + w_f0 − τ_f),  Ṗ = λP_s − P_s W_fᵀ W_f P_s  (6.158)
+        ż_p = a(Y_p − z_p),  ż_g = a(Y_g − z_g),  τ̇_f = a(τ − τ_f)                 (6.136)
+
+    with P_s = ½(P + Pᵀ), G = P_s (consistent form) or Γ (printed form), W_f = a(Y_p − z_p) + z_g
+    and the filter fed the torque τ just computed. The state output is the rate, except with a
+    covariance reset (reset_below > 0) and T > 0: then it is the digital update, forward Euler
+    z + T ż followed by P ← ½(P + Pᵀ), and P ← P₀ if λ_min(P) < reset_below. params (p,
+    printed?, a, λ, reset_below, P₀, Λ, K_v, Γ, the parametrisation)."""
+    n = measured.q.shape[0]
+    p = int(params[0])
+    printed = params[1] != 0.0
+    a = params[2]
+    forgetting = params[3]
+    reset_below = params[4]
+    P0, o = take_matrix(params, 5, p, p)
+    lam, o = take_matrix(params, o, n, n)
+    kv, o = take_matrix(params, o, n, n)
+    gamma, o = take_matrix(params, o, p, p)
+    basis, offset, chain, param_map, o = unpack_parametrisation(params, o, n, p)
+    k = n * (p + 1)
+    size = state.shape[0]
+    r, w = take_vector(work, 0, n)
+    qdr, w = take_vector(work, w, n)
+    qddr, w = take_vector(work, w, n)
+    tau0, w = take_vector(work, w, n)
+    tau, w = take_vector(work, w, n)
+    Y, w = take_matrix(work, w, n, 13 * n)
+    Yb, w = take_matrix(work, w, n, p)
+    Ps, w = take_matrix(work, w, p, p)
+    Yp, w = take_matrix(work, w, n, p + 1)
+    Yg, w = take_matrix(work, w, n, p + 1)
+    full, w = take_matrix(work, w, n, p + 1)
+    residual, w = take_vector(work, w, n)
+    PWt, w = take_matrix(work, w, p, n)
+    yr, w = take_vector(work, w, p)
+    dtheta, w = take_vector(work, w, p)
+    rate, w = take_vector(work, w, size)
+    out, w = take_vector(work, w, size)
+    fwork = work[w:]
+    theta = state[:p]
+    P = state[p : p + p * p].reshape((p, p))
+    filt = state[p + p * p :]
+    filtered_signals(lam, measured, reference, r, qdr, qddr)
+    parametrised_regressor(
+        chain, param_map, basis, offset, measured.q, measured.qd, qdr, qddr, Y, Yb, tau0
+    )
+    regressor_torque(Yb, theta, tau0, kv, r, tau)
+    for i in range(p):
+        for j in range(p):
+            Ps[i, j] = 0.5 * (P[i, j] + P[j, i])
+    filter_inputs_kernel(chain, param_map, basis, offset, measured.q, measured.qd, fwork, Yp, Yg)
+    filter_rate_and_outputs(a, filt, Yp, Yg, tau, full, rate[p + p * p :])
+    for i in range(n):
+        s = 0.0
+        for b in range(p):
+            s += full[i, b] * theta[b]
+        residual[i] = s + full[i, p] - filt[2 * k + i]
+    dP = rate[p : p + p * p].reshape((p, p))
+    least_squares_rates(Ps, full[:, :p], residual, forgetting, PWt, dtheta, dP)
+    for b in range(p):
+        s = 0.0
+        for i in range(n):
+            s += Yb[i, b] * r[i]
+        yr[b] = s
+    for c in range(p):
+        s = 0.0
+        for b in range(p):
+            s += (gamma[c, b] if printed else Ps[c, b]) * yr[b]
+        rate[c] = s + dtheta[c]
+    if reset_below > 0.0 and period > 0.0:
+        for i in range(size):
+            out[i] = state[i] + period * rate[i]
+        Pn = out[p : p + p * p].reshape((p, p))
+        for i in range(p):
+            for j in range(p):
+                Ps[i, j] = 0.5 * (Pn[i, j] + Pn[j, i])
+        covariance_reset(Ps, P0, reset_below)
+        Pn[:, :] = Ps
+        return tau, out
+    return tau, rate
 
 
 @dataclass(frozen=True, eq=False)
@@ -143,53 +246,32 @@ class CompositeAdaptive(Controller):
         )
 
     # -- law ------------------------------------------------------------------------------
-    def _signals(self, measurement, reference):
-        e, ed = tracking_error(measurement, reference)
-        r = ed + self.lam @ e
-        Y, tau0 = self.parametrisation.regressor(
-            measurement.q,
-            measurement.qd,
-            reference.qd + self.lam @ e,
-            reference.qdd + self.lam @ ed,
+    def compiled_law(self) -> Law:
+        """:func:`composite_law`: with a covariance reset ``update="next"`` with a continuous
+        form (the digital update applies the reset), else "rate"."""
+        n, p = self.parametrisation.model.n, self.p
+        gamma = np.zeros((p, p)) if self.gamma is None else self.gamma
+        params = pack(
+            p, float(self.form == "printed"), self.filter.bandwidth, self.estimator.packed(),
+            self.lam, self.kv, gamma, self.parametrisation.packed(),
+        )  # fmt: skip
+        k = n * (p + 1)
+        size = self.state_size()
+        work = (
+            5 * n + n * 13 * n + n * p + p * p + 3 * k + n + p * n + 2 * p + 2 * size
+            + filter_inputs_work(n)
+        )  # fmt: skip
+        reset = self.estimator.reset_below > 0.0
+        update = "next" if reset else "rate"
+        return Law(
+            composite_law, params, size, update, work, name="CompositeAdaptive", continuous=True
         )
-        return r, Y, tau0
-
-    def torque(self, t, measurement: Measurement, reference, state) -> np.ndarray:
-        theta, _, _ = self.split(state)
-        r, Y, tau0 = self._signals(measurement, reference)
-        return Y @ theta + tau0 + self.kv @ r
 
     def prediction_error(self, measurement: Measurement, state) -> np.ndarray:
         """τ_f − w_f0 − W_f θ̂ (= W_f θ̃ for the true θ)."""
         theta, _, filt = self.split(state)
         W, w0, tf = self.filter.outputs(filt, measurement.q, measurement.qd)
         return tf - w0 - W @ theta
-
-    def state_rate(self, t, measurement: Measurement, reference, state) -> np.ndarray:
-        theta, P, filt = self.split(state)
-        r, Y, tau0 = self._signals(measurement, reference)
-        tau = Y @ theta + tau0 + self.kv @ r
-        inputs = self.filter.filter_inputs(measurement.q, measurement.qd)
-        W, w0, tf = self.filter.outputs(filt, measurement.q, measurement.qd, inputs)
-        residual = W @ theta + w0 - tf
-        dtheta_ls, dP = self.estimator.rates(theta, P, W, residual)
-        tracking = (P if self.form == "consistent" else self.gamma) @ (Y.T @ r)
-        return np.concatenate(
-            [
-                tracking + dtheta_ls,
-                dP.ravel(),
-                self.filter.rate(filt, measurement.q, measurement.qd, tau, inputs),
-            ]
-        )
-
-    def discrete_update(self, t, measurement, reference, state, period) -> np.ndarray:
-        """Forward Euler of :meth:`state_rate`, then the covariance reset (if configured)."""
-        new = state + period * self.state_rate(t, measurement, reference, state)
-        if self.estimator.reset_below:
-            p = self.p
-            P = new[p : p + p * p].reshape(p, p)
-            new[p : p + p * p] = self.estimator.reset(0.5 * (P + P.T)).ravel()
-        return new
 
     # -- analysis -------------------------------------------------------------------------
     def lyapunov(self, measurement: Measurement, reference, state, theta_true) -> float:

@@ -21,7 +21,8 @@ Additions that are not in the book (documented options):
   forgetting of old data so the gain does not vanish; P grows like e^{λt} without excitation.
 * ``reset_below``: covariance resetting, P ← P₀ whenever λ_min(P) falls below the threshold. It
   is an event, so it acts in :func:`identify` and in the sampled update of the composite law
-  (``discrete_update``); the continuous law ignores it.
+  (the digital update its kernel writes, :func:`covariance_reset`); the continuous law ignores
+  it.
 """
 
 from __future__ import annotations
@@ -30,6 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...jit import kernel
+from ..law import pack
 from .parametrisation import LinearParametrisation
 from .torque_filtering import TorqueFilter
 
@@ -89,6 +92,43 @@ class LeastSquares:
         if self.reset_below and np.linalg.eigvalsh(P)[0] < self.reset_below:
             return np.array(self.P0)
         return P
+
+    def packed(self) -> np.ndarray:
+        """(λ, reset_below, P₀) flat, as a law kernel reads them."""
+        return pack(self.forgetting, self.reset_below, self.P0)
+
+
+@kernel(inline="always")
+def least_squares_rates(P, W, residual, forgetting, PWt, dtheta, dP):
+    """The kernel form of :meth:`LeastSquares.rates`: PWt ← P W_fᵀ (p × n),
+    dθ ← −P W_fᵀ ``residual``, dP ← −(P W_fᵀ)(P W_fᵀ)ᵀ + λP (λ = ``forgetting``)."""
+    p = P.shape[0]
+    n = W.shape[0]
+    for a in range(p):
+        for i in range(n):
+            s = 0.0
+            for b in range(p):
+                s += P[a, b] * W[i, b]
+            PWt[a, i] = s
+    for a in range(p):
+        s = 0.0
+        for i in range(n):
+            s += PWt[a, i] * residual[i]
+        dtheta[a] = -s
+        for b in range(p):
+            s = 0.0
+            for i in range(n):
+                s += PWt[a, i] * PWt[b, i]
+            dP[a, b] = -s
+            if forgetting != 0.0:
+                dP[a, b] += forgetting * P[a, b]
+
+
+@kernel(inline="always")
+def covariance_reset(P, P0, reset_below):
+    """P ← P₀ in place when λ_min(P) < ``reset_below`` > 0 (:meth:`LeastSquares.reset`)."""
+    if reset_below > 0.0 and np.linalg.eigvalsh(P)[0] < reset_below:
+        P[:, :] = P0
 
 
 @dataclass(frozen=True)
@@ -159,4 +199,11 @@ def identify(
     return Identification(times, thetas, covs, W, tf, tuple(resets))
 
 
-__all__ = ["Identification", "LeastSquares", "identify", "spd_matrix"]
+__all__ = [
+    "Identification",
+    "LeastSquares",
+    "covariance_reset",
+    "identify",
+    "least_squares_rates",
+    "spd_matrix",
+]

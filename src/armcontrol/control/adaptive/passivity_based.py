@@ -27,6 +27,9 @@ The update is Landau's PI adaptation (6.110)–(6.111) with the signs of (6.105)
 itself. With θ̃_I = θ* − θ̂_I, −rᵀZθ̃ = −rᵀZθ̃_I + rᵀZF_pZᵀr ≥ −rᵀZθ̃_I, and
 ∫₀ᵗ −rᵀZθ̃_I = ½θ̃_I(t)ᵀΓ⁻¹θ̃_I(t) − ½θ̃_I(0)ᵀΓ⁻¹θ̃_I(0), so the passivity integral holds with
 β = ½θ̃_I(0)ᵀΓ⁻¹θ̃_I(0) (6.85), and V = ½rᵀMr + ½θ̃_IᵀΓ⁻¹θ̃_I has V̇ = −rᵀ(K_v + ZF_pZᵀ)r.
+
+The law is one kernel, :func:`passivity_based_law` (``update="rate"``: a digital run advances
+θ̂_I and ε by forward Euler).
 """
 
 from __future__ import annotations
@@ -35,10 +38,94 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...jit import kernel
 from ...model import Robot, inertia
 from ..base import Controller, Measurement, Reference, as_gain, tracking_error
+from ..law import Law, pack, take_matrix, take_vector
 from .parametrisation import LinearParametrisation
-from .slotine_li import check_positive_definite, check_theta
+from .slotine_li import (
+    check_positive_definite,
+    check_theta,
+    parametrised_regressor,
+    regressor_torque,
+    unpack_parametrisation,
+)
+
+
+@kernel
+def passivity_based_law(t, period, measured, reference, state, params, work):
+    """The passivity-based law of 表 6.3 with K(s) = Λ (+ Ψ/s), e = q_d − q, ε = ∫e:
+
+        r = ė + Λe (+ Ψε),  v = q̇_d + Λe (+ Ψε),  a = q̈_d + Λė (+ Ψe)          (6.76), (6.108)
+        Zθ + τ₀ = M a + V_m(q, q̇) v + G + F                                    (6.78)
+        θ̂ = θ̂_I (+ F_p Zᵀ r),  τ = Zθ̂ + τ₀ + K_v r                             (6.86), (6.110)
+        θ̂̇_I = Γ Zᵀ r,  ε̇ = e                                                 (6.105), (6.111)
+
+    State θ̂_I (p), then ε (n) with Ψ. params (has Ψ, has F_p, Λ, K_v, Γ, Ψ, F_p, the
+    parametrisation)."""
+    n = measured.q.shape[0]
+    has_psi = params[0] != 0.0
+    has_fp = params[1] != 0.0
+    p = state.shape[0] - (n if has_psi else 0)
+    lam, o = take_matrix(params, 2, n, n)
+    kv, o = take_matrix(params, o, n, n)
+    gamma, o = take_matrix(params, o, p, p)
+    psi, o = take_matrix(params, o, n, n)
+    fp, o = take_matrix(params, o, p, p)
+    basis, offset, chain, param_map, o = unpack_parametrisation(params, o, n, p)
+    r, w = take_vector(work, 0, n)
+    v, w = take_vector(work, w, n)
+    a, w = take_vector(work, w, n)
+    tau0, w = take_vector(work, w, n)
+    tau, w = take_vector(work, w, n)
+    rate, w = take_vector(work, w, p + n)
+    theta, w = take_vector(work, w, p)
+    zr, w = take_vector(work, w, p)
+    Y, w = take_matrix(work, w, n, 13 * n)
+    Z, w = take_matrix(work, w, n, p)
+    for i in range(n):
+        ke = 0.0
+        ked = 0.0
+        for j in range(n):
+            ke += lam[i, j] * (reference[0, j] - measured.q[j])
+            ked += lam[i, j] * (reference[1, j] - measured.qd[j])
+        if has_psi:
+            ke2 = 0.0
+            ked2 = 0.0
+            for j in range(n):
+                ke2 += psi[i, j] * state[p + j]
+                ked2 += psi[i, j] * (reference[0, j] - measured.q[j])
+            ke += ke2
+            ked += ked2
+        r[i] = reference[1, i] - measured.qd[i] + ke
+        v[i] = reference[1, i] + ke
+        a[i] = reference[2, i] + ked
+    parametrised_regressor(
+        chain, param_map, basis, offset, measured.q, measured.qd, v, a, Y, Z, tau0
+    )
+    for b in range(p):
+        s = 0.0
+        for i in range(n):
+            s += Z[i, b] * r[i]
+        zr[b] = s
+    for b in range(p):
+        theta[b] = state[b]
+        if has_fp:
+            s = 0.0
+            for c in range(p):
+                s += fp[b, c] * zr[c]
+            theta[b] += s
+    regressor_torque(Z, theta, tau0, kv, r, tau)
+    for b in range(p):
+        s = 0.0
+        for c in range(p):
+            s += gamma[b, c] * zr[c]
+        rate[b] = s
+    if has_psi:
+        for i in range(n):
+            rate[p + i] = reference[0, i] - measured.q[i]
+        return tau, rate
+    return tau, rate[:p]
 
 
 @dataclass(frozen=True, eq=False)
@@ -115,22 +202,20 @@ class PassivityBasedAdaptive(Controller):
         theta = state[: self.parametrisation.size]
         return theta if self.fp is None else theta + self.fp @ (Z.T @ r)
 
-    def torque(
-        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
-    ) -> np.ndarray:
-        """τ = Zθ̂ + τ₀ + K_v r (6.86)."""
-        Z, tau0, r = self.regressor(measurement, reference, state)
-        return Z @ self.estimate(Z, r, state) + tau0 + self.kv @ r
-
-    def state_rate(
-        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
-    ) -> np.ndarray:
-        """θ̂̇_I = ΓZᵀr (6.105), (6.111); ε̇ = e with Ψ."""
-        Z, _, r = self.regressor(measurement, reference, state)
-        rate = self.gamma @ (Z.T @ r)
-        if self.psi is None:
-            return rate
-        return np.concatenate([rate, reference.q - measurement.q])
+    def compiled_law(self) -> Law:
+        """:func:`passivity_based_law`, ``update="rate"`` (θ̂̇_I, then ε̇ = e with Ψ)."""
+        n, p = self.n, self.parametrisation.size
+        psi = np.zeros((n, n)) if self.psi is None else self.psi
+        fp = np.zeros((p, p)) if self.fp is None else self.fp
+        params = pack(
+            float(self.psi is not None), float(self.fp is not None), self.lam, self.kv,
+            self.gamma, psi, fp, self.parametrisation.packed(),
+        )  # fmt: skip
+        work = 6 * n + 3 * p + n * 13 * n + n * p
+        return Law(
+            passivity_based_law, params, self.state_size(), "rate", work,
+            name="PassivityBasedAdaptive",
+        )  # fmt: skip
 
     def filter_transfer(self, s: complex) -> np.ndarray:
         """H(s) = [sI + K(s)]⁻¹ (6.77) at a complex frequency s."""

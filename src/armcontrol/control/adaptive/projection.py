@@ -27,6 +27,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...jit import kernel
+from ..law import pack
+
 
 @dataclass(frozen=True, eq=False)
 class BoxProjection:
@@ -83,6 +86,42 @@ class BoxProjection:
         rate[out] = 0.0
         return rate
 
+    def packed(self) -> np.ndarray:
+        """(1, θ_min, θ_max) flat, as :func:`unpack_box` reads them."""
+        return pack(1.0, self.lower, self.upper)
+
+
+def box_params(box: BoxProjection | None, p: int) -> np.ndarray:
+    """The flat form of an optional box: (1, θ_min, θ_max) or (0, −∞…, +∞…) (no box)."""
+    if box is not None:
+        return box.packed()
+    return pack(0.0, np.full(p, -np.inf), np.full(p, np.inf))
+
+
+@kernel(inline="always")
+def unpack_box(params, o, p):
+    """(has_box, θ_min, θ_max, next offset) as :func:`box_params` stores them."""
+    has = params[o] != 0.0
+    lower = params[o + 1 : o + 1 + p]
+    upper = params[o + 1 + p : o + 1 + 2 * p]
+    return has, lower, upper, o + 1 + 2 * p
+
+
+@kernel(inline="always")
+def box_clip(lower, upper, theta, out):
+    """out ← the nearest point of the box to θ (:meth:`BoxProjection.clip`)."""
+    for i in range(theta.shape[0]):
+        out[i] = min(max(theta[i], lower[i]), upper[i])
+
+
+@kernel(inline="always")
+def box_project_rate(lower, upper, theta, rate):
+    """rate ← Proj ρ in place: components that push θ out of the box set to 0
+    (:meth:`BoxProjection.project_rate`)."""
+    for i in range(theta.shape[0]):
+        if (theta[i] >= upper[i] and rate[i] > 0.0) or (theta[i] <= lower[i] and rate[i] < 0.0):
+            rate[i] = 0.0
+
 
 def require_diagonal(gamma: np.ndarray) -> None:
     """The box projection preserves the Lyapunov argument only for a diagonal Γ."""
@@ -90,4 +129,11 @@ def require_diagonal(gamma: np.ndarray) -> None:
         raise ValueError("a box projection needs a diagonal adaptation gain gamma")
 
 
-__all__ = ["BoxProjection", "require_diagonal"]
+__all__ = [
+    "BoxProjection",
+    "box_clip",
+    "box_params",
+    "box_project_rate",
+    "require_diagonal",
+    "unpack_box",
+]

@@ -19,6 +19,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...jit import kernel
+from ..law import pack
+
+#: Codes of the switching kind in a law's parameters.
+NO_TERM, SGN, SAT = 0.0, 1.0, 2.0
+
 
 @dataclass(frozen=True, eq=False)
 class SwitchingTerm:
@@ -46,5 +52,33 @@ class SwitchingTerm:
             return self.kd * np.sign(r)
         return self.kd * np.clip(r / self.boundary, -1.0, 1.0)
 
+    def packed(self) -> np.ndarray:
+        """(kind code SGN or SAT, φ, K_d) flat, as :func:`add_switching_term` reads them."""
+        if self.boundary is None:
+            return pack(SGN, 0.0, self.kd)
+        return pack(SAT, self.boundary, self.kd)
 
-__all__ = ["SwitchingTerm"]
+
+def switching_term_params(term: SwitchingTerm | None, n: int) -> np.ndarray:
+    """The flat form of an optional robust term ((NO_TERM, 0, 0…) for none)."""
+    return pack(NO_TERM, 0.0, np.zeros(n)) if term is None else term.packed()
+
+
+@kernel(inline="always")
+def add_switching_term(params, o, r, tau):
+    """tau += K_d sgn(r) (SGN) or K_d sat(r/φ) (SAT), nothing (NO_TERM); params at offset
+    ``o`` as :func:`switching_term_params` stores them. Returns the next offset."""
+    n = r.shape[0]
+    kind = params[o]
+    phi = params[o + 1]
+    kd = params[o + 2 : o + 2 + n]
+    if kind == SGN:
+        for i in range(n):
+            tau[i] += kd[i] * np.sign(r[i])
+    elif kind == SAT:
+        for i in range(n):
+            tau[i] += kd[i] * min(max(r[i] / phi, -1.0), 1.0)
+    return o + 2 + n
+
+
+__all__ = ["NO_TERM", "SAT", "SGN", "SwitchingTerm", "add_switching_term", "switching_term_params"]

@@ -23,6 +23,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...jit import kernel
+from ..law import pack
+
 
 @dataclass(frozen=True)
 class SwitchingSigma:
@@ -52,10 +55,35 @@ class SwitchingSigma:
         theta = np.asarray(theta, dtype=float)
         return self.sigma(theta) * (gamma @ theta)
 
+    def packed(self) -> np.ndarray:
+        """(1, σ₀, φ₀) flat, as :func:`unpack_sigma` reads them."""
+        return pack(1.0, self.sigma0, self.phi0)
+
     @staticmethod
     def sigma0_bound(disturbance_norm: float, phi0: float, kv_min: float, gamma_min: float):
         """The right side of (6.191): ‖T_d‖² / (φ₀² λ_min(K_v) λ_min(Γ))."""
         return disturbance_norm**2 / (phi0**2 * kv_min * gamma_min)
 
 
-__all__ = ["SwitchingSigma"]
+def sigma_params(sigma: SwitchingSigma | None) -> np.ndarray:
+    """The flat form of an optional σ-modification ((0, 0, 1) for none)."""
+    return pack(0.0, 0.0, 1.0) if sigma is None else sigma.packed()
+
+
+@kernel(inline="always")
+def unpack_sigma(params, o):
+    """(has σ-modification, σ₀, φ₀, next offset) as :func:`sigma_params` stores them."""
+    return params[o] != 0.0, params[o + 1], params[o + 2], o + 3
+
+
+@kernel(inline="always")
+def switching_sigma(sigma0, phi0, theta):
+    """σ_s(θ̂) = σ₀ min(max(‖θ̂‖/φ₀ − 1, 0), 1) (6.190)."""
+    s = 0.0
+    for i in range(theta.shape[0]):
+        s += theta[i] * theta[i]
+    ratio = np.sqrt(s) / phi0
+    return sigma0 * min(max(ratio - 1.0, 0.0), 1.0)
+
+
+__all__ = ["SwitchingSigma", "sigma_params", "switching_sigma", "unpack_sigma"]

@@ -19,7 +19,9 @@ the update for φ̃; the law is φ̂̇ = +ΓYᵀr (表 6.2), i.e. φ̃̇ = −Γ
 
 :class:`SlotineLi` is the plain law (its kernel :func:`slotine_li_law`);
 :class:`ModifiedSlotineLi` adds the robust modifications of §6.7 (K_d sgn(r) / sat(r/φ),
-switching σ-modification) and a parameter projection.
+switching σ-modification) and a parameter projection (its kernel :func:`modified_slotine_li_law`;
+with a box, a ``"next"`` law with a continuous form whose digital update resets θ̂ into the
+box).
 """
 
 from __future__ import annotations
@@ -34,9 +36,16 @@ from ...model import kernels as mk
 from ..base import Controller, Measurement, Reference, as_gain, tracking_error
 from ..law import Law, pack, take_array3, take_matrix, take_vector
 from .parametrisation import LinearParametrisation
-from .projection import BoxProjection, require_diagonal
-from .robust_term import SwitchingTerm
-from .sigma_modification import SwitchingSigma
+from .projection import (
+    BoxProjection,
+    box_clip,
+    box_params,
+    box_project_rate,
+    require_diagonal,
+    unpack_box,
+)
+from .robust_term import SwitchingTerm, add_switching_term, switching_term_params
+from .sigma_modification import SwitchingSigma, sigma_params, switching_sigma, unpack_sigma
 
 
 def check_theta(theta, p: int, name: str) -> np.ndarray:
@@ -100,6 +109,36 @@ def unpack_parametrisation(params, o, n, p):
     return basis, offset, chain, param_map, o
 
 
+@kernel(inline="always")
+def regressor_torque(Yb, theta, tau0, kv, r, tau):
+    """tau ← Y_θ θ + τ₀ + K_v r, the torque of the Slotine–Li family (6.60)."""
+    n = tau.shape[0]
+    p = theta.shape[0]
+    for i in range(n):
+        s1 = 0.0
+        for b in range(p):
+            s1 += Yb[i, b] * theta[b]
+        s2 = 0.0
+        for j in range(n):
+            s2 += kv[i, j] * r[j]
+        tau[i] = s1 + tau0[i] + s2
+
+
+@kernel(inline="always")
+def gradient_rate(gamma, Yb, r, rate):
+    """rate ← Γ Y_θᵀ r, the gradient adaptation law (表 6.2)."""
+    n = r.shape[0]
+    p = rate.shape[0]
+    for a in range(p):
+        acc = 0.0
+        for b in range(p):
+            yr = 0.0
+            for i in range(n):
+                yr += Yb[i, b] * r[i]
+            acc += gamma[a, b] * yr
+        rate[a] = acc
+
+
 @kernel
 def slotine_li_law(t, period, measured, reference, state, params, work):
     """τ = Y_θ θ̂ + τ₀ + K_v r (6.60) and θ̂̇ = Γ Y_θᵀ r (表 6.2), with Y_θ, τ₀ at
@@ -122,22 +161,8 @@ def slotine_li_law(t, period, measured, reference, state, params, work):
     parametrised_regressor(
         chain, param_map, basis, offset, measured.q, measured.qd, qdr, qddr, Y, Yb, tau0
     )
-    for i in range(n):
-        s1 = 0.0
-        for b in range(p):
-            s1 += Yb[i, b] * state[b]
-        s2 = 0.0
-        for j in range(n):
-            s2 += kv[i, j] * r[j]
-        tau[i] = s1 + tau0[i] + s2
-    for a in range(p):
-        acc = 0.0
-        for b in range(p):
-            yr = 0.0
-            for i in range(n):
-                yr += Yb[i, b] * r[i]
-            acc += gamma[a, b] * yr
-        rate[a] = acc
+    regressor_torque(Yb, state, tau0, kv, r, tau)
+    gradient_rate(gamma, Yb, r, rate)
     return tau, rate
 
 
@@ -245,6 +270,67 @@ def lyapunov_history(controller: SlotineLi, true_robot: Robot, result) -> np.nda
     return out
 
 
+@kernel
+def modified_slotine_li_law(t, period, measured, reference, state, params, work):
+    """Slotine–Li with the robust modifications of §6.7, θ̂_c = clip(θ̂) into the box (θ̂
+    itself without one):
+
+        τ = Y_θ θ̂_c + τ₀ + K_v r [+ K_d sgn(r) | + K_d sat(r/φ)]                  (6.178)
+        θ̂̇ = Proj(Γ Y_θᵀ r − σ_s(θ̂_c) Γ θ̂_c)                                    (6.189)
+
+    Proj is the box projection of the rate at the stored θ̂. With a box and a sample period
+    T > 0 the state output is the digital update θ̂⁺ = clip(θ̂ + T θ̂̇) (forward Euler, then
+    Craig's resetting into the box); otherwise (no box, or continuous time, T = 0) it is θ̂̇.
+    params (Λ, K_v, Γ, the robust term, the σ-modification, the box, the parametrisation).
+    """
+    n = measured.q.shape[0]
+    p = state.shape[0]
+    lam, o = take_matrix(params, 0, n, n)
+    kv, o = take_matrix(params, o, n, n)
+    gamma, o = take_matrix(params, o, p, p)
+    robust = o
+    o += 2 + n
+    has_sigma, sigma0, phi0, o = unpack_sigma(params, o)
+    has_box, lower, upper, o = unpack_box(params, o, p)
+    basis, offset, chain, param_map, o = unpack_parametrisation(params, o, n, p)
+    r, w = take_vector(work, 0, n)
+    qdr, w = take_vector(work, w, n)
+    qddr, w = take_vector(work, w, n)
+    tau0, w = take_vector(work, w, n)
+    tau, w = take_vector(work, w, n)
+    rate, w = take_vector(work, w, p)
+    Y, w = take_matrix(work, w, n, 13 * n)
+    Yb, w = take_matrix(work, w, n, p)
+    used, w = take_vector(work, w, p)
+    out, w = take_vector(work, w, p)
+    filtered_signals(lam, measured, reference, r, qdr, qddr)
+    parametrised_regressor(
+        chain, param_map, basis, offset, measured.q, measured.qd, qdr, qddr, Y, Yb, tau0
+    )
+    if has_box:
+        box_clip(lower, upper, state, used)
+    else:
+        used[:] = state
+    regressor_torque(Yb, used, tau0, kv, r, tau)
+    add_switching_term(params, robust, r, tau)
+    gradient_rate(gamma, Yb, r, rate)
+    if has_sigma:
+        sigma = switching_sigma(sigma0, phi0, used)
+        for a in range(p):
+            g = 0.0
+            for b in range(p):
+                g += gamma[a, b] * used[b]
+            rate[a] -= sigma * g
+    if has_box:
+        box_project_rate(lower, upper, state, rate)
+        if period > 0.0:
+            for a in range(p):
+                out[a] = state[a] + period * rate[a]
+            box_clip(lower, upper, out, out)
+            return tau, out
+    return tau, rate
+
+
 @dataclass(frozen=True, eq=False)
 class ModifiedSlotineLi(SlotineLi):
     """Slotine–Li with the robust modifications of §6.7 (each optional):
@@ -255,7 +341,7 @@ class ModifiedSlotineLi(SlotineLi):
     ``robust_term`` a :class:`~.robust_term.SwitchingTerm`, ``sigma_modification`` a
     :class:`~.sigma_modification.SwitchingSigma`, ``projection`` a
     :class:`~.projection.BoxProjection` (θ̂ used clipped to the box; a digital update resets into
-    it). A compiled loop does not evaluate this law (``compiled_law()`` is None).
+    it). The law is the kernel :func:`modified_slotine_li_law`.
     """
 
     robust_term: SwitchingTerm | None = None
@@ -292,32 +378,21 @@ class ModifiedSlotineLi(SlotineLi):
             projection=projection,
         )
 
-    def _used(self, state: np.ndarray) -> np.ndarray:
-        return state if self.projection is None else self.projection.clip(state)
-
-    def torque(
-        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
-    ) -> np.ndarray:
-        Y, tau0, r = self.regressor(measurement, reference)
-        tau = Y @ self._used(state) + tau0 + self.kv @ r
-        if self.robust_term is not None:
-            tau = tau + self.robust_term.torque(r)
-        return tau
-
-    def state_rate(
-        self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
-    ) -> np.ndarray:
-        Y, _, r = self.regressor(measurement, reference)
-        rate = self.gamma @ (Y.T @ r)
-        if self.sigma_modification is not None:
-            rate = rate - self.sigma_modification.leakage(self._used(state), self.gamma)
-        if self.projection is not None:
-            rate = self.projection.project_rate(state, rate)
-        return rate
-
-    def discrete_update(self, t, measurement, reference, state, period):
-        nxt = super().discrete_update(t, measurement, reference, state, period)
-        return nxt if self.projection is None else self.projection.clip(nxt)
+    def compiled_law(self) -> Law:
+        """:func:`modified_slotine_li_law`; with a projection box ``update="next"`` with a
+        continuous form (digital update clip(θ̂ + T θ̂̇), θ̂̇ when period = 0), else "rate"."""
+        n, p = self.n, self.parametrisation.size
+        params = pack(
+            self.lam, self.kv, self.gamma, switching_term_params(self.robust_term, n),
+            sigma_params(self.sigma_modification), box_params(self.projection, p),
+            self.parametrisation.packed(),
+        )  # fmt: skip
+        update = "rate" if self.projection is None else "next"
+        work = slotine_li_work(n, p) + 2 * p
+        return Law(
+            modified_slotine_li_law, params, p, update, work, name="ModifiedSlotineLi",
+            continuous=True,
+        )  # fmt: skip
 
 
 __all__ = ["ModifiedSlotineLi", "SlotineLi", "lyapunov_history", "slotine_li_lyapunov"]

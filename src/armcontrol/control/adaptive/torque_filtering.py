@@ -36,6 +36,8 @@ from functools import cached_property
 
 import numpy as np
 
+from ...jit import kernel
+from ...model import kernels as mk
 from ...model import regressor
 from .parametrisation import LinearParametrisation
 
@@ -173,6 +175,75 @@ class TorqueFilter:
         return full[..., :-1], full[..., -1], tf
 
 
+# --- kernel forms (what a law kernel calls, e.g. the composite law) ----------------------------
+def filter_inputs_work(n: int) -> int:
+    """Scratch of :func:`filter_inputs_kernel`: four n × 13n regressors and two n-vectors."""
+    return 4 * n * 13 * n + 2 * n
+
+
+@kernel
+def filter_inputs_kernel(chain, param_map, basis, offset, q, qd, work, Yp, Yg):
+    """Yp ← [Y_p B | Y_p φ₀], Yg ← [Y_g B | Y_g φ₀] (n × (p+1) each) at (q, q̇), the kernel form
+    of :meth:`TorqueFilter.filter_inputs`: Y_p = Y(q, 0, 0, q̇) − Y(q, 0, 0, 0) and
+    Y_g = Y(q, q̇, 0, 0) − [q̇ᵀ(Y(q, q̇, e_i, 0) − Y(q, q̇, 0, 0))]_i; ``work`` of
+    :func:`filter_inputs_work` entries."""
+    n = q.shape[0]
+    m = 13 * n
+    p = basis.shape[1]
+    Ys = work[: n * m].reshape((n, m))
+    Rp = work[n * m : 2 * n * m].reshape((n, m))
+    Rb = work[2 * n * m : 3 * n * m].reshape((n, m))
+    Rg = work[3 * n * m : 4 * n * m].reshape((n, m))
+    zero = work[4 * n * m : 4 * n * m + n]
+    unit = work[4 * n * m + n : 4 * n * m + 2 * n]
+    zero[:] = 0.0
+    unit[:] = 0.0
+    mk.regressor_link_frames(chain, param_map, q, zero, zero, zero, Ys)
+    mk.regressor_link_frames(chain, param_map, q, zero, zero, qd, Rp)
+    mk.regressor_link_frames(chain, param_map, q, qd, zero, zero, Rb)
+    for i in range(n):
+        for c in range(m):
+            Rp[i, c] -= Ys[i, c]
+            Rg[i, c] = Rb[i, c]
+    for i in range(n):
+        unit[i] = 1.0
+        mk.regressor_link_frames(chain, param_map, q, qd, unit, zero, Ys)
+        unit[i] = 0.0
+        for c in range(m):
+            s = 0.0
+            for k in range(n):
+                s += qd[k] * (Ys[k, c] - Rb[k, c])
+            Rg[i, c] -= s
+    for i in range(n):
+        for b in range(p + 1):
+            sp = 0.0
+            sg = 0.0
+            for c in range(m):
+                col = offset[c] if b == p else basis[c, b]
+                sp += Rp[i, c] * col
+                sg += Rg[i, c] * col
+            Yp[i, b] = sp
+            Yg[i, b] = sg
+
+
+@kernel(inline="always")
+def filter_rate_and_outputs(a, x, Yp, Yg, tau, full, rate):
+    """rate ← (ż_p, ż_g, τ̇_f) = (a(Y_p − z_p), a(Y_g − z_g), a(τ − τ_f)) and full ← [W_f | w_f0]
+    = a(Y_p − z_p) + z_g, for the filter state x (layout of :class:`TorqueFilter`): the kernel
+    form of :meth:`TorqueFilter.rate` and :meth:`TorqueFilter.outputs`."""
+    n = Yp.shape[0]
+    k = Yp.shape[1]
+    nk = n * k
+    for i in range(n):
+        for c in range(k):
+            j = i * k + c
+            d = a * (Yp[i, c] - x[j])
+            rate[j] = d
+            rate[nk + j] = a * (Yg[i, c] - x[nk + j])
+            full[i, c] = d + x[nk + j]
+        rate[2 * nk + i] = a * (tau[i] - x[2 * nk + i])
+
+
 def first_order_hold_filter(times, u, bandwidth: float, z0) -> np.ndarray:
     """z' = a(u − z), z(t_0) = z0, with u linear between samples: the exact sampled solution.
 
@@ -192,4 +263,10 @@ def first_order_hold_filter(times, u, bandwidth: float, z0) -> np.ndarray:
     return z
 
 
-__all__ = ["TorqueFilter", "first_order_hold_filter"]
+__all__ = [
+    "TorqueFilter",
+    "filter_inputs_kernel",
+    "filter_inputs_work",
+    "filter_rate_and_outputs",
+    "first_order_hold_filter",
+]

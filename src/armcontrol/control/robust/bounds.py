@@ -22,6 +22,11 @@ What is here:
 * the bounding functions ρ(·) of the saturation-type controllers, Spong's thm 5.3-4
   (:func:`spong_bounding_function`) and Dawson's thm 5.3-5 (:func:`dawson_bounding_function`),
   built from those bounds and the reference bounds max |q̇_d|, max |q̈_d| (:class:`ReferenceBounds`).
+
+What a law evaluates per sample has a kernel form: ρ(x) (:meth:`BoundingFunction.packed`,
+:func:`bounding_value`) and Chen's online bound of the model error
+(:meth:`ElementwiseBounds.packed`, :func:`take_elementwise_bounds`,
+:func:`elementwise_uncertainty`).
 """
 
 from __future__ import annotations
@@ -31,7 +36,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...jit import kernel
 from ...model import Robot
+from ..law import pack, take_array3, take_matrix, take_vector
 from .nominal_model import NominalModel, nominal_model
 
 DEFAULT_SAMPLES = 4096
@@ -279,6 +286,12 @@ class ElementwiseBounds:
             + self.disturbance
         )
 
+    def packed(self) -> np.ndarray:
+        """(M̄, V̄ slices, Ḡ, F̄_v, F̄_c, d̄) flat, as :func:`take_elementwise_bounds` reads them."""
+        return pack(
+            self.inertia, self.coriolis, self.gravity, self.viscous, self.coulomb, self.disturbance
+        )
+
 
 def elementwise_bounds(
     robot: Robot,
@@ -338,6 +351,45 @@ class BoundingFunction:
 
     def __call__(self, x: float) -> float:
         return (self.beta0 + self.beta1 * x + self.beta2 * x * x) / (1.0 - self.a)
+
+    def packed(self) -> np.ndarray:
+        """(β0, β1, β2, a), as :func:`bounding_value` reads them."""
+        return pack(self.beta0, self.beta1, self.beta2, self.a)
+
+
+@kernel(inline="always")
+def bounding_value(rho, x):
+    """ρ(x) = (β0 + β1 x + β2 x²)/(1 − a) from ``rho`` = (β0, β1, β2, a)
+    (:meth:`BoundingFunction.packed`)."""
+    return (rho[0] + rho[1] * x + rho[2] * x * x) / (1.0 - rho[3])
+
+
+@kernel(inline="always")
+def take_elementwise_bounds(params, offset, n):
+    """((M̄, V̄, Ḡ, F̄_v, F̄_c, d̄), next offset) stored by :meth:`ElementwiseBounds.packed`."""
+    m, o = take_matrix(params, offset, n, n)
+    c, o = take_array3(params, o, n, n, n)
+    g, o = take_vector(params, o, n)
+    fv, o = take_vector(params, o, n)
+    fc, o = take_vector(params, o, n)
+    d, o = take_vector(params, o, n)
+    return (m, c, g, fv, fc, d), o
+
+
+@kernel
+def elementwise_uncertainty(bounds, qd, qr_dot, qr_ddot, out):
+    """out ← M̄|q̈_r| + V̄(|q̇|)|q̇_r| + Ḡ + F̄_v|q̇| + F̄_c + d̄, V̄_ij = Σ_k V̄_ijk|q̇_k| (5.118):
+    :meth:`ElementwiseBounds.uncertainty` per sample (Chen's gain, thm 5.3-3)."""
+    m, c, g, fv, fc, d = bounds
+    n = qd.shape[0]
+    for i in range(n):
+        s = 0.0
+        for j in range(n):
+            vij = 0.0
+            for k in range(n):
+                vij += c[i, j, k] * abs(qd[k])
+            s += m[i, j] * abs(qr_ddot[j]) + vij * abs(qr_dot[j])
+        out[i] = s + g[i] + fv[i] * abs(qd[i]) + fc[i] + d[i]
 
 
 def _reference(reference: ReferenceBounds, n: int) -> ReferenceBounds:

@@ -11,18 +11,25 @@ which gives the exact linear error dynamics ë + K_v ė + K_p e = 0 for any gain
 The printed five-bar decoupling conditions (5.151) m1 = m2, a1 = a2, I1 = I2 are not verified
 (Asada's condition is on the mass distribution; notes-ch5-6 §5 #22); the library has no
 five-bar model, so :func:`require_decoupled` checks the property itself on the given Robot.
+
+The law is the kernel :func:`decoupled_pd_law`, with G(q) from a Robot's model (the
+controller's ``model``, set by :meth:`DecoupledPD.for_robot`); a G given as a Python function
+(:meth:`DecoupledPD.create`) runs the same law in Python.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ...jit import kernel
 from ...model import Robot, coriolis, gravity, inertia
-from ..base import Controller, Measurement, Reference, as_gain, tracking_error
+from ...model import kernels as mk
+from ..base import Controller, Measurement, Reference, as_gain, python_fallback, tracking_error
+from ..law import Law, pack, take_matrix, take_vector
 
 
 def require_decoupled(robot: Robot, samples, tol: float = 1e-9) -> np.ndarray:
@@ -43,15 +50,38 @@ def require_decoupled(robot: Robot, samples, tol: float = 1e-9) -> np.ndarray:
     return np.diag(np.diag(m0))
 
 
+@kernel
+def decoupled_pd_law(t, period, measured, reference, state, params, work):
+    """τ = M(q̈_d + K_v ė + K_p e) + G(q) (5.154), M = diag(m) constant, e = q_d − q; params
+    (m, K_p, K_v, the model chain for G)."""
+    n = measured.q.shape[0]
+    mass, o = take_vector(params, 0, n)
+    kp, o = take_matrix(params, o, n, n)
+    kv, o = take_matrix(params, o, n, n)
+    chain, o = take_matrix(params, o, n + 1, mk.CHAIN_WIDTH)
+    tau = work[:n]
+    mk.gravity_torque(chain, measured.q, tau)
+    for i in range(n):
+        s = reference[2, i]
+        for j in range(n):
+            s += kv[i, j] * (reference[1, j] - measured.qd[j])
+            s += kp[i, j] * (reference[0, j] - measured.q[j])
+        tau[i] += mass[i] * s
+    return tau, state
+
+
 @dataclass(frozen=True, eq=False)
 class DecoupledPD(Controller):
     """τ = M(q̈_d + K_v ė + K_p e) + G(q) (5.154): ``mass`` the constant diagonal M (n,),
-    ``gravity_term(q)`` the exact G."""
+    ``gravity_term(q)`` the exact G; ``model`` the Robot whose G(q) ``gravity_term`` is (set by
+    :meth:`for_robot`; the compiled law evaluates G from it), None for a G given only as a
+    Python function."""
 
     mass: np.ndarray
     gravity_term: Callable
     kp: np.ndarray
     kv: np.ndarray
+    model: Robot | None = None
 
     @classmethod
     def create(cls, mass, gravity_term: Callable, kp, kv) -> DecoupledPD:
@@ -75,7 +105,7 @@ class DecoupledPD(Controller):
             lim = np.where(np.isfinite(robot.qlim), robot.qlim, [-1.0, 1.0])
             samples = np.random.default_rng(0).uniform(lim[:, 0], lim[:, 1], (50, robot.n))
         m = require_decoupled(robot, samples)
-        return cls.create(np.diag(m), lambda q: gravity(robot, q), kp, kv)
+        return replace(cls.create(np.diag(m), lambda q: gravity(robot, q), kp, kv), model=robot)
 
     @classmethod
     def natural_frequency(cls, robot: Robot, omega_n: float, zeta: float = 1.0) -> DecoupledPD:
@@ -88,9 +118,20 @@ class DecoupledPD(Controller):
     def n(self) -> int:
         return self.mass.shape[0]
 
+    def compiled_law(self) -> Law | None:
+        """:func:`decoupled_pd_law`; None when G is only a Python function (no ``model``)."""
+        if self.model is None:
+            return None
+        params = pack(self.mass, self.kp, self.kv, self.model.kin.chain)
+        return Law(decoupled_pd_law, params, work_size=self.n, name="DecoupledPD")
+
+    @python_fallback
     def torque(
         self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
     ) -> np.ndarray:
+        """The kernel's torque; for a G given as a Python function, the same law here."""
+        if self.built_law() is not None:
+            return super().torque(t, measurement, reference, state)
         e, ed = tracking_error(measurement, reference)
         nu = reference.qdd + self.kv @ ed + self.kp @ e
         return self.mass * nu + np.asarray(self.gravity_term(measurement.q), dtype=float)

@@ -29,7 +29,11 @@ Transfer functions are :class:`Rational` (numerator/denominator ``numpy.polynomi
 scipy.signal has no rational arithmetic and python-control is not a dependency, so this small
 class only multiplies, adds and compares polynomials (numpy does the polynomial work). A
 proper or relative-degree −1 (PD-like, using ė) C is realised by scipy.signal.tf2ss as the
-controller's internal state (:class:`LinearCompensator`), so it runs in the simulator.
+controller's internal state (:class:`LinearCompensator`), so it runs in the simulator: the
+laws' kernels (:func:`linear_compensator_law`, :func:`two_degree_of_freedom_law`) read the
+realisation's c_d, D, A, B, C_m from their parameters (:meth:`Realisation.packed`) and return
+the compensator state's rate ẋ = A x + B u (``update="rate"``: a digital run advances it by
+forward Euler).
 
 Thm 5.2-5 (Sugie et al., 2-DOF, :class:`TwoDegreeOfFreedom`): u = s²K1 v + K2(K1 v − q),
 v = q_d (5.86), so q = K1 q_d (5.87). The printed ν (5.91) drops the s²K1q_d feed-forward and
@@ -47,9 +51,11 @@ import numpy as np
 from numpy.polynomial import Polynomial
 from scipy import signal
 
-from ..base import Controller, Measurement, Reference, tracking_error
+from ...jit import kernel
+from ..base import Controller, Measurement, Reference, python_fallback, tracking_error
+from ..law import Law, pack, take_matrix, take_vector
 from .feedback_linearisation import as_nominal, nominal_torque
-from .nominal_model import NominalModel
+from .nominal_model import NominalModel, nominal_two_velocity, packed_nominal, take_nominal
 
 _S = Polynomial([0.0, 1.0])
 
@@ -350,6 +356,90 @@ class Realisation:
         num, den = signal.ss2tf(self.a, self.b[:, None], self.c[None, :], np.zeros((1, 1)))
         return Rational.from_descending(num[0], den) + Rational.of([self.d, self.derivative])
 
+    def packed(self) -> np.ndarray:
+        """(c_d, D, order, A, B, C_m) flat, as :func:`take_realisation` reads them."""
+        return pack(self.derivative, self.d, self.order, self.a, self.b, self.c)
+
+
+@kernel(inline="always")
+def take_realisation(params, offset):
+    """((c_d, D, A, B, C_m), next offset) stored by :meth:`Realisation.packed`."""
+    cd = params[offset]
+    d = params[offset + 1]
+    m = int(params[offset + 2])
+    a, o = take_matrix(params, offset + 3, m, m)
+    b, o = take_vector(params, o, m)
+    c, o = take_vector(params, o, m)
+    return (cd, d, a, b, c), o
+
+
+@kernel(inline="always")
+def realisation_step(realisation, x, u, ud, rate):
+    """y = c_d u̇ + D u + C_m x (returned) and rate ← ẋ = A x + B u, one SISO channel."""
+    cd, d, a, b, c = realisation
+    m = x.shape[0]
+    y = cd * ud + d * u
+    for i in range(m):
+        y += c[i] * x[i]
+        r = b[i] * u
+        for k in range(m):
+            r += a[i, k] * x[k]
+        rate[i] = r
+    return y
+
+
+@kernel
+def linear_compensator_law(t, period, measured, reference, state, params, work):
+    """τ = M̂(q)(q̈_d + C(s)e) + N̂(q, q̇), e = q_d − q, the SISO C(s) = c_d s + D + C_m(sI − A)⁻¹B
+    on every joint (thms 5.2-3, 5.2-4; (5.73)); state x_j per joint, ẋ_j = A x_j + B e_j.
+    params (realisation, nominal model)."""
+    n = measured.q.shape[0]
+    realisation, o = take_realisation(params, 0)
+    nominal, o = take_nominal(params, o, n)
+    m = realisation[2].shape[0]
+    nu = work[:n]
+    tau = work[n : 2 * n]
+    rate = work[2 * n : 2 * n + n * m]
+    for j in range(n):
+        e = reference[0, j] - measured.q[j]
+        ed = reference[1, j] - measured.qd[j]
+        x = state[j * m : (j + 1) * m]
+        v = realisation_step(realisation, x, e, ed, rate[j * m : (j + 1) * m])
+        nu[j] = reference[2, j] + v
+    nominal_two_velocity(nominal, measured.q, measured.qd, measured.qd, nu, tau)
+    return tau, rate
+
+
+@kernel
+def two_degree_of_freedom_law(t, period, measured, reference, state, params, work):
+    """Sugie's 2-DOF law (thm 5.2-5, (5.86), (5.90), (5.91) with s²K1 q_d restored):
+    τ = M̂ν + N̂, ν = ẅ + K2(s)(w − q), w = K1 q_d, ẅ = ω1²(q_d − w) − 2ζω1 ẇ; state per
+    joint [w, ẇ, x_K2], rates [ẇ, ẅ, A x + B(w − q)]. params (ω1, ζ, K2's realisation,
+    nominal model)."""
+    n = measured.q.shape[0]
+    omega1 = params[0]
+    zeta = params[1]
+    realisation, o = take_realisation(params, 2)
+    nominal, o = take_nominal(params, o, n)
+    m = realisation[2].shape[0]
+    width = 2 + m
+    nu = work[:n]
+    tau = work[n : 2 * n]
+    rate = work[2 * n : 2 * n + n * width]
+    for j in range(n):
+        z = state[j * width : (j + 1) * width]
+        w, wd = z[0], z[1]
+        wdd = omega1**2 * (reference[0, j] - w) - 2.0 * zeta * omega1 * wd
+        eps = w - measured.q[j]
+        epsd = wd - measured.qd[j]
+        r = rate[j * width : (j + 1) * width]
+        r[0] = wd
+        r[1] = wdd
+        v = realisation_step(realisation, z[2:], eps, epsd, r[2:])
+        nu[j] = wdd + v
+    nominal_two_velocity(nominal, measured.q, measured.qd, measured.qd, nu, tau)
+    return tau, rate
+
 
 @dataclass(frozen=True, eq=False)
 class LinearCompensator(Controller):
@@ -386,16 +476,35 @@ class LinearCompensator(Controller):
         x = state.reshape(self.n, r.order)
         return r.derivative * ed + r.d * e + x @ r.c
 
+    def compiled_law(self) -> Law | None:
+        """:func:`linear_compensator_law` (None for a nominal model written in Python)."""
+        nominal = packed_nominal(self.nominal)
+        if nominal is None:
+            return None
+        n, m = self.n, self.realisation.order
+        return Law(
+            linear_compensator_law, pack(self.realisation.packed(), nominal), n * m, "rate",
+            2 * n + n * m, name="LinearCompensator",
+        )  # fmt: skip
+
+    @python_fallback
     def torque(
         self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
     ) -> np.ndarray:
+        """The kernel's torque; for a nominal model written in Python, the same law here."""
+        if self.built_law() is not None:
+            return super().torque(t, measurement, reference, state)
         e, ed = tracking_error(measurement, reference)
         nu = reference.qdd + self.outer_loop(e, ed, state)
         return nominal_torque(self.nominal, measurement.q, measurement.qd, nu)
 
+    @python_fallback
     def state_rate(
         self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
     ) -> np.ndarray:
+        """The kernel's ẋ; for a nominal model written in Python, ẋ_j = A x_j + B e_j here."""
+        if self.built_law() is not None:
+            return super().state_rate(t, measurement, reference, state)
         r = self.realisation
         e = reference.q - measurement.q
         x = state.reshape(self.n, r.order)
@@ -476,18 +585,37 @@ class TwoDegreeOfFreedom(Controller):
         wdd = self.omega1**2 * (reference.q - w) - 2.0 * self.zeta * self.omega1 * wd
         return w, wd, wdd, x
 
+    def compiled_law(self) -> Law | None:
+        """:func:`two_degree_of_freedom_law` (None for a nominal model written in Python)."""
+        nominal = packed_nominal(self.nominal)
+        if nominal is None:
+            return None
+        n, p = self.n, self.state_size()
+        params = pack(self.omega1, self.zeta, self.realisation.packed(), nominal)
+        return Law(
+            two_degree_of_freedom_law, params, p, "rate", 2 * n + p, name="TwoDegreeOfFreedom"
+        )
+
+    @python_fallback
     def torque(
         self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
     ) -> np.ndarray:
+        """The kernel's torque; for a nominal model written in Python, the same law here."""
+        if self.built_law() is not None:
+            return super().torque(t, measurement, reference, state)
         w, wd, wdd, x = self._parts(reference, state)
         r = self.realisation
         eps, epsd = w - measurement.q, wd - measurement.qd
         nu = wdd + r.derivative * epsd + r.d * eps + x @ r.c
         return nominal_torque(self.nominal, measurement.q, measurement.qd, nu)
 
+    @python_fallback
     def state_rate(
         self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
     ) -> np.ndarray:
+        """The kernel's rates; for a nominal model written in Python, the same here."""
+        if self.built_law() is not None:
+            return super().state_rate(t, measurement, reference, state)
         w, wd, wdd, x = self._parts(reference, state)
         r = self.realisation
         eps = w - measurement.q

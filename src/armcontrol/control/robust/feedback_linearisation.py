@@ -44,9 +44,18 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linprog
 
+from ...jit import kernel
 from ...model import Robot, inertia, two_velocity
-from ..base import Controller, Measurement, Reference, as_gain, tracking_error
-from .nominal_model import ConstantInertiaNominal, NominalModel, nominal_model
+from ..base import Controller, Measurement, Reference, as_gain, python_fallback, tracking_error
+from ..law import Law, pack, take_matrix
+from .nominal_model import (
+    ConstantInertiaNominal,
+    NominalModel,
+    nominal_model,
+    nominal_two_velocity,
+    packed_nominal,
+    take_nominal,
+)
 
 
 def as_nominal(nominal, n: int | None = None) -> NominalModel:
@@ -66,9 +75,33 @@ def nominal_torque(nominal: NominalModel, q, qd, nu) -> np.ndarray:
     return nominal.two_velocity(q, qd, qd, nu)
 
 
+@kernel
+def feedback_linearisation_law(t, period, measured, reference, state, params, work):
+    """τ = M̂(q)ν + N̂(q, q̇), ν = q̈_d + K_v ė + K_p e, e = q_d − q (5.11), (5.18) (thms 5.2-1,
+    5.2-2); params (K_p, K_v, nominal model (:func:`~.nominal_model.take_nominal`))."""
+    n = measured.q.shape[0]
+    kp, o = take_matrix(params, 0, n, n)
+    kv, o = take_matrix(params, o, n, n)
+    nominal, o = take_nominal(params, o, n)
+    nu = work[:n]
+    tau = work[n : 2 * n]
+    for i in range(n):
+        s = reference[2, i]
+        for j in range(n):
+            s += kv[i, j] * (reference[1, j] - measured.qd[j])
+            s += kp[i, j] * (reference[0, j] - measured.q[j])
+        nu[i] = s
+    nominal_two_velocity(nominal, measured.q, measured.qd, measured.qd, nu, tau)
+    return tau, state
+
+
 @dataclass(frozen=True, eq=False)
 class RobustFeedbackLinearisation(Controller):
-    """τ = M̂(q)(q̈_d + K_v ė + K_p e) + N̂(q, q̇) (5.11), (5.18) with a nominal model."""
+    """τ = M̂(q)(q̈_d + K_v ė + K_p e) + N̂(q, q̇) (5.11), (5.18) with a nominal model.
+
+    The law is :func:`feedback_linearisation_law`; a nominal model written in Python (no
+    packed form) runs the same formula in Python.
+    """
 
     nominal: NominalModel
     kp: np.ndarray
@@ -102,9 +135,23 @@ class RobustFeedbackLinearisation(Controller):
     def n(self) -> int:
         return self.nominal.n
 
+    def compiled_law(self) -> Law | None:
+        nominal = packed_nominal(self.nominal)
+        if nominal is None:
+            return None
+        params = pack(self.kp, self.kv, nominal)
+        return Law(
+            feedback_linearisation_law, params, work_size=2 * self.n,
+            name="RobustFeedbackLinearisation",
+        )  # fmt: skip
+
+    @python_fallback
     def torque(
         self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
     ) -> np.ndarray:
+        """The kernel's torque; for a nominal model written in Python, the same law here."""
+        if self.built_law() is not None:
+            return super().torque(t, measurement, reference, state)
         e, ed = tracking_error(measurement, reference)
         nu = reference.qdd + self.kv @ ed + self.kp @ e
         return nominal_torque(self.nominal, measurement.q, measurement.qd, nu)

@@ -14,6 +14,10 @@ garbled (notes-ch5-6 §5 #13, #14). Its role here: the PD part is K_v F⁻¹(s)e
 = K_v r when K_p = λK_v (:meth:`from_filter`), r = F⁻¹(s)e the filtered error of (5.92). The
 friction term F(q̇) is added so the law is exact for a Robot with friction (the book's (5.97)
 has none, its arm has no friction).
+
+The law is one kernel, :func:`passive_law`; u2 is data there: none, or u2 = q̇_d
+(:func:`desired_velocity_term`). Any other u2 is a Python function: that controller runs the
+same law in Python.
 """
 
 from __future__ import annotations
@@ -24,8 +28,36 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...jit import kernel
 from ...model import Robot, inertia, two_velocity
-from ..base import Controller, Measurement, Reference, as_gain, tracking_error
+from ..base import Controller, Measurement, Reference, as_gain, python_fallback, tracking_error
+from ..law import Law, pack, take_matrix
+from .nominal_model import nominal_two_velocity, pack_robot_nominal, take_nominal
+
+#: Codes of u2 in the law's parameters: none, u2 = q̇_d.
+U2_NONE, U2_DESIRED_VELOCITY = 0.0, 1.0
+
+
+@kernel
+def passive_law(t, period, measured, reference, state, params, work):
+    """τ = M q̈_d + V_m(q, q̇)q̇_d + G + F(q̇) + K_p e + K_v ė + u2 (5.97), e = q_d − q, with
+    u2 = 0 or q̇_d (ex. 5.3-1); params (K_p, K_v, u2 code, the model as a nominal model)."""
+    n = measured.q.shape[0]
+    kp, o = take_matrix(params, 0, n, n)
+    kv, o = take_matrix(params, o, n, n)
+    u2 = params[o]
+    model, o = take_nominal(params, o + 1, n)
+    tau = work[:n]
+    nominal_two_velocity(model, measured.q, measured.qd, reference[1], reference[2], tau)
+    for i in range(n):
+        s = 0.0
+        for j in range(n):
+            s += kp[i, j] * (reference[0, j] - measured.q[j])
+            s += kv[i, j] * (reference[1, j] - measured.qd[j])
+        tau[i] += s
+        if u2 == U2_DESIRED_VELOCITY:
+            tau[i] += reference[1, i]
+    return tau, state
 
 
 @dataclass(frozen=True, eq=False)
@@ -57,9 +89,24 @@ class PassiveController(Controller):
             return np.zeros(self.model.n)
         return np.asarray(self.u2(t, e, ed, reference), dtype=float)
 
+    def compiled_law(self) -> Law | None:
+        """:func:`passive_law`; None when u2 is a Python function other than q̇_d."""
+        if self.u2 is None:
+            code = U2_NONE
+        elif self.u2 is desired_velocity_term:
+            code = U2_DESIRED_VELOCITY
+        else:
+            return None
+        params = pack(self.kp, self.kv, code, pack_robot_nominal(self.model))
+        return Law(passive_law, params, work_size=self.model.n, name="PassiveController")
+
+    @python_fallback
     def torque(
         self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
     ) -> np.ndarray:
+        """The kernel's torque; for a u2 written in Python, the same law here."""
+        if self.built_law() is not None:
+            return super().torque(t, measurement, reference, state)
         e, ed = tracking_error(measurement, reference)
         # M q̈_d + V_m(q, q̇) q̇_d + G + F(q̇) in one Newton–Euler pass
         feed = two_velocity(self.model, measurement.q, measurement.qd, reference.qd, reference.qdd)

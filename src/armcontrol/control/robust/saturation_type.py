@@ -20,6 +20,10 @@ Corrections to the printed formulas (notes-ch5-6.md §5 items 18, 20, 21), deriv
 * (5.143) q̇_r = q̇_d − Λe → q̇_d + Λe (library convention, :mod:`.sliding_mode`); (5.145)
   V = ½sᵀMs + eᵀK_pe → ½eᵀK_pe; (5.146): V̇ = −sᵀK_v s − eᵀK_pΛe + sᵀ(w̃ − v_r),
   w̃ = ΔM q̈_r + ΔV_m q̇_r + ΔG + F + τ_d.
+
+The laws are kernels (:func:`spong_saturation_law`, :func:`dawson_saturation_law`) with ρ
+packed (:meth:`~.bounds.BoundingFunction.packed`) and the nominal model packed
+(:mod:`.nominal_model`); a nominal model written in Python runs the same law in Python.
 """
 
 from __future__ import annotations
@@ -30,9 +34,17 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import solve_continuous_lyapunov
 
-from ..base import Controller, Measurement, Reference, as_gain, tracking_error
-from .bounds import BoundingFunction
-from .nominal_model import NominalModel, nominal_model
+from ...jit import kernel
+from ..base import Controller, Measurement, Reference, as_gain, python_fallback, tracking_error
+from ..law import Law, pack, take_matrix, take_vector
+from .bounds import BoundingFunction, bounding_value
+from .nominal_model import (
+    NominalModel,
+    nominal_model,
+    nominal_two_velocity,
+    packed_nominal,
+    take_nominal,
+)
 from .sliding_mode import _positive_diagonal, sliding_variables
 
 
@@ -44,6 +56,98 @@ def robust_term(w: np.ndarray, rho: float, epsilon: float) -> np.ndarray:
     if epsilon == 0.0:
         return np.zeros_like(w)
     return (rho / epsilon) * w
+
+
+@kernel(inline="always")
+def add_robust_term(w, rho, epsilon, out):
+    """out += v_r = ρ w/‖w‖ for ‖w‖ > ε, ρ w/ε for ‖w‖ ≤ ε (nothing at ‖w‖ ≤ ε = 0):
+    :func:`robust_term` in a kernel."""
+    ss = 0.0
+    for i in range(w.shape[0]):
+        ss += w[i] * w[i]
+    norm = np.sqrt(ss)
+    if norm > epsilon:
+        scale = rho / norm
+    elif epsilon == 0.0:
+        return
+    else:
+        scale = rho / epsilon
+    for i in range(w.shape[0]):
+        out[i] += scale * w[i]
+
+
+@kernel
+def spong_saturation_law(t, period, measured, reference, state, params, work):
+    """τ = M̂q̈_d + V̂_m(q, q̇)q̇_d + Ĝ + F̂ + K_v ė + K_p e + v_r (5.131) (thm 5.3-4),
+    v_r = ρ(‖x‖) w/‖w‖ (ρ w/ε inside ‖w‖ ≤ ε), w = BᵀP x, x = [e; ė], e = q_d − q; params
+    (K_p, K_v, BᵀP (n × 2n), ρ's (β0, β1, β2, a), ε, nominal model)."""
+    n = measured.q.shape[0]
+    kp, o = take_matrix(params, 0, n, n)
+    kv, o = take_matrix(params, o, n, n)
+    direction, o = take_matrix(params, o, n, 2 * n)
+    rho, o = take_vector(params, o, 4)
+    epsilon = params[o]
+    nominal, o = take_nominal(params, o + 1, n)
+    x = work[: 2 * n]
+    w = work[2 * n : 3 * n]
+    tau = work[3 * n : 4 * n]
+    ss = 0.0
+    for i in range(n):
+        x[i] = reference[0, i] - measured.q[i]
+        x[n + i] = reference[1, i] - measured.qd[i]
+    for i in range(2 * n):
+        ss += x[i] * x[i]
+    for i in range(n):
+        s = 0.0
+        for j in range(2 * n):
+            s += direction[i, j] * x[j]
+        w[i] = s
+    nominal_two_velocity(nominal, measured.q, measured.qd, reference[1], reference[2], tau)
+    for i in range(n):
+        s = 0.0
+        for j in range(n):
+            s += kv[i, j] * x[n + j] + kp[i, j] * x[j]
+        tau[i] += s
+    add_robust_term(w, bounding_value(rho, np.sqrt(ss)), epsilon, tau)
+    return tau, state
+
+
+@kernel
+def dawson_saturation_law(t, period, measured, reference, state, params, work):
+    """τ = M̂q̈_r + V̂_m(q, q̇)q̇_r + Ĝ + F̂ + K_v s + K_p e + v_r (5.142) (thm 5.3-5),
+    v_r = ρ(‖[e; s]‖) s/‖s‖ (ρ s/ε inside ‖s‖ ≤ ε), s = ė + Λe, q̇_r = q̇_d + Λe,
+    q̈_r = q̈_d + Λė; params (λ, K_p, K_v, ρ's (β0, β1, β2, a), ε, nominal model)."""
+    n = measured.q.shape[0]
+    lam, o = take_vector(params, 0, n)
+    kp, o = take_matrix(params, o, n, n)
+    kv, o = take_matrix(params, o, n, n)
+    rho, o = take_vector(params, o, 4)
+    epsilon = params[o]
+    nominal, o = take_nominal(params, o + 1, n)
+    e = work[:n]
+    s = work[n : 2 * n]
+    qr_dot = work[2 * n : 3 * n]
+    qr_ddot = work[3 * n : 4 * n]
+    tau = work[4 * n : 5 * n]
+    ee = 0.0
+    sss = 0.0
+    for i in range(n):
+        e[i] = reference[0, i] - measured.q[i]
+        ed = reference[1, i] - measured.qd[i]
+        s[i] = ed + lam[i] * e[i]
+        qr_dot[i] = reference[1, i] + lam[i] * e[i]
+        qr_ddot[i] = reference[2, i] + lam[i] * ed
+        ee += e[i] * e[i]
+        sss += s[i] * s[i]
+    nominal_two_velocity(nominal, measured.q, measured.qd, qr_dot, qr_ddot, tau)
+    for i in range(n):
+        acc = 0.0
+        for j in range(n):
+            acc += kv[i, j] * s[j] + kp[i, j] * e[j]
+        tau[i] += acc
+    x_norm = math.hypot(np.sqrt(ee), np.sqrt(sss))
+    add_robust_term(s, bounding_value(rho, x_norm), epsilon, tau)
+    return tau, state
 
 
 def _epsilon(value) -> float:
@@ -113,9 +217,21 @@ class SpongSaturation(Controller):
     def n(self) -> int:
         return self.model.n
 
+    def compiled_law(self) -> Law | None:
+        """:func:`spong_saturation_law`; None for a nominal model (or a ρ) written in Python."""
+        nominal = packed_nominal(self.model)
+        if nominal is None or type(self.rho) is not BoundingFunction:
+            return None
+        params = pack(self.kp, self.kv, self.direction, self.rho.packed(), self.epsilon, nominal)
+        return Law(spong_saturation_law, params, work_size=4 * self.n, name="SpongSaturation")
+
+    @python_fallback
     def torque(
         self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
     ) -> np.ndarray:
+        """The kernel's torque; for a nominal model written in Python, the same law here."""
+        if self.built_law() is not None:
+            return super().torque(t, measurement, reference, state)
         e, ed = tracking_error(measurement, reference)
         x = np.concatenate([e, ed])
         w = self.direction @ x
@@ -161,9 +277,21 @@ class DawsonSaturation(Controller):
     def n(self) -> int:
         return self.model.n
 
+    def compiled_law(self) -> Law | None:
+        """:func:`dawson_saturation_law`; None for a nominal model (or a ρ) written in Python."""
+        nominal = packed_nominal(self.model)
+        if nominal is None or type(self.rho) is not BoundingFunction:
+            return None
+        params = pack(self.lam, self.kp, self.kv, self.rho.packed(), self.epsilon, nominal)
+        return Law(dawson_saturation_law, params, work_size=5 * self.n, name="DawsonSaturation")
+
+    @python_fallback
     def torque(
         self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
     ) -> np.ndarray:
+        """The kernel's torque; for a nominal model written in Python, the same law here."""
+        if self.built_law() is not None:
+            return super().torque(t, measurement, reference, state)
         v = sliding_variables(measurement, reference, self.lam)
         x_norm = math.hypot(float(np.linalg.norm(v.e)), float(np.linalg.norm(v.s)))
         v_r = robust_term(v.s, self.rho(x_norm), self.epsilon)

@@ -18,6 +18,12 @@ Each law takes a switching function (:mod:`.switching`: "sign", "saturation" sat
 tanh(g s)). The sign variants are discontinuous: simulate them in digital mode with a small
 period (e.g. T = 10⁻⁴ s), where the sliding mode becomes a chatter of width O(kT/μ_min) about
 s = 0; adaptive continuous solvers stall at the switching surface.
+
+The laws are kernels (:func:`sliding_mode_law` for Slotine's and Chen's, :func:`young_vss_law`),
+with the switching function as a code and its width/gain (:func:`.switching.switching_params`),
+the nominal model packed (:mod:`.nominal_model`) and Chen's element-wise bounds packed
+(:mod:`.bounds`). A nominal model or a switching function written in Python runs the same law
+in Python.
 """
 
 from __future__ import annotations
@@ -27,10 +33,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..base import Controller, Measurement, Reference, as_gain, tracking_error
-from .bounds import ElementwiseBounds, ReferenceBounds
-from .nominal_model import NominalModel, nominal_model
-from .switching import Switching, switching
+from ...jit import kernel
+from ..base import Controller, Measurement, Reference, as_gain, python_fallback, tracking_error
+from ..law import Law, pack, take_vector
+from .bounds import (
+    ElementwiseBounds,
+    ReferenceBounds,
+    elementwise_uncertainty,
+    take_elementwise_bounds,
+)
+from .nominal_model import (
+    NominalModel,
+    nominal_model,
+    nominal_two_velocity,
+    packed_nominal,
+    take_nominal,
+)
+from .switching import Switching, switch, switching, switching_params
 
 
 def _positive_diagonal(value, n: int, name: str) -> np.ndarray:
@@ -66,6 +85,63 @@ def sliding_variables(measurement: Measurement, reference: Reference, lam) -> Sl
         qr_dot=reference.qd + lam * e,
         qr_ddot=reference.qdd + lam * ed,
     )
+
+
+@kernel
+def sliding_mode_law(t, period, measured, reference, state, params, work):
+    """τ = M̂(q)q̈_r + V̂_m(q, q̇)q̇_r + Ĝ(q) + F̂(q̇) + K sw(s) (Slotine (5.106), Chen (5.119)),
+    s = ė + Λe, q̇_r = q̇_d + Λe, q̈_r = q̈_d + Λė, e = q_d − q (library convention); K = k
+    (Slotine, Chen without bounds) or k + the element-wise bound of the model error (5.118)
+    (Chen with bounds). params (λ, k, switching code and widths, has-bounds flag, bounds if
+    any, nominal model)."""
+    n = measured.q.shape[0]
+    lam, o = take_vector(params, 0, n)
+    k, o = take_vector(params, o, n)
+    code = params[o]
+    width, o = take_vector(params, o + 1, n)
+    has_bounds = params[o] != 0.0
+    bounds, o = take_elementwise_bounds(params, o + 1, n if has_bounds else 0)
+    nominal, o = take_nominal(params, o, n)
+    s = work[:n]
+    qr_dot = work[n : 2 * n]
+    qr_ddot = work[2 * n : 3 * n]
+    gain = work[3 * n : 4 * n]
+    tau = work[4 * n : 5 * n]
+    for i in range(n):
+        e = reference[0, i] - measured.q[i]
+        ed = reference[1, i] - measured.qd[i]
+        s[i] = ed + lam[i] * e
+        qr_dot[i] = reference[1, i] + lam[i] * e
+        qr_ddot[i] = reference[2, i] + lam[i] * ed
+    if has_bounds:
+        elementwise_uncertainty(bounds, measured.qd, qr_dot, qr_ddot, gain)
+        for i in range(n):
+            gain[i] = k[i] + gain[i]
+    else:
+        for i in range(n):
+            gain[i] = k[i]
+    nominal_two_velocity(nominal, measured.q, measured.qd, qr_dot, qr_ddot, tau)
+    for i in range(n):
+        tau[i] += gain[i] * switch(code, width[i], s[i])
+    return tau, state
+
+
+@kernel
+def young_vss_law(t, period, measured, reference, state, params, work):
+    """τ = ½(τ⁺ + τ⁻) + ½(τ⁺ − τ⁻) sw(r), r = ė + Λe (Young, (5.102)–(5.103)); params
+    (½(τ⁺ + τ⁻), ½(τ⁺ − τ⁻), λ, switching code and widths)."""
+    n = measured.q.shape[0]
+    mid, o = take_vector(params, 0, n)
+    half, o = take_vector(params, o, n)
+    lam, o = take_vector(params, o, n)
+    code = params[o]
+    width, o = take_vector(params, o + 1, n)
+    tau = work[:n]
+    for i in range(n):
+        e = reference[0, i] - measured.q[i]
+        ed = reference[1, i] - measured.qd[i]
+        tau[i] = mid[i] + half[i] * switch(code, width[i], ed + lam[i] * e)
+    return tau, state
 
 
 @dataclass(frozen=True, eq=False)
@@ -105,9 +181,31 @@ class SlotineSlidingMode(Controller):
         """The k_i multiplying sw(s_i) now (constant for Slotine's law)."""
         return self.k
 
+    def _bounds_params(self) -> np.ndarray:
+        return pack(0.0)
+
+    def compiled_law(self) -> Law | None:
+        """:func:`sliding_mode_law`; None for a nominal model or a switching function written
+        in Python (or a subclass with its own Python :meth:`switching_gain`)."""
+        nominal = packed_nominal(self.model)
+        sw = switching_params(self.switching, self.n)
+        own_gain = type(self).switching_gain in (
+            SlotineSlidingMode.switching_gain,
+            ChenSlidingMode.switching_gain,
+        )
+        if nominal is None or sw is None or not own_gain:
+            return None
+        params = pack(self.lam, self.k, sw, self._bounds_params(), nominal)
+        return Law(sliding_mode_law, params, work_size=5 * self.n, name=type(self).__name__)
+
+    @python_fallback
     def torque(
         self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
     ) -> np.ndarray:
+        """The kernel's torque; for a nominal model or a switching function written in Python,
+        the same law here."""
+        if self.built_law() is not None:
+            return super().torque(t, measurement, reference, state)
         v = sliding_variables(measurement, reference, self.lam)
         nominal = self.model.two_velocity(measurement.q, measurement.qd, v.qr_dot, v.qr_ddot)
         return nominal + self.switching_gain(measurement, v) * self.switching(v.s)
@@ -149,6 +247,11 @@ class ChenSlidingMode(SlotineSlidingMode):
             return self.k
         return self.k + self.bounds.uncertainty(measurement.qd, v.qr_dot, v.qr_ddot)
 
+    def _bounds_params(self) -> np.ndarray:
+        if self.bounds is None:
+            return pack(0.0)
+        return pack(1.0, self.bounds.packed())
+
 
 @dataclass(frozen=True, eq=False)
 class YoungSetPointVSS(Controller):
@@ -187,9 +290,25 @@ class YoungSetPointVSS(Controller):
             switching=switching(switching_function, width=width, gain=gain),
         )
 
+    def compiled_law(self) -> Law | None:
+        """:func:`young_vss_law`; None for a switching function written in Python."""
+        n = self.tau_plus.shape[0]
+        sw = switching_params(self.switching, n)
+        if sw is None:
+            return None
+        mid = 0.5 * (self.tau_plus + self.tau_minus)
+        half = 0.5 * (self.tau_plus - self.tau_minus)
+        return Law(
+            young_vss_law, pack(mid, half, self.lam, sw), work_size=n, name="YoungSetPointVSS"
+        )
+
+    @python_fallback
     def torque(
         self, t: float, measurement: Measurement, reference: Reference, state: np.ndarray
     ) -> np.ndarray:
+        """The kernel's torque; for a switching function written in Python, the same law here."""
+        if self.built_law() is not None:
+            return super().torque(t, measurement, reference, state)
         e, ed = tracking_error(measurement, reference)
         r = ed + self.lam * e
         mid = 0.5 * (self.tau_plus + self.tau_minus)

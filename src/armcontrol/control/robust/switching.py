@@ -12,6 +12,10 @@ two remedies for chattering replace sgn by
 Each is a small frozen value, selected by name with :func:`switching`. ``width_at(level)`` is
 the smallest |s| at which |sw(s)| reaches ``level`` ∈ [0, 1): outside it a switching gain k with
 |d| ≤ level·k dominates an uncertainty d, which is what the ultimate bounds are made of.
+
+The classes are for analysis; a law evaluates its switching in its kernel: :func:`switching_params`
+stores the kind as a code (SIGN, SATURATION, TANH) and the width φ or gain g per joint, and
+:func:`switch` evaluates sw(s_i) from them.
 """
 
 from __future__ import annotations
@@ -21,6 +25,9 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
+
+from ...jit import kernel
+from ..law import pack
 
 #: The names :func:`switching` accepts.
 SWITCHING_NAMES = ("sign", "saturation", "tanh")
@@ -137,3 +144,34 @@ def switching(kind: str | Switching = "sign", *, width=None, gain=None) -> Switc
             raise ValueError("the tanh switching needs gain=g (and no width)")
         return Tanh.create(gain)
     raise ValueError(f"switching must be one of {SWITCHING_NAMES}, got {kind!r}")
+
+
+# --------------------------------------------------------------------------- kernel form
+
+#: Codes of the switching kind in a law's parameters.
+SIGN, SATURATION, TANH = 0.0, 1.0, 2.0
+
+
+def switching_params(sw: Switching, n: int) -> np.ndarray | None:
+    """[code, w_1 … w_n] (w = width φ for SATURATION, gain g for TANH, 0 for SIGN) as
+    :func:`switch` reads them; None for a Switching other than Sign, Saturation, Tanh (a
+    user's Python function: its law runs in Python)."""
+    kind = type(sw)
+    if kind is Sign:
+        return pack(SIGN, np.zeros(n))
+    if kind is Saturation:
+        return pack(SATURATION, np.broadcast_to(sw.width, (n,)))
+    if kind is Tanh:
+        return pack(TANH, np.broadcast_to(sw.gain, (n,)))
+    return None
+
+
+@kernel(inline="always")
+def switch(code, w, s):
+    """sw(s) of one joint: sgn(s) (SIGN, sgn(0) = 0), sat(s/w) (SATURATION, w = φ) or tanh(w s)
+    (TANH, w = g), as :class:`Sign`, :class:`Saturation`, :class:`Tanh` (5.108), ex. 5.3-2."""
+    if code == SATURATION:
+        return min(max(s / w, -1.0), 1.0)
+    if code == TANH:
+        return np.tanh(w * s)
+    return np.sign(s)

@@ -24,12 +24,11 @@ Gains, and why:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 
-from ...control.robust.nominal_model import NominalModel, RobotNominal
+from ...control.robust.nominal_model import RobotNominal
 from ...control.robust.sliding_mode import SlotineSlidingMode
 from ...model import Robot, inertia, two_velocity
 from ...model.arms.triple_step import PAPER_FRICTION_LAW, triple_step_arm
@@ -41,40 +40,9 @@ BOUNDARY_RATIO = 0.6  # K T / (φ μ_min)
 VARIANTS = ("SMC-sign", "SMC-BL")
 
 
-@dataclass(frozen=True, eq=False)
-class FrictionAugmentedNominal(NominalModel):
-    """A Robot's nominal model plus a friction law it cannot express (the paper's arctan)."""
-
-    base: RobotNominal
-    extra_friction: object
-
-    @property
-    def n(self) -> int:
-        return self.base.n
-
-    def inertia(self, q):
-        return self.base.inertia(q)
-
-    def coriolis(self, q, qd):
-        return self.base.coriolis(q, qd)
-
-    def gravity(self, q):
-        return self.base.gravity(q)
-
-    def friction(self, qd):
-        return self.base.friction(qd) + self.extra_friction(qd)
-
-    def friction_coefficients(self):
-        return self.base.friction_coefficients()
-
-    def two_velocity(self, q, qd, v, a):
-        return self.base.two_velocity(q, qd, v, a) + self.extra_friction(qd)
-
-
-def nominal(payload_known: float = 0.0) -> FrictionAugmentedNominal:
-    return FrictionAugmentedNominal(
-        RobotNominal(triple_step_arm(payload=payload_known)), PAPER_FRICTION_LAW
-    )
+def nominal(payload_known: float = 0.0) -> RobotNominal:
+    """The triple-step controller's model (no payload unless known) with the paper's friction."""
+    return RobotNominal(triple_step_arm(payload=payload_known), PAPER_FRICTION_LAW)
 
 
 def _uncertainty(plant: Robot, model: Robot, ref, q, disturbance: float) -> np.ndarray:

@@ -61,6 +61,12 @@ class PlantKernels:
     def work(self) -> np.ndarray:
         return np.zeros(self.work_size)
 
+    def compile(self) -> None:
+        """Compile (or load from the cache) the three kernels for their signatures."""
+        self.derivative.compile(DERIVATIVE_SIGNATURE)
+        self.advance.compile(ADVANCE_SIGNATURE)
+        self.outputs.compile(OUTPUTS_SIGNATURE)
+
 
 @kernel
 def rk4_advance(derivative, t, x, u, dist, h, substeps, params, work, trace):
