@@ -229,3 +229,30 @@ def test_matplotlib_is_lazy_and_pyplot_never_used():
     )
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["False", "True", "False"]
+
+
+def test_plant_states_beyond_q_and_qd_are_plotted_with_their_names(tmp_path):
+    """An electrically driven arm's currents get their own figure; the input is in volts."""
+    from armcontrol.control import PD
+    from armcontrol.model.actuators import DCMotors, ThirdOrderArmWithMotors
+    from armcontrol.model.arms import get
+    from armcontrol.sim import simulate
+    from armcontrol.sim.figures import extra_plant_states, plant_states, save_all
+    from armcontrol.sim.plants import ElectricallyDrivenArm
+    from armcontrol.trajectory import Sinusoid
+
+    arm = get("two_link")
+    motors = DCMotors(torque_constant=0.2, back_emf=0.2, resistance=2.0, inductance=0.01)
+    plant = ElectricallyDrivenArm(ThirdOrderArmWithMotors(arm, motors))
+    ref = Sinusoid.create([0.4, 0.9], amplitude=0.3, period=2.0)
+    res = simulate(plant, PD.create(2, 50.0, 5.0), ref, 0.2, period=1e-3)
+    assert extra_plant_states(res) == {"I": [4, 5]}
+    fig = plant_states(res)
+    ax = fig.axes[0]
+    assert [line.get_label() for line in ax.get_lines()] == ["I1", "I2"]
+    assert ax.get_ylabel() == "I [A]"
+    names = [p.name for p in save_all(res, tmp_path)]
+    assert "plant_states.png" in names
+    from armcontrol.sim.figures import torques
+
+    assert torques(res).axes[0].get_ylabel() == "v1 [V]"

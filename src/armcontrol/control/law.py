@@ -194,7 +194,7 @@ class Law:
             return
         try:
             self.kernel.compile(LAW_SIGNATURE)
-        except NumbaError as exc:
+        except (NumbaError, TypeError) as exc:
             first = str(exc).strip().splitlines()
             raise LawError(
                 f"law {self.label} does not fit the law signature "

@@ -128,18 +128,58 @@ def torques(result: Result, robot=None, *, path=None, dpi: int = 120):
     """
     n = _check(result)
     fig, axes = _joint_grid(n)
-    units = _units(robot, n, "tau")
+    voltage = result.info.get("input") == "voltage"
+    units = ["V"] * n if voltage else _units(robot, n, "tau")
+    symbol = "v" if voltage else "τ"
     u, c = result.torque, result.torque_commanded
     differs = not np.array_equal(u, c, equal_nan=True)
     for i, ax in enumerate(axes):
         ax.step(result.t, u[:, i], where="post", label="applied")
         if differs:
             ax.step(result.t, c[:, i], "--", where="post", label="commanded", alpha=0.8)
-        ax.set_ylabel(f"τ{i + 1} [{units[i]}]")
+        ax.set_ylabel(f"{symbol}{i + 1} [{units[i]}]")
         ax.grid(True, alpha=0.3)
     if differs:
         axes[0].legend(loc="best", fontsize="small")
-    fig.suptitle(_title(result, "joint torques"))
+    fig.suptitle(_title(result, "motor voltages" if voltage else "joint torques"))
+    return _finish(fig, path, dpi)
+
+
+#: Units of the plant states beyond q, q̇, by name prefix.
+_STATE_UNITS = {"I": "A", "qm": "rad (motor)", "qdm": "rad/s (motor)"}
+
+
+def extra_plant_states(result: Result) -> dict[str, list[int]]:
+    """The plant states beyond the joints' q and q̇ (motor currents, motor angles, …), grouped by
+    name (``I1 … In`` → "I"): {prefix: column indices into ``result.state``}."""
+    groups: dict[str, list[int]] = {}
+    for j, name in enumerate(result.plant_state_names):
+        prefix = name.rstrip("0123456789")
+        if prefix in ("q", "qd"):
+            continue
+        groups.setdefault(prefix, []).append(j)
+    return groups
+
+
+def plant_states(result: Result, *, path=None, dpi: int = 120):
+    """The plant's own states beyond q, q̇ (e.g. motor currents I, motor angles q_M and
+    velocities), one axes per kind, labelled with ``result.plant_state_names``. Raises
+    ValueError when the plant has none."""
+    _check(result)
+    groups = extra_plant_states(result)
+    if not groups:
+        raise ValueError("the plant has no states beyond q and q̇ to plot")
+    fig, axes = _figure(len(groups), 1, height=2.6, sharex=True)
+    for ax, (prefix, cols) in zip(axes[:, 0], groups.items(), strict=True):
+        for j in cols:
+            ax.plot(result.t, result.state[:, j], label=result.plant_state_names[j])
+        unit = _STATE_UNITS.get(prefix, "")
+        ax.set_ylabel(f"{prefix} [{unit}]" if unit else prefix)
+        ax.grid(True, alpha=0.3)
+        if len(cols) <= MAX_LEGEND:
+            ax.legend(loc="best", fontsize="small", ncols=2 if len(cols) > 4 else 1)
+    axes[-1, 0].set_xlabel("t [s]")
+    fig.suptitle(_title(result, "plant states beyond q, q̇"))
     return _finish(fig, path, dpi)
 
 
@@ -218,7 +258,8 @@ def save_all(result: Result, folder, robot=None, *, dpi: int = 120) -> list[Path
     """Write every figure that applies to ``result`` as PNG files in ``folder``.
 
     tracking.png, errors.png (log scale), torques.png, states.png (if the controller has an
-    internal state) and end_effector.png (if ``robot`` is given). Returns the paths written.
+    internal state), plant_states.png (if the plant has states beyond q, q̇: motor currents,
+    motor angles) and end_effector.png (if ``robot`` is given). Returns the paths written.
     """
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
@@ -229,6 +270,8 @@ def save_all(result: Result, folder, robot=None, *, dpi: int = 120) -> list[Path
     ]
     if result.controller_state.shape[1] > 0:
         jobs.append(("states.png", lambda p: controller_states(result, path=p, dpi=dpi)))
+    if extra_plant_states(result):
+        jobs.append(("plant_states.png", lambda p: plant_states(result, path=p, dpi=dpi)))
     if robot is not None:
         jobs.append(
             ("end_effector.png", lambda p: end_effector_path(result, robot, path=p, dpi=dpi))
