@@ -18,7 +18,12 @@ RK4 with 5 sub-steps (T_R = 0.2 ms), 10 s from q(0) = q_d(0), q̇(0) = 0. Rows:
 (f) a batch of runs of 2 s with random sinusoid phases, against Pinocchio's loop run serially;
 (g) issue 5's adaptive job: the same arm, reference, T and RK4 for 10 s, the plant carrying a
     2 kg payload the controller's model lacks, Slotine–Li (表 6.2) estimating the payload mass
-    (θ̂(0) = 0), timed beside row (a)'s compiled computed-torque job (target: ≤ 2× its CPU time).
+    (θ̂(0) = 0), timed beside row (a)'s compiled computed-torque job (target: ≤ 2× its CPU time);
+(h) issue 10's rows: one controller per family (CT-PID, sliding mode with saturation, Spong's
+    saturation type, passivity-based adaptive, Slotine–Li, the triple-step controller's literal
+    parts), PD + gravity built in and as a user's numba kernel, and the arm with DC motors
+    (:mod:`families`), each timed beside row (a)'s job (targets: every family ≥ 0.6× the
+    computed-torque job's RTF, the user's kernel within 1.2× of the same law built in).
 
 Every row must reach the same tracking error (max |e| over the last half of its run, 5 s of
 10 s); the run aborts with exit code 1 if any differs from row (a) by more than 1e-6 rad.
@@ -72,6 +77,10 @@ TARGET_PLAIN_VS_PIN = 1.0
 TARGET_BATCH_VS_PIN = 15.0
 # issue 5 target: the Slotine–Li job costs at most this many times the computed-torque job
 TARGET_ADAPTIVE_VS_CT = 2.0
+# issue 10 targets: every family's RTF at least this fraction of the computed-torque job's; a
+# user's kernel at most this many times the same law built in
+TARGET_FAMILY_VS_CT = 0.6
+TARGET_USER_VS_BUILTIN = 1.2
 PAYLOAD = 2.0  # kg, at the tool-frame origin of the plant, unknown to the adaptive controller
 LAM_SL, KV_SL_SCALE, GAMMA_SL = 10.0, 10.0, 2.0
 
@@ -156,19 +165,14 @@ def run_simulate(job: Job, controller: Controller, **kw) -> tuple[np.ndarray, np
 
 
 def default_path_note(robot: am.Robot, controller: Controller) -> str:
-    """Which loop simulate's default (``compiled=None``) takes for this controller, if it says."""
-    try:
-        from armcontrol.sim import compiled_loop
-        from armcontrol.sim.actuation import Actuation
-        from armcontrol.sim.sensors import Sensors
+    """Which loop simulate's default (``compiled=None``) takes for this controller."""
+    from armcontrol.sim.simulate import why_not_compiled
 
-        why = compiled_loop.unsupported(RigidArm(robot), controller, "rk4", Sensors(), Actuation())
-    except (ImportError, AttributeError, TypeError) as exc:
-        return f"{type(controller).__name__}: simulate's default path unknown ({exc})"
     name = type(controller).__name__
-    if why is None:
-        return f"by default simulate runs {name} in the compiled loop (sim/compiled_loop.py)"
-    return f"{name} runs in simulate's Python sample loop ({why}), RK4 compiled per sample"
+    why = why_not_compiled(RigidArm(robot), controller, "rk4", PERIOD)
+    if not why:
+        return f"by default simulate runs {name} in the compiled loop (sim/digital_loop.py)"
+    return f"{name} runs in simulate's Python sample loop ({why}), the plant's RK4 compiled"
 
 
 # ---------------------------------------------------------------- (c) Pinocchio RK4 loop ----
@@ -430,6 +434,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-peers", action="store_true", help="skip RTB and MuJoCo")
     ap.add_argument("--no-batch", action="store_true", help="skip the batch row")
     ap.add_argument("--no-adaptive", action="store_true", help="skip the Slotine–Li job (g)")
+    ap.add_argument("--no-families", action="store_true", help="skip the family rows (h)")
     args = ap.parse_args(argv)
     duration = args.duration or (2.0 if args.quick else 10.0)
     rtb_duration = args.rtb_duration or (0.2 if args.quick else 1.0)
@@ -600,6 +605,11 @@ def main(argv: list[str] | None = None) -> int:
     if not args.no_adaptive:
         adaptive_ratio = run_adaptive_row(job, builtin, repeats)
 
+    # (h) one controller per family beside the computed-torque job
+    family = None
+    if not args.no_families:
+        family = run_families_row(job, builtin, repeats)
+
     # (f) the batch
     batch_result = None
     if not args.no_batch:
@@ -624,7 +634,14 @@ def main(argv: list[str] | None = None) -> int:
             ("Slotine–Li job ≤ 2× computed-torque job (issue 5)", adaptive_ratio,
              TARGET_ADAPTIVE_VS_CT)
         )  # fmt: skip
-    print("\nTargets of issues 3 and 5 (best armcontrol path in row (a)):")
+    if family is not None:
+        for name, ratio in family["families"].items():
+            verdict.append((f"{name} ≥ 0.6× CT job's RTF (issue 10)", ratio, TARGET_FAMILY_VS_CT))
+        verdict.append(
+            ("user's kernel ≤ 1.2× the built-in PD + gravity (issue 10)", family["user"],
+             TARGET_USER_VS_BUILTIN)
+        )  # fmt: skip
+    print("\nTargets of issues 3, 5 and 10 (best armcontrol path in row (a)):")
     best = max((r for r in runs if r.name.startswith("(a)")), key=lambda r: r.rtf)
     if best is not ref_run:
         verdict[0] = (verdict[0][0], best.rtf / pin_run.rtf, TARGET_BUILTIN_VS_PIN)
@@ -632,7 +649,8 @@ def main(argv: list[str] | None = None) -> int:
             verdict[2] = (verdict[2][0], best.rtf / mj_run.rtf, TARGET_BUILTIN_VS_MUJOCO)
     missed = []
     for name, value, target in verdict:
-        ok = value <= target if name.startswith("Slotine") else value >= target
+        at_most = "≤" in name
+        ok = value <= target if at_most else value >= target
         print(f"  {name}: {value:.2f}× {'met' if ok else 'MISSED'}")
         if not ok:
             missed.append(name)
@@ -718,6 +736,54 @@ def run_adaptive_row(job: Job, builtin: Controller, repeats: int) -> float:
         "last half"
     )
     return ratio
+
+
+def run_families_row(job: Job, builtin: Controller, repeats: int) -> dict:
+    """Row (h), timed round-robin with row (a)'s compiled computed-torque job (CPU time, median
+    of ``repeats``): {"families": {name: RTF / RTF(a)}, "user": CPU(user) / CPU(built in)}."""
+    import families
+
+    kw = dict(period=PERIOD, substeps=SUBSTEPS, compiled=True)
+    rows = [("(a) ComputedTorquePD, exact model", RigidArm(job.robot), builtin)]
+    rows += [(f"(h) {name}", plant, c) for name, plant, c in families.jobs(job.robot, KP, KV)]
+    warm = make_job(0.01)
+    for _, plant, c in rows:
+        simulate(plant, c, warm.reference, warm.duration, **kw)
+    times: dict[str, list[float]] = {name: [] for name, *_ in rows}
+    out = {}
+    for _ in range(repeats):
+        for name, plant, c in rows:
+            t0 = time.process_time()
+            out[name] = simulate(plant, c, job.reference, job.duration, **kw)
+            times[name].append(time.process_time() - t0)
+    cpu = {k: statistics.median(v) for k, v in times.items()}
+    ct = rows[0][0]
+    samples = job.samples + 1
+    table_rows = []
+    ratios = {}
+    for name, _, _ in rows:
+        r = out[name]
+        rtf = job.duration / cpu[name]
+        ratio = cpu[ct] / cpu[name]
+        if name.startswith("(h)") and "user" not in name and "built in" not in name:
+            ratios[name[4:]] = ratio
+        table_rows.append(
+            [name, f"{rtf:.1f}", f"{cpu[name] / samples * 1e6:.2f}",
+             f"{window_error(r.t, r.error, job.duration):.3e}", f"{ratio:.2f}",
+             r.info.get("loop", "?")]
+        )  # fmt: skip
+    table(
+        "One controller per family (issue 10) beside the computed-torque job, one process",
+        ["row", "RTF", "µs/sample", "max|e| last half", "RTF ÷ RTF(a)", "loop"],
+        table_rows,
+    )
+    user = next(n for n, *_ in rows if "user" in n)
+    built = next(n for n, *_ in rows if "built in" in n)
+    print(
+        f"  user's PD + gravity kernel / built-in PDGravity: CPU {cpu[user] / cpu[built]:.2f}×; "
+        f"max|Δq| between them {np.abs(out[user].q - out[built].q).max():.1e} rad"
+    )
+    return {"families": ratios, "user": cpu[user] / cpu[built]}
 
 
 def run_batch_row(robot, pmodel, pdata, args, runs: int) -> dict:

@@ -29,10 +29,11 @@ implementation advances it by forward Euler, χ_{k+1} = χ_k + T e₁,k (base cl
 
 Compiled forms (:meth:`TripleStep.compiled_law`), for a :class:`RigidArmForm` whose extra
 friction is none or a :class:`~armcontrol.model.smooth_friction.SmoothFriction`: the literal
-three parts (:func:`triple_step_parts_law`: M(q) by the composite-rigid-body algorithm, f₂ = −M⁻¹N,
-g₂ = B = M⁻¹, A = 0, then (6), (7), (16) with their matrix solves), or with ``reduced=True``
-the one-pass form (17) (computed torque with PID). On any other :class:`AffineForm` (Python
-functions f₁, g₁, f₂, g₂) the controller runs its Python :meth:`TripleStep.parts`.
+three parts (:func:`triple_step_parts_law`: M(q) by the composite-rigid-body algorithm,
+f₂ = −M⁻¹N, g₂ = B = M⁻¹, A = 0, then (6), (7), (16), each inverse of g₂ or B applied as M), or
+with ``reduced=True`` the one-pass form (17) (computed torque with PID). On any other
+:class:`AffineForm` (Python functions f₁, g₁, f₂, g₂) the controller runs its Python
+:meth:`TripleStep.parts`.
 """
 
 from __future__ import annotations
@@ -82,7 +83,15 @@ def _positive_gain(name: str, value, n: int) -> np.ndarray:
 @kernel
 def triple_step_parts_law(t, period, measured, reference, state, params, work):
     """u = u_s + u_f + u_e (6), (7), (16), (18) on a rigid arm's affine form, and χ̇ = e₁;
-    params (k₀, k₁, k₂ per joint, model, smooth friction rows (c_i, k) or none)."""
+    params (k₀, k₁, k₂ per joint, model, smooth friction rows (c_i, k) or none).
+
+    The arm's form: f₁ = 0, g₁ = I (so ẏ = q̇ and A = 0), f₂ = −M⁻¹N, g₂ = B = M⁻¹, with
+    N = V_m q̇ + G + F (+ the smooth friction). The parts are formed one by one, as the paper
+    writes them: f₂ by a Cholesky solve of M, and every g₂⁻¹x = B⁻¹x as M x (the inverse of
+    M⁻¹, exactly), so no matrix is inverted:
+    u_s = −g₂⁻¹f₂, u_f = B⁻¹(ÿ* − Aẏ*), u_e = B⁻¹[(k₁ + A)ė₁ + (1 + k₀)e₁ − k₂e₃],
+    e₃ = −k₁e₁ − k₀χ − ė₁ (11), e₁ = y* − y, ė₁ = ẏ* − ẏ.
+    """
     n = measured.q.shape[0]
     q = measured.q
     qd = measured.qd
@@ -92,30 +101,40 @@ def triple_step_parts_law(t, period, measured, reference, state, params, work):
     chain, o = take_matrix(params, o, n + 1, mk.CHAIN_WIDTH)
     nf = int(params[o])
     fr, o = take_matrix(params, o + 1, nf, 2)
-    # the affine form of the arm: f₁ = 0, g₁ = I (ẏ = q̇), f₂ = −M⁻¹N, g₂ = M⁻¹, A = 0, B = M⁻¹
-    M = np.empty((n, n))
+    M, w = take_matrix(work, 0, n, n)
+    N, w = take_vector(work, w, n)
+    f2, w = take_vector(work, w, n)
+    zero, w = take_vector(work, w, n)
+    b_f, w = take_vector(work, w, n)
+    b_e, w = take_vector(work, w, n)
+    tau, w = take_vector(work, w, n)
+    rate, w = take_vector(work, w, n)
     mk.crba(chain, q, M)
-    N = np.zeros(n)
-    mk.rnea_two_velocity(chain, q, qd, qd, np.zeros(n), 1.0, N)
+    for i in range(n):
+        zero[i] = 0.0
+    mk.rnea_two_velocity(chain, q, qd, qd, zero, 1.0, N)
     mk.friction(chain, qd, N)
     for i in range(nf):
         N[i] += fr[i, 0] * np.arctan(fr[i, 1] * qd[i])
-    g2 = np.linalg.inv(M)
-    f2 = -(g2 @ N)
-    B = g2
-    A = np.zeros((n, n))
-    y_rate = qd
-    e1 = reference[0] - q
-    e1d = reference[1] - y_rate
-    u_s = -np.linalg.solve(g2, f2)  # (6)
-    u_f = np.linalg.solve(B, reference[2] - A @ reference[1])  # (7)
-    e3 = -k1 * e1 - k0 * state - e1d  # e₃ = e₂* − e₂, (11)
-    u_e = np.linalg.solve(B, (np.diag(k1) + A) @ e1d + (1.0 + k0) * e1 - k2 * e3)  # (16)
-    tau = work[:n]
-    rate = work[n : 2 * n]
+    mk.cholesky_solve(M, N, f2)  # M⁻¹N
     for i in range(n):
-        tau[i] = u_s[i] + u_f[i] + u_e[i]
-        rate[i] = e1[i]
+        f2[i] = -f2[i]  # f₂ = −M⁻¹N
+    for i in range(n):
+        e1 = reference[0, i] - q[i]
+        e1d = reference[1, i] - qd[i]  # ẏ = f₁ + g₁ q̇ = q̇
+        e3 = -k1[i] * e1 - k0[i] * state[i] - e1d
+        b_f[i] = reference[2, i]  # ÿ* − A ẏ*, A = 0
+        b_e[i] = k1[i] * e1d + (1.0 + k0[i]) * e1 - k2[i] * e3  # (k₁ + A)ė₁ + …
+        rate[i] = e1
+    for i in range(n):  # g₂⁻¹ = B⁻¹ = M
+        u_s = 0.0
+        u_f = 0.0
+        u_e = 0.0
+        for j in range(n):
+            u_s -= M[i, j] * f2[j]
+            u_f += M[i, j] * b_f[j]
+            u_e += M[i, j] * b_e[j]
+        tau[i] = u_s + u_f + u_e
     return tau, rate
 
 
@@ -262,7 +281,7 @@ class TripleStep(Controller):
         fr = np.zeros((0, 2)) if table is None else table
         params = pack(self.k0, self.k1, self.k2, form.model.kin.chain, fr.shape[0], fr)
         n = self.n
-        return Law(triple_step_parts_law, params, n, "rate", 2 * n, name="TripleStep")
+        return Law(triple_step_parts_law, params, n, "rate", n * n + 7 * n, name="TripleStep")
 
     def lyapunov(self, measurement: Measurement, reference: Reference, state: np.ndarray) -> float:
         """V₂ = ½k₀χ² + ½e₁² + ½e₃² summed over joints (after (20)); V̇₂ = −k₁e₁² − k₂e₃² ≤ 0
