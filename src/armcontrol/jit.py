@@ -94,7 +94,11 @@ def _imports(path: Path, mtime: float, size: int) -> tuple[str, ...]:
     if own is not None:
         package = own if path.name == "__init__.py" else own.rpartition(".")[0]
     found: set[str] = set()
-    for node in ast.walk(tree):
+    for node in _module_level(tree.body):
+        if _is_lazy_table(node) and package is not None:  # armcontrol.lazy's name → module
+            for value in node.value.values:
+                if isinstance(value, ast.Constant) and isinstance(value.value, str):
+                    found.add(_resolve(value.value, package))
         if isinstance(node, ast.Import):
             found.update(a.name for a in node.names)
         elif isinstance(node, ast.ImportFrom):
@@ -110,6 +114,38 @@ def _imports(path: Path, mtime: float, size: int) -> tuple[str, ...]:
                 sub = f"{mod}.{a.name}"
                 found.add(sub if _module_file(sub) is not None else mod)
     return tuple(sorted(m for m in found if m.split(".")[0] == "armcontrol"))
+
+
+def _module_level(body):
+    """The statements that run at import (a kernel's globals are bound there; numba refuses
+    import statements inside a kernel), descending into if / try / with blocks."""
+    for node in body:
+        yield node
+        for name in ("body", "orelse", "finalbody", "handlers"):
+            inner = getattr(node, name, None)
+            if isinstance(inner, list) and not isinstance(
+                node, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef
+            ):
+                yield from _module_level(inner)
+
+
+def _is_lazy_table(node) -> bool:
+    return (
+        isinstance(node, ast.Assign)
+        and len(node.targets) == 1
+        and isinstance(node.targets[0], ast.Name)
+        and node.targets[0].id == "_LAZY"
+        and isinstance(node.value, ast.Dict)
+    )
+
+
+def _resolve(relative: str, package: str) -> str:
+    """".module" or "..pkg.module" against ``package``."""
+    level = len(relative) - len(relative.lstrip("."))
+    parts = package.split(".")
+    base = ".".join(parts[: len(parts) - level + 1])
+    rest = relative[level:]
+    return f"{base}.{rest}" if rest else base
 
 
 def _stat_key(path: Path):
@@ -148,6 +184,45 @@ def dependency_stamp(path) -> str:
     return h.hexdigest()
 
 
+class _Stamp:
+    """A source stamp computed when numba first compares or stores it (reading the closure of
+    a file costs ~10 ms; at import only the kernels a job uses should pay it)."""
+
+    def __init__(self, path: str):
+        self.path = path
+        self._value = None
+
+    @property
+    def value(self) -> str:
+        if self._value is None:
+            self._value = _stamp_of(self.path)
+        return self._value
+
+    def __eq__(self, other):
+        return self.value == (other.value if isinstance(other, _Stamp) else other)
+
+    def __ne__(self, other):
+        return not self == other
+
+    def __hash__(self):
+        return hash(self.value)
+
+    def __reduce__(self):  # numba pickles the stamp into its index: store the digest itself
+        return (str, (self.value,))
+
+
+_STAMPS: dict[str, str] = {}
+
+
+def _stamp_of(path: str) -> str:
+    """:func:`dependency_stamp`, once per file and process (a process does not reload the
+    Python functions of an edited file either)."""
+    stamp = _STAMPS.get(path)
+    if stamp is None:
+        stamp = _STAMPS[path] = dependency_stamp(path)
+    return stamp
+
+
 def _uses_armcontrol(path: Path) -> bool:
     if _module_name(path) is not None:
         return True
@@ -169,7 +244,7 @@ class DependencyCacheLocator(caching._CacheLocator):
         return self._cache_path
 
     def get_source_stamp(self):
-        return dependency_stamp(self._py_file)
+        return _Stamp(self._py_file)
 
     def get_disambiguator(self):
         return str(self._lineno)

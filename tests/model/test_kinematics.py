@@ -214,3 +214,15 @@ def test_orientation_error_is_k_sin_phi(seed, angle):
     Rd = Rotation.from_rotvec(angle * k).as_matrix() @ R
     np.testing.assert_allclose(kinematics.orientation_error(R, Rd), k * np.sin(angle), atol=1e-12)
     np.testing.assert_allclose(kinematics.orientation_error(R, R), 0.0, atol=1e-15)
+
+
+def test_fkine_path_equals_fkine_at_every_row():
+    from armcontrol.model.arms.puma560 import puma560
+    from armcontrol.model.kinematics import fkine_path
+
+    robot = puma560()
+    Q = np.random.default_rng(7).uniform(-3, 3, (40, 6))
+    expected = np.array([fkine(robot, q) for q in Q])
+    np.testing.assert_allclose(fkine_path(robot, Q), expected, rtol=0, atol=1e-14)
+    with pytest.raises(ValueError, match=r"Q must have shape \(N, 6\)"):
+        fkine_path(robot, Q[:, :5])

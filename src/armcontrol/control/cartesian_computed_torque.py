@@ -42,6 +42,7 @@ import numpy as np
 from ..jit import kernel
 from ..model import Robot, fkine
 from ..model import kernels as mk
+from ..model.kernels import TOOL
 from ..model.kinematics import orientation_error
 from .base import Controller, Measurement, Reference, as_gain, python_fallback
 from .computed_torque import model_torque
@@ -84,12 +85,12 @@ def cartesian_computed_torque_law(t, period, measured, reference, state, params,
     for a in range(3):
         s = pw[n - 1, a]
         for k in range(3):
-            s += Rw[n - 1, a, k] * chain[n, 6 + 4 * k]
+            s += Rw[n - 1, a, k] * chain[n, TOOL + 4 * k + 3]
         p[a] = s
         for b in range(3):
             s = 0.0
             for k in range(3):
-                s += Rw[n - 1, a, k] * chain[n, 3 + 4 * k + b]
+                s += Rw[n - 1, a, k] * chain[n, TOOL + 4 * k + b]
             R[a, b] = s
     J6 = np.empty((6, n))
     Jd6 = np.empty((6, n))

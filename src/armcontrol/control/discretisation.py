@@ -30,7 +30,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import cont2discrete
 
 from ..jit import kernel
 from ..model import Robot
@@ -103,6 +102,8 @@ def discretise(system: StateSpace, period: float, method: str = "bilinear") -> S
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     if not (np.isfinite(period) and period > 0):
         raise ValueError(f"period must be > 0, got {period!r}")
+    from scipy.signal import cont2discrete  # here: scipy.signal costs ~0.5 s to import
+
     Phi, Gamma, Cd, Dd, _ = cont2discrete(
         (system.A, system.B, system.C, system.D), float(period), method=method
     )

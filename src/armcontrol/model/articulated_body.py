@@ -40,17 +40,49 @@ import numpy as np
 
 from ..jit import kernel
 from . import kernels as _k
-from .kernels import _cross
+from .kernels import (
+    ARMATURE,
+    COULOMB,
+    GRAVITY,
+    PHI,
+    POS,
+    REVOLUTE,
+    ROT,
+    TYPE,
+    VISCOUS,
+    E,
+    R,
+    _force_cross,
+    _force_to_parent,
+    _frame,
+    _inertia_times,
+    _mat3,
+    _motion_to_child,
+    _phi,
+    _rot,
+    _vec3,
+)
 
 # Reassociation and contraction (FMA) allowed, NaN/Inf semantics kept (no 'nnan'/'ninf'):
 # a diverging state still turns the result NaN, which the simulator detects.
 _JIT = dict(cache=True, fastmath={"contract", "reassoc", "nsz", "arcp"}, nogil=True)
 
-#: Columns of one workspace row (body i): E (9), r (3), c (6), p (6), U (6), 1/D, u, cos q_i,
-#: sin q_i. The array has n + 1 rows (row n is unused; kept so callers' buffers keep their
-#: shape).
+# The workspace W (n + 1, WORKSPACE_WIDTH) of :func:`aba_in`, one row per body i (row n is
+# unused; kept so callers' buffers keep their shape). Spatial 6-vectors are (angular 0–2,
+# linear 3–5) in joint frame i, 3×3 blocks row-major (the conventions of
+# :mod:`armcontrol.model.kernels`, whose names E and R are these columns).
+#   name  columns  written by  holds
+#   E     0–8      pass 1      rotation E_i of joint frame i in joint frame i−1
+#   R     9–11     pass 1      origin r_i of joint frame i, in joint frame i−1
+#   C     12–17    pass 1      c_i = v_i ×ₘ S_i q̇_i (offsets 2 and 5 are zero, never written)
+#   P     18–23    pass 1      p_i = v_i ×f I_i v_i, the velocity-product bias force
+#   U     24–29    pass 2      U_i = I^A_i S_i
+#   DINV  30       pass 2      1/D_i = 1/(S_iᵀ U_i + armature_i)
+#   UU    31       pass 2      u_i = τ_i − F_i(q̇_i) − S_iᵀ p^A_i
+#   COS   32       joint_trig  cos q_i, revolute joints only (or joint_trig_near); read by pass 1
+#   SIN   33       joint_trig  sin q_i
 WORKSPACE_WIDTH = 34
-_C, _P, _U, _DINV, _UU, _COS, _SIN = 12, 18, 24, 30, 31, 32, 33
+C, P, U, DINV, UU, COS, SIN = 12, 18, 24, 30, 31, 32, 33
 
 
 def workspace(n: int) -> np.ndarray:
@@ -79,11 +111,11 @@ def aba_in(chain, q, qd, tau, qdd, W):
 
 @kernel(**_JIT)
 def joint_trig(chain, q, q0, W):
-    """W[i, 32:34] ← (cos q_i, sin q_i) for the revolute joints, q_i = q[q0 + i] (libm)."""
+    """W[i, COS], W[i, SIN] ← (cos q_i, sin q_i) for the revolute joints, q_i = q[q0 + i] (libm)."""
     for i in range(chain.shape[0] - 1):
-        if chain[i, 0] == 0.0:
-            W[i, _COS] = np.cos(q[q0 + i])
-            W[i, _SIN] = np.sin(q[q0 + i])
+        if chain[i, TYPE] == REVOLUTE:
+            W[i, COS] = np.cos(q[q0 + i])
+            W[i, SIN] = np.sin(q[q0 + i])
 
 
 #: |δ| up to which :func:`joint_trig_near` uses the angle-addition formula
@@ -92,7 +124,7 @@ NEAR = 1.0 / 32.0
 
 @kernel(**_JIT)
 def joint_trig_near(chain, q, cs, W):
-    """W[i, 32:34] ← (cos q_i, sin q_i) from cs[:, i] = (cos b_i, sin b_i, b_i) at a nearby
+    """W[i, COS], W[i, SIN] ← (cos q_i, sin q_i) from cs[:, i] = (cos b_i, sin b_i, b_i) at a nearby
     angle b_i: with δ = q_i − b_i, cos q = cos b cos δ − sin b sin δ,
     sin q = sin b cos δ + cos b sin δ, cos δ and sin δ by their Taylor polynomials through
     δ¹⁰ and δ⁹. For |δ| ≤ 1/32 the first omitted terms (δ¹²/12!, δ¹¹/11!) are below 1e-25,
@@ -100,7 +132,7 @@ def joint_trig_near(chain, q, cs, W):
     Inf, libm is called. The integrator takes b = q at the start of its call (one sample
     period) for all the RK4 stages after the first, which lie within T·|q̇| of it."""
     for i in range(chain.shape[0] - 1):
-        if chain[i, 0] == 0.0:
+        if chain[i, TYPE] == REVOLUTE:
             d = q[i] - cs[2, i]
             if abs(d) <= NEAR:
                 d2 = d * d
@@ -116,17 +148,17 @@ def joint_trig_near(chain, q, cs, W):
                     )
                 )
                 cb, sb = cs[0, i], cs[1, i]
-                W[i, _COS] = cb * cd - sb * sd
-                W[i, _SIN] = sb * cd + cb * sd
+                W[i, COS] = cb * cd - sb * sd
+                W[i, SIN] = sb * cd + cb * sd
             else:
-                W[i, _COS] = np.cos(q[i])
-                W[i, _SIN] = np.sin(q[i])
+                W[i, COS] = np.cos(q[i])
+                W[i, SIN] = np.sin(q[i])
 
 
 @kernel(**_JIT)
 def outward_velocities(chain, q, q0, qd, qd0, W):
     """Pass 1 of :func:`aba_in`: E_i, r_i, c_i, p_i into W, with cos q_i, sin q_i read from
-    W[i, 32:34] (q_i = q[q0 + i], q̇_i = qd[qd0 + i])."""
+    W[i, COS], W[i, SIN] (q_i = q[q0 + i], q̇_i = qd[qd0 + i])."""
     n = chain.shape[0] - 1
     # --- pass 1: joint frames, velocities, velocity-product accelerations c_i, bias forces p_i
     w0 = w1 = w2 = 0.0
@@ -134,12 +166,10 @@ def outward_velocities(chain, q, q0, qd, qd0, W):
     for i in range(n):
         # E_i = X_i,rot Rz(q_i), r_i = X_i,pos (revolute); E_i = X_i,rot,
         # r_i = X_i,pos + q_i X_i,rot e_z (prismatic)   (as kernels._chain_local)
-        x00, x01, x02 = chain[i, 1], chain[i, 2], chain[i, 3]
-        x10, x11, x12 = chain[i, 4], chain[i, 5], chain[i, 6]
-        x20, x21, x22 = chain[i, 7], chain[i, 8], chain[i, 9]
-        rx, ry, rz = chain[i, 10], chain[i, 11], chain[i, 12]
-        if chain[i, 0] == 0.0:
-            cq, sq = W[i, _COS], W[i, _SIN]
+        x00, x01, x02, x10, x11, x12, x20, x21, x22 = _mat3(chain, i, ROT)
+        rx, ry, rz = _vec3(chain, i, POS)
+        if chain[i, TYPE] == REVOLUTE:
+            cq, sq = W[i, COS], W[i, SIN]
             e00, e01, e02 = x00 * cq + x01 * sq, x01 * cq - x00 * sq, x02
             e10, e11, e12 = x10 * cq + x11 * sq, x11 * cq - x10 * sq, x12
             e20, e21, e22 = x20 * cq + x21 * sq, x21 * cq - x20 * sq, x22
@@ -150,43 +180,32 @@ def outward_velocities(chain, q, q0, qd, qd0, W):
             rx += x02 * q[q0 + i]
             ry += x12 * q[q0 + i]
             rz += x22 * q[q0 + i]
-        W[i, 0], W[i, 1], W[i, 2] = e00, e01, e02
-        W[i, 3], W[i, 4], W[i, 5] = e10, e11, e12
-        W[i, 6], W[i, 7], W[i, 8] = e20, e21, e22
-        W[i, 9], W[i, 10], W[i, 11] = rx, ry, rz
-        cx, cy, cz = _cross(w0, w1, w2, rx, ry, rz)
-        t0, t1, t2 = v0 + cx, v1 + cy, v2 + cz
-        nw0 = e00 * w0 + e10 * w1 + e20 * w2
-        nw1 = e01 * w0 + e11 * w1 + e21 * w2
-        nw2 = e02 * w0 + e12 * w1 + e22 * w2
-        nv0 = e00 * t0 + e10 * t1 + e20 * t2
-        nv1 = e01 * t0 + e11 * t1 + e21 * t2
-        nv2 = e02 * t0 + e12 * t1 + e22 * t2
+        W[i, E], W[i, E + 1], W[i, E + 2] = e00, e01, e02
+        W[i, E + 3], W[i, E + 4], W[i, E + 5] = e10, e11, e12
+        W[i, E + 6], W[i, E + 7], W[i, E + 8] = e20, e21, e22
+        W[i, R], W[i, R + 1], W[i, R + 2] = rx, ry, rz
+        e = (e00, e01, e02, e10, e11, e12, e20, e21, e22)
+        nw0, nw1, nw2, nv0, nv1, nv2 = _motion_to_child(e, (rx, ry, rz), w0, w1, w2, v0, v1, v2)
         s = qd[qd0 + i]
-        if chain[i, 0] == 0.0:
+        if chain[i, TYPE] == REVOLUTE:
             # S = (z, 0): c = (ω × z s, v × z s), ω × z = (ω_y, −ω_x, 0)
             nw2 += s
-            W[i, _C], W[i, _C + 1] = nw1 * s, -nw0 * s
-            W[i, _C + 3], W[i, _C + 4] = nv1 * s, -nv0 * s
+            W[i, C], W[i, C + 1] = nw1 * s, -nw0 * s
+            W[i, C + 3], W[i, C + 4] = nv1 * s, -nv0 * s
         else:
             # S = (0, z): c = (0, ω × z s)
             nv2 += s
-            W[i, _C], W[i, _C + 1] = 0.0, 0.0
-            W[i, _C + 3], W[i, _C + 4] = nw1 * s, -nw0 * s
+            W[i, C], W[i, C + 1] = 0.0, 0.0
+            W[i, C + 3], W[i, C + 4] = nw1 * s, -nw0 * s
         # momentum I v = (Ī ω + h × v, m v − h × ω); p = v ×f I v = (ω × n + v × f, ω × f)
-        m = chain[i, 13]
-        hx, hy, hz = chain[i, 14], chain[i, 15], chain[i, 16]
-        cx, cy, cz = _cross(hx, hy, hz, nv0, nv1, nv2)
-        pn0 = chain[i, 17] * nw0 + chain[i, 18] * nw1 + chain[i, 19] * nw2 + cx
-        pn1 = chain[i, 18] * nw0 + chain[i, 20] * nw1 + chain[i, 21] * nw2 + cy
-        pn2 = chain[i, 19] * nw0 + chain[i, 21] * nw1 + chain[i, 22] * nw2 + cz
-        cx, cy, cz = _cross(hx, hy, hz, nw0, nw1, nw2)
-        pf0, pf1, pf2 = m * nv0 - cx, m * nv1 - cy, m * nv2 - cz
-        ax, ay, az = _cross(nw0, nw1, nw2, pn0, pn1, pn2)
-        bx, by, bz = _cross(nv0, nv1, nv2, pf0, pf1, pf2)
-        W[i, _P], W[i, _P + 1], W[i, _P + 2] = ax + bx, ay + by, az + bz
-        ax, ay, az = _cross(nw0, nw1, nw2, pf0, pf1, pf2)
-        W[i, _P + 3], W[i, _P + 4], W[i, _P + 5] = ax, ay, az
+        pn0, pn1, pn2, pf0, pf1, pf2 = _inertia_times(
+            _phi(chain, i, PHI), nw0, nw1, nw2, nv0, nv1, nv2
+        )
+        p0, p1, p2, p3, p4, p5 = _force_cross(
+            nw0, nw1, nw2, nv0, nv1, nv2, pn0, pn1, pn2, pf0, pf1, pf2
+        )
+        W[i, P], W[i, P + 1], W[i, P + 2] = p0, p1, p2
+        W[i, P + 3], W[i, P + 4], W[i, P + 5] = p3, p4, p5
         w0, w1, w2 = nw0, nw1, nw2
         v0, v1, v2 = nv0, nv1, nv2
 
@@ -202,14 +221,13 @@ def inward_inertias(chain, qd, qd0, tau, W):
     kp0 = kp1 = kp2 = kp3 = kp4 = kp5 = 0.0
     for i in range(n - 1, -1, -1):
         # I^A = I + child's, I = [[Ī, h×], [−h×, m 1]]
-        m = chain[i, 13]
-        hx, hy, hz = chain[i, 14], chain[i, 15], chain[i, 16]
-        a00 = chain[i, 17] + ka00
-        a01 = chain[i, 18] + ka01
-        a02 = chain[i, 19] + ka02
-        a11 = chain[i, 20] + ka11
-        a12 = chain[i, 21] + ka12
-        a22 = chain[i, 22] + ka22
+        m, hx, hy, hz, ixx, ixy, ixz, iyy, iyz, izz = _phi(chain, i, PHI)
+        a00 = ixx + ka00
+        a01 = ixy + ka01
+        a02 = ixz + ka02
+        a11 = iyy + ka11
+        a12 = iyz + ka12
+        a22 = izz + ka22
         b00 = kb00
         b01 = kb01 - hz
         b02 = kb02 + hy
@@ -225,31 +243,31 @@ def inward_inertias(chain, qd, qd0, tau, W):
         c11 = kc11 + m
         c12 = kc12
         c22 = kc22 + m
-        p0 = W[i, _P] + kp0
-        p1 = W[i, _P + 1] + kp1
-        p2 = W[i, _P + 2] + kp2
-        p3 = W[i, _P + 3] + kp3
-        p4 = W[i, _P + 4] + kp4
-        p5 = W[i, _P + 5] + kp5
+        p0 = W[i, P] + kp0
+        p1 = W[i, P + 1] + kp1
+        p2 = W[i, P + 2] + kp2
+        p3 = W[i, P + 3] + kp3
+        p4 = W[i, P + 4] + kp4
+        p5 = W[i, P + 5] + kp5
         qdi = qd[qd0 + i]
         s = 0.0
         if qdi > 0.0:
             s = 1.0
         elif qdi < 0.0:
             s = -1.0
-        friction = chain[i, 24] * qdi + chain[i, 25] * s
-        if chain[i, 0] == 0.0:  # U = I^A S = column 2
+        friction = chain[i, VISCOUS] * qdi + chain[i, COULOMB] * s
+        if chain[i, TYPE] == REVOLUTE:  # U = I^A S = column 2
             u0, u1, u2, u3, u4, u5 = a02, a12, a22, b20, b21, b22
-            dinv = 1.0 / (a22 + chain[i, 23])
+            dinv = 1.0 / (a22 + chain[i, ARMATURE])
             uu = tau[i] - friction - p2
         else:  # column 5
             u0, u1, u2, u3, u4, u5 = b02, b12, b22, c02, c12, c22
-            dinv = 1.0 / (c22 + chain[i, 23])
+            dinv = 1.0 / (c22 + chain[i, ARMATURE])
             uu = tau[i] - friction - p5
-        W[i, _U], W[i, _U + 1], W[i, _U + 2] = u0, u1, u2
-        W[i, _U + 3], W[i, _U + 4], W[i, _U + 5] = u3, u4, u5
-        W[i, _DINV] = dinv
-        W[i, _UU] = uu
+        W[i, U], W[i, U + 1], W[i, U + 2] = u0, u1, u2
+        W[i, U + 3], W[i, U + 4], W[i, U + 5] = u3, u4, u5
+        W[i, DINV] = dinv
+        W[i, UU] = uu
         if i == 0:
             break
         # I^a = I^A − U Uᵀ/D
@@ -276,74 +294,37 @@ def inward_inertias(chain, qd, qd0, tau, W):
         c12 -= d4 * u5
         c22 -= d5 * u5
         # p^a = p^A + I^a c + U u/D, c = (c0, c1, 0, c3, c4, 0)
-        x0, x1 = W[i, _C], W[i, _C + 1]
-        y0, y1 = W[i, _C + 3], W[i, _C + 4]
+        x0, x1 = W[i, C], W[i, C + 1]
+        y0, y1 = W[i, C + 3], W[i, C + 4]
         p0 += a00 * x0 + a01 * x1 + b00 * y0 + b01 * y1 + d0 * uu
         p1 += a01 * x0 + a11 * x1 + b10 * y0 + b11 * y1 + d1 * uu
         p2 += a02 * x0 + a12 * x1 + b20 * y0 + b21 * y1 + d2 * uu
         p3 += b00 * x0 + b10 * x1 + c00 * y0 + c01 * y1 + d3 * uu
         p4 += b01 * x0 + b11 * x1 + c01 * y0 + c11 * y1 + d4 * uu
         p5 += b02 * x0 + b12 * x1 + c02 * y0 + c12 * y1 + d5 * uu
-        e00, e01, e02 = W[i, 0], W[i, 1], W[i, 2]
-        e10, e11, e12 = W[i, 3], W[i, 4], W[i, 5]
-        e20, e21, e22 = W[i, 6], W[i, 7], W[i, 8]
-        rx, ry, rz = W[i, 9], W[i, 10], W[i, 11]
+        e, r = _frame(W, i)
+        rx, ry, rz = r
         # to the parent:  f_p = E f,  n_p = E n + r × (E f)
-        kp3 = e00 * p3 + e01 * p4 + e02 * p5
-        kp4 = e10 * p3 + e11 * p4 + e12 * p5
-        kp5 = e20 * p3 + e21 * p4 + e22 * p5
-        cx, cy, cz = _cross(rx, ry, rz, kp3, kp4, kp5)
-        kp0 = e00 * p0 + e01 * p1 + e02 * p2 + cx
-        kp1 = e10 * p0 + e11 * p1 + e12 * p2 + cy
-        kp2 = e20 * p0 + e21 * p1 + e22 * p2 + cz
-        ea00 = e00 * a00 + e01 * a01 + e02 * a02
-        ea01 = e00 * a01 + e01 * a11 + e02 * a12
-        ea02 = e00 * a02 + e01 * a12 + e02 * a22
-        ea10 = e10 * a00 + e11 * a01 + e12 * a02
-        ea11 = e10 * a01 + e11 * a11 + e12 * a12
-        ea12 = e10 * a02 + e11 * a12 + e12 * a22
-        ea20 = e20 * a00 + e21 * a01 + e22 * a02
-        ea21 = e20 * a01 + e21 * a11 + e22 * a12
-        ea22 = e20 * a02 + e21 * a12 + e22 * a22
-        ec00 = e00 * c00 + e01 * c01 + e02 * c02
-        ec01 = e00 * c01 + e01 * c11 + e02 * c12
-        ec02 = e00 * c02 + e01 * c12 + e02 * c22
-        ec10 = e10 * c00 + e11 * c01 + e12 * c02
-        ec11 = e10 * c01 + e11 * c11 + e12 * c12
-        ec12 = e10 * c02 + e11 * c12 + e12 * c22
-        ec20 = e20 * c00 + e21 * c01 + e22 * c02
-        ec21 = e20 * c01 + e21 * c11 + e22 * c12
-        ec22 = e20 * c02 + e21 * c12 + e22 * c22
-        eb00 = e00 * b00 + e01 * b10 + e02 * b20
-        eb01 = e00 * b01 + e01 * b11 + e02 * b21
-        eb02 = e00 * b02 + e01 * b12 + e02 * b22
-        eb10 = e10 * b00 + e11 * b10 + e12 * b20
-        eb11 = e10 * b01 + e11 * b11 + e12 * b21
-        eb12 = e10 * b02 + e11 * b12 + e12 * b22
-        eb20 = e20 * b00 + e21 * b10 + e22 * b20
-        eb21 = e20 * b01 + e21 * b11 + e22 * b21
-        eb22 = e20 * b02 + e21 * b12 + e22 * b22
-        ar00 = ea00 * e00 + ea01 * e01 + ea02 * e02
-        ar01 = ea00 * e10 + ea01 * e11 + ea02 * e12
-        ar02 = ea00 * e20 + ea01 * e21 + ea02 * e22
-        ar11 = ea10 * e10 + ea11 * e11 + ea12 * e12
-        ar12 = ea10 * e20 + ea11 * e21 + ea12 * e22
-        ar22 = ea20 * e20 + ea21 * e21 + ea22 * e22
-        cr00 = ec00 * e00 + ec01 * e01 + ec02 * e02
-        cr01 = ec00 * e10 + ec01 * e11 + ec02 * e12
-        cr02 = ec00 * e20 + ec01 * e21 + ec02 * e22
-        cr11 = ec10 * e10 + ec11 * e11 + ec12 * e12
-        cr12 = ec10 * e20 + ec11 * e21 + ec12 * e22
-        cr22 = ec20 * e20 + ec21 * e21 + ec22 * e22
-        br00 = eb00 * e00 + eb01 * e01 + eb02 * e02
-        br01 = eb00 * e10 + eb01 * e11 + eb02 * e12
-        br02 = eb00 * e20 + eb01 * e21 + eb02 * e22
-        br10 = eb10 * e00 + eb11 * e01 + eb12 * e02
-        br11 = eb10 * e10 + eb11 * e11 + eb12 * e12
-        br12 = eb10 * e20 + eb11 * e21 + eb12 * e22
-        br20 = eb20 * e00 + eb21 * e01 + eb22 * e02
-        br21 = eb20 * e10 + eb21 * e11 + eb22 * e12
-        br22 = eb20 * e20 + eb21 * e21 + eb22 * e22
+        kp0, kp1, kp2, kp3, kp4, kp5 = _force_to_parent(e, r, p0, p1, p2, p3, p4, p5)
+        # E A Eᵀ, E B Eᵀ, E C Eᵀ: columns of E·X, then rows of (E·X)·Eᵀ (A, C symmetric)
+        ea00, ea10, ea20 = _rot(e, a00, a01, a02)
+        ea01, ea11, ea21 = _rot(e, a01, a11, a12)
+        ea02, ea12, ea22 = _rot(e, a02, a12, a22)
+        ec00, ec10, ec20 = _rot(e, c00, c01, c02)
+        ec01, ec11, ec21 = _rot(e, c01, c11, c12)
+        ec02, ec12, ec22 = _rot(e, c02, c12, c22)
+        eb00, eb10, eb20 = _rot(e, b00, b10, b20)
+        eb01, eb11, eb21 = _rot(e, b01, b11, b21)
+        eb02, eb12, eb22 = _rot(e, b02, b12, b22)
+        ar00, ar01, ar02 = _rot(e, ea00, ea01, ea02)
+        _, ar11, ar12 = _rot(e, ea10, ea11, ea12)
+        _, _, ar22 = _rot(e, ea20, ea21, ea22)
+        cr00, cr01, cr02 = _rot(e, ec00, ec01, ec02)
+        _, cr11, cr12 = _rot(e, ec10, ec11, ec12)
+        _, _, cr22 = _rot(e, ec20, ec21, ec22)
+        br00, br01, br02 = _rot(e, eb00, eb01, eb02)
+        br10, br11, br12 = _rot(e, eb10, eb11, eb12)
+        br20, br21, br22 = _rot(e, eb20, eb21, eb22)
         bp00 = br00 - rz * cr01 + ry * cr02
         bp01 = br01 - rz * cr11 + ry * cr12
         bp02 = br02 - rz * cr12 + ry * cr22
@@ -371,30 +352,27 @@ def outward_accelerations(chain, qdd, W):
     n = chain.shape[0] - 1
     # --- pass 3: accelerations, outward (a_0 = −g as the base's linear acceleration)
     al0 = al1 = al2 = 0.0
-    a0 = -chain[n, 0]
-    a1 = -chain[n, 1]
-    a2 = -chain[n, 2]
+    a0 = -chain[n, GRAVITY]
+    a1 = -chain[n, GRAVITY + 1]
+    a2 = -chain[n, GRAVITY + 2]
     for i in range(n):
-        rx, ry, rz = W[i, 9], W[i, 10], W[i, 11]
-        cx, cy, cz = _cross(al0, al1, al2, rx, ry, rz)
-        t0, t1, t2 = a0 + cx, a1 + cy, a2 + cz
-        x0 = W[i, 0] * al0 + W[i, 3] * al1 + W[i, 6] * al2 + W[i, _C]
-        x1 = W[i, 1] * al0 + W[i, 4] * al1 + W[i, 7] * al2 + W[i, _C + 1]
-        x2 = W[i, 2] * al0 + W[i, 5] * al1 + W[i, 8] * al2
-        x3 = W[i, 0] * t0 + W[i, 3] * t1 + W[i, 6] * t2 + W[i, _C + 3]
-        x4 = W[i, 1] * t0 + W[i, 4] * t1 + W[i, 7] * t2 + W[i, _C + 4]
-        x5 = W[i, 2] * t0 + W[i, 5] * t1 + W[i, 8] * t2
+        e, r = _frame(W, i)
+        x0, x1, x2, x3, x4, x5 = _motion_to_child(e, r, al0, al1, al2, a0, a1, a2)
+        x0 += W[i, C]
+        x1 += W[i, C + 1]
+        x3 += W[i, C + 3]
+        x4 += W[i, C + 4]
         ua = (
-            W[i, _U] * x0
-            + W[i, _U + 1] * x1
-            + W[i, _U + 2] * x2
-            + W[i, _U + 3] * x3
-            + W[i, _U + 4] * x4
-            + W[i, _U + 5] * x5
+            W[i, U] * x0
+            + W[i, U + 1] * x1
+            + W[i, U + 2] * x2
+            + W[i, U + 3] * x3
+            + W[i, U + 4] * x4
+            + W[i, U + 5] * x5
         )
-        acc = (W[i, _UU] - ua) * W[i, _DINV]
+        acc = (W[i, UU] - ua) * W[i, DINV]
         qdd[i] = acc
-        if chain[i, 0] == 0.0:
+        if chain[i, TYPE] == REVOLUTE:
             x2 += acc
         else:
             x5 += acc

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..jit import kernel
 from . import kernels as _k
 from .dynamics import _vec
 from .robot import Robot
@@ -52,6 +53,34 @@ def fkine(robot: Robot, q) -> np.ndarray:
     T[:3, :3] = Rw[-1]
     T[:3, 3] = pw[-1]
     return T @ k.tool
+
+
+@kernel
+def _tool_poses(chain, tool, Q, out):
+    """out[k] ← the tool pose at Q[k], for every row k (frames_world, then the tool)."""
+    n = chain.shape[0] - 1
+    Rw = np.empty((n, 3, 3))
+    pw = np.empty((n, 3))
+    for k in range(Q.shape[0]):
+        _k.frames_world(chain, Q[k], Rw, pw)
+        for a in range(3):
+            for b in range(4):
+                s = pw[n - 1, a] * tool[3, b]
+                for c in range(3):
+                    s += Rw[n - 1, a, c] * tool[c, b]
+                out[k, a, b] = s
+        for b in range(4):
+            out[k, 3, b] = tool[3, b]
+
+
+def fkine_path(robot: Robot, Q) -> np.ndarray:
+    """Tool poses T(q_k) (N, 4, 4) for the rows q_k of Q (N, n), in one compiled pass."""
+    Q = np.ascontiguousarray(Q, dtype=float)
+    if Q.ndim != 2 or Q.shape[1] != robot.n:
+        raise ValueError(f"Q must have shape (N, {robot.n}), got {Q.shape}")
+    out = np.empty((Q.shape[0], 4, 4))
+    _tool_poses(robot.kin.chain, np.ascontiguousarray(robot.kin.tool), Q, out)
+    return out
 
 
 def position(robot: Robot, q) -> np.ndarray:

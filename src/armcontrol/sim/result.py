@@ -74,15 +74,15 @@ class Result:
 
     def end_effector(self, robot) -> np.ndarray:
         """Tool poses fkine(q(t_k)), shape (N+1, 4, 4), along the run."""
-        from ..model.kinematics import fkine
+        from ..model.kinematics import fkine_path
 
-        return np.array([fkine(robot, q) for q in self.q])
+        return fkine_path(robot, self.q)
 
     def end_effector_reference(self, robot) -> np.ndarray:
         """Tool poses fkine(q_d(t_k)), shape (N+1, 4, 4), along the reference."""
-        from ..model.kinematics import fkine
+        from ..model.kinematics import fkine_path
 
-        return np.array([fkine(robot, q) for q in self.q_ref])
+        return fkine_path(robot, self.q_ref)
 
     # --- files --------------------------------------------------------------------------------
     def save(self, path) -> None:

@@ -1,29 +1,24 @@
 """Reference trajectories (book §4.2): samples of q_d and its derivatives."""
 
-from .cartesian import CartesianPath, CirclePath, JointSpacePath, LinePath, example_4_2_1
-from .cubic import CubicViaPoints, via_velocities
-from .lspb import LSPB
-from .minimum_time import MinimumTime
-from .piecewise import PiecewisePolynomial
-from .quintic import QuinticViaPoints
-from .reference import Reference, Trajectory
-from .sinusoid import Sinusoid
-from .synchronised import SynchronisedLSPB
+from ..lazy import lazy_exports
 
-__all__ = [
-    "Reference",
-    "Trajectory",
-    "Sinusoid",
-    "PiecewisePolynomial",
-    "CubicViaPoints",
-    "via_velocities",
-    "QuinticViaPoints",
-    "LSPB",
-    "MinimumTime",
-    "SynchronisedLSPB",
-    "CartesianPath",
-    "LinePath",
-    "CirclePath",
-    "JointSpacePath",
-    "example_4_2_1",
-]
+#: name → the module that defines it (loaded on first use, see armcontrol.lazy)
+_LAZY = {
+    "Reference": ".reference",
+    "Trajectory": ".reference",
+    "Sinusoid": ".sinusoid",
+    "PiecewisePolynomial": ".piecewise",
+    "CubicViaPoints": ".cubic",
+    "via_velocities": ".cubic",
+    "QuinticViaPoints": ".quintic",
+    "LSPB": ".lspb",
+    "MinimumTime": ".minimum_time",
+    "SynchronisedLSPB": ".synchronised",
+    "CartesianPath": ".cartesian",
+    "LinePath": ".cartesian",
+    "CirclePath": ".cartesian",
+    "JointSpacePath": ".cartesian",
+    "example_4_2_1": ".cartesian",
+}
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY)
+__all__ = list(_LAZY)

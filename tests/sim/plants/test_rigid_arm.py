@@ -235,3 +235,27 @@ def test_smooth_friction_must_fit_the_arm():
         RigidArm(get("two_link"), smooth_friction=SmoothFriction([0.1, 0.2, 0.3]))
     with pytest.raises(ValueError, match="sharpness must be finite and > 0"):
         SmoothFriction([0.1], sharpness=0.0)
+
+
+def test_a_disturbance_on_the_acceleration_is_the_joint_force_minus_M_d():
+    """disturbance_on="acceleration" adds d to q̈ (compiled); the same as the Python joint
+    force −M(q) d on the left side (integrated in Python)."""
+    from armcontrol.model import inertia
+
+    robot = get("two_link")
+
+    def d(t):
+        t = np.atleast_1d(t)
+        return np.column_stack([3.0 * np.sin(2.0 * t), -np.cos(t)])
+
+    on_acc = RigidArm(robot, disturbance=d, disturbance_on="acceleration")
+    as_force = RigidArm(robot, extra_torque=lambda t, q, qd: -inertia(robot, q) @ d(t)[0])
+    assert on_acc.compiled and not as_force.compiled
+    x0 = np.array([0.3, -0.2, 0.5, 0.1])
+    u = np.array([1.0, -2.0])
+    np.testing.assert_allclose(
+        on_acc.advance(0.4, x0, u, 0.05, 10), as_force.advance(0.4, x0, u, 0.05, 10),
+        rtol=1e-12, atol=1e-12,
+    )  # fmt: skip
+    with pytest.raises(ValueError, match="disturbance_on must be one of"):
+        RigidArm(robot, disturbance_on="joint")

@@ -9,54 +9,35 @@ filtering and least squares (§6.6) and the composite law (table 6.4), corrected
 derive.
 """
 
-from .adaptive_computed_torque import (
-    AdaptiveComputedTorque,
-    MeasurementWithAcceleration,
-    error_system,
-)
-from .composite import CompositeAdaptive
-from .least_squares import Identification, LeastSquares, identify
-from .parametrisation import LinearParametrisation
-from .passivity_based import PassivityBasedAdaptive
-from .persistency_of_excitation import (
-    ExcitationReport,
-    cumulative_excitation,
-    desired_regressor,
-    excitation_integral,
-    logged_regressor,
-    reference_excitation,
-    window_excitation,
-)
-from .projection import BoxProjection
-from .robust_term import SwitchingTerm
-from .sigma_modification import SwitchingSigma
-from .slotine_li import ModifiedSlotineLi, SlotineLi, lyapunov_history, slotine_li_lyapunov
-from .torque_filtering import TorqueFilter, first_order_hold_filter
+from ...lazy import lazy_exports
 
-__all__ = [
-    "LinearParametrisation",
-    "AdaptiveComputedTorque",
-    "MeasurementWithAcceleration",
-    "error_system",
-    "SlotineLi",
-    "ModifiedSlotineLi",
-    "slotine_li_lyapunov",
-    "lyapunov_history",
-    "PassivityBasedAdaptive",
-    "SwitchingTerm",
-    "SwitchingSigma",
-    "BoxProjection",
-    "ExcitationReport",
-    "cumulative_excitation",
-    "desired_regressor",
-    "excitation_integral",
-    "logged_regressor",
-    "reference_excitation",
-    "window_excitation",
-    "TorqueFilter",
-    "first_order_hold_filter",
-    "LeastSquares",
-    "Identification",
-    "identify",
-    "CompositeAdaptive",
-]
+#: name → the module that defines it (loaded on first use, see armcontrol.lazy)
+_LAZY = {
+    "LinearParametrisation": ".parametrisation",
+    "AdaptiveComputedTorque": ".adaptive_computed_torque",
+    "MeasurementWithAcceleration": ".adaptive_computed_torque",
+    "error_system": ".adaptive_computed_torque",
+    "SlotineLi": ".slotine_li",
+    "ModifiedSlotineLi": ".slotine_li",
+    "slotine_li_lyapunov": ".slotine_li",
+    "lyapunov_history": ".slotine_li",
+    "PassivityBasedAdaptive": ".passivity_based",
+    "SwitchingTerm": ".robust_term",
+    "SwitchingSigma": ".sigma_modification",
+    "BoxProjection": ".projection",
+    "ExcitationReport": ".persistency_of_excitation",
+    "cumulative_excitation": ".persistency_of_excitation",
+    "desired_regressor": ".persistency_of_excitation",
+    "excitation_integral": ".persistency_of_excitation",
+    "logged_regressor": ".persistency_of_excitation",
+    "reference_excitation": ".persistency_of_excitation",
+    "window_excitation": ".persistency_of_excitation",
+    "TorqueFilter": ".torque_filtering",
+    "first_order_hold_filter": ".torque_filtering",
+    "LeastSquares": ".least_squares",
+    "Identification": ".least_squares",
+    "identify": ".least_squares",
+    "CompositeAdaptive": ".composite",
+}
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY)
+__all__ = list(_LAZY)

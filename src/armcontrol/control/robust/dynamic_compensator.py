@@ -49,7 +49,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.polynomial import Polynomial
-from scipy import signal
 
 from ...jit import kernel
 from ..base import Controller, Measurement, Reference, python_fallback, tracking_error
@@ -342,6 +341,8 @@ class Realisation:
             rc = np.zeros(_degree(den))
             rc[: len(remainder.coef)] = remainder.coef[: len(rc)]
             num_desc = np.trim_zeros(rc[::-1], "f")
+            from scipy import signal  # here: scipy.signal costs ~0.5 s to import
+
             a, b, c, _ = signal.tf2ss(num_desc if num_desc.size else [0.0], den.coef[::-1])
         return cls(derivative=float(qc[1]), a=a, b=b[:, 0], c=c[0], d=float(qc[0]))
 
@@ -353,6 +354,8 @@ class Realisation:
         """Back to c_d s + D + C_m(sI − A)⁻¹B (for checks)."""
         if self.order == 0:
             return Rational.of([self.d, self.derivative])
+        from scipy import signal
+
         num, den = signal.ss2tf(self.a, self.b[:, None], self.c[None, :], np.zeros((1, 1)))
         return Rational.from_descending(num[0], den) + Rational.of([self.d, self.derivative])
 

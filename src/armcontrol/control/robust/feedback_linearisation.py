@@ -42,7 +42,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linprog
 
 from ...jit import kernel
 from ...model import Robot, inertia, two_velocity
@@ -282,6 +281,8 @@ def perturbation_bounds(
     s, v = np.array(norms), np.array(values)
     excess = np.maximum(v - alpha0, 0.0)
     # minimise Σ(α1 s + α2 s²) s.t. α1 s_k + α2 s_k² ≥ excess_k, α ≥ 0
+    from scipy.optimize import linprog  # here: scipy.optimize is slow to import
+
     res = linprog(
         c=[s.sum(), (s * s).sum()],
         A_ub=-np.column_stack([s, s * s]),

@@ -29,6 +29,7 @@ import numpy as np
 from ...jit import kernel
 from ...model import Robot, fkine, jacobian, jacobian_dot_qd, two_velocity
 from ...model import kernels as mk
+from ...model.kernels import TOOL
 from ..base import Controller, Measurement, Reference, as_gain, python_fallback
 from ..law import Law, pack, take_matrix, take_vector
 from .feedback_linearisation import as_nominal
@@ -81,7 +82,7 @@ def task_kinematics(chain, rows, q, qd, y, jac, jd_qd):
         a = int(rows[r])
         p = pw[n - 1, a]
         for k in range(3):
-            p += rw[n - 1, a, k] * chain[n, 6 + 4 * k]
+            p += rw[n - 1, a, k] * chain[n, TOOL + 4 * k + 3]
         y[r] = p
         s = 0.0
         for j in range(n):

@@ -1,26 +1,20 @@
 """The triple-step controller of Yu et al. (2020) and its error dynamics."""
 
-from .affine_form import AffineForm, RigidArmForm
-from .controller import PAPER_GAINS, TripleStep, TripleStepParts
-from .error_dynamics import (
-    analytic_error,
-    characteristic_polynomial,
-    error_poles,
-    error_system_matrix,
-    pid_gains,
-    settling_time_estimate,
-)
+from ...lazy import lazy_exports
 
-__all__ = [
-    "AffineForm",
-    "RigidArmForm",
-    "TripleStep",
-    "TripleStepParts",
-    "PAPER_GAINS",
-    "pid_gains",
-    "error_system_matrix",
-    "characteristic_polynomial",
-    "error_poles",
-    "analytic_error",
-    "settling_time_estimate",
-]
+#: name → the module that defines it (loaded on first use, see armcontrol.lazy)
+_LAZY = {
+    "AffineForm": ".affine_form",
+    "RigidArmForm": ".affine_form",
+    "TripleStep": ".controller",
+    "TripleStepParts": ".controller",
+    "PAPER_GAINS": ".controller",
+    "pid_gains": ".error_dynamics",
+    "error_system_matrix": ".error_dynamics",
+    "characteristic_polynomial": ".error_dynamics",
+    "error_poles": ".error_dynamics",
+    "analytic_error": ".error_dynamics",
+    "settling_time_estimate": ".error_dynamics",
+}
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY)
+__all__ = list(_LAZY)

@@ -21,12 +21,10 @@ Everything the paper leaves open is chosen as in notes-triple-step §3 and state
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import partial
 
 import numpy as np
 
 from ...control.triple_step import PAPER_GAINS, RigidArmForm, TripleStep
-from ...model import inertia
 from ...model.arms.triple_step import PAPER_FRICTION_LAW, triple_step_arm, triple_step_position
 from ...model.inverse_kinematics.triple_step import triple_step_ik_solutions
 from ...sim import RigidArm, SimulationError, simulate
@@ -79,25 +77,15 @@ def initial_joints(start, branch: int = 0) -> np.ndarray:
     return triple_step_ik_solutions(np.asarray(start, dtype=float))[branch]
 
 
-def acceleration_disturbance(t, q, qd, arm):
-    """d = 3 sin 2t added to q̈ itself (eq. (19)'s reading): the joint force −M(q) d."""
-    return -inertia(arm, q) @ np.full(3, 3.0 * np.sin(2.0 * t))
-
-
 def plant(payload: float = 0.0, disturbed: bool = False, arm_options=None, on="torque"):
     """The true arm (reading P0 unless ``arm_options`` say otherwise), tip payload, the paper's
     friction, optional disturbance d = 3 sin 2t on the joint torques or (``on="acceleration"``)
     on q̈."""
     arm = triple_step_arm(payload=payload, **(arm_options or {}))
-    if disturbed and on == "acceleration":
-        return RigidArm(
-            arm,
-            extra_torque=partial(acceleration_disturbance, arm=arm),
-            smooth_friction=PAPER_FRICTION_LAW,
-        )
     return RigidArm(
-        arm, disturbance=disturbance if disturbed else None, smooth_friction=PAPER_FRICTION_LAW
-    )
+        arm, disturbance=disturbance if disturbed else None, smooth_friction=PAPER_FRICTION_LAW,
+        disturbance_on=on,
+    )  # fmt: skip
 
 
 def triple_step(payload_known: float = 0.0, gains=None, arm_options=None) -> TripleStep:

@@ -24,7 +24,6 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 
 import numpy as np
-from scipy import signal
 
 from ..link import ModelError
 
@@ -117,6 +116,8 @@ class MotorWithFlexibleShaft:
             raise ValueError(f"output must be one of {FLEXIBLE_STATES}, got {output!r}")
         A, B = self.state_space()
         C = np.eye(5)[[FLEXIBLE_STATES.index(output)]]
+        from scipy import signal  # here: scipy.signal costs ~0.5 s to import
+
         num, den = signal.ss2tf(A, B, C, np.zeros((1, 1)))
         return num[0], den
 
@@ -131,6 +132,8 @@ class MotorWithFlexibleShaft:
         """
         num, den = self.transfer_function(output)
         num = num[np.argmax(np.abs(num) > tol * np.max(np.abs(num))) :]
+        from scipy import signal
+
         zeros, poles, gain = signal.tf2zpk(num, den)
         zeros, poles = list(zeros), list(poles)
         if cancel:

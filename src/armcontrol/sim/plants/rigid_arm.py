@@ -16,6 +16,8 @@ import numpy as np
 from ...control.law import Measured, pack, take_matrix
 from ...jit import kernel
 from ...model.articulated_body import (
+    COS,
+    SIN,
     WORKSPACE_WIDTH,
     inward_inertias,
     joint_trig,
@@ -28,7 +30,6 @@ from ...model.robot import Robot
 from ...model.smooth_friction import SmoothFriction
 from .base import Plant, PlantKernels
 
-_COS, _SIN = WORKSPACE_WIDTH - 2, WORKSPACE_WIDTH - 1  # cos q_i, sin q_i in the ABA workspace
 #: Where the disturbance acts: on the joint torques (the book's τ_d) or on q̈ itself.
 DISTURBANCE_ON = ("torque", "acceleration")
 
@@ -200,8 +201,8 @@ def rk4_steps(
     # cos q, sin q by libm at the call's start; every later stage from there (angle addition)
     joint_trig(chain, x, 0, W)
     for i in range(n):
-        cs[0, i] = W[i, _COS]
-        cs[1, i] = W[i, _SIN]
+        cs[0, i] = W[i, COS]
+        cs[1, i] = W[i, SIN]
         cs[2, i] = x[i]
     for s in range(substeps):
         j0 = 2 * s if varying else 0
