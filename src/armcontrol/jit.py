@@ -272,26 +272,26 @@ _install()
 
 
 class compile_notice:
-    """A context manager that says on stderr what is being compiled when it takes long.
+    """A context manager that says on stderr what is being prepared when it takes long.
 
-    If the block is still running after ``after`` seconds (a first run: numba compiles and
-    caches; later runs load the cache in milliseconds), one line is written, and when the block
-    ends a second line says how long it took. Nothing is printed when the cache is warm.
+    If the block is still running after ``after`` seconds (a first run compiles; a later run
+    loads the disk cache, usually well under a second), one line says so, and when the block
+    ends a second line says whether it compiled (numba's cache misses of the ``kernels`` given)
+    or loaded from the cache, and how long it took. Nothing is printed for a quick block.
     """
 
-    def __init__(self, what: str, after: float = 0.5):
+    def __init__(self, what: str, after: float = 1.0, kernels=()):
         self.what = what
         self.after = after
+        self.kernels = kernels
         self._printed = False
 
     def _say(self):
         import sys
-        import time
 
         self._printed = True
-        self._t_said = time.perf_counter()
         print(
-            f"armcontrol: compiling {self.what} (first use; cached for later runs)…",
+            f"armcontrol: preparing {self.what} (compiled on first use, cached for later runs)…",
             file=sys.stderr,
             flush=True,
         )
@@ -306,6 +306,13 @@ class compile_notice:
         self._timer.start()
         return self
 
+    def _compiled(self) -> bool:
+        for k in self.kernels:
+            stats = getattr(k, "stats", None)
+            if stats is not None and sum(stats.cache_misses.values()):
+                return True
+        return not self.kernels
+
     def __exit__(self, *exc):
         import sys
         import time
@@ -313,5 +320,56 @@ class compile_notice:
         self._timer.cancel()
         if self._printed:
             dt = time.perf_counter() - self._t0
-            print(f"armcontrol: compiled {self.what} in {dt:.1f} s", file=sys.stderr, flush=True)
+            how = "compiled" if self._compiled() else "loaded from the cache"
+            print(f"armcontrol: {how} {self.what} in {dt:.1f} s", file=sys.stderr, flush=True)
+        return False
+
+
+class compile_elsewhere:
+    """Run ``prepare`` (a function that compiles kernels into the disk cache) in a forked
+    process while this one compiles something else, then wait for it.
+
+    numba compiles under the GIL, one function at a time; on a first run the simulator's law,
+    its plant and its loop are independent compilations, so a second core halves the wait. The
+    child only fills the cache; this process then loads what it compiled (milliseconds). Does
+    nothing (``prepare`` is run here by the caller afterwards) where ``fork`` is unavailable or
+    when ``needed`` is false (the kernels are already loaded in this process).
+    """
+
+    def __init__(self, prepare, needed: bool = True):
+        self.prepare = prepare
+        self.process = None
+        if not needed:
+            return
+        import multiprocessing
+        import os
+
+        if (os.cpu_count() or 1) < 2 or "fork" not in multiprocessing.get_all_start_methods():
+            return
+        self.process = multiprocessing.get_context("fork").Process(
+            target=_run_quietly, args=(prepare,), daemon=True
+        )
+        self.process.start()
+
+    def join(self) -> None:
+        if self.process is not None:
+            self.process.join()
+            self.process = None
+
+
+def _run_quietly(prepare) -> None:
+    try:
+        prepare()
+    except BaseException:  # the parent compiles it again and reports any error itself
+        pass
+
+
+def in_disk_cache(dispatcher, signature) -> bool:
+    """Whether numba's disk cache holds ``dispatcher``'s machine code for ``signature`` (so that
+    compiling it only loads it). Reads numba's cache index (internal API; False if it moved)."""
+    try:  # numba keys a compile(signature) on the signature as given
+        cache = dispatcher._cache
+        key = cache._index_key(signature, dispatcher.targetctx.codegen())
+        return key in cache._cache_file._load_index()
+    except Exception:
         return False

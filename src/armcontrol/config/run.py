@@ -10,7 +10,10 @@ from its partial result.
 
 from __future__ import annotations
 
+import multiprocessing
+import os
 import sys
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -74,12 +77,17 @@ def run_job(job: Job, folder=None, *, progress: bool = True, stream=None) -> Run
         Show a progress bar on ``stream`` (default stderr) when the run lasts over
         :data:`PROGRESS_DELAY` seconds.
     """
-    from ..sim.simulate import SimulationError, simulate
 
     stream = sys.stderr if stream is None else stream
     folder = Path(job.outputs.folder if folder is None else folder)
     folder.mkdir(parents=True, exist_ok=True)
     bar = _Progress(stream, progress)
+    return _run_and_write(job, folder, bar)
+
+
+def _run_and_write(job: Job, folder: Path, bar) -> RunOutcome:
+    from ..sim.simulate import SimulationError, simulate
+
     try:
         result = simulate(job.plant, job.controller, job.reference, progress=bar, **job.settings)
         reason = ""
@@ -104,7 +112,11 @@ def run_job(job: Job, folder=None, *, progress: bool = True, stream=None) -> Run
     path = folder / job.outputs.summary
     path.write_text(summary + "\n", encoding="utf-8")
     files.append(path)
-    files.extend(write_figures(result, job.robot, folder, job.outputs.figures))
+    workers = FigureWorkers(len(job.outputs.figures))
+    try:
+        files.extend(write_figures(result, job.robot, folder, job.outputs.figures, workers))
+    finally:
+        workers.close()
     return RunOutcome(result, not reason, reason, summary, files)
 
 
@@ -116,25 +128,65 @@ def _summary(job: Job, result) -> str:
     return "\n".join(head) + "\n\n" + format_summary(result, job.robot)
 
 
-def write_figures(result, robot, folder, names) -> list[Path]:
-    """The chosen figures (``outputs.figures`` names) as ``<name>.png`` in ``folder``.
-
-    ``states`` is skipped when the controller has no internal state.
-    """
+def _make(name, result, robot, path):
     from ..sim import figures
 
     makers = {
-        "tracking": lambda p: figures.joint_tracking(result, robot, path=p),
-        "errors": lambda p: figures.tracking_errors(result, robot, log=True, path=p),
-        "torques": lambda p: figures.torques(result, robot, path=p),
-        "states": lambda p: figures.controller_states(result, path=p),
-        "end_effector": lambda p: figures.end_effector_path(result, robot, path=p),
+        "tracking": lambda: figures.joint_tracking(result, robot, path=path),
+        "errors": lambda: figures.tracking_errors(result, robot, log=True, path=path),
+        "torques": lambda: figures.torques(result, robot, path=path),
+        "states": lambda: figures.controller_states(result, path=path),
+        "end_effector": lambda: figures.end_effector_path(result, robot, path=path),
     }
-    paths = []
-    for name in names:
-        if name == "states" and result.controller_state.shape[1] == 0:
-            continue
-        path = Path(folder) / f"{name}.png"
-        makers[name](path)
-        paths.append(path)
-    return paths
+    makers[name]()
+    return path
+
+
+def _draw(task):
+    name, result, robot, path = task
+    return _make(name, result, robot, path)
+
+
+def _import_matplotlib():
+    import matplotlib.backends.backend_agg  # noqa: F401
+    import matplotlib.figure  # noqa: F401
+
+
+class FigureWorkers:
+    """Processes that draw a run's figures in parallel (each figure is ~0.5 s of matplotlib).
+
+    matplotlib is imported here first, so the forked workers start with it. One figure or one
+    core: nothing is started and the figures are drawn in this process.
+    """
+
+    def __init__(self, count: int):
+        self.pool = None
+        workers = min(count, os.cpu_count() or 1)
+        if workers > 1 and "fork" in multiprocessing.get_all_start_methods():
+            _import_matplotlib()
+            context = multiprocessing.get_context("fork")
+            self.pool = ProcessPoolExecutor(workers, mp_context=context)
+
+    def draw(self, tasks) -> list[Path]:
+        if self.pool is None:
+            return [_draw(task) for task in tasks]
+        return list(self.pool.map(_draw, tasks))
+
+    def close(self) -> None:
+        if self.pool is not None:
+            self.pool.shutdown()
+            self.pool = None
+
+
+def write_figures(result, robot, folder, names, workers: FigureWorkers | None = None):
+    """The chosen figures (``outputs.figures`` names) as ``<name>.png`` in ``folder``, drawn by
+    ``workers`` (default: in this process). ``states`` is skipped when the controller has no
+    internal state. Returns the paths written."""
+    tasks = [
+        (name, result, robot, Path(folder) / f"{name}.png")
+        for name in names
+        if not (name == "states" and result.controller_state.shape[1] == 0)
+    ]
+    if workers is None:
+        return [_draw(task) for task in tasks]
+    return workers.draw(tasks)

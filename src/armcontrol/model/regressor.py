@@ -19,7 +19,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
 from . import kernels as _k
 from .dynamics import _REFUSED, _vec
@@ -157,6 +156,8 @@ def base_parameters(
     )
     scale = np.linalg.norm(W, axis=0)
     scale[scale == 0] = 1.0
+    import scipy.linalg  # here: scipy.linalg costs ~0.25 s to import
+
     _, R, piv = scipy.linalg.qr(W / scale, mode="economic", pivoting=True)
     diag = np.abs(np.diag(R))
     rank = int(np.sum(diag > tol * diag[0]))

@@ -15,7 +15,6 @@ from collections import namedtuple
 
 import numpy as np
 from numba import types
-from scipy.integrate import solve_ivp
 
 from ..control.base import Measurement
 from ..control.law import LAW_TYPE, Measured
@@ -272,7 +271,9 @@ def run_continuous(
     n = plant.n
     pk = plant._kernels()
     m = x0.size
-    with compile_notice(f"the law {law.label}, the plant and the continuous-time loop"):
+    kernels = (law.kernel, pk.derivative, pk.outputs)
+    what = f"the law {law.label}, the plant and the continuous-time loop"
+    with compile_notice(what, kernels=kernels):
         law.compile()
         pk.compile()
         _get("run" if method == "rk4" else "rate")
@@ -376,6 +377,7 @@ def _write(log, k, t, x, q, qd, qm, qdm, ref, u, u_cmd, z):
 def _solve(f, X, duration, times, method, rtol, atol, bound):
     """scipy's solve_ivp over the run, stopping at the bound; (states at ``times`` reached,
     why it failed or None, when it stopped)."""
+    from scipy.integrate import solve_ivp  # here: scipy.integrate is slow to import
 
     def escape(t, Y):
         return bound - np.max(np.abs(Y)) if np.all(np.isfinite(Y)) else -1.0

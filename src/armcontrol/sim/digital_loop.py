@@ -24,7 +24,7 @@ import numpy as np
 from numba import types
 
 from ..control.law import LAW_TYPE, Measured
-from ..jit import compile_notice, kernel
+from ..jit import compile_elsewhere, compile_notice, kernel
 from .actuation import ACTUATION_ARGS_TYPE, actuate
 from .loop_parts import (
     DATA_TYPE,
@@ -208,10 +208,14 @@ def run_digital(
     n = plant.n
     m = x0.size
     pk = plant._kernels()
-    with compile_notice(f"the law {law.label}, the plant and the simulation loop"):
+    kernels = (law.kernel, pk.derivative, pk.advance, pk.outputs)
+    with compile_notice(f"the law {law.label}, the plant and the simulation loop", kernels=kernels):
+        cold = not pk.compiled_here() and not pk.in_disk_cache()
+        plant_side = compile_elsewhere(pk.compile, needed=cold)  # a first run: on another core
         law.compile()
-        pk.compile()
         loop = run_samples()
+        plant_side.join()
+        pk.compile()
     order = law.reference_order
     ref0 = reference(0.0, order) if order else reference(0.0)
     z0 = _initial_state(controller, plant, x0, ref0, law.state_size)

@@ -12,7 +12,6 @@ Python methods evaluate its kernel, both loops give the same run.
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from ..control.base import Measurement
 from ..trajectory.reference import Reference
@@ -163,6 +162,7 @@ def _advance(plant, t, x, u, dist, h, substeps, trace):
 
 def _solve(plant, t, x, u, T, method, rtol, atol, info, k, result):
     """The plant over one period by a scipy solver (u held)."""
+    from scipy.integrate import solve_ivp  # here: scipy.integrate is slow to import
     try:
         sol = solve_ivp(
             finite(lambda s, y: plant.derivative(s, y, u)), (t, t + T), x, method=method,

@@ -28,7 +28,7 @@ from numba import types
 
 from ...control.base import Measurement
 from ...control.law import MEASURED_TYPE
-from ...jit import kernel
+from ...jit import in_disk_cache, kernel
 
 _F = types.float64
 _I = types.int64
@@ -60,6 +60,23 @@ class PlantKernels:
 
     def work(self) -> np.ndarray:
         return np.zeros(self.work_size)
+
+    def compiled_here(self) -> bool:
+        """Whether this process has the three kernels compiled or loaded already."""
+        return all(
+            k.overloads for k in (self.derivative, self.advance, self.outputs)
+        )
+
+    def in_disk_cache(self) -> bool:
+        """Whether the disk cache holds the three kernels (compiling them only loads them)."""
+        return all(
+            in_disk_cache(k, sig)
+            for k, sig in (
+                (self.derivative, DERIVATIVE_SIGNATURE),
+                (self.advance, ADVANCE_SIGNATURE),
+                (self.outputs, OUTPUTS_SIGNATURE),
+            )
+        )
 
     def compile(self) -> None:
         """Compile (or load from the cache) the three kernels for their signatures."""
