@@ -12,7 +12,10 @@ from __future__ import annotations
 
 import importlib
 
-FAMILIES = ("core", "chapter4", "chapter5", "chapter6", "chapter7", "chapter8", "chapter9")
+FAMILIES = (
+    "core", "chapter4", "chapter5", "chapter6",
+    "chapter7", "chapter7_actuators", "chapter8", "chapter9",
+)
 
 
 def all_examples():
