@@ -86,6 +86,16 @@ def run_job(job: Job, folder=None, *, progress: bool = True, stream=None) -> Run
 
 
 def _run_and_write(job: Job, folder: Path, bar) -> RunOutcome:
+    # the figure workers start first: they import matplotlib on the other core while the
+    # simulation runs
+    workers = FigureWorkers(len(job.outputs.figures))
+    try:
+        return _simulate_and_write(job, folder, bar, workers)
+    finally:
+        workers.close()
+
+
+def _simulate_and_write(job: Job, folder: Path, bar, workers) -> RunOutcome:
     from ..sim.simulate import SimulationError, simulate
 
     try:
@@ -112,11 +122,7 @@ def _run_and_write(job: Job, folder: Path, bar) -> RunOutcome:
     path = folder / job.outputs.summary
     path.write_text(summary + "\n", encoding="utf-8")
     files.append(path)
-    workers = FigureWorkers(len(job.outputs.figures))
-    try:
-        files.extend(write_figures(result, job.robot, folder, job.outputs.figures, workers))
-    finally:
-        workers.close()
+    files.extend(write_figures(result, job.robot, folder, job.outputs.figures, workers))
     return RunOutcome(result, not reason, reason, summary, files)
 
 
@@ -155,17 +161,20 @@ def _import_matplotlib():
 class FigureWorkers:
     """Processes that draw a run's figures in parallel (each figure is ~0.5 s of matplotlib).
 
-    matplotlib is imported here first, so the forked workers start with it. One figure or one
-    core: nothing is started and the figures are drawn in this process.
+    The workers are forked at once and import matplotlib (~0.5 s) while this process goes on
+    (the simulation); one figure or one core: nothing is started and the figures are drawn in
+    this process.
     """
 
     def __init__(self, count: int):
         self.pool = None
         workers = min(count, os.cpu_count() or 1)
         if workers > 1 and "fork" in multiprocessing.get_all_start_methods():
-            _import_matplotlib()
             context = multiprocessing.get_context("fork")
-            self.pool = ProcessPoolExecutor(workers, mp_context=context)
+            self.pool = ProcessPoolExecutor(
+                workers, mp_context=context, initializer=_import_matplotlib
+            )
+            self.pool.submit(int)  # a fork-context pool starts all its workers on a first task
 
     def draw(self, tasks) -> list[Path]:
         if self.pool is None:
