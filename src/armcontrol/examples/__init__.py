@@ -14,6 +14,12 @@ from .result import ExampleResult, Statement
 
 EXAMPLES = MappingProxyType(
     {
+        "3.2-1": "armcontrol.examples.chapter3.ex_3_2_1",
+        "3.2-2": "armcontrol.examples.chapter3.ex_3_2_2",
+        "3.2-3": "armcontrol.examples.chapter3.ex_3_2_3",
+        "3.3-1": "armcontrol.examples.chapter3.ex_3_3_1",
+        "3.5-1": "armcontrol.examples.chapter3.ex_3_5_1",
+        "3.6-1": "armcontrol.examples.chapter3.ex_3_6_1",
         "4.2-1": "armcontrol.examples.ex_4_2_1",
         "4.4-1": "armcontrol.examples.ex_4_4_1",
         "4.4-2": "armcontrol.examples.ex_4_4_2",
