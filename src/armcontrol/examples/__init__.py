@@ -54,6 +54,9 @@ EXAMPLES = MappingProxyType(
         "ts-4.2": "armcontrol.examples.triple_step.helix",
         "ts-4.3": "armcontrol.examples.triple_step.circle",
         "ts-variants": "armcontrol.examples.triple_step.variants",
+        "7.4-1": "armcontrol.examples.ex_7_4_1",
+        "7.4-2": "armcontrol.examples.ex_7_4_2",
+        "8-nn": "armcontrol.examples.ex_8_nn",
     }
 )
 
