@@ -57,6 +57,9 @@ EXAMPLES = MappingProxyType(
         "7.4-1": "armcontrol.examples.ex_7_4_1",
         "7.4-2": "armcontrol.examples.ex_7_4_2",
         "8-nn": "armcontrol.examples.ex_8_nn",
+        "7.2-1": "armcontrol.examples.ex_7_2_1",
+        "7.2-2": "armcontrol.examples.ex_7_2_2",
+        "7.3-1": "armcontrol.examples.ex_7_3_1",
     }
 )
 

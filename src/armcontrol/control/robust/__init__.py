@@ -12,6 +12,7 @@ from ...lazy import lazy_exports
 
 #: name → the module that defines it (loaded on first use, see armcontrol.lazy)
 _LAZY = {
+    "AdaptiveRobust": ".adaptive_robust",
     "nominal_model": ".nominal_model",
     "switching": ".switching",
     "BezoutFamily": ".dynamic_compensator",

@@ -1,0 +1,129 @@
+"""Shared set-up of the two-link examples of ch. 7 (7.2-1 DCAL, 7.2-2 RCL, 7.3-1 adaptive robust).
+
+Book data (notes-ch7-8 §2): the two-link arm of ex. 6.2-1 with point masses, l1 = l2 = 1 m,
+m1 = 0.8, m2 = 2.3 kg, g = 9.8 (not stated); 7.3-1 adds F_d q̇ = 3q̇ (7.93) and
+T_d = (0.5 sin t, 0.2 cos t) (7.94). The text gives neither q(0), q̇(0), a duration nor a step:
+q(0) = q̇(0) = 0 (as ex. 6.2-1) and the durations of each example's docstring are this
+implementation's choices.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from ..model.arms.two_link import two_link_planar
+from ..sim import RigidArm, simulate
+from ..sim.result import Result
+from ..trajectory import Sinusoid
+from .chapter4_setup import fmt
+from .chapter6_setup import THETA_TRUE, masses
+from .run_figures import write_run_figures
+
+__all__ = ["THETA_TRUE", "fmt", "masses"]
+
+PERIOD = 2.0 * math.pi  # of q_d = sin t, cos t
+
+
+def arm():
+    """The true arm of ex. 7.2-1 and 7.2-2 (ex. 6.2-1's)."""
+    return two_link_planar("ex6.2-1")
+
+
+def arm_with_friction():
+    """The true arm of ex. 7.3-1: ex. 6.2-1's with F_d q̇ = 3q̇ (7.93)."""
+    return two_link_planar("ex7.3-1")
+
+
+def same_sines():
+    """q_d1 = q_d2 = sin t (ex. 7.2-1)."""
+    return Sinusoid.create([0.0, 0.0], 1.0, PERIOD)
+
+
+def sine_cosine(t0: float = 0.0):
+    """q_d1 = sin t, q_d2 = cos t (ex. 7.2-2, 7.3-1), shifted to start at t0."""
+    w0 = 2.0 * math.pi * t0 / PERIOD
+    return Sinusoid.create([0.0, 0.0], 1.0, PERIOD, phase=[w0, w0 + 0.5 * math.pi])
+
+
+def disturbance(t):
+    """T_d = (0.5 sin t, 0.2 cos t) (7.94), shape (len(t), 2)."""
+    t = np.atleast_1d(np.asarray(t, dtype=float))
+    return np.stack([0.5 * np.sin(t), 0.2 * np.cos(t)], axis=1)
+
+
+def run_continuous(controller, plant, reference, duration: float):
+    """The continuous closed loop from rest at q = 0: RK4 at 0.5 ms, logged every 10 ms."""
+    return simulate(plant, controller, reference, duration, q0=[0, 0], qd0=[0, 0],
+                    output_interval=1e-2, substeps=20)  # fmt: skip
+
+
+def run_in_parts(controller, plant, duration: float, part: float, sample_period: float,
+                 substeps: int, each=None):  # fmt: skip
+    """A digital run of a delay-line controller (:class:`RepetitiveControl`) on
+    :func:`sine_cosine`, from rest at q = 0, split into calls of ``part`` seconds so that the
+    logged delay line (n·N numbers a sample) of only one part is held at a time.
+
+    Each part starts from the plant state and the delay line the previous one ended with (the
+    kernel does not read t, so the parts make one run). ``each(result, first_sample)`` is
+    called on every part's result (e.g. to evaluate the Lyapunov function); the returned
+    result concatenates the parts, with ``controller_state`` replaced by the learned torque
+    û_d(t_k) = z_k[0] + K_L r_k applied at each sample (``state_names`` u_hat1, …).
+    """
+    steps = int(round(part / sample_period))
+    total = int(round(duration / sample_period))
+    pieces, k0, x0, c = [], 0, None, controller
+    while k0 < total:
+        k = min(steps, total - k0)
+        t0 = k0 * sample_period
+        kw = dict(q0=[0, 0], qd0=[0, 0]) if x0 is None else dict(x0=x0)
+        res = simulate(plant, c, sine_cosine(t0), k * sample_period, period=sample_period,
+                       substeps=substeps, **kw)  # fmt: skip
+        if not res.completed:
+            raise RuntimeError(f"the run stopped at t = {t0 + res.t[-1]:.4g} s: {res.info}")
+        if each is not None:
+            each(res, k0)
+        n = controller.n
+        r = res.error_rate + res.error @ controller.lam.T
+        learned = res.controller_state[:, :n] + r * controller.kl
+        keep = slice(None) if k0 + k >= total else slice(0, -1)
+        pieces.append((res, t0, learned, keep))
+        x0 = res.state[-1].copy()
+        c = replace(c, initial_line=controller.line(res.controller_state[-1]))
+        k0 += k
+    return _joined(pieces, controller.n)
+
+
+def _joined(pieces, n: int) -> Result:
+    """One Result of consecutive parts (each part's last sample is the next one's first)."""
+    first = pieces[0][0]
+    arrays = {}
+    for name in ("state", "q", "qd", "q_measured", "qd_measured", "q_ref", "qd_ref", "qdd_ref",
+                 "torque", "torque_commanded"):  # fmt: skip
+        arrays[name] = np.concatenate([getattr(r, name)[keep] for r, _, _, keep in pieces])
+    t = np.concatenate([r.t[keep] + t0 for r, t0, _, keep in pieces])
+    learned = np.concatenate([u[keep] for _, _, u, keep in pieces])
+    info = dict(pieces[-1][0].info, duration=float(t[-1]), parts=len(pieces))
+    return replace(first, t=t, controller_state=learned, info=info,
+                   state_names=[f"u_hat{i + 1}" for i in range(n)], **arrays)  # fmt: skip
+
+
+def rigid(robot, with_disturbance: bool = False):
+    return RigidArm(robot, disturbance=disturbance if with_disturbance else None)
+
+
+def windows(t, values, edges) -> list[float]:
+    """max |values| over each window [edges[i], edges[i+1]] (all columns)."""
+    out = []
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        w = (t >= a - 1e-9) & (t <= b + 1e-9)
+        out.append(float(np.abs(values[w]).max()))
+    return out
+
+
+def figures(results: dict, out_dir, robot) -> list[Path]:
+    """Every figure of each run into ``out_dir/<run name>/``."""
+    return write_run_figures(results, out_dir, robot)
