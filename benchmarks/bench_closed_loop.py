@@ -79,7 +79,6 @@ TARGET_BATCH_VS_PIN = 15.0
 TARGET_ADAPTIVE_VS_CT = 2.0
 # issue 10 targets: every family's RTF at least this fraction of the computed-torque job's; a
 # user's kernel at most this many times the same law built in
-TARGET_FAMILY_VS_CT = 0.6
 TARGET_USER_VS_BUILTIN = 1.2
 PAYLOAD = 2.0  # kg, at the tool-frame origin of the plant, unknown to the adaptive controller
 LAM_SL, KV_SL_SCALE, GAMMA_SL = 10.0, 10.0, 2.0
@@ -635,8 +634,11 @@ def main(argv: list[str] | None = None) -> int:
              TARGET_ADAPTIVE_VS_CT)
         )  # fmt: skip
     if family is not None:
+        import families
+
         for name, ratio in family["families"].items():
-            verdict.append((f"{name} ≥ 0.6× CT job's RTF (issue 10)", ratio, TARGET_FAMILY_VS_CT))
+            target, issue = families.target(name)
+            verdict.append((f"{name} ≥ {target:g}× CT job's RTF (issue {issue})", ratio, target))
         verdict.append(
             ("user's kernel ≤ 1.2× the built-in PD + gravity (issue 10)", family["user"],
              TARGET_USER_VS_BUILTIN)

@@ -18,7 +18,9 @@ import armcontrol.model as am
 from armcontrol.control import ComputedTorquePID, LawController, pack
 from armcontrol.control.adaptive import LinearParametrisation, PassivityBasedAdaptive, SlotineLi
 from armcontrol.control.computed_torque import model_torque
+from armcontrol.control.neural import TwoLayerNN
 from armcontrol.control.pd_gravity import PDGravity
+from armcontrol.control.reduced_computation import DesiredCompensation, RepetitiveControl
 from armcontrol.control.robust import BoundingFunction, SlotineSlidingMode, SpongSaturation
 from armcontrol.control.triple_step import RigidArmForm, TripleStep
 from armcontrol.model.actuators import ArmWithMotors, DCMotors
@@ -72,6 +74,14 @@ def computed_voltage_kernel(t, period, measured, reference, state, params, work)
     return tau, state
 
 
+def target(name: str) -> tuple[float, int]:
+    """(least RTF ratio to the computed-torque job, the issue that sets it) of a family row:
+    0.6 for every family (issues 10, 15), 0.33 for the neural network (issue 15)."""
+    if "NN" in name:
+        return 0.33, 15
+    return 0.6, 15 if ("DCAL" in name or "repetitive" in name) else 10
+
+
 def wrist_scale(robot: am.Robot) -> np.ndarray:
     """diag M(q_n): per-joint inertia, for gains on velocities where the law does not multiply
     by M̂."""
@@ -81,6 +91,7 @@ def wrist_scale(robot: am.Robot) -> np.ndarray:
 def jobs(robot: am.Robot, kp: float, kv: float):
     """[(name, plant, controller)], the family rows; ``robot`` is the exact model."""
     m = wrist_scale(robot)
+    M = am.inertia(robot, nominal_configuration())
     kv_sl = 10.0 * am.inertia(robot, nominal_configuration())
     payload_plant = RigidArm(robot.with_payload(PAYLOAD))
     motors = ArmWithMotors(robot, PUMA_MOTORS)
@@ -111,4 +122,13 @@ def jobs(robot: am.Robot, kp: float, kv: float):
         ("arm with DC motors (voltages), computed torque", MotorDrivenArm(motors),
          LawController.create(computed_voltage_kernel,
                               pack(kp, kv, motors.input_gain, chain), n=robot.n)),
+        ("DCAL (ch. 7, table 7.2.1), payload", payload_plant,
+         DesiredCompensation.create(LinearParametrisation.payload(robot), 20.0 * M, 400.0 * M,
+                                    5.0, 2.0, lam=10.0, theta0=[0.0])),
+        ("repetitive control (ch. 7, table 7.2.2), 5 s period", RigidArm(robot),
+         RepetitiveControl.create(robot.n, 5.0, 1e-3, 20.0 * M, 400.0 * M, 0.0,
+                                  100.0 * m, lam=10.0)),
+        ("two-layer NN, 10 hidden (ch. 8, thm 8.5-1)", RigidArm(robot),
+         TwoLayerNN.create(robot.n, 10, 5.0, 20.0 * m, 50.0, 10.0, 0.01, 0.005 * m, 10.0,
+                           H=5 * m, seed=1)),
     ]  # fmt: skip
