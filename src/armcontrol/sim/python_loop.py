@@ -156,7 +156,7 @@ def _advance(plant, t, x, u, dist, h, substeps, trace):
     pk = plant._kernels()
     out = np.array(x, dtype=float)
     tr = np.zeros((0, x.size)) if trace is None else trace
-    pk.advance(pk.derivative, float(t), out, u, dist, h, int(substeps), pk.params, pk.work(), tr)
+    pk.step(float(t), out, u, dist, h, int(substeps), pk.work(), tr)
     return out
 
 

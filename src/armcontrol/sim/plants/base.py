@@ -79,10 +79,54 @@ class PlantKernels:
         )
 
     def compile(self) -> None:
-        """Compile (or load from the cache) the three kernels for their signatures."""
-        self.derivative.compile(DERIVATIVE_SIGNATURE)
-        self.advance.compile(ADVANCE_SIGNATURE)
-        self.outputs.compile(OUTPUTS_SIGNATURE)
+        """Compile (or load from the cache) the three kernels for their signatures, and
+        nothing else: further compilation is switched off.
+
+        Called from Python with ``derivative`` as an argument, ``advance`` would otherwise
+        compile a specialisation for that dispatcher's own type in every process (seconds),
+        which numba's disk cache cannot keep (its index then holds a key whose dispatcher is
+        gone; numba 0.68 fails saving it once such keys pile up).
+        """
+        for k, sig in (
+            (self.derivative, DERIVATIVE_SIGNATURE),
+            (self.advance, ADVANCE_SIGNATURE),
+            (self.outputs, OUTPUTS_SIGNATURE),
+        ):
+            if tuple(sig.args) not in k.overloads:
+                k.compile(sig)
+            k.disable_compile()
+
+    def derivative_function(self):
+        """``derivative`` as a numba first-class function value (its compiled address), what
+        Python passes to ``advance``: converting the dispatcher itself costs ~0.1 ms a call."""
+        value = self.__dict__.get("_derivative_function")
+        if value is None:
+            self.compile()
+            value = _FunctionAddress(self.derivative, DERIVATIVE_SIGNATURE)
+            object.__setattr__(self, "_derivative_function", value)
+        return value
+
+    def step(self, t, x, u, dist, h, substeps, work, trace) -> None:
+        """``advance`` called from Python (x in place), with the cheap derivative value."""
+        self.advance(self.derivative_function(), t, x, u, dist, h, substeps, self.params,
+                     work, trace)  # fmt: skip
+
+
+class _FunctionAddress(types.WrapperAddressProtocol):
+    """A compiled kernel's address and signature (numba's wrapper-address protocol)."""
+
+    def __init__(self, dispatcher, signature):
+        from numba.experimental.function_type import _get_wrapper_address
+
+        self._address = _get_wrapper_address(dispatcher, signature)
+        self._signature = signature
+        self._keep = dispatcher  # the address lives as long as the dispatcher
+
+    def __wrapper_address__(self) -> int:
+        return self._address
+
+    def signature(self):
+        return self._signature
 
 
 @kernel
@@ -228,7 +272,7 @@ class Plant:
         dist = stage_disturbance(self.disturbance, float(t), h, substeps, self.n)
         tr = np.zeros((0, out.size)) if trace is None else trace
         u = np.ascontiguousarray(u, dtype=float)
-        k.advance(k.derivative, float(t), out, u, dist, h, int(substeps), k.params, k.work(), tr)
+        k.step(float(t), out, u, dist, h, int(substeps), k.work(), tr)
         return out
 
 
