@@ -1,0 +1,132 @@
+"""Backend (a): armcontrol's own plant as the robot, stepped one servo period per cycle.
+
+Each :meth:`SimulatedRobot.write` holds the command over one period T and integrates the plant
+to the next sample with the plant's own compiled ``advance`` kernel (RK4, ``substeps`` steps),
+exactly as the simulator's digital loop does; :meth:`~SimulatedRobot.read` returns the plant's
+outputs at the current sample. The robot's time is therefore k·T after k cycles, whatever the
+wall clock did: the same controller and program give the simulator's run (to rounding) however
+late the loop's cycles were. Brakes hold the joints still (q̇ = 0, q frozen); power off with the
+brakes released lets the arm move under zero input.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...sim.plants.base import Plant, stage_disturbance
+from .interface import CommandRejected, HardwareInterface, StateSample
+
+
+class SimulatedRobot(HardwareInterface):
+    """The plant ``plant`` as a robot, started at rest at ``q0``.
+
+    Parameters
+    ----------
+    plant : Plant
+        Any plant of the Plant protocol (rigid arm, arm with motors, flexible joints, contact).
+    q0 : array (n,)
+        Joint positions at connect.
+    period : float
+        The servo period T [s] one write integrates over.
+    substeps : int
+        RK4 steps per period.
+    """
+
+    def __init__(self, plant: Plant, q0, period: float = 1e-3, substeps: int = 5):
+        if not isinstance(plant, Plant):
+            raise TypeError(f"plant must be an armcontrol Plant, got {type(plant).__name__}")
+        if not (np.isfinite(period) and period > 0):
+            raise ValueError(f"period must be a positive number of seconds, got {period!r}")
+        if int(substeps) != substeps or substeps < 1:
+            raise ValueError(f"substeps must be a whole number ≥ 1, got {substeps!r}")
+        self.plant = plant
+        self.n = plant.n
+        self.command_interface = "voltage" if plant.input_name == "voltage" else "torque"
+        self.period = float(period)
+        self.substeps = int(substeps)
+        q0 = np.asarray(q0, dtype=float).reshape(-1)
+        if q0.shape != (self.n,) or not np.all(np.isfinite(q0)):
+            raise ValueError(f"q0 must be {self.n} finite joint positions, got {q0!r}")
+        self.q0 = q0
+        self._kernels = None
+        self._powered = False
+        self._braked = True
+
+    @property
+    def state_interfaces(self) -> tuple[str, ...]:  # type: ignore[override]
+        return ("position", "velocity") + tuple(
+            name for name, present in self._present.items() if present
+        )
+
+    def connect(self) -> None:
+        k = self.plant._kernels()
+        k.compile()
+        self._kernels = k
+        self._work = k.work()
+        self.x = np.array(self.plant.initial_state(self.q0), dtype=float)
+        self.seq = 0
+        self.t = 0.0
+        self._trace = np.zeros((0, self.x.size))
+        out = k.outputs(0.0, self.x, k.params, self._work)
+        self._present = {"current": out.current.size > 0, "force": out.force.size > 0,
+                         "extra": out.extra.size > 0}  # fmt: skip
+
+    def disconnect(self) -> None:
+        self._powered = False
+        self._braked = True
+
+    def _require_connected(self):
+        if self._kernels is None:
+            raise CommandRejected("the simulated robot is not connected: connect() first")
+
+    def read(self, timeout: float = 0.0) -> StateSample:
+        self._require_connected()
+        k = self._kernels
+        out = k.outputs(self.t, self.x, k.params, self._work)
+        opt = lambda a: np.array(a) if a.size else None
+        return StateSample(
+            self.t, self.seq, np.array(out.q), np.array(out.qd), opt(out.current),
+            opt(out.force), opt(out.extra),
+        )  # fmt: skip
+
+    def write(self, command) -> None:
+        self._require_connected()
+        u = self._check_command(command)
+        self._step(u)
+
+    def idle(self) -> None:
+        """One period with no command: zero input, or held still when braked."""
+        self._require_connected()
+        self._step(np.zeros(self._kernels.input_size))
+
+    def _step(self, u: np.ndarray) -> None:
+        k = self._kernels
+        if self._braked:
+            self._hold()
+        else:
+            h = self.period / self.substeps
+            dist = stage_disturbance(self.plant.disturbance, self.t, h, self.substeps, self.n)
+            k.step(self.t, self.x, u, dist, h, self.substeps, self._work, self._trace)
+        self.seq += 1
+        self.t = self.seq * self.period
+
+    def _hold(self) -> None:
+        """Brakes: every velocity of the state set to zero (the state's q̇ block)."""
+        off = self._kernels.acceleration_offset  # x = [positions (off), velocities (off), …]
+        self.x[off : 2 * off] = 0.0
+
+    def enable_power(self) -> None:
+        self._require_connected()
+        self._powered = True
+
+    def disable_power(self) -> None:
+        self._powered = False
+        self._braked = True
+        if self._kernels is not None:
+            self._hold()
+
+    def set_brakes(self, engaged: bool) -> None:
+        self._require_connected()
+        self._braked = bool(engaged)
+        if self._braked:
+            self._hold()

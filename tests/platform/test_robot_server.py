@@ -1,0 +1,102 @@
+"""The robot server's command line and subprocess: options checked before anything runs
+(non-loopback refused, bad arms and vectors named), any Plant through --plant, a clean stop."""
+
+from __future__ import annotations
+
+import argparse
+import textwrap
+
+import pytest
+
+from armcontrol.platform.hardware.remote import RemoteRobot
+from armcontrol.platform.hardware.socket_robot import check_host
+from armcontrol.platform.robot_server import (
+    add_subparser,
+    main,
+    parse_options,
+    start_robot_server,
+)
+
+
+@pytest.mark.parametrize("host", ["127.0.0.1", "localhost", "127.0.0.2"])
+def test_loopback_hosts_are_accepted(host):
+    assert check_host(host).startswith("127.")
+
+
+@pytest.mark.parametrize("host", ["0.0.0.0", "8.8.8.8"])
+def test_other_hosts_need_allow_remote(host):
+    with pytest.raises(ValueError, match="not a loopback address.*--allow-remote"):
+        check_host(host)
+    assert check_host(host, allow_remote=True) == host
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--host", "0.0.0.0"], "not a loopback address"),
+        (["--arm", "no_such_arm"], "unknown arm 'no_such_arm'"),
+        (["--q0", "1 2 3"], "--q0 must be 6 finite numbers"),
+        (["--q0", "1 2 x 4 5 6"], "--q0 must be 6 numbers"),
+        (["--rate", "0"], "--rate must be a positive number"),
+        (["--watchdog", "-1"], "watchdog must be a number of seconds ≥ 0"),
+        (["--arm-option", "friction"], "must read KEY=VALUE"),
+        (["--plant", "armcontrol"], "MODULE:FUNCTION"),
+        (["--plant", "armcontrol.model.arms:get", "--arm-option", "name='two_link'"], "not an"),
+    ],
+)
+def test_bad_options_are_refused_before_anything_runs(argv, message, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("armcontrol robot-server: ") and message in err
+
+
+def test_arm_options_are_literals():
+    assert parse_options(["friction=false", "variant='consistent'", "m1=2.5", "x=abc"]) == dict(
+        friction=False, variant="consistent", m1=2.5, x="abc"
+    )
+    assert parse_options(None) == {}
+
+
+def test_the_subcommand_registers():
+    parser = argparse.ArgumentParser(prog="armcontrol")
+    add_subparser(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(["robot-server", "--arm", "two_link", "--port", "0", "--rate", "500"])
+    assert (args.arm, args.port, args.rate, args.watchdog) == ("two_link", 0, 500.0, 0.05)
+    assert args.func.__name__ == "run"
+
+
+def test_a_failing_start_reports_the_server_output():
+    with pytest.raises(RuntimeError, match=r"ended \(exit 2\)(.|\n)*unknown arm 'nope'"):
+        start_robot_server("nope", startup_timeout=60.0)
+    with pytest.raises(TypeError, match="unknown options"):
+        start_robot_server(colour="red")
+
+
+def test_any_plant_through_plant_option(tmp_path, monkeypatch, start_server):
+    (tmp_path / "my_plants.py").write_text(
+        textwrap.dedent(
+            """
+            from armcontrol.model.arms import get
+            from armcontrol.sim.plants import RigidArm
+
+            def planar(m1=1.0):
+                return RigidArm(get("two_link", m1=m1))
+            """
+        )
+    )
+    monkeypatch.setenv("PYTHONPATH", str(tmp_path))
+    server = start_server(plant="my_plants:planar", arm_options={"m1": 2.0}, q0=[0.1, 0.2])
+    robot = RemoteRobot(server.address, 2, link_timeout=1.0)
+    robot.connect()
+    d = robot.description
+    assert d["n"] == 2 and d["robot"] == "two_link_planar" and d["arm"] == "my_plants:planar"
+    assert d["arm_options"] == {"m1": 2.0}
+    assert list(robot.read(timeout=0.1).q) == [0.1, 0.2]
+    robot.disconnect()
+
+
+def test_duration_ends_the_server_cleanly(start_server):
+    server = start_server(arm="two_link", duration=0.3, rate=500.0)
+    assert server.process.wait(30) == 0
+    assert "listening on 127.0.0.1:" in server.output
+    assert "robot server:" in server.output and "ticks" in server.output
