@@ -60,6 +60,11 @@ EXAMPLES = MappingProxyType(
         "7.2-1": "armcontrol.examples.ex_7_2_1",
         "7.2-2": "armcontrol.examples.ex_7_2_2",
         "7.3-1": "armcontrol.examples.ex_7_3_1",
+        "9.2-1": "armcontrol.examples.ex_9_2_1",
+        "9.2-2": "armcontrol.examples.ex_9_2_2",
+        "9.2-3": "armcontrol.examples.ex_9_2_3",
+        "9.5-1": "armcontrol.examples.ex_9_5_1",
+        "9-hybrid": "armcontrol.examples.ex_9_hybrid",
     }
 )
 

@@ -18,6 +18,13 @@ import numpy as np
 
 from . import kernels as mk
 
+#: The compiler settings of every generated model: inertials as given (no geom inertia), and
+#: massless bodies (the book's idealised links) bounded away from zero.
+COMPILER = (
+    '<compiler angle="radian" boundmass="1e-9" boundinertia="1e-12" inertiafromgeom="false" '
+    'autolimits="true"/>'
+)
+
 
 def _fmt(values) -> str:
     return " ".join(f"{float(x):.17g}" for x in np.ravel(values))
@@ -61,6 +68,57 @@ def physical_inertia(Ic: np.ndarray) -> np.ndarray:
     return (V * lam) @ V.T
 
 
+def bodies(
+    robot, *, tool_radius: float = 0.0, friction: bool = True, coulomb: bool = True,
+    tool_geom: str = "",
+) -> str:  # fmt: skip
+    """The nested MJCF bodies of ``robot`` (module docstring), with the site ``tool`` and, for
+    ``tool_radius`` > 0, the sphere geom ``tool`` (further attributes: ``tool_geom``).
+    ``friction``: the viscous friction as joint damping, and with ``coulomb`` the Coulomb
+    friction as ``frictionloss``."""
+    chain = np.asarray(robot.kin.chain)
+    n = robot.n
+    opened = []
+    for i in range(n):
+        row = chain[i]
+        R = row[mk.ROT : mk.ROT + 9].reshape(3, 3)
+        p = row[mk.POS : mk.POS + 3]
+        phi = row[mk.PHI : mk.PHI + 10]
+        m = phi[mk.MASS]
+        h = phi[[mk.HX, mk.HY, mk.HZ]]
+        Ibar = np.array([
+            [phi[mk.IXX], phi[mk.IXY], phi[mk.IXZ]],
+            [phi[mk.IXY], phi[mk.IYY], phi[mk.IYZ]],
+            [phi[mk.IXZ], phi[mk.IYZ], phi[mk.IZZ]],
+        ])  # fmt: skip
+        c = h / m if m > 0 else np.zeros(3)
+        Ic = physical_inertia(Ibar - m * (np.dot(c, c) * np.eye(3) - np.outer(c, c)))
+        full = [Ic[0, 0], Ic[1, 1], Ic[2, 2], Ic[0, 1], Ic[0, 2], Ic[1, 2]]
+        kind = "slide" if row[mk.TYPE] == mk.PRISMATIC else "hinge"
+        joint = f'<joint name="j{i + 1}" type="{kind}" axis="0 0 1"'
+        joint += f' armature="{row[mk.ARMATURE]:.17g}"'
+        if friction:
+            joint += f' damping="{row[mk.VISCOUS]:.17g}"'
+            if coulomb:
+                joint += f' frictionloss="{row[mk.COULOMB]:.17g}"'
+        inertial = f'<inertial pos="{_fmt(c)}" mass="{max(m, 0.0):.17g}"'
+        inertial += f' fullinertia="{_fmt(full)}"/>'
+        opened.append(
+            f'<body name="link{i + 1}" pos="{_fmt(p)}" quat="{_fmt(quaternion(R))}">'
+            f"{joint}/>{inertial}"
+        )
+    tool = chain[n, mk.TOOL : mk.TOOL + 16].reshape(4, 4)
+    site = f'<site name="tool" pos="{_fmt(tool[:3, 3])}" quat="{_fmt(quaternion(tool[:3, :3]))}"/>'
+    geom = (
+        f'<geom name="tool" type="sphere" size="{tool_radius:.17g}" pos="{_fmt(tool[:3, 3])}" '
+        f'contype="1" conaffinity="1" {tool_geom}/>'
+        if tool_radius > 0
+        else ""
+    )
+    opened[-1] += site + geom
+    return "".join(opened) + "</body>" * n
+
+
 def mjcf(
     robot,
     *,
@@ -84,53 +142,16 @@ def mjcf(
     """
     chain = np.asarray(robot.kin.chain)
     n = robot.n
-    opened = []
-    for i in range(n):
-        row = chain[i]
-        R = row[mk.ROT : mk.ROT + 9].reshape(3, 3)
-        p = row[mk.POS : mk.POS + 3]
-        phi = row[mk.PHI : mk.PHI + 10]
-        m = phi[mk.MASS]
-        h = phi[[mk.HX, mk.HY, mk.HZ]]
-        Ibar = np.array([
-            [phi[mk.IXX], phi[mk.IXY], phi[mk.IXZ]],
-            [phi[mk.IXY], phi[mk.IYY], phi[mk.IYZ]],
-            [phi[mk.IXZ], phi[mk.IYZ], phi[mk.IZZ]],
-        ])  # fmt: skip
-        c = h / m if m > 0 else np.zeros(3)
-        Ic = physical_inertia(Ibar - m * (np.dot(c, c) * np.eye(3) - np.outer(c, c)))
-        full = [Ic[0, 0], Ic[1, 1], Ic[2, 2], Ic[0, 1], Ic[0, 2], Ic[1, 2]]
-        kind = "slide" if row[mk.TYPE] == mk.PRISMATIC else "hinge"
-        joint = f'<joint name="j{i + 1}" type="{kind}" axis="0 0 1"'
-        joint += f' armature="{row[mk.ARMATURE]:.17g}"'
-        if friction:
-            joint += f' damping="{row[mk.VISCOUS]:.17g}" frictionloss="{row[mk.COULOMB]:.17g}"'
-        inertial = f'<inertial pos="{_fmt(c)}" mass="{max(m, 0.0):.17g}"'
-        inertial += f' fullinertia="{_fmt(full)}"/>'
-        opened.append(
-            f'<body name="link{i + 1}" pos="{_fmt(p)}" quat="{_fmt(quaternion(R))}">'
-            f"{joint}/>{inertial}"
-        )
-    last = chain[n]
-    tool = last[mk.TOOL : mk.TOOL + 16].reshape(4, 4)
-    site = f'<site name="tool" pos="{_fmt(tool[:3, 3])}" quat="{_fmt(quaternion(tool[:3, :3]))}"/>'
-    geom = (
-        f'<geom name="tool" type="sphere" size="{tool_radius:.17g}" pos="{_fmt(tool[:3, 3])}" '
-        'contype="1" conaffinity="1"/>'
-        if tool_radius > 0
-        else ""
-    )
-    opened[-1] += site + geom
     flags = "" if contact else '<flag contact="disable" constraint="disable"/>'
     if friction and np.any(chain[:n, mk.COULOMB] != 0) and not contact:
         flags = '<flag contact="disable"/>'  # frictionloss is a constraint: keep the solver
+    body = bodies(robot, tool_radius=tool_radius, friction=friction)
     return (
         f'<mujoco model="{robot.name}">'
-        '<compiler angle="radian" boundmass="1e-9" boundinertia="1e-12" '
-        'inertiafromgeom="false" autolimits="true"/>'
+        f"{COMPILER}"
         f'<option timestep="{timestep:.17g}" integrator="{integrator}" '
-        f'gravity="{_fmt(last[mk.GRAVITY : mk.GRAVITY + 3])}">{flags}</option>'
-        f"<worldbody>{worldbody}{''.join(opened)}{'</body>' * n}</worldbody></mujoco>"
+        f'gravity="{_fmt(chain[n, mk.GRAVITY : mk.GRAVITY + 3])}">{flags}</option>'
+        f"<worldbody>{worldbody}{body}</worldbody></mujoco>"
     )
 
 

@@ -8,3 +8,14 @@ from .sensors import Sensors
 from .simulate import simulate
 
 __all__ = ["Actuation", "Plant", "RigidArm", "Result", "Sensors", "SimulationError", "simulate"]
+
+from ..lazy import lazy_exports  # noqa: E402
+
+#: chapter 9's contact plants and force sensor, loaded on first use (see armcontrol.lazy)
+_LAZY = {
+    "ArmInContact": ".plants.arm_in_contact",
+    "ConstrainedArm": ".plants.constrained_arm",
+    "ForceSensor": ".force_sensor",
+}
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY)
+__all__ += list(_LAZY)

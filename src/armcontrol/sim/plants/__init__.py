@@ -24,3 +24,16 @@ __all__ = [
     "rk4_advance",
     "rk4_python",
 ]
+
+from ...lazy import lazy_exports  # noqa: E402
+
+#: the contact plants of chapter 9, loaded on first use (see armcontrol.lazy):
+#: ArmInContact — M q̈ + N + τ_d + J_pᵀf = u against environments (compliant contact);
+#: ConstrainedArm — the tool held exactly on surfaces, M q̈ + N + τ_d + Aᵀλ = u.
+_LAZY = {
+    "ArmInContact": ".arm_in_contact",
+    "ContactLog": ".arm_in_contact",
+    "ConstrainedArm": ".constrained_arm",
+}
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY)
+__all__ += list(_LAZY)
