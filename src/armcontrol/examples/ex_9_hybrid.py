@@ -27,12 +27,11 @@ force settles at f_d − b_x + k_e(JM⁻¹Jᵀb)_x/K_Np, the bias amplified by k
 frictionless pair of runs (the two engines agree); and the hybrid run against MuJoCo with its
 usual impedance d = 0.9 (a contact mass of d/(1 − d) of the tool's inverse weight joins the arm
 along the normal).
-:func:`speed_check` times the hybrid job for the benchmark.
+``benchmarks/bench_contact.py`` times the hybrid job beside the free-motion job.
 """
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import numpy as np
@@ -45,7 +44,6 @@ from ..sim.environments.figures import contact_figure, series_figure
 from ..sim.environments.mujoco_scene import simulate_mujoco
 from ..sim.force_sensor import ForceSensor
 from ..sim.plants.arm_in_contact import ArmInContact
-from ..trajectory import Sinusoid
 from . import chapter9_setup as setup
 from .result import ExampleResult, Statement
 
@@ -103,48 +101,6 @@ def windows(t, duration: float):
     if duration > 4.5:
         w |= t >= 4.0
     return w
-
-
-def speed_check(duration: float = 10.0, repeats: int = 3) -> dict:
-    """CPU seconds and real-time factors of the hybrid wall job (hybrid position/force, f_d =
-    10 N, y_d = 0.3 sin(2πt/4); 10 s at 1 kHz, RK4 0.2 ms) on armcontrol's environment (the
-    compiled loop) and on MuJoCo (its RK4, the law through its Python method), beside the
-    free-motion computed-torque job of ``benchmarks/bench_closed_loop.py`` (PUMA 560 without
-    friction, K_p = 100, K_v = 20, q_d = q_n + 0.5 sin(2πt/5), the same T and RK4): the medians
-    of ``repeats`` runs after a warm-up."""
-    from ..control.computed_torque import ComputedTorquePD
-    from ..model.arms.puma560 import nominal_configuration, puma560
-    from ..sim import RigidArm
-
-    def cpu(fn):
-        fn()  # warm-up: compilation and caches
-        times = []
-        for _ in range(repeats):
-            t0 = time.process_time()
-            fn()
-            times.append(time.process_time() - t0)
-        return float(np.median(times))
-
-    c = hybrid()
-    # f_d = 10 N, y_d = 0.3 sin(2πt/4) as a Sinusoid, which the loops sample vectorised (a
-    # TaskProfile is called once per sample from Python, ~10 µs each)
-    ref = Sinusoid.create([10.0, 0.0], [0.0, 0.3], 4.0)
-    plant = ArmInContact(setup.two_link_arm(), (wall(),))
-    hybrid_cpu = cpu(lambda: simulate(plant, c, ref, duration, q0=start(), period=PERIOD))
-    robot = puma560(friction=False)
-    ct = ComputedTorquePD.create(robot, 100.0, 20.0)
-    free = Sinusoid.create(nominal_configuration(), 0.5, 5.0)
-    free_cpu = cpu(lambda: simulate(RigidArm(robot), ct, free, duration, period=PERIOD))
-    mj_cpu = float(np.median([
-        simulate_mujoco(setup.two_link_arm(), (wall(),), c, ref, duration, q0=start(),
-                        period=PERIOD).cpu_seconds
-        for _ in range(repeats)
-    ]))  # fmt: skip
-    out = dict(duration=duration, hybrid_cpu=hybrid_cpu, free_cpu=free_cpu, mujoco_cpu=mj_cpu)
-    out.update(hybrid_rtf=duration / hybrid_cpu, free_rtf=duration / free_cpu,
-               mujoco_rtf=duration / mj_cpu)  # fmt: skip
-    out["ratio_to_free"] = out["hybrid_rtf"] / out["free_rtf"]
-    return out
 
 
 def run(out_dir=None, quick: bool = False) -> ExampleResult:
