@@ -86,7 +86,7 @@ def test_the_error_filter_hands_the_law_the_filtered_reference_velocity():
     slope = ramp(0.0).qd[0]
     arm = replace(get_arm("two_link"), gravity=np.zeros(3))
     sensors = Sensors(velocity="difference", filter_alpha=1 / 9, error_filter=True)
-    res = simulate(RigidArm(arm), PD.create(2, 0.0, 1.0), ramp, 0.05,
+    res = simulate(RigidArm(arm), PD.create(2, 0.0, 1.0, allow_unstable=True), ramp, 0.05,
                    period=0.01, q0=[0.0, 0.0], sensors=sensors)  # fmt: skip
     d = res.torque_commanded[:6, 0] + res.qd_measured[:6, 0]
     np.testing.assert_allclose(d, slope * (1 - 0.1 ** np.arange(6)), rtol=1e-5)

@@ -2,13 +2,23 @@
 
 The book gives no numbers; the notes' values (1.041, 1.113) / (1.259, 1.180) on 1 − e^{−2t} are
 reproduced, V of (6.159) is non-increasing for the consistent law only (item 46).
+
+Measured here from the runs (θ̂ is the first two entries of the controller state):
+
+* "the tracking error converges to zero" (book): max |e| over the last second below 1e-3 rad on
+  every run;
+* "the parameter error converges" on the exciting sin t + cos 3t (book): θ̂(4 s) within 5e-3 of
+  (m, b) = (1, 1);
+* on 1 − e^{−2t} it does not (derived: bounded information): θ̂ more than 0.03 from (1, 1), at
+  the notes' (1.041, 1.113) (consistent) and (1.259, 1.180) (printed), to 1e-3.
 """
 
+import numpy as np
 import pytest
 
 from armcontrol.examples import ex_6_6_3
 
-pytestmark = pytest.mark.book
+pytestmark = [pytest.mark.book, pytest.mark.slow]
 
 
 @pytest.fixture(scope="module")
@@ -17,11 +27,22 @@ def outcome(tmp_path_factory):
 
 
 def test_book_claims(outcome):
+    for res in outcome.results.values():
+        assert np.abs(res.error[res.t >= res.t[-1] - 1]).max() < 1e-3
+    theta = outcome.results["consistent: sin t + cos 3t"].controller_state[-1, :2]
+    np.testing.assert_allclose(theta, [1.0, 1.0], atol=5e-3)
     assert outcome.statement("the tracking error converges to zero").reproduced
     assert outcome.statement("the parameter error converges to zero").reproduced
 
 
 def test_no_convergence_without_infinite_information(outcome):
+    for name, stop in (
+        ("consistent: 1 - exp(-2t)", [1.041, 1.113]),
+        ("printed: 1 - exp(-2t)", [1.259, 1.180]),
+    ):
+        theta = outcome.results[name].controller_state[-1, :2]
+        assert np.abs(theta - 1.0).max() > 0.03
+        np.testing.assert_allclose(theta, stop, atol=1e-3)
     assert outcome.statement("on q_d = 1 − e^{−2t} θ̃ does NOT converge").reproduced
     assert outcome.statement("1 − e^{−2t}: θ̂ stops at (1.041, 1.113)").reproduced
 

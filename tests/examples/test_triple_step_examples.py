@@ -11,7 +11,7 @@ import pytest
 
 from armcontrol.examples import EXAMPLES, get
 
-pytestmark = pytest.mark.book
+pytestmark = [pytest.mark.book, pytest.mark.slow]
 
 
 @pytest.fixture(scope="module")
@@ -97,6 +97,33 @@ def test_disturbance_error_of_triple_step_is_the_linear_prediction(circle):
     Minv_d = np.array([np.abs(np.linalg.solve(inertia(arm, q), 3 * np.ones(3))) for q in r.q[late]])
     predicted = gain * Minv_d.max(axis=0)
     assert np.all(forced <= 2 * predicted) and np.all(forced >= 0.3 * predicted)
+
+
+def test_disturbance_error_has_the_sign_of_eq_19(circle):
+    """d adds to the torque (eq. (19)): with an exact model the error χ = ∫e obeys
+    χ⃛ + 53χ̈ + 576χ̇ + 190χ = −M⁻¹d, so e = −H(s)M⁻¹d, H(s) = s/(s³ + 53s² + 576s + 190).
+    At 2 rad/s: e_i(t) ≈ −|H(2j)|·(M⁻¹(q(t))·3·1)_i·sin(2t + ∠H(2j)). The forced error (minus
+    the undisturbed run's) correlates with this prediction, not with its negative (a
+    disturbance of the opposite sign, τ = u − d, gives correlation ≈ −1)."""
+    from armcontrol.model import inertia
+    from armcontrol.model.arms.triple_step import triple_step_arm
+
+    r = circle.results["TS 0 kg + d"]
+    clean = circle.results["TS 0 kg"]
+    late = r.t >= r.t[-1] - 3.0
+    forced = r.error[late] - clean.error[late]
+    H = 2j / ((2j) ** 3 + 53 * (2j) ** 2 + 576 * 2j + 190)
+    arm = triple_step_arm()
+    amplitude = np.array([np.linalg.solve(inertia(arm, q), 3 * np.ones(3)) for q in r.q[late]])
+    predicted = -abs(H) * amplitude * np.sin(2 * r.t[late] + np.angle(H))[:, None]
+    for i in range(3):
+        assert np.corrcoef(forced[:, i], predicted[:, i])[0, 1] > 0.9
+
+
+def test_the_verdict_says_the_comparisons_depend_on_the_baseline_gains(circle):
+    assert any(
+        "depend on its law and gains" in note and "ts-variants" in note for note in circle.notes
+    )
 
 
 def test_figures_are_written(tmp_path):

@@ -8,7 +8,7 @@ from armcontrol.examples.triple_step.reference import PaperReference
 from armcontrol.model.arms.triple_step import triple_step_position
 from armcontrol.model.inverse_kinematics.triple_step import triple_step_ik_solutions
 
-pytestmark = pytest.mark.book
+pytestmark = [pytest.mark.book, pytest.mark.slow]
 
 
 @pytest.fixture(scope="module", params=["lemniscate", "helix", "circle"])

@@ -11,6 +11,7 @@ from armcontrol.model import (
     coriolis,
     coriolis_vector,
     forward_dynamics,
+    forward_dynamics_crba,
     friction,
     gravity,
     inertia,
@@ -152,6 +153,40 @@ def test_forward_dynamics_inverts_inverse_dynamics(seed, n, s):
     q, qd, qdd = random_state(robot, s)
     tau = inverse_dynamics(robot, q, qd, qdd)
     np.testing.assert_allclose(forward_dynamics(robot, q, qd, tau), qdd, rtol=1e-8, atol=1e-8)
+
+
+@pytest.mark.parametrize("forward", [forward_dynamics, forward_dynamics_crba])
+@given(arm_seeds, sizes, state_seeds)
+def test_forward_and_inverse_dynamics_share_the_friction_switch(forward, seed, n, s):
+    """Both default to friction on; with_friction=False leaves F(q̇) out of both, so each
+    inverts the other under either setting, and the frictionless q̈ is M⁻¹(τ − V_m q̇ − G)."""
+    robot = _arm(seed, n, friction=True)
+    q, qd, qdd = random_state(robot, s)
+    tau = inverse_dynamics(robot, q, qd, qdd)
+    np.testing.assert_array_equal(
+        forward(robot, q, qd, tau), forward(robot, q, qd, tau, with_friction=True)
+    )
+    for wf in (True, False):
+        tau = inverse_dynamics(robot, q, qd, qdd, with_friction=wf)
+        np.testing.assert_allclose(
+            forward(robot, q, qd, tau, with_friction=wf), qdd, rtol=1e-8, atol=1e-8
+        )
+    tau = np.sin(np.arange(n) + s)
+    rhs = tau - coriolis(robot, q, qd) @ qd - gravity(robot, q)
+    np.testing.assert_allclose(
+        forward(robot, q, qd, tau, with_friction=False),
+        np.linalg.solve(inertia(robot, q), rhs),
+        rtol=1e-8,
+        atol=1e-8,
+    )
+    np.testing.assert_allclose(
+        forward(robot, q, qd, tau),
+        np.linalg.solve(inertia(robot, q), rhs - friction(robot, qd)),
+        rtol=1e-8,
+        atol=1e-8,
+    )
+    # the switch leaves the robot's own friction in place (the kernels read it from the chain)
+    assert np.all(friction(robot, qd) != 0)
 
 
 @given(arm_seeds, sizes, state_seeds)

@@ -5,11 +5,12 @@ from __future__ import annotations
 import math
 import re
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from armcontrol.model import (
@@ -259,6 +260,7 @@ def test_shipped_file_is_the_write_command_output(name, tmp_path):
     assert out.read_text(encoding="utf-8") == text == shipped_urdf_text(name)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["puma560", "two_link"])
 @given(seed=seeds)
 def test_shipped_urdf_has_the_dh_dynamics(name, seed):
@@ -303,6 +305,7 @@ def test_two_link_file_gives_the_book_equations_3_47_to_3_49(seed):
     _close(inverse_dynamics(_frictionless(robot), q, qd, qdd), M @ qdd + V + G)
 
 
+@pytest.mark.slow
 @pytest.mark.oracle
 @pytest.mark.parametrize("name", ["puma560", "two_link"])
 @given(seed=seeds)
@@ -317,6 +320,7 @@ def test_shipped_urdf_against_pinocchio_parser(name, seed):
 G_RANDOM = np.array([0.3, -0.2, -9.81])
 
 
+@pytest.mark.slow
 @pytest.mark.oracle
 @given(seed=seeds)
 def test_random_chain_against_pinocchio_parser(seed):
@@ -381,6 +385,7 @@ def test_rotation_to_rpy_rebuilds_the_rotation_up_to_gimbal_lock(yaw, roll, sign
     assert -math.pi / 2 <= rpy[1] <= math.pi / 2
 
 
+@pytest.mark.slow
 @given(seed=seeds)
 def test_urdf_robot_round_trips_through_to_urdf(seed):
     robot = load_urdf(RANDOM7, gravity=G_RANDOM)
@@ -396,6 +401,7 @@ def test_urdf_robot_round_trips_through_to_urdf(seed):
         )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("convention", ["standard", "modified"])
 @given(seed=seeds, joints=st.text(alphabet="RP", min_size=1, max_size=7))
 def test_dh_robot_round_trips_through_to_urdf(convention, seed, joints):
@@ -529,7 +535,11 @@ def test_non_physical_inertia_is_refused(inertial, message, tmp_path):
             ),
             r"joint 'j' <limit>: lower must be <= upper",
         ),
-        (_one_joint(extra='<mimic joint="k"/>'), "joint 'j' is a mimic joint"),
+        (
+            _one_joint(extra='<mimic joint="k" multiplier="-2"/>'),
+            r"joint 'j' on the chain is a mimic joint \(q = -2·q\['k'\] \+ 0\); .*"
+            r"locked_joints=\{'j': value\}",
+        ),
         (_one_joint(extra='<dynamics damping="-1"/>'), "joint 'j' .*viscous must be >= 0"),
         (_one_joint(extra='<axis xyz="0 0 0"/>'), r"joint 'j' <axis>: must be a nonzero vector"),
         (_one_joint(joint_type="fixed"), "no moving joint between 'a' and 'b'"),
@@ -558,9 +568,140 @@ def test_to_urdf_refuses_armature():
         to_urdf(robot)
 
 
-def test_parser_messages_become_warnings():
-    with pytest.warns(UserWarning, match="Unknown tag"):
+def test_parser_messages_become_one_warning():
+    with pytest.warns(UserWarning, match="ignored what the URDF spec does not define: tag 'wob"):
         load_urdf(_one_joint(extra="<wobble/>"))
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         load_urdf(_one_joint())
+
+
+# --- real descriptions: tests/data/urdf (written for these tests, see each file's header) -------
+
+DATA = Path(__file__).resolve().parent.parent / "data" / "urdf"
+ARM7, ARM6, SCARA4 = (str(DATA / f"{n}.urdf") for n in ("arm7_gripper", "arm6_gripper", "scara4"))
+FINGERS = {"finger_joint1": 0.02}  # finger_joint2 mimics finger_joint1: locked with it
+
+
+def _pin_reduced(path: str, g, locked: dict[str, float]) -> pin.Model:
+    """Pinocchio's own model of the URDF with ``locked`` joints held (buildReducedModel)."""
+    model = _pin_model(path, g)
+    q = pin.neutral(model)
+    ids = []
+    for joint_name, value in locked.items():
+        jid = model.getJointId(joint_name)
+        q[model.joints[jid].idx_q] = value
+        ids.append(jid)
+    return pin.buildReducedModel(model, ids, q) if ids else model
+
+
+def _loaded(path: str, **options) -> tuple[Robot, list[str]]:
+    """The Robot and the messages of the warnings its loading gave."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        robot = load_urdf(path, **options)
+    return robot, [str(w.message) for w in caught]
+
+
+@pytest.mark.oracle
+@pytest.mark.parametrize(
+    "path, tip, locked",
+    [
+        (ARM7, "tcp", FINGERS | {"finger_joint2": 0.02}),
+        (ARM7, "tcp", FINGERS | {"finger_joint2": 0.02, "joint4": -1.2}),
+        (ARM7, "finger_right", FINGERS | {"finger_joint2": 0.02}),
+        (ARM6, "gripper_finger", {"gripper_joint": 0.3}),
+        (SCARA4, "tool", {}),
+    ],
+    ids=["arm7-fingers-locked", "arm7-joint4-locked", "arm7-to-mimic-finger", "arm6", "scara4"],
+)
+@settings(max_examples=10)
+@given(seed=seeds)
+def test_real_descriptions_against_pinocchio(path, tip, locked, seed):
+    """Oracle: Pinocchio's parser, and its buildReducedModel for the locked joints (our loader
+    locks a mimic joint with its leader; Pinocchio is told both values)."""
+    g = np.array([0.0, 0.0, -9.81])
+    ours = {k: v for k, v in locked.items() if k != "finger_joint2"}
+    robot, _ = _loaded(path, tip_link=tip, locked_joints=ours)
+    model = _pin_reduced(path, g, locked)
+    assert robot.n == model.nv
+    _assert_matches_pinocchio(robot, model, tip, seed)
+
+
+def test_gripper_fingers_keep_their_mass_when_locked_and_are_counted_when_dropped():
+    masses = {
+        m.group(1): float(m.group(2))
+        for m in re.finditer(
+            r'<link name="(\w+)">\s*<inertial>\s*<origin[^>]*>\s*<mass value="([^"]+)"',
+            Path(ARM7).read_text(encoding="utf-8"),
+        )
+    }
+    fingers = masses["finger_left"] + masses["finger_right"]
+    dropped, messages = _loaded(ARM7, tip_link="tcp")
+    (message,) = [m for m in messages if "hang off" in m]
+    assert f"their {fingers:.4g} kg" in message
+    # the mimic finger is locked with its leader, so the advice names the leader only
+    assert "locked_joints={'finger_joint1': value}" in message
+    kept, messages = _loaded(ARM7, tip_link="tcp", locked_joints=FINGERS)
+    assert not [m for m in messages if "hang off" in m]
+    total = sum(masses.values()) - masses["base"]  # the base link is fixed to the world
+    assert sum(L.mass for L in kept.links) == pytest.approx(total, rel=1e-14)
+    assert sum(L.mass for L in dropped.links) == pytest.approx(total - fingers, rel=1e-14)
+
+
+def test_non_standard_attributes_are_reported_once_in_one_line():
+    """The file's 7 <dynamics> carry D and K (14 parser messages): one warning line."""
+    _, messages = _loaded(ARM7, tip_link="tcp", locked_joints=FINGERS)
+    parser = [m for m in messages if m.startswith("URDF parser")]
+    assert len(parser) == 1 and "\n" not in parser[0]
+    assert "attribute 'D' of <dynamics> ×7, attribute 'K' of <dynamics> ×7" in parser[0]
+    _, messages = _loaded(ARM6, tip_link="tool0", locked_joints={"gripper_joint": 0.0})
+    assert [m for m in messages if m.startswith("URDF parser")] == [
+        f"URDF parser: {ARM6}: ignored what the URDF spec does not define: "
+        "tag 'hardwareInterface' of <actuator> ×6"
+    ]
+
+
+def test_fixed_joint_with_a_mimic_tag_is_a_fixed_joint():
+    """arm6's gripper finger hangs on a fixed joint carrying <mimic> (as TALOS' do): the chain
+    through it loads, and the finger's mass is on the last link."""
+    robot, _ = _loaded(ARM6, tip_link="gripper_finger", locked_joints={"gripper_joint": 0.0})
+    without, _ = _loaded(ARM6, tip_link="tool0", locked_joints={"gripper_joint": 0.0})
+    assert robot.n == without.n == 6
+    assert robot.links[-1].mass == pytest.approx(without.links[-1].mass, rel=1e-15)
+    assert not np.allclose(robot.tool, without.tool)
+    assert robot.gear_ratio.tolist() == [101, 101, 101, 50, 50, 50]
+
+
+@pytest.mark.filterwarnings("ignore:URDF parser")
+def test_mimic_joint_on_the_chain_is_refused_with_how_to_lock_it():
+    with pytest.raises(
+        URDFError,
+        match=r"joint 'finger_joint2' on the chain is a mimic joint \(q = 1·q\['finger_joint1'\] "
+        r"\+ 0\); .* locked_joints=\{'finger_joint2': value\} \(or lock 'finger_joint1', "
+        r"which locks it too\), or end the chain before it with tip_link='hand'",
+    ):
+        load_urdf(ARM7, tip_link="finger_right")
+
+
+@pytest.mark.filterwarnings("ignore:URDF parser")
+@pytest.mark.parametrize(
+    "locked, message",
+    [
+        ({"wrist": 0.0}, "locked_joints: 'wrist' is not a joint of the URDF"),
+        ({"joint8": 0.0}, "locked_joints: 'joint8' is a fixed joint"),
+        ({"joint1": "open"}, r"locked_joints\['joint1'\] must be a number, got 'open'"),
+    ],
+)
+def test_bad_locked_joints_are_refused(locked, message):
+    with pytest.raises(URDFError, match=message):
+        load_urdf(ARM7, tip_link="tcp", locked_joints=locked)
+
+
+def test_locked_chain_joint_is_folded_at_its_value():
+    """Locking joint 4 at q4 gives the 6-joint arm whose tool pose is the 7-joint one at q4."""
+    full, _ = _loaded(ARM7, tip_link="tcp", locked_joints=FINGERS)
+    six, _ = _loaded(ARM7, tip_link="tcp", locked_joints=FINGERS | {"joint4": -1.2})
+    q = np.array([0.3, -0.4, 0.5, -1.2, 0.7, 1.1, -0.6])
+    assert [L.name for L in six.links] == [f"link{i}" for i in (1, 2, 3, 5, 6, 7)]
+    _close(fkine(six, np.delete(q, 3)), fkine(full, q), rtol=1e-14)

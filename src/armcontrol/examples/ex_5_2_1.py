@@ -31,6 +31,18 @@ TITLE = "Static robust feedback linearisation, Lyapunov design (M̂ = 6I, N̂ = 
 GAINS = {"Kp=50, Kv=25": (50.0, 25.0), "Kp=225, Kv=30": (225.0, 30.0)}
 
 
+def _lyapunov_form_note(kp: float, kv: float) -> str:
+    """Whether the simulated gains have the form K_v = 2aI, K_p = 4a²I of (5.23), (5.29
+    corrected): a fact of the printed gains, not of a run, so a note and not a statement."""
+    a = kv / 2
+    form = "is" if math.isclose(4 * a * a, kp) else "is not"
+    return (
+        f"K_p = {kp:g}, K_v = {kv:g} {form} of the form K_v = 2aI, K_p = 4a²I (5.23), (5.29 "
+        f"corrected): a = K_v/2 = {a:g} gives K_p = {4 * a * a:g}; the book's a = 172 would give "
+        f"K_v = {2 * 172:g}, K_p = {4 * 172**2:g} (not simulated in the book)"
+    )
+
+
 def run(out_dir=None, quick: bool = False) -> ExampleResult:
     """Simulate both gain sets of ex. 5.2-1, check the claims, optionally write figures."""
     robot = setup.arm()
@@ -72,13 +84,6 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
             f"6 ≥ μ2 = {mu2:.4f}",
         ),
         Statement(
-            "K_p = 50, K_v = 25 is not of the form K_v = 2aI, K_p = 4a²I (5.23), (5.29 corrected)",
-            "derived",
-            bool(abs(4 * (25.0 / 2) ** 2 - 50.0) > 1.0),
-            f"a = K_v/2 = 12.5 gives K_p = 4a² = {4 * 12.5**2:g}, not 50; a = 172 would give "
-            f"K_v = 344, K_p = {4 * 172**2:g} (not checkable, not simulated in the book)",
-        ),
-        Statement(
             "max |e| = (0.092, 0.045) rad for 50/25 and (0.022, 0.011) rad for 225/30",
             "own",
             bool(
@@ -104,6 +109,7 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
         notes=[
             "no numeric result is printed; q(0) = [0, 1], q̇(0) = [1, 0], 10 s are defaults",
             "'a = 172' cannot be checked: the printed bounds it rests on are wrong",
+            _lyapunov_form_note(*GAINS["Kp=50, Kv=25"]),
         ],
     )
     if out_dir is not None:

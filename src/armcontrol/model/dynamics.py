@@ -122,7 +122,10 @@ def two_velocity(robot: Robot, q, qd, v, a, *, with_friction: bool = True) -> np
 
 
 def inverse_dynamics(robot: Robot, q, qd, qdd, *, with_friction: bool = True) -> np.ndarray:
-    """τ = M(q)q̈ + V_m(q, q̇)q̇ + G(q) + F(q̇)  (3.92 without τ_d), recursive Newton–Euler."""
+    """τ = M(q)q̈ + V_m(q, q̇)q̇ + G(q) + F(q̇)  (3.92 without τ_d), recursive Newton–Euler.
+
+    ``with_friction`` switches F(q̇) on (the default) or off, as in :func:`forward_dynamics`.
+    """
     out = np.empty(robot.n)
     wf = bool(with_friction)
     if type(q) is np.ndarray and type(qd) is np.ndarray and type(qdd) is np.ndarray:
@@ -142,27 +145,48 @@ def inverse_dynamics(robot: Robot, q, qd, qdd, *, with_friction: bool = True) ->
     return out
 
 
-def forward_dynamics(robot: Robot, q, qd, tau) -> np.ndarray:
+def _chain(robot: Robot, with_friction: bool) -> np.ndarray:
+    """The compiled chain, or a copy with F_v = F_d = 0 when friction is switched off."""
+    chain = robot.kin.chain
+    if with_friction or not (np.any(chain[:, _k.VISCOUS]) or np.any(chain[:, _k.COULOMB])):
+        return chain
+    chain = chain.copy()
+    chain[:, _k.VISCOUS] = 0.0
+    chain[:, _k.COULOMB] = 0.0
+    return chain
+
+
+def forward_dynamics(robot: Robot, q, qd, tau, *, with_friction: bool = True) -> np.ndarray:
     """q̈ = M(q)⁻¹(τ − V_m q̇ − G − F)  (3.211), in O(n) by the articulated-body algorithm.
 
-    (:func:`forward_dynamics_crba` computes the same by forming M and solving with Cholesky.)
+    ``with_friction`` switches F(q̇) = F_v q̇ + F_d sgn(q̇) on (the default) or off, as in
+    :func:`inverse_dynamics` and :func:`two_velocity`, so that
+    ``forward_dynamics(r, q, qd, inverse_dynamics(r, q, qd, qdd, with_friction=w),
+    with_friction=w)`` is q̈ for either w. (:func:`forward_dynamics_crba` computes the same by
+    forming M and solving with Cholesky.)
     """
     out = np.empty(robot.n)
+    chain = _chain(robot, with_friction)
     if type(q) is np.ndarray and type(qd) is np.ndarray and type(tau) is np.ndarray:
         try:
-            _aba(robot.kin.chain, q, qd, tau, out)
+            _aba(chain, q, qd, tau, out)
             return out
         except _REFUSED:
             pass
-    _aba(robot.kin.chain, _vec(robot, q, "q"), _vec(robot, qd, "qd"), _vec(robot, tau, "tau"), out)
+    _aba(chain, _vec(robot, q, "q"), _vec(robot, qd, "qd"), _vec(robot, tau, "tau"), out)
     return out
 
 
-def forward_dynamics_crba(robot: Robot, q, qd, tau) -> np.ndarray:
-    """q̈ = M(q)⁻¹(τ − V_m q̇ − G − F) by the composite-rigid-body algorithm and Cholesky."""
+def forward_dynamics_crba(robot: Robot, q, qd, tau, *, with_friction: bool = True) -> np.ndarray:
+    """q̈ = M(q)⁻¹(τ − V_m q̇ − G − F) by the composite-rigid-body algorithm and Cholesky;
+    ``with_friction`` as in :func:`forward_dynamics`."""
     out = np.empty(robot.n)
     _k.forward_dynamics(
-        robot.kin.chain, _vec(robot, q, "q"), _vec(robot, qd, "qd"), _vec(robot, tau, "tau"), out
+        _chain(robot, with_friction),
+        _vec(robot, q, "q"),
+        _vec(robot, qd, "qd"),
+        _vec(robot, tau, "tau"),
+        out,
     )
     return out
 

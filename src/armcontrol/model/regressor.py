@@ -16,6 +16,7 @@ regressor Y_d = Y(q_d, q̇_d, q̇_d, q̈_d).
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -114,14 +115,39 @@ def robot_from_parameters(robot: Robot, phi, *, check_inertia: bool = True) -> R
 class BaseParameters:
     """Base (identifiable) parameters: φ_b = P φ, with Y φ = Y[:, independent] φ_b for all motions.
 
-    Found by QR with column pivoting of the regressor stacked over random samples (Gautier 1990):
-    Y = [Y₁ Y₂] with Y₂ = Y₁ K, so φ_b = φ₁ + K φ₂.
+    Found from the regressor stacked over random samples, W (Gautier 1990): W = [W₁ W₂] with
+    W₂ = W₁ K, so Y φ = Y₁ (φ₁ + K φ₂) and φ_b = φ₁ + K φ₂ (see :func:`base_parameters` for how
+    the rank and the columns W₁ are decided).
+
+    Attributes
+    ----------
+    independent : (n_b,) int array
+        Columns of Y kept, ascending.
+    P : (n_b, 13n) array
+        φ_b = P φ; P[:, independent] is the identity.
+    names : tuple of str
+        The parameter names (:func:`parameter_names`) of the kept columns.
+    rank : int
+        n_b, the numerical rank of W.
+    singular_values : (13n,) array
+        Those of W, divided by the largest (σ_i/σ_1, descending): the rank decision's evidence.
+    tolerance : float
+        The relative threshold used: σ_i/σ_1 > tolerance counts.
     """
 
-    independent: np.ndarray  # column indices of Y kept (ascending)
-    P: np.ndarray  # (n_b, 13n)
+    independent: np.ndarray
+    P: np.ndarray
     names: tuple[str, ...]
     rank: int
+    singular_values: np.ndarray
+    tolerance: float
+
+    @property
+    def gap(self) -> tuple[float, float]:
+        """(σ_r/σ_1, σ_r+1/σ_1): the smallest singular value kept and the largest dropped."""
+        s = self.singular_values
+        r = self.rank
+        return float(s[r - 1]) if r else 0.0, float(s[r]) if r < s.size else 0.0
 
     def of(self, phi) -> np.ndarray:
         """φ_b = P φ."""
@@ -132,43 +158,111 @@ class BaseParameters:
         return np.asarray(Y)[..., self.independent]
 
 
-def base_parameters(
-    robot: Robot, samples: int | None = None, seed: int = 0, tol: float = 1e-8
-) -> BaseParameters:
-    """The base parameters of a robot's regressor (see :class:`BaseParameters`).
+def _sample_box(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
+    """Joint-position sampling box: the limits, ±π (revolute) or ±1 m (prismatic) where infinite."""
+    box = np.where(np.array([L.joint == "R" for L in robot.links]), np.pi, 1.0)
+    lo, hi = robot.qlim[:, 0], robot.qlim[:, 1]
+    return np.where(np.isfinite(lo), lo, -box), np.where(np.isfinite(hi), hi, box)
 
-    Samples q in the joint limits (a ±π box where a limit is infinite; ±1 m for prismatic),
-    q̇, v, a uniformly in ±2.
+
+def stacked_regressor(robot: Robot, samples: int, seed: int = 0) -> np.ndarray:
+    """W: the regressor Y(q, q̇, v, a) at ``samples`` random states, stacked ((samples·n) × 13n).
+
+    q uniform in :func:`_sample_box`, q̇, v, a uniform in ±2 (rad or m per s, per s²).
     """
     rng = np.random.default_rng(seed)
-    n, p = robot.n, PARAMETERS_PER_LINK * robot.n
-    samples = samples or max(20, 3 * p // n)
-    hi = robot.qlim[:, 1].copy()
-    lo = robot.qlim[:, 0].copy()
-    box = np.where(np.array([L.joint == "R" for L in robot.links]), np.pi, 1.0)
-    lo = np.where(np.isfinite(lo), lo, -box)
-    hi = np.where(np.isfinite(hi), hi, box)
-    W = np.vstack(
+    lo, hi = _sample_box(robot)
+    n = robot.n
+    return np.vstack(
         [
             regressor(robot, rng.uniform(lo, hi), *rng.uniform(-2, 2, size=(3, n)))
             for _ in range(samples)
         ]
     )
-    scale = np.linalg.norm(W, axis=0)
-    scale[scale == 0] = 1.0
+
+
+def base_parameters(
+    robot: Robot, samples: int | None = None, seed: int = 0, tol: float | None = None
+) -> BaseParameters:
+    """The base parameters of a robot's regressor (see :class:`BaseParameters`).
+
+    Parameters
+    ----------
+    robot : Robot
+    samples : int, optional
+        States stacked into W (default 39: W has 3× as many rows as columns), q in the joint
+        limits (a ±π box where a limit is infinite; ±1 m for prismatic), q̇, v, a in ±2.
+    seed : int
+        Of the sampling.
+    tol : float, optional
+        Relative rank threshold on σ_i/σ_1; default max(m, p)·ε (below).
+
+    Notes
+    -----
+    *Rank.* W (m × p, m = samples·n, p = 13n) is computed in floating point, so each entry
+    carries a rounding error of order ε‖W‖ (ε = 2.2e-16): a column that is zero in exact
+    arithmetic, from cos(±π/2) in a DH twist or a URDF rpy, comes out ~1e-17‖W‖, not 0.
+    Singular values below τ = max(m, p)·ε·σ₁ cannot be told from that rounding (the standard
+    threshold of MATLAB's ``rank`` and ``numpy.linalg.matrix_rank``), so the rank is the
+    number of σ_i > τ. It is *relative to the regressor's scale σ₁ = ‖W‖₂*, and W's columns are
+    not scaled first: scaling each column to unit norm turns such a residue into a unit column,
+    an independent parameter that is not one (the error this replaced). On a well-excited W the
+    gap is wide — on every named arm σ_r/σ₁ > 1e-3 while σ_r+1/σ₁ < 1e-15 (``gap``). A warning
+    says when σ_r/σ₁ < √ε = 1.5e-8: such a combination is identifiable in exact arithmetic but
+    moves the torques by less than 1.5e-8 of their scale, below any measurement; descriptions
+    written to ~12 digits leave them near the threshold (a URDF's π as 3.14159265359 tilts an
+    axis by 2e-13 rad), where two computations of the rank may disagree; ``tol=1.5e-8`` drops
+    them.
+
+    *Columns and K.* QR with column pivoting of the same W, W Π = Q [R₁₁ R₁₂]: the first r
+    pivots are the independent columns (the diagonal |R_ii|/σ₁ crosses τ at r too: checked),
+    and K = R₁₁⁻¹ R₁₂ by back substitution — the basic solution of W₁K = W₂, stable since the
+    pivoting keeps R₁₁ well conditioned (cond R₁₁ is about σ₁/σ_r). K entries whose
+    contribution |K_ij|·‖w_i‖ is below τσ₁ are rounding and are set to 0.
+    """
+    n, p = robot.n, PARAMETERS_PER_LINK * robot.n
+    W = stacked_regressor(robot, samples or 3 * p // n, seed)
     import scipy.linalg  # here: scipy.linalg costs ~0.25 s to import
 
-    _, R, piv = scipy.linalg.qr(W / scale, mode="economic", pivoting=True)
-    diag = np.abs(np.diag(R))
-    rank = int(np.sum(diag > tol * diag[0]))
-    order = np.argsort(piv[:rank])
-    indep = piv[:rank][order]
-    dep = np.sort(piv[rank:])
-    # Y_dep = Y_indep K   (least squares, exact up to round-off)
-    K, *_ = np.linalg.lstsq(W[:, indep], W[:, dep], rcond=None)
-    K[np.abs(K) < 1e-10] = 0.0
+    m = W.shape[0]
+    sigma = scipy.linalg.svdvals(W)
+    if sigma[0] == 0.0:
+        raise ModelError(f"base_parameters: the regressor of {robot.name} is zero at every sample")
+    rel = sigma / sigma[0]
+    tol = max(m, p) * np.finfo(float).eps if tol is None else float(tol)
+    rank = int(np.sum(rel > tol))
+    _, R, piv = scipy.linalg.qr(W, mode="economic", pivoting=True)
+    diag = np.abs(np.diag(R)) / sigma[0]
+    qr_rank = int(np.sum(diag > tol))
+    weak = rank > 0 and rel[rank - 1] < np.sqrt(np.finfo(float).eps)
+    if weak:
+        warnings.warn(
+            f"base_parameters: {robot.name}: the weakest base parameter has σ_r/σ₁ = "
+            f"{rel[rank - 1]:.1e} (threshold {tol:.1e}): identifiable in exact arithmetic only "
+            f"(a description written to ~12 digits, e.g. π as 3.14159265359, leaves such "
+            f"combinations); tol=1.5e-8 drops it",
+            stacklevel=2,
+        )
+    elif qr_rank != rank:
+        raise ModelError(
+            f"base_parameters: {robot.name}: {rank} singular values of the stacked regressor "
+            f"exceed {tol:.1e}·σ₁ but {qr_rank} pivots of its QR do; try more samples"
+        )
+    K = scipy.linalg.solve_triangular(R[:rank, :rank], R[:rank, rank:])
+    kept, dropped = piv[:rank], piv[rank:]
+    norms = np.linalg.norm(W[:, kept], axis=0)
+    K[np.abs(K) * norms[:, None] <= tol * sigma[0]] = 0.0
+    order = np.argsort(kept)
+    indep = kept[order]
     P = np.zeros((rank, p))
     P[np.arange(rank), indep] = 1.0
-    P[:, dep] = K
+    P[:, dropped] = K[order]
     names = tuple(np.array(parameter_names(robot))[indep])
-    return BaseParameters(independent=indep, P=P, names=names, rank=rank)
+    return BaseParameters(
+        independent=indep,
+        P=P,
+        names=names,
+        rank=rank,
+        singular_values=rel,
+        tolerance=tol,
+    )

@@ -17,7 +17,14 @@ Mapping (URDF spec, wiki.ros.org/urdf/XML):
   joints into the next joint's placement, after the last into ``Robot.tool``; the inertia of a
   link attached by fixed joints is added to the moving link it is rigidly attached to
   (parameters summed in that link's frame, (3.158) linearity);
-* ``floating``, ``planar`` and ``mimic`` joints are refused;
+* a joint in ``locked_joints={name: value}`` is a fixed joint at that value (Pinocchio's
+  reduced models); links hanging off the chain by moving joints that are not locked (a
+  gripper's fingers) are dropped, with a warning saying their mass;
+* ``floating`` and ``planar`` joints are refused; so is a moving ``<mimic>`` joint on the chain
+  (one coordinate per Link: the error says how to lock it), while a ``fixed`` joint that
+  carries a ``<mimic>`` tag (TALOS' grippers) is fixed;
+* attributes and tags the URDF spec does not define (a Panda's ``<dynamics D K mu_viscous>``,
+  a transmission's ``hardwareInterface``) are ignored and reported once, in one warning line;
 * ``<inertial>``: the centre of mass is the inertial ``<origin>`` xyz, and the tensor, given in
   the inertial frame, is turned into the link frame, I_link = R I Rᵀ with R from its rpy; no
   ``<inertial>`` means a massless link;
@@ -40,8 +47,9 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import re
 import warnings
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from contextlib import contextmanager
 from importlib import resources
 from pathlib import Path
@@ -75,15 +83,51 @@ class URDFError(ModelError):
 # --- reading ---------------------------------------------------------------------------------
 
 
+_UNKNOWN = re.compile(r'Unknown (attribute|tag) "([^"]+)" in (\S+)')
+
+
+def _element(path: str) -> str:
+    """The element an XPath-like parser path ends in: ``/robot[@name='x']/joint[…]/dynamics`` →
+    ``dynamics``."""
+    return re.sub(r"\[.*?\]", "", path).rstrip("/").rsplit("/", 1)[-1]
+
+
 @contextmanager
-def _parser_messages_as_warnings():
-    """urdf_parser_py prints unknown tags to stderr; turn those messages into warnings."""
+def _parser_messages(where: str):
+    """urdf_parser_py prints what the URDF spec does not define to stderr, one line per element
+    (a Panda description: 28 lines about its ``<dynamics>`` attributes). Collect those — each
+    unknown attribute or tag, the element it sits in, how often — into the dict yielded, for
+    :func:`_report_unknown`; other parser messages become warnings as they are."""
     previous = _xml_core.on_error
-    _xml_core.on_error = lambda message: warnings.warn(f"URDF parser: {message}", stacklevel=4)
+    unknown: dict[tuple[str, str, str], int] = {}
+
+    def collect(message: str) -> None:
+        match = _UNKNOWN.fullmatch(message.strip())
+        if match is None:
+            warnings.warn(f"URDF parser: {where}: {message}", stacklevel=2)
+            return
+        key = (match.group(1), match.group(2), _element(match.group(3)))
+        unknown[key] = unknown.get(key, 0) + 1
+
+    _xml_core.on_error = collect
     try:
-        yield
+        yield unknown
     finally:
         _xml_core.on_error = previous
+
+
+def _report_unknown(unknown: dict, where: str) -> None:
+    """One warning, in one line, for everything the parser ignored."""
+    if unknown:
+        parts = [
+            f"{kind} {name!r} of <{element}>" + (f" ×{count}" if count > 1 else "")
+            for (kind, name, element), count in sorted(unknown.items())
+        ]
+        warnings.warn(
+            f"URDF parser: {where}: ignored what the URDF spec does not define: "
+            + ", ".join(parts),
+            stacklevel=4,
+        )
 
 
 def _parse(source) -> tuple[_urdf.Robot, str]:
@@ -97,10 +141,11 @@ def _parse(source) -> tuple[_urdf.Robot, str]:
             raise FileNotFoundError(f"URDF file not found: {where}")
         data = path.read_bytes()
     try:
-        with _parser_messages_as_warnings():
+        with _parser_messages(where) as unknown:
             model = _urdf.Robot.from_xml_string(data)
     except Exception as exc:  # lxml syntax errors, ParseError, the parser's assertions
         raise URDFError(f"{where}: not a readable URDF: {exc}") from exc
+    _report_unknown(unknown, where)
     return model, where
 
 
@@ -182,29 +227,95 @@ def _chain(model: _urdf.Robot, base: str, tip: str | None, where: str) -> tuple[
     return tip, joints[::-1]
 
 
-def _rigid_body(
-    model: _urdf.Robot, link: str, chain_joints: set[str], where: str, dropped: list[str]
-) -> np.ndarray:
-    """Parameters of ``link`` plus every link fixed to it by fixed joints, in its frame.
+def _motion(joint, value: float) -> np.ndarray:
+    """The 4×4 motion of a revolute/continuous (angle) or prismatic (length) joint at ``value``
+    about / along its unit ``<axis>`` (Rodrigues' formula for the rotation)."""
+    u = np.array([1.0, 0.0, 0.0] if joint.axis is None else [float(v) for v in joint.axis])
+    u = u / np.linalg.norm(u)
+    if MOVING_JOINTS[joint.type] == "P":
+        return homogeneous(np.eye(3), value * u)
+    K = np.array([[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]])
+    R = np.eye(3) + math.sin(value) * K + (1.0 - math.cos(value)) * K @ K
+    return homogeneous(R, np.zeros(3))
 
-    Links hanging off by a moving joint that is not on the chain are not part of the arm; their
-    names go to ``dropped``.
+
+def _locked_values(model: _urdf.Robot, locked_joints, where: str) -> dict[str, float]:
+    """Joint name → value of every joint held fixed: those given, and the mimic joints of a
+    locked joint that are not given (q = multiplier·q_leader + offset, transitively)."""
+    out: dict[str, float] = {}
+    for name, value in dict(locked_joints or {}).items():
+        joint = model.joint_map.get(name)
+        if joint is None or joint.type not in MOVING_JOINTS:
+            kind = "not a joint of the URDF" if joint is None else f"a {joint.type} joint"
+            raise URDFError(
+                f"{where}: locked_joints: {name!r} is {kind}; lock revolute, continuous or "
+                f"prismatic joints"
+            )
+        try:
+            out[name] = float(value)
+        except (TypeError, ValueError):
+            raise URDFError(
+                f"{where}: locked_joints[{name!r}] must be a number, got {value!r}"
+            ) from None
+        if joint.axis is not None and not np.any(np.asarray(joint.axis, dtype=float)):
+            raise URDFError(f"{where}: joint {name!r} <axis>: must be a nonzero vector")
+    changed = True
+    while changed:
+        changed = False
+        for joint in model.joints:
+            mimic = joint.mimic
+            if joint.type in MOVING_JOINTS and mimic is not None and joint.name not in out:
+                if mimic.joint in out:
+                    mult = 1.0 if mimic.multiplier is None else float(mimic.multiplier)
+                    offset = 0.0 if mimic.offset is None else float(mimic.offset)
+                    out[joint.name] = mult * out[mimic.joint] + offset
+                    changed = True
+    return out
+
+
+def _fixed_transform(joint, locked: dict[str, float]) -> np.ndarray | None:
+    """The joint's transform if it does not move (fixed, or locked at its value), else None."""
+    if joint.type == "fixed":
+        return _origin(joint.origin)
+    if joint.name in locked:
+        return _origin(joint.origin) @ _motion(joint, locked[joint.name])
+    return None
+
+
+def _rigid_body(
+    model: _urdf.Robot,
+    link: str,
+    chain_joints: set[str],
+    locked: dict[str, float],
+    where: str,
+    dropped: dict[str, list],
+) -> np.ndarray:
+    """Parameters of ``link`` plus every link fixed to it (by fixed or locked joints), in its
+    frame.
+
+    Links hanging off by a moving joint that is not on the chain and not locked are not part of
+    the arm: ``dropped`` maps that joint to the names and total mass of the links below it.
     """
     phi = _body(model, link, where)
     for joint_name, child in model.child_map.get(link, []):
         joint = model.joint_map[joint_name]
-        if joint.type == "fixed":
-            sub = _rigid_body(model, child, chain_joints, where, dropped)
+        T = _fixed_transform(joint, locked)
+        if T is not None:
+            sub = _rigid_body(model, child, chain_joints, locked, where, dropped)
             if np.any(sub):
-                T = _origin(joint.origin)
                 phi = phi + transform_parameters(sub, T[:3, :3], T[:3, 3])
         elif joint_name not in chain_joints:
+            names, mass = [], 0.0
             stack = [child]
             while stack:
                 name = stack.pop()
-                if model.link_map[name].inertial is not None:
-                    dropped.append(name)
+                inertial = model.link_map[name].inertial
+                if inertial is not None:
+                    names.append(name)
+                    mass += float(inertial.mass or 0.0)
                 stack.extend(c for _, c in model.child_map.get(name, []))
+            if names:
+                dropped[joint_name] = [names, mass]
     return phi
 
 
@@ -248,6 +359,7 @@ def load_urdf(
     tip_link: str | None = None,
     name: str | None = None,
     gravity=(0.0, 0.0, -9.81),
+    locked_joints: Mapping[str, float] | None = None,
 ) -> Robot:
     """A serial arm from a URDF file or string (see the module docstring for the mapping).
 
@@ -265,6 +377,12 @@ def load_urdf(
         Robot name; default the URDF ``<robot name>``.
     gravity : (3,) array
         Gravity in the base link's frame, m/s² (URDF carries none).
+    locked_joints : mapping joint name → value, optional
+        Joints held at a value (rad or m), as Pinocchio's ``buildReducedModel`` does: a locked
+        joint is a fixed joint with the transform ``<origin>`` · motion(value), on the chain
+        (it then has no Link) or off it (a gripper's fingers: their mass stays on the arm at
+        the chosen opening). A mimic joint of a locked joint is locked with it, at
+        multiplier·value + offset, unless given itself.
 
     Returns
     -------
@@ -277,8 +395,16 @@ def load_urdf(
         No such file.
     URDFError
         Unreadable XML, a joint type other than revolute/continuous/prismatic/fixed on the
-        chain, a mimic joint, a branching tree without ``tip_link``, unknown base or tip link,
+        chain, a mimic joint on the chain that is not locked, a branching tree without
+        ``tip_link``, unknown base or tip link, a locked joint that is not a moving joint,
         non-physical inertia, inconsistent limits; the message names file, element and field.
+
+    Warns
+    -----
+    UserWarning
+        Once for the attributes and tags the URDF spec does not define (the parser ignores
+        them); once for the links that hang off the chain by moving joints that are not
+        locked: they are dropped, and the warning says their mass and how to keep it.
     """
     model, where = _parse(source)
     _check_tree(model, where)
@@ -288,6 +414,7 @@ def load_urdf(
                 f"{where}: {role} {link!r} is not a link of the URDF; links: "
                 f"{', '.join(repr(k) for k in model.link_map)}"
             )
+    locked = _locked_values(model, locked_joints, where)
     if base_link is None:
         try:
             base_link = model.get_root()
@@ -301,35 +428,44 @@ def load_urdf(
                 f"{where}: joint {joint.name!r} has type {joint.type!r}; a serial arm "
                 f"has revolute, continuous, prismatic or fixed joints only"
             )
-        if joint.mimic is not None:
+        if joint.mimic is not None and joint.type in MOVING_JOINTS and joint.name not in locked:
+            # a fixed joint with a <mimic> tag (TALOS' grippers) cannot move: accepted
+            mult, offset = joint.mimic.multiplier, joint.mimic.offset
             raise URDFError(
-                f"{where}: joint {joint.name!r} is a mimic joint (of "
-                f"{joint.mimic.joint!r}); mimic joints are not supported"
+                f"{where}: joint {joint.name!r} on the chain is a mimic joint (q = "
+                f"{1.0 if mult is None else mult:g}·q[{joint.mimic.joint!r}] + "
+                f"{0.0 if offset is None else offset:g}); a Robot has one coordinate per "
+                f"joint: hold it with locked_joints={{{joint.name!r}: value}} (or lock "
+                f"{joint.mimic.joint!r}, "
+                f"which locks it too), or end the chain before it with tip_link="
+                f"{joint.parent!r}"
             )
-    if not any(j.type in MOVING_JOINTS for j in joints):
+    if not any(_fixed_transform(j, locked) is None for j in joints):
         raise URDFError(f"{where}: no moving joint between {base_link!r} and {tip_link!r}")
 
     gear = _gear_ratios(model)
     chain_set = set(chain)
-    dropped: list[str] = []
+    dropped: dict[str, list] = {}
     base = np.eye(4)
     pending = np.eye(4)  # fixed transforms since the last moving joint's child link
     links = []
     for joint in joints:
-        T = _origin(joint.origin)
-        if joint.type == "fixed":
+        fixed = _fixed_transform(joint, locked)
+        if fixed is not None:
             if links:
-                pending = pending @ T
+                pending = pending @ fixed
             else:
-                base = base @ T
+                base = base @ fixed
             continue
+        T = _origin(joint.origin)
         here = f"{where}: joint {joint.name!r}"
         axis = [1.0, 0.0, 0.0] if joint.axis is None else [float(v) for v in joint.axis]
         if np.linalg.norm(axis) == 0.0:
             raise URDFError(f"{here} <axis>: must be a nonzero vector, got {axis}")
         damping = joint.dynamics.damping if joint.dynamics is not None else None
         friction = joint.dynamics.friction if joint.dynamics is not None else None
-        m, c, I = body_from_parameters(_rigid_body(model, joint.child, chain_set, where, dropped))
+        body = _rigid_body(model, joint.child, chain_set, locked, where, dropped)
+        m, c, I = body_from_parameters(body)
         try:
             links.append(
                 Link(
@@ -352,10 +488,19 @@ def load_urdf(
             raise URDFError(f"{here} (child link {joint.child!r}): {exc}") from exc
         pending = np.eye(4)
     if dropped:
+        names = [n for link_names, _ in dropped.values() for n in link_names]
+        mass = sum(m for _, m in dropped.values())
+        leaders = [  # a mimic joint of a dropped joint is locked with it
+            j
+            for j in dropped
+            if model.joint_map[j].mimic is None or model.joint_map[j].mimic.joint not in dropped
+        ]
+        lock = ", ".join(f"{j!r}: value" for j in leaders)
         warnings.warn(
-            f"{where}: links {', '.join(repr(d) for d in dropped)} hang off the chain "
-            f"{base_link!r} → {tip_link!r} by moving joints; their inertia is not in "
-            f"the model",
+            f"{where}: links {', '.join(repr(d) for d in names)} hang off the chain "
+            f"{base_link!r} → {tip_link!r} by moving joints "
+            f"({', '.join(repr(j) for j in dropped)}); their {mass:.4g} kg and inertia are not "
+            f"in the model; keep them at a chosen position with locked_joints={{{lock}}}",
             stacklevel=2,
         )
     return Robot(

@@ -1,6 +1,7 @@
 """Bounds of bounds.py really bound M, V_m, G on random states (hypothesis)."""
 
 import math
+from functools import cache
 
 import numpy as np
 import pytest
@@ -25,10 +26,19 @@ from armcontrol.trajectory import Sinusoid
 ARM = two_link_planar("ex5.2-1")
 NOMINAL = ConstantInertiaNominal.create(6.0, n=2)
 SAMPLES = 1024
-MU = inertia_eigenvalue_bounds(ARM, samples=SAMPLES)
-OWN = model_norm_bounds(ARM, samples=SAMPLES)
-ERR = model_norm_bounds(ARM, NOMINAL, samples=SAMPLES)
-ELEM = elementwise_bounds(ARM, NOMINAL, samples=SAMPLES)
+
+
+@cache
+def _bounds():
+    """(eig M bounds, own norm bounds, norm bounds of M − M̂, element-wise bounds), computed on
+    first use, not when the module is collected."""
+    return (
+        inertia_eigenvalue_bounds(ARM, samples=SAMPLES),
+        model_norm_bounds(ARM, samples=SAMPLES),
+        model_norm_bounds(ARM, NOMINAL, samples=SAMPLES),
+        elementwise_bounds(ARM, NOMINAL, samples=SAMPLES),
+    )
+
 
 angle = st.floats(-10.0, 10.0, allow_nan=False)
 rate = st.floats(-20.0, 20.0, allow_nan=False)
@@ -37,6 +47,7 @@ rate = st.floats(-20.0, 20.0, allow_nan=False)
 def test_inertia_eigenvalues_bracket_the_exact_ones():
     """Two-link arm m = a = 1: eig M ∈ [3 − 2√2, 3 + 2√2] (notes §4 item 6), widened by 5 %."""
     lo, hi = 3 - 2 * math.sqrt(2), 3 + 2 * math.sqrt(2)
+    MU = _bounds()[0]
     assert lo * 0.94 <= MU[0] <= lo and hi <= MU[1] <= hi * 1.06
 
 
@@ -48,6 +59,7 @@ def test_mismatch_of_six_identity():
 @settings(max_examples=60, deadline=None)
 @given(angle, angle, rate, rate)
 def test_bounds_hold_on_random_states(q1, q2, w1, w2):
+    MU, OWN, ERR, ELEM = _bounds()
     q, qd = np.array([q1, q2]), np.array([w1, w2])
     m, c, g = inertia(ARM, q), coriolis(ARM, q, qd), gravity(ARM, q)
     ev = np.linalg.eigvalsh(m)
@@ -99,10 +111,18 @@ def test_prismatic_without_limits_is_refused():
 
 box = st.floats(-1.0, 1.0, allow_nan=False)
 RB = ReferenceBounds.create(1.0, 1.0, 2)
-RHO_SPONG = spong_bounding_function(ARM, NOMINAL, RB, samples=SAMPLES)
-RHO_DAWSON = dawson_bounding_function(ARM, NOMINAL, RB, 5.0, samples=SAMPLES)
 
 
+@cache
+def _bounding_functions():
+    """Spong's and Dawson's ρ for the reference bounds RB (on first use)."""
+    return (
+        spong_bounding_function(ARM, NOMINAL, RB, samples=SAMPLES),
+        dawson_bounding_function(ARM, NOMINAL, RB, 5.0, samples=SAMPLES),
+    )
+
+
+@pytest.mark.slow
 @settings(max_examples=60, deadline=None)
 @given(angle, angle, rate, rate, box, box, box, box, rate, rate, angle, angle)
 def test_sliding_uncertainty_and_bounding_functions_bound_the_residual(
@@ -111,6 +131,8 @@ def test_sliding_uncertainty_and_bounding_functions_bound_the_residual(
     """|[ΔM q̈_r + ΔV_m q̇_r + ΔG]_i| ≤ ElementwiseBounds.uncertainty (5.116)/(5.118), and the
     residuals of Spong's and Dawson's closed loops are below ρ(‖x‖), for random states with
     |q̇_d,i| ≤ 1, |q̈_d,i| ≤ 1 (nominal M̂ = 6I, V̂_m = Ĝ = 0; Δ = true − nominal)."""
+    ELEM = _bounds()[3]
+    RHO_SPONG, RHO_DAWSON = _bounding_functions()
     q, qd = np.array([q1, q2]), np.array([w1, w2])
     m, g = inertia(ARM, q), gravity(ARM, q)
     vr, ar = np.array([r1, r2]), np.array([z1, z2])

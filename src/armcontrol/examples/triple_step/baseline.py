@@ -20,6 +20,16 @@ Gains, and why:
 * φ such that the sampled boundary layer is stable: inside it the law is a PD with velocity
   gain K/φ, and a 1 ms sample needs K T/(φ μ_min) < 2 (μ_min the smallest eigenvalue of M
   along the path); φ is chosen so that this ratio is 0.6.
+
+The law and its switching gain are a legitimate choice the paper leaves open, and ts-4.3's
+comparisons with the baseline depend on it. A second documented choice, ``gains="notes"``,
+takes the switching gain of notes-triple-step §3: K = 60 rad/s² at the acceleration level
+(u = M̂(q̈_r + K sgn s) + …; it covers the matched uncertainty of all three paths with the 10 kg
+payload unknown, 38–53 rad/s², and |M̂⁻¹τ_d| ≤ 6 rad/s²), carried to Slotine's torque-level
+law as k_i = 60 · max Σ_j |M̂_ij(q)| along the circle (so k_i ≥ |(M̂ K sgn s)_i|: the constant
+gain dominates the notes' switching term), φ by the same 0.6 rule. It is several times
+stronger than (5.116)'s; ``ts-variants`` runs ts-4.3's comparisons under both choices and says
+which of its lines depend on the choice.
 """
 
 from __future__ import annotations
@@ -38,6 +48,10 @@ LAMBDA = 15.0
 MARGIN = 5.0  # β_i of (5.116), N m
 BOUNDARY_RATIO = 0.6  # K T / (φ μ_min)
 VARIANTS = ("SMC-sign", "SMC-BL")
+#: The documented gain choices (module docstring): Slotine's gain condition (5.116), or the
+#: acceleration-level gain of notes-triple-step §3 carried through M̂.
+GAIN_CHOICES = ("5.116", "notes")
+NOTES_GAIN = 60.0  # rad/s², notes-triple-step §3
 
 
 def nominal(payload_known: float = 0.0) -> RobotNominal:
@@ -53,28 +67,35 @@ def _uncertainty(plant: Robot, model: Robot, ref, q, disturbance: float) -> np.n
     return np.abs(d) + disturbance
 
 
-@lru_cache(maxsize=1)
-def design_gain() -> tuple[np.ndarray, float]:
-    """(K, φ): K per joint from (5.116) along the circle (10 kg unknown, |τ_d| ≤ 3 N m) + β,
+@lru_cache(maxsize=len(GAIN_CHOICES))
+def design_gain(gains: str = "5.116") -> tuple[np.ndarray, float]:
+    """(K, φ) of a gain choice (:data:`GAIN_CHOICES`): K per joint from (5.116) along the circle
+    (10 kg unknown, |τ_d| ≤ 3 N m) + β, or from the notes' 60 rad/s² through the nominal M̂;
     φ from the sampled boundary-layer condition (module docstring)."""
+    if gains not in GAIN_CHOICES:
+        raise ValueError(f"sliding-mode gains must be one of {GAIN_CHOICES}, got {gains!r}")
     reference, _ = S.reference_for(S.Case("design", "circle", "fig5"), 2 * np.pi)
     plant, model = triple_step_arm(payload=S.PAYLOAD), triple_step_arm()
     worst = np.zeros(3)
+    row_sums = np.zeros(3)
     mu_min = np.inf
     for k in range(0, reference.times.size, 10):
         ref = reference(reference.times[k])
         worst = np.maximum(worst, _uncertainty(plant, model, ref, ref.q, 3.0))
+        row_sums = np.maximum(row_sums, np.abs(inertia(model, ref.q)).sum(axis=1))
         mu_min = min(mu_min, float(np.linalg.eigvalsh(inertia(plant, ref.q))[0]))
-    K = worst + MARGIN
+    K = worst + MARGIN if gains == "5.116" else NOTES_GAIN * row_sums
     phi = float(K.max() * S.PERIOD / (BOUNDARY_RATIO * mu_min))
     return K, phi
 
 
-def sliding_mode(variant: str, payload_known: float = 0.0) -> SlotineSlidingMode:
-    """The baseline ``variant`` ("SMC-sign" or "SMC-BL") with the designed gains."""
+def sliding_mode(
+    variant: str, payload_known: float = 0.0, gains: str = "5.116"
+) -> SlotineSlidingMode:
+    """The baseline ``variant`` ("SMC-sign" or "SMC-BL") with the gains of choice ``gains``."""
     if variant not in VARIANTS:
         raise ValueError(f"sliding-mode variant must be one of {VARIANTS}, got {variant!r}")
-    K, phi = design_gain()
+    K, phi = design_gain(gains)
     if variant == "SMC-sign":
         return SlotineSlidingMode.create(nominal(payload_known), LAMBDA, K, "sign")
     return SlotineSlidingMode.create(nominal(payload_known), LAMBDA, K, "saturation", width=phi)

@@ -9,7 +9,9 @@ its chattering, and rejects the disturbance better.
 
 The paper prints no sliding-mode law: the baseline and its gains are in :mod:`.baseline`
 (Slotine thm 5.3-2, sign and boundary-layer variants, K from the gain condition (5.116)).
-Set-up: :mod:`.setup`. The verdict is computed from the runs.
+Set-up: :mod:`.setup`. The verdict is computed from the runs. Its comparison lines depend on
+that baseline's gains, a choice the paper leaves open: ``ts-variants`` reruns them under a
+second documented choice (the notes' stronger switching gain) and says which lines flip.
 
 Verdict (``armcontrol example ts-4.3``, 20 s), against this baseline: faster tracking **not
 reproduced** (to 1e-3 rad: TS 3.8 s, both sliding modes 0.4 s: their gain inside the layer is
@@ -22,6 +24,8 @@ boundary layer (5e2); disturbance rejection **not reproduced** (7.2e-3 rad vs 7.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -47,55 +51,71 @@ def cases() -> list[S.Case]:
     ]
 
 
-def _compare(outcomes, label, claim, measure, better, unit) -> list[Statement]:
-    """One statement per baseline: TS is better than it in ``measure`` for situation ``label``."""
+#: The claims of Figs. 6–8, each judged against both baselines: (claim, measure, unit).
+CLAIMS = (
+    ("tracks faster (settling to 1e-3 rad)", "settle", "s"),
+    ("is more accurate (steady max |e|)", "steady", "rad"),
+    ("chatters less (control total variation)", "tv", "N m"),
+)
+DISTURBANCE_CLAIM = ("rejects the disturbance better (steady max |e|)", "steady", "rad")
+MEASURES = {
+    "settle": lambda o: float(np.max(o.settling[1e-3])),
+    "steady": lambda o: float(np.max(o.steady_error)),
+    "tv": lambda o: float(np.sum(o.total_variation)),
+}
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """One line of the verdict: triple-step against a baseline in one situation (smaller is
+    better for every measure)."""
+
+    line: str
+    baseline: str
+    ts: float
+    other: float
+    unit: str
+
+    @property
+    def holds(self) -> bool:
+        return self.ts < self.other
+
+    @property
+    def measured(self) -> str:
+        return f"TS {self.ts:.3g} {self.unit}, {self.baseline} {self.other:.3g} {self.unit}"
+
+
+def comparisons(outcome) -> list[Comparison]:
+    """The comparison lines of §4.3; ``outcome(controller, situation)`` gives the run's
+    :class:`~.setup.CaseOutcome` (``ts-variants`` reruns them with other baseline gains)."""
     out = []
-    ts = measure(outcomes[f"TS {label}"])
-    for smc in CONTROLLERS[1:]:
-        other = measure(outcomes[f"{smc} {label}"])
-        out.append(
-            Statement(
-                f"{label}: triple-step {claim} than {smc}",
-                "book",
-                bool(better(ts, other)),
-                f"TS {ts:.3g} {unit}, {smc} {other:.3g} {unit}",
-            )
-        )
+    for label in SITUATIONS:
+        claims = (DISTURBANCE_CLAIM,) if label == "0 kg + d" else CLAIMS
+        for claim, measure, unit in claims:
+            f = MEASURES[measure]
+            ts = f(outcome("TS", label))
+            for smc in CONTROLLERS[1:]:
+                line = f"{label}: triple-step {claim} than {smc}"
+                out.append(Comparison(line, smc, ts, f(outcome(smc, label)), unit))
     return out
 
 
 def statements(outcomes, window) -> list[Statement]:
-    settle = lambda o: float(np.max(o.settling[1e-3]))  # noqa: E731
-    steady = lambda o: float(np.max(o.steady_error))  # noqa: E731
-    tv = lambda o: float(np.sum(o.total_variation))  # noqa: E731
-    out = []
-    for label in ("0 kg", "10 kg"):
-        out += _compare(
-            outcomes, label, "tracks faster (settling to 1e-3 rad)", settle, lambda a, b: a < b, "s"
-        )
-        out += _compare(
-            outcomes, label, "is more accurate (steady max |e|)", steady, lambda a, b: a < b, "rad"
-        )
-        out += _compare(
-            outcomes,
-            label,
-            "chatters less (control total variation)",
-            tv,
-            lambda a, b: a < b,
-            "N m",
-        )
-    out += _compare(
-        outcomes,
-        "0 kg + d",
-        "rejects the disturbance better (steady max |e|)",
-        steady,
-        lambda a, b: a < b,
-        "rad",
-    )
+    lines = comparisons(lambda controller, label: outcomes[f"{controller} {label}"])
+    out = [Statement(c.line, "book", c.holds, c.measured) for c in lines]
     out.append(analytic_match(outcomes["TS 0 kg"]))
     return out
 
 
+GAIN_NOTE = (
+    "the comparisons with the sliding-mode baseline depend on its law and gains, which the paper "
+    "leaves open (examples/triple_step/baseline.py); ts-variants reruns them under a second "
+    "documented gain choice and says which of these lines flip"
+)
+
+
 def run(out_dir=None, quick: bool = False):
     """Simulate §4.3's cases, measure them, judge the paper's claims, write the figures."""
-    return run_example("ts-4.3", TITLE, cases(), statements, out_dir, quick, FIGURE_STEM)
+    return run_example(
+        "ts-4.3", TITLE, cases(), statements, out_dir, quick, FIGURE_STEM, extra_notes=[GAIN_NOTE]
+    )

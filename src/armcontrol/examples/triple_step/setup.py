@@ -15,7 +15,10 @@ Everything the paper leaves open is chosen as in notes-triple-step §3 and state
   in :func:`armcontrol.sim.simulate` runs the parts themselves;
 * payload: a 10 kg point mass at the tip, in the plant only (the robustness test), or also in
   the controller's model ("known");
-* disturbance d = 3 sin 2t N·m added to every joint torque (plant only).
+* disturbance d = 3 sin 2t N·m added to every joint torque, τ = u + d (plant only), the sign of
+  eq. (19) ÿ = A ẏ + g₁ f₂ + B u + d; the variant "d on q̈" adds the same d to q̈ as (19)
+  writes it. :class:`~armcontrol.sim.RigidArm` *subtracts* its τ_d (M q̈ + N + τ_d = u, book
+  (3.92)), so :func:`plant` hands it τ_d = −d on the torques and +d on q̈.
 """
 
 from __future__ import annotations
@@ -67,9 +70,14 @@ STARTS = {
 
 
 def disturbance(t):
-    """d = 3 sin 2t on every joint (§4.3), as the plant's τ_d (shape (len(t), 3))."""
+    """d = 3 sin 2t on every joint (§4.3), added to the torques or to q̈ (shape (len(t), 3))."""
     t = np.atleast_1d(np.asarray(t, dtype=float))
     return np.repeat((3.0 * np.sin(2.0 * t))[:, None], 3, axis=1)
+
+
+def book_sign_disturbance(t):
+    """τ_d = −d: what :class:`~armcontrol.sim.RigidArm` subtracts so that τ = u + d."""
+    return -disturbance(t)
 
 
 def initial_joints(start, branch: int = 0) -> np.ndarray:
@@ -79,12 +87,14 @@ def initial_joints(start, branch: int = 0) -> np.ndarray:
 
 def plant(payload: float = 0.0, disturbed: bool = False, arm_options=None, on="torque"):
     """The true arm (reading P0 unless ``arm_options`` say otherwise), tip payload, the paper's
-    friction, optional disturbance d = 3 sin 2t on the joint torques or (``on="acceleration"``)
-    on q̈."""
+    friction, optional disturbance d = 3 sin 2t added to the joint torques (τ = u + d) or
+    (``on="acceleration"``) to q̈, the sign of eq. (19) either way."""
     arm = triple_step_arm(payload=payload, **(arm_options or {}))
+    tau_d = None
+    if disturbed:
+        tau_d = disturbance if on == "acceleration" else book_sign_disturbance
     return RigidArm(
-        arm, disturbance=disturbance if disturbed else None, smooth_friction=PAPER_FRICTION_LAW,
-        disturbance_on=on,
+        arm, disturbance=tau_d, smooth_friction=PAPER_FRICTION_LAW, disturbance_on=on,
     )  # fmt: skip
 
 
@@ -97,14 +107,16 @@ def triple_step(payload_known: float = 0.0, gains=None, arm_options=None) -> Tri
 
 @dataclass
 class Case:
-    """One simulated case of §4: path, start, payload in the plant and in the controller, and
-    the assumptions a variant changes (arm reading, initial IK branch, where the disturbance
-    enters, control period: None for continuous-time control)."""
+    """One simulated case of §4: path, start, controller (and a baseline's gain choice),
+    payload in the plant and in the controller, and the assumptions a variant changes (arm
+    reading, initial IK branch, where the disturbance enters, control period: None for
+    continuous-time control)."""
 
     name: str
     path: str
     start: str
     controller: str = "TS"  # "TS", or a sliding-mode baseline name
+    smc_gains: str = "5.116"  # the sliding-mode baseline's gain choice (baseline.GAIN_CHOICES)
     payload: float = 0.0
     payload_known: bool = False
     disturbed: bool = False

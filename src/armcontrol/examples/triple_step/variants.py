@@ -7,7 +7,10 @@ alternatives the notes list: the rigid-rod reading P2 of I1, I2, I3; the centres
 θ'_2 for the start; control at 10 kHz; continuous-time control (the law at every RK4 stage, χ
 integrated with the plant); the disturbance added to q̈ (as eq. (19) writes it) instead of
 to the torques. The controller always uses the same reading as the plant (only a payload is
-ever unknown to it).
+ever unknown to it). Last, ts-4.3's comparisons with the sliding-mode baseline are rerun under
+the baseline's two documented gain choices (:data:`.baseline.GAIN_CHOICES`: K from (5.116),
+and the notes' stronger switching gain), and the verdict says which of those lines have the
+same outcome under both and which flip.
 
 Verdict (``armcontrol example ts-variants``, 20 s): no alternative rescues the 1 s and 1e-5 rad
 claims — the slow error pole −0.340 belongs to the gains, not to the arm or the
@@ -21,7 +24,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..result import Statement
+from . import circle
 from . import setup as S
+from .baseline import GAIN_CHOICES
 from .verdict import _poles_explain, run_example
 
 TITLE = "Triple-step §4 under the alternatives the paper leaves open"
@@ -43,6 +48,28 @@ DISTURBANCE = {"circle, d on τ": {}, "circle, d on q̈": {"disturbance_on": "ac
 #: Left out of ``quick`` runs: the law at 10× and 16× as many instants.
 EXPENSIVE = ("10 kHz control", "continuous control")
 
+GAIN_LABELS = {"5.116": "K from (5.116)", "notes": "K from the notes (60 rad/s² through M̂)"}
+
+
+def baseline_case_name(controller: str, situation: str, gains: str) -> str:
+    """The run of ts-4.3's ``controller`` in ``situation`` (triple-step runs do not depend on
+    the baseline's gains; its disturbed circle is the "d on τ" run above)."""
+    if controller == "TS":
+        return "circle, d on τ" if situation == "0 kg + d" else f"circle TS {situation}"
+    return f"circle {controller} {situation} [{gains}]"
+
+
+def _baseline_cases() -> list[S.Case]:
+    out = []
+    for situation, kw in circle.SITUATIONS.items():
+        if situation != "0 kg + d":
+            out.append(S.Case(baseline_case_name("TS", situation, ""), "circle", "fig5", **kw))
+        for smc in circle.CONTROLLERS[1:]:
+            for gains in GAIN_CHOICES:
+                name = baseline_case_name(smc, situation, gains)
+                out.append(S.Case(name, "circle", "fig5", controller=smc, smc_gains=gains, **kw))
+    return out
+
 
 def cases(quick: bool = False) -> list[S.Case]:
     exact = {k: v for k, v in EXACT.items() if not (quick and k in EXPENSIVE)}
@@ -54,6 +81,36 @@ def cases(quick: bool = False) -> list[S.Case]:
     out += [
         S.Case(name, "circle", "fig5", disturbed=True, **kw) for name, kw in DISTURBANCE.items()
     ]
+    return out + _baseline_cases()
+
+
+def gain_choice_statements(outcomes) -> list[Statement]:
+    """One statement per comparison line of ts-4.3: its outcome is the same under both of the
+    baseline's gain choices (not reproduced: the line depends on the choice)."""
+    lines = {
+        gains: circle.comparisons(
+            lambda controller, situation, g=gains: outcomes[
+                baseline_case_name(controller, situation, g)
+            ]
+        )
+        for gains in GAIN_CHOICES
+    }
+    out = []
+    for per_choice in zip(*lines.values(), strict=True):
+        verdicts = {c.holds for c in per_choice}
+        measured = "; ".join(
+            f"{GAIN_LABELS[g]}: {c.measured} ({'holds' if c.holds else 'fails'})"
+            for g, c in zip(GAIN_CHOICES, per_choice, strict=True)
+        )
+        out.append(
+            Statement(
+                f'ts-4.3 "{per_choice[0].line}" has the same outcome under both gain choices '
+                "of the baseline",
+                "own",
+                len(verdicts) == 1,
+                measured,
+            )
+        )
     return out
 
 
@@ -97,7 +154,7 @@ def statements(outcomes, window) -> list[Statement]:
             + f"; ratio {ratio:.3g}",
         )
     )
-    return out
+    return out + gain_choice_statements(outcomes)
 
 
 def run(out_dir=None, quick: bool = False):

@@ -47,10 +47,13 @@ def controller_for(case: S.Case):
         return S.triple_step(payload_known=known, arm_options=case.arm)
     from .baseline import sliding_mode
 
-    return sliding_mode(case.controller, payload_known=case.payload if case.payload_known else 0.0)
+    known = case.payload if case.payload_known else 0.0
+    return sliding_mode(case.controller, payload_known=known, gains=case.smc_gains)
 
 
-def run_example(example, title, cases, statements, out_dir, quick, stem) -> ExampleResult:
+def run_example(
+    example, title, cases, statements, out_dir, quick, stem, extra_notes=()
+) -> ExampleResult:
     """Run ``cases`` (20 s, steady = last 5 s; quick: 8 s / last 3 s), judge, draw."""
     duration = S.QUICK_HORIZON if quick else S.HORIZON
     window = 3.0 if quick else 5.0
@@ -66,6 +69,7 @@ def run_example(example, title, cases, statements, out_dir, quick, stem) -> Exam
         f"1/s; time constant of the slow pole {-1.0 / _slow_pole():.3g} s",
         f"horizon {duration:g} s, steady window the last {window:g} s, T_s = 1 ms, RK4 h = "
         "0.25 ms unless a case's name says otherwise",
+        *extra_notes,
     ]
     files = []
     if out_dir is not None:
