@@ -39,6 +39,7 @@ def run(controller, target, duration=6.0, actuation=None):
                     period=1e-3, actuation=actuation)  # fmt: skip
 
 
+@pytest.mark.slow
 @settings(max_examples=25)
 @given(
     seed=st.integers(0, 10_000),

@@ -45,6 +45,7 @@ def joint_dummy(n):
     return ref
 
 
+@pytest.mark.slow
 @settings(max_examples=25)
 @given(seed=st.integers(0, 10_000))
 def test_task_space_form_equals_joint_space_form_4_142(seed):

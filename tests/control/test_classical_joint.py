@@ -51,6 +51,7 @@ def motor_gains(kp: float) -> tuple[float, float]:
     return kp, 2.0 * np.sqrt(kp * 5.0 / GEAR**2)
 
 
+@pytest.mark.slow
 def test_pd_gravity_offset_shrinks_with_kp_and_obeys_the_bound():
     offsets = []
     for kp in (100.0, 400.0, 1600.0):
@@ -67,6 +68,7 @@ def test_pd_gravity_offset_shrinks_with_kp_and_obeys_the_bound():
     np.testing.assert_allclose(offsets[0] / offsets[2], 16.0, rtol=0.05)  # ∝ 1/k_p
 
 
+@pytest.mark.slow
 def test_pid_removes_the_gravity_offset():
     kp, kv = motor_gains(100.0)
     limit = routh_ki_limit(kp, kv, reflected_inertia([5.0, 1.0], GEAR))
@@ -105,6 +107,7 @@ def envelope_ratio(ki: float) -> float:
     return late / early
 
 
+@pytest.mark.slow
 def test_routh_limit_refuses_unstable_ki_and_separates_decay_from_growth():
     limit = routh_ki_limit(KP1, KV1, J_MOTOR, B_MOTOR)
     assert limit == pytest.approx((0.125 + 5.0) * 100.0 / 0.25)

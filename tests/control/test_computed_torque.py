@@ -30,6 +30,7 @@ def random_reference(seed: int, n: int) -> Reference:
     return Reference(rng.uniform(-2, 2, n), rng.uniform(-2, 2, n), rng.uniform(-3, 3, n))
 
 
+@pytest.mark.slow
 @given(st.integers(0, 10_000))
 def test_torque_is_the_model_inverse_dynamics_of_the_outer_loop(seed):
     """τ = M(q) a + V_m(q, q̇) q̇ + G(q) + F(q̇), a = q̈_d + K_v ė + K_p e, from the model's
@@ -54,6 +55,7 @@ def test_exact_model_closes_the_loop_to_the_linear_error_dynamics(seed):
     np.testing.assert_allclose(edd + KV * ed + KP @ e, 0.0, atol=1e-8)
 
 
+@pytest.mark.slow
 def test_model_errors_break_the_linear_error_dynamics():
     """Approximate computed torque: the plant carries a payload the controller does not know, so
     the simulated error leaves the solution of ë + K_v ė + K_p e = 0 (which from e(0) = ė(0) = 0

@@ -63,6 +63,7 @@ def random_reference(seed, n):
     return Reference(rng.uniform(-2, 2, n), rng.uniform(-2, 2, n), rng.uniform(-3, 3, n))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("law", LAWS)
 @given(seed=st.integers(0, 10_000))
 def test_torque_is_the_tables_inverse_dynamics_form(law, seed):

@@ -44,6 +44,7 @@ def pd_offset() -> np.ndarray:
     return e
 
 
+@pytest.mark.slow
 def test_pid_rejects_a_constant_disturbance_where_pd_leaves_an_offset():
     plant = RigidArm(ROBOT, disturbance=constant_disturbance)
     pd = simulate(plant, ComputedTorquePD.create(ROBOT, KP, KV), set_point, 3.0, **TIGHT)
@@ -68,6 +69,7 @@ def test_digital_pid_rejects_the_disturbance_too():
     assert np.max(np.abs(r.error)) > 0.01
 
 
+@pytest.mark.slow
 def test_exact_model_error_is_the_third_order_solution():
     """Plant = model, no disturbance, e(0) ≠ 0, ε(0) = 0 on a sinusoid: the simulated
     [ε; e; ė](t) equals expm(A t) [ε; e; ė](0) with A from (4.72)."""

@@ -109,6 +109,7 @@ def digital_error(T: float, method: str):
     return res.t, res.error
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["euler", "bilinear"])
 def test_digital_pd_lead_converges_to_continuous_response(method):
     errs = []

@@ -64,6 +64,7 @@ def double_integrator_riccati(qp: float, qv: float, r: float) -> np.ndarray:
     return r * np.array([[kp * kv, kp], [kp, kv]])
 
 
+@pytest.mark.slow
 @given(st.floats(0.01, 1e4), st.floats(0.0, 1e3), st.floats(0.01, 100.0))
 def test_scalar_riccati_equals_the_closed_form(qp, qv, r):
     design = lq_outer_loop(qp, qv, r, n=1)
@@ -74,6 +75,7 @@ def test_scalar_riccati_equals_the_closed_form(qp, qv, r):
         assert abs(design.kv[0, 0] - np.sqrt(2 * kp[0])) > 1e-6 * kv[0]
 
 
+@pytest.mark.slow
 @given(st.integers(0, 10_000), st.integers(1, 4))
 def test_general_weights_solve_the_riccati_equation(seed, n):
     """Coupled (non-diagonal) weights: P = Pᵀ > 0 solves (4.122), K = R⁻¹BᵀP, A − BK Hurwitz."""

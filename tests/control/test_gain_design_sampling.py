@@ -40,6 +40,7 @@ def spectral_radius_direct(kp: float, kv: float, T: float) -> float:
     return float(np.max(np.abs(np.linalg.eigvals(phi - gamma @ np.array([[kp, kv]])))))
 
 
+@pytest.mark.slow
 @given(st.floats(1.0, 100.0), st.floats(0.05, 3.0))
 def test_bound_agrees_with_the_eigenvalue_test(omega_n, zeta):
     kp, kv = omega_n**2, 2 * zeta * omega_n

@@ -59,6 +59,7 @@ def test_gains_are_read_only():
         ctl.kp[0, 0] = 5.0
 
 
+@pytest.mark.slow
 @pytest.mark.book
 def test_pd_leaves_a_gravity_offset_that_shrinks_with_kp():
     """Ex. 4.4-4a / §4.4: PD without gravity compensation settles where K_p e = G(q), so the

@@ -42,6 +42,7 @@ class PrintedPDGravity(Controller):
         return -self.kv * ed - self.kp * e + gravity(ROBOT, measurement.q)
 
 
+@pytest.mark.slow
 def test_lyapunov_function_is_non_increasing_and_the_set_point_is_reached():
     ctl = PDGravity.create(ROBOT, 100.0, 20.0)
     r = simulate(RigidArm(ROBOT), ctl, set_point, 6.0, q0=np.zeros(2), **TIGHT)

@@ -15,7 +15,7 @@ from armcontrol.examples.ex_4_2_1 import circle, elbow_side, sample
 from armcontrol.model import fkine
 from armcontrol.trajectory import example_4_2_1
 
-pytestmark = pytest.mark.book
+pytestmark = [pytest.mark.book, pytest.mark.slow]
 
 
 @pytest.fixture(scope="module")

@@ -6,7 +6,7 @@ import pytest
 
 from armcontrol.examples import run
 
-pytestmark = pytest.mark.book
+pytestmark = [pytest.mark.book, pytest.mark.slow]
 
 
 @pytest.fixture(scope="module")

@@ -11,7 +11,7 @@ import pytest
 from armcontrol.examples import EXAMPLES, get
 from armcontrol.examples.ex_4_4_3 import OMEGAS, label, steady_window
 
-pytestmark = pytest.mark.book
+pytestmark = [pytest.mark.book, pytest.mark.slow]
 
 
 @pytest.fixture(scope="module")

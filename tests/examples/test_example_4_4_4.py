@@ -14,7 +14,7 @@ from armcontrol.examples import EXAMPLES, get
 from armcontrol.examples.ex_4_4_3 import steady_window
 from armcontrol.examples.ex_4_4_4 import period_means
 
-pytestmark = pytest.mark.book
+pytestmark = [pytest.mark.book, pytest.mark.slow]
 
 
 @pytest.fixture(scope="module")

@@ -141,6 +141,7 @@ def test_link_frames_are_products_of_a_matrices(seed, joints, convention):
         np.testing.assert_allclose(A[i], a_matrix(link, q[i], convention), atol=1e-12)
 
 
+@pytest.mark.slow
 @given(seed=seeds, joints=joint_types, convention=conventions)
 def test_joint_torque_jt_f_passes_a_virtual_work_check(seed, joints, convention):
     """τ = JᵀF (A.3.10): for a tool spring U = ½k_p|p − p₀|² + ½k_o φ² (φ the angle of R R₀ᵀ),

@@ -114,6 +114,7 @@ def _assert_matches_engine(robot, compiled, params=None, count=5, seed=0):
 # --- agreement with the numeric engine -----------------------------------------------------------
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(ARMS))
 def test_numeric_robot_matches_engine(name):
     """M, V_m, G, Y of a fully numeric description equal the recursive algorithms."""
@@ -123,6 +124,7 @@ def test_numeric_robot_matches_engine(name):
     _assert_matches_engine(robot, dyn.compile())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(ARMS))
 def test_symbolic_robot_matches_engine_once_bound(name):
     """With every inertial, friction and gravity field a symbol, the same numbers come back."""
@@ -139,6 +141,7 @@ def test_symbolic_robot_matches_engine_once_bound(name):
         free.inertia(np.zeros(robot.n))
 
 
+@pytest.mark.slow
 def test_symbolic_kinematics_matches_engine():
     """Symbolic a, α, d, θ offsets (angles kept as cos/sin pairs) give the engine's numbers."""
     robot = random_arm(13, n=3, joints="RPR")
@@ -147,6 +150,7 @@ def test_symbolic_kinematics_matches_engine():
     _assert_matches_engine(robot, dyn.compile(dyn.arm.values), count=3, seed=3)
 
 
+@pytest.mark.slow
 def test_expressions_themselves_match_engine():
     """The sympy matrices (not only the compiled code), evaluated by substitution."""
     robot = ARMS["random-RPR-standard"]()
@@ -169,6 +173,7 @@ def test_expressions_themselves_match_engine():
     assert P == pytest.approx(potential_energy(arm, q[:2]), abs=1e-12)
 
 
+@pytest.mark.slow
 def test_regressor_times_parameters_is_the_dynamics_symbolically():
     """Y(q, q̇, v, a) φ − (M a + V_m v + G + F) expands to exactly 0 (3.158).
 
@@ -262,6 +267,7 @@ def test_polar_arm_matches_book_3_26():
     assert _zero(dyn.gravity - sp.Matrix([m * g * r * sp.cos(th), m * g * sp.sin(th)]))
 
 
+@pytest.mark.slow
 @given(st.lists(st.floats(-3, 3), min_size=4, max_size=4))
 def test_skew_symmetry_numeric_three_link(x):
     """xᵀ(Ṁ − 2V_m)x = 0 for the compiled 3-link matrices (Ṁ from the symbolic derivative)."""
@@ -297,6 +303,7 @@ def _three_link_compiled():
 # --- cache, printing, errors ---------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_cache_is_used_on_the_second_call(tmp_path):
     robot = random_arm(17, n=2, joints="RP")
     first = lagrange_euler(robot, cache_dir=tmp_path)

@@ -27,6 +27,8 @@ from armcontrol.sim.batch.monte_carlo import STREAMS, integer_seed
 from armcontrol.sim.result import ARRAYS
 from armcontrol.trajectory.sinusoid import Sinusoid
 
+pytestmark = pytest.mark.slow
+
 DURATION = 0.5
 REFERENCE = Sinusoid.create([0.1, 0.2], 0.5, 5.0)
 

@@ -95,7 +95,7 @@ def test_pd_with_friction_and_a_disturbance():
 
 
 def test_divergence_gives_the_same_error_and_partial_result():
-    controller = PD.create(6, -50.0, 0.0)
+    controller = PD.create(6, -50.0, 0.0, allow_unstable=True)
     kw = dict(period=1e-3, state_bound=50.0)
     with pytest.raises(SimulationError) as python_run:
         simulate(RigidArm(ROBOT), controller, REF, 5.0, compiled=False, **kw)

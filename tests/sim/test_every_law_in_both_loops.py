@@ -59,6 +59,7 @@ def assert_same(a, b, tol=1e-12):
             np.testing.assert_allclose(x, y, rtol=0, atol=tol * scale, equal_nan=True, err_msg=name)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("example", EXAMPLES, ids=lambda e: e.name)
 def test_the_compiled_loop_gives_the_python_loops_digital_run(example):
     controller = example.build()
@@ -80,6 +81,7 @@ def test_the_compiled_loop_gives_the_python_loops_digital_run(example):
 CONTINUOUS = [e for e in EXAMPLES if e.continuous]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("example", CONTINUOUS, ids=lambda e: e.name)
 def test_the_compiled_loop_gives_the_python_loops_continuous_run(example):
     controller = example.build()

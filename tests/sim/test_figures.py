@@ -147,17 +147,30 @@ def test_controller_states_are_labelled_with_state_names(run):
         figures.controller_states(synthetic(2))
 
 
-def test_end_effector_path_is_3d_actual_and_reference(run, robot):
+def test_end_effector_path_of_a_planar_arm_is_drawn_in_its_plane(run, robot):
     fig = figures.end_effector_path(run, robot)
     (ax,) = fig.axes
-    assert ax.name == "3d"
+    assert ax.name == "rectilinear"  # the two-link arm moves in z = 0: no 3-D axes
     assert lines(ax) == ["actual", "reference"]
-    x, y, z = ax.get_lines()[1].get_data_3d()
+    x, y = ax.get_lines()[1].get_data()
     tip = run.end_effector_reference(robot)[:, :3, 3]
-    np.testing.assert_allclose(np.column_stack([x, y, z]), tip)
-    assert (ax.get_xlabel(), ax.get_zlabel()) == ("x [m]", "z [m]")
+    np.testing.assert_allclose(np.column_stack([x, y]), tip[:, :2])
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("x [m]", "y [m]")
+    assert "in the plane z = 0 m" in fig._suptitle.get_text().replace("\n", " ")
     with pytest.raises(ValueError, match="joints"):
         figures.end_effector_path(synthetic(3), robot)
+
+
+def test_end_effector_path_of_a_spatial_arm_is_3d():
+    arm = get("cylindrical")
+    result = synthetic(arm.n)
+    fig = figures.end_effector_path(result, arm)
+    (ax,) = fig.axes
+    assert ax.name == "3d" and lines(ax) == ["actual", "reference"]
+    x, y, z = ax.get_lines()[1].get_data_3d()
+    tip = result.end_effector_reference(arm)[:, :3, 3]
+    np.testing.assert_allclose(np.column_stack([x, y, z]), tip)
+    assert (ax.get_xlabel(), ax.get_zlabel()) == ("x [m]", "z [m]")
 
 
 def test_save_all_writes_readable_pngs(run, robot, tmp_path):
@@ -182,7 +195,7 @@ def test_a_diverged_run_is_saved_loaded_and_plotted(robot, tmp_path):
     with pytest.raises(SimulationError) as info:
         simulate(
             RigidArm(robot),
-            PD.create(2, -100.0, 5.0),
+            PD.create(2, -100.0, 5.0, allow_unstable=True),
             ref,
             5.0,
             q0=np.array([0.1, 0.0]),
@@ -256,3 +269,50 @@ def test_plant_states_beyond_q_and_qd_are_plotted_with_their_names(tmp_path):
     from armcontrol.sim.figures import torques
 
     assert torques(res).axes[0].get_ylabel() == "v1 [V]"
+
+
+def test_a_long_run_is_decimated_for_plotting_keeping_every_peak():
+    rows = 200_001
+    long = synthetic(2, rows)
+    rng = np.random.default_rng(0)
+    long.q[:, 0] += 0.01 * rng.standard_normal(rows)
+    spike = 123_457
+    long.q[spike, 1] = 5.0  # one sample far above the rest
+    fig = figures.joint_tracking(long)
+    for i, ax in enumerate(fig.axes):
+        t, q = ax.get_lines()[0].get_data()
+        assert len(q) <= 3 * figures.PLOT_POINTS + 1 < rows  # decimated
+        assert q.max() == long.q[:, i].max() and q.min() == long.q[:, i].min()
+        assert t[0] == long.t[0] and t[-1] == long.t[-1]
+        assert np.all(np.diff(t) > 0)
+    assert spike in np.searchsorted(long.t, fig.axes[1].get_lines()[0].get_data()[0])
+    short = synthetic(2, 500)  # a short run is drawn sample for sample
+    np.testing.assert_array_equal(
+        figures.joint_tracking(short).axes[0].get_lines()[0].get_ydata(), short.q[:, 0]
+    )
+
+
+def test_a_long_status_title_is_wrapped_not_cut():
+    result = synthetic(2)
+    result.info["status"] = "stopped at t = 0.123 s: " + " ".join(
+        ["the state left state_bound"] * 6
+    )
+    fig = figures.joint_tracking(result)
+    title = fig._suptitle.get_text()
+    assert "\n" in title and title.replace("\n", " ").endswith("state_bound)")
+    width = max(len(line) for line in title.splitlines())
+    assert width <= fig.get_figwidth() * 9.5
+
+
+def test_the_controller_state_axis_names_its_units(run):
+    assert "[SI unit" in figures.controller_states(run).axes[0].get_ylabel()
+
+
+def test_inside_write_errors_a_figure_that_cannot_be_written_is_recorded(tmp_path):
+    (tmp_path / "file").write_text("x")
+    blocked = tmp_path / "file" / "e.png"
+    with pytest.raises(OSError):
+        figures.tracking_errors(synthetic(2), path=blocked)
+    with figures.write_errors() as failed:
+        figures.tracking_errors(synthetic(2), path=blocked)
+    assert list(failed) == [str(blocked)]

@@ -251,7 +251,7 @@ def test_summary_of_a_diverged_run():
     with pytest.raises(SimulationError) as info:
         simulate(
             RigidArm(robot),
-            PD.create(2, -100.0, 5.0),
+            PD.create(2, -100.0, 5.0, allow_unstable=True),
             ref,
             5.0,
             q0=np.array([0.1, 0.0]),

@@ -461,7 +461,7 @@ def test_velocity_filter_on_a_constant_velocity_ramp(alpha, compiled):
     The arm glides (zero torque: a counting wrapper in the Python loop, PD with zero gains in the
     compiled loop)."""
     w, T = 0.7, 0.01
-    ctl = PD.create(1, 0.0, 0.0) if compiled else Counting(Zero())
+    ctl = PD.create(1, 0.0, 0.0, allow_unstable=True) if compiled else Counting(Zero())
     result = simulate(
         RigidArm(one_link()), ctl, constant(0.0), 0.3, period=T, q0=[0.2], qd0=[w],
         sensors=Sensors(velocity="difference", filter_alpha=alpha), compiled=compiled,
@@ -489,6 +489,7 @@ def test_velocity_estimate_enters_the_control_loop(compiled):
 
 
 # --- divergence: the error and the partial result ------------------------------------------------
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "settings",
     [
@@ -503,7 +504,7 @@ def test_diverging_run_raises_with_when_why_and_the_partial_result(settings, tmp
     with pytest.raises(SimulationError) as info:
         simulate(
             RigidArm(TWO_LINK),
-            PD.create(2, -100.0, -10.0),
+            PD.create(2, -100.0, -10.0, allow_unstable=True),
             REFERENCE,
             5.0,
             q0=[0.4, -0.3],
@@ -529,7 +530,8 @@ def test_diverging_run_raises_with_when_why_and_the_partial_result(settings, tmp
         np.testing.assert_array_equal(getattr(back, name), getattr(partial, name))
     assert back.info["status"] == partial.info["status"]
     # and plotted
-    figures = pytest.importorskip("armcontrol.sim.figures")
+    from armcontrol.sim import figures  # the project's own module: a broken import must fail
+
     fig = figures.joint_tracking(partial, TWO_LINK, path=tmp_path / "diverged.png")
     assert (tmp_path / "diverged.png").stat().st_size > 1000
     assert fig.axes
@@ -653,6 +655,7 @@ class _AccelerationProbe:
         return state + period * np.asarray(measurement.qdd)
 
 
+@pytest.mark.slow
 def test_the_plant_acceleration_reaches_the_state_update_of_a_controller_that_needs_it():
     from armcontrol.model import forward_dynamics
     from armcontrol.model.arms import get

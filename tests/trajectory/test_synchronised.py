@@ -14,6 +14,7 @@ vectors = st.lists(st.floats(-3, 3), min_size=3, max_size=3)
 limits = st.lists(st.floats(0.2, 5), min_size=3, max_size=3)
 
 
+@pytest.mark.slow
 @given(vectors, vectors, limits, limits, st.floats(1.0, 2.0))
 def test_all_joints_end_together_within_limits(q0, q1, V, A, stretch):
     q0, q1 = np.array(q0), np.array(q1)

@@ -88,17 +88,11 @@ class BuildContext:
 
     def _check_sign(self, key: str, value, a: np.ndarray | None) -> bool:
         """Positive entries (number, diagonal) or a positive definite symmetric part (matrix)."""
+        from ..control.base import POSITIVE_GAIN, is_positive_gain
+
         if self.allow_unstable or a is None:
             return True
-        if a.ndim < 2:
-            ok = bool(np.all(a > 0))
-        else:
-            ok = float(np.linalg.eigvalsh(0.5 * (a + a.T)).min()) > 0
+        ok = is_positive_gain(a)  # the controllers' own check: the same rule and words
         if not ok:
-            self.issue(
-                key,
-                value,
-                "must be > 0 (a positive definite gain); set "
-                f"{self.section}.allow_unstable = true to run an unstable loop on purpose",
-            )
+            self.issue(key, value, POSITIVE_GAIN)
         return ok

@@ -53,14 +53,16 @@ def _build_pd(model, ctx: BuildContext):
     from ..control.pd import PD
 
     gains = _gains(ctx, "kp", "kv")
-    return None if gains is None else PD.create(ctx.n, *gains)
+    return None if gains is None else PD.create(ctx.n, *gains, allow_unstable=ctx.allow_unstable)
 
 
 def _build_computed_torque(model, ctx: BuildContext):
     from ..control.computed_torque import ComputedTorquePD
 
     gains = _gains(ctx, "kp", "kv")
-    return None if gains is None else ComputedTorquePD.create(model, *gains)
+    if gains is None:
+        return None
+    return ComputedTorquePD.create(model, *gains, allow_unstable=ctx.allow_unstable)
 
 
 register_controller(
@@ -96,7 +98,9 @@ def _build_computed_torque_pid(model, ctx: BuildContext):
     from ..control.computed_torque_pid import ComputedTorquePID
 
     gains = _gains(ctx, "kp", "kv", "ki")
-    return None if gains is None else ComputedTorquePID.create(model, *gains)
+    if gains is None:
+        return None
+    return ComputedTorquePID.create(model, *gains, allow_unstable=ctx.allow_unstable)
 
 
 def _build_triple_step(model, ctx: BuildContext):

@@ -20,7 +20,7 @@ import numpy as np
 
 from .context import BuildContext
 from .fields import INVALID, Gain, check_table, unknown_key
-from .issues import ConfigError, Issues
+from .issues import ConfigError, Issue, Issues
 from .schema import CONTROLLER_COMMON, REFERENCE_COMMON, SENSORS, TOP
 
 
@@ -122,12 +122,13 @@ def build_job(data: dict, *, source: str | None = None, base_dir=None) -> Job:
                 if isinstance(spec, Gain):
                     ctx.gain(key)
         else:
-            controller = kind.build(model, ctx)
+            controller = _built(kind.build, model, ctx, issues)
     r = config.get("reference", INVALID)
     if n is not None and r is not INVALID and "type" in r:
         from .references import REFERENCES
 
-        reference = REFERENCES[r["type"]].build(BuildContext("reference", r, n, nominal, issues))
+        ref_ctx = BuildContext("reference", r, n, nominal, issues)
+        reference = _built(REFERENCES[r["type"]].build, None, ref_ctx, issues)
     if n is not None and sim is not INVALID:
         settings = _build_settings(sim, n, issues)
     if controller is not None and sim is not INVALID and "period" not in sim:
@@ -145,11 +146,13 @@ def build_job(data: dict, *, source: str | None = None, base_dir=None) -> Job:
         result=out["result"],
         summary=out["summary"],
     )
+    plant = RigidArm(robot)
+    _check_budget(sim, settings, robot.n, plant.state_size(), controller.state_size(), source)
     return Job(
         config=config,
         robot=robot,
         model=model,
-        plant=RigidArm(robot),
+        plant=plant,
         controller=controller,
         reference=reference,
         settings=settings,
@@ -160,6 +163,25 @@ def build_job(data: dict, *, source: str | None = None, base_dir=None) -> Job:
 
 
 # --- controller and reference tables ---------------------------------------------------------
+def _built(build, model, ctx: BuildContext, issues: Issues):
+    """``build(model, ctx)`` (a reference builder takes ctx only), or None after recording the
+    constructor's refusal: a :class:`~armcontrol.control.base.GainError` at its key (the same
+    words the Python API prints), any other ValueError at the section."""
+    from ..control.base import GainError
+
+    try:
+        return build(ctx) if model is None else build(model, ctx)
+    except GainError as exc:
+        key = exc.name if exc.name in ctx.params else None
+        if key is None:
+            issues.add(ctx.section, "...", str(exc))
+        else:
+            ctx.issue(key, ctx.params[key], exc.allowed)
+    except ValueError as exc:  # a ModelError, or the constructor's own check
+        issues.add(ctx.section, "...", f"refused by its constructor: {exc}")
+    return None
+
+
 def _controller_fields(kind: str) -> dict:
     from .controllers import CONTROLLERS
 
@@ -202,7 +224,7 @@ def _build_robots(r: dict, raw: dict, config: dict, base_dir: Path, issues: Issu
     if given[0] not in r:
         return None, None, None  # its value is refused (recorded)
     if "arm" in r:
-        for key in ("base_link", "tip_link", "gravity"):
+        for key in ("base_link", "tip_link", "gravity", "locked_joints"):
             if key in r:
                 issues.add(f"robot.{key}", r[key], "applies to robot.urdf only")
         nominal_robot = _named_arm(r["arm"], r.get("options", {}), issues)
@@ -212,6 +234,10 @@ def _build_robots(r: dict, raw: dict, config: dict, base_dir: Path, issues: Issu
         nominal_robot = _urdf_arm(r, base_dir, issues)
     if nominal_robot is None:
         return None, None, None
+    why = nominal_robot.dynamics_problem()  # what the plant (RigidArm) would refuse
+    if why:
+        key = "urdf" if "urdf" in r else "arm"
+        issues.add(f"robot.{key}", r[key], f"cannot be simulated: {why}")
     if "urdf" in r:
         r["urdf"] = str(_urdf_path(r["urdf"], base_dir))  # the checked config is movable
     nominal = _nominal_pose(r.get("arm"), nominal_robot)
@@ -336,7 +362,12 @@ def _urdf_arm(r: dict, base_dir: Path, issues: Issues):
     if not path.is_file():
         issues.add("robot.urdf", r["urdf"], f"no such file ({path})")
         return None
-    kwargs = {k: r[k] for k in ("base_link", "tip_link", "gravity") if k in r}
+    kwargs = {k: r[k] for k in ("base_link", "tip_link", "gravity", "locked_joints") if k in r}
+    for joint, value in kwargs.get("locked_joints", {}).items():
+        number = isinstance(value, int | float) and not isinstance(value, bool)
+        if not number or not math.isfinite(value):
+            issues.add(f"robot.locked_joints.{joint}", value, "must be a finite number [rad or m]")
+            return None
     try:
         return load_urdf(str(path), **kwargs)
     except Exception as exc:  # the parser's and the model's errors alike
@@ -366,7 +397,10 @@ def _nominal_pose(arm: str | None, robot) -> np.ndarray:
 
 # --- simulation --------------------------------------------------------------------------------
 def _whole(duration: float, step: float) -> bool:
-    k = round(duration / step)
+    ratio = duration / step
+    if not math.isfinite(ratio):  # (too many samples: the budget check says so)
+        return True
+    k = round(ratio)
     return k >= 1 and abs(k * step - duration) <= 1e-9 * duration
 
 
@@ -460,6 +494,21 @@ def _build_settings(sim: dict, n: int, issues: Issues) -> dict | None:
         q0=q0,
         qd0=qd0,
     )
+
+
+def _check_budget(sim: dict, settings: dict, n: int, m: int, p: int, source) -> None:
+    """Refuse a run whose log would not fit in this machine's memory (what ``simulate``
+    checks before it allocates), naming the setting to change."""
+    from ..sim.budget import BudgetError, check_budget
+
+    digital = settings["period"] is not None
+    step = settings["period"] if digital else (settings["output_interval"] or 1e-3)
+    try:
+        check_budget(settings["duration"], step, n, m, p, digital=digital)
+    except BudgetError as exc:
+        key = "output_interval" if exc.key == "output_interval" else "duration"
+        value = sim.get(key, step)
+        raise ConfigError([Issue(f"simulation.{key}", value, str(exc))], source) from None
 
 
 _SECTION_ORDER = ("(file)", "title", "robot", "controller", "reference", "simulation", "outputs")

@@ -4,8 +4,14 @@ A run writes, in its output folder: the result file (HDF5, :meth:`Result.save`, 
 configuration in its ``info``), the figures chosen in ``outputs.figures`` (PNG, via
 :mod:`armcontrol.sim.figures`), the metric summary (:func:`armcontrol.sim.metrics.format_summary`)
 and ``config.toml`` (the configuration with every default filled in, so the run can be repeated).
-A run that stops with a :class:`~armcontrol.sim.simulate.SimulationError` writes the same files
-from its partial result.
+A run that stops with a :class:`~armcontrol.sim.simulate.SimulationError` (it diverged) or is
+interrupted by Ctrl-C (:mod:`armcontrol.sim.interrupt`: the first Ctrl-C stops it at a sample
+boundary, a second aborts) writes the same files from its partial result.
+
+The folder is checked and locked before the simulation starts, and every file is written under
+a temporary name and renamed when it is complete (:mod:`.output`): a file in the folder is
+complete or absent, one run's files at a time (``config.toml`` first, listing the others). A
+file that cannot be written does not stop the others; :attr:`RunOutcome.write_errors` lists it.
 """
 
 from __future__ import annotations
@@ -13,44 +19,66 @@ from __future__ import annotations
 import multiprocessing
 import os
 import sys
+import threading
+import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from .job import Job
 from .load import dumps
+from .output import CONFIG_NAME, OutputError, OutputFolder
+
+__all__ = ["CONFIG_NAME", "OutputError", "RunOutcome", "planned_files", "run_job"]
 
 #: A progress bar appears only when a run lasts longer than this [s] (tqdm's ``delay``).
 PROGRESS_DELAY = 1.0
-#: Name of the resolved configuration written next to the result.
-CONFIG_NAME = "config.toml"
+#: Without a terminal, a progress line every this many seconds [s] of a long simulation
+#: (``$ARMCONTROL_PROGRESS_EVERY`` sets it).
+PROGRESS_EVERY = float(os.environ.get("ARMCONTROL_PROGRESS_EVERY", "10") or 10)
 
 
 @dataclass
 class RunOutcome:
     """What a run produced: the (possibly partial) result, whether it completed, the reason it
-    stopped (empty when completed), the summary text and the files written."""
+    stopped (empty when completed), the summary text and the files written.
+
+    ``status`` is "completed", "stopped" (the simulation diverged or failed) or "interrupted"
+    (Ctrl-C); ``write_errors`` lists the files that could not be written, with why.
+    """
 
     result: object
     completed: bool
     reason: str
     summary: str
     files: list[Path] = field(default_factory=list)
+    status: str = "completed"
+    write_errors: list[str] = field(default_factory=list)
+
+    @property
+    def interrupted(self) -> bool:
+        return self.status == "interrupted"
 
 
 class _Progress:
-    """A tqdm bar fed by the simulator's ``progress(k, N)``, updated about 200 times a run."""
+    """A tqdm bar fed by the simulator's ``progress(k, N)``, updated about 200 times a run; off
+    a terminal, one line every :data:`PROGRESS_EVERY` seconds instead."""
 
     def __init__(self, stream, enabled: bool):
         self.stream = stream
         self.enabled = enabled
         self.bar = None
         self.every = 1
+        self.lines = False
+        self.t0 = time.perf_counter()
+        self.next_line = self.t0 + PROGRESS_EVERY
 
     def __call__(self, k: int, N: int) -> None:
         if self.bar is None:
             from tqdm import tqdm
 
+            isatty = getattr(self.stream, "isatty", lambda: False)
+            self.lines = self.enabled and not isatty()
             self.bar = tqdm(
                 total=N + 1,
                 unit="sample",
@@ -60,70 +88,171 @@ class _Progress:
                 leave=False,
             )
             self.every = max(1, (N + 1) // 200)
+            self.t0 = time.perf_counter()  # the loop starts (compiling is over)
+            self.next_line = self.t0 + PROGRESS_EVERY
         if k % self.every == 0 or k == N:
             self.bar.update(k + 1 - self.bar.n)
+            if self.lines and k < N:
+                now = time.perf_counter()
+                if now >= self.next_line:
+                    self.next_line = now + PROGRESS_EVERY
+                    print(
+                        f"armcontrol: simulating: sample {k + 1:,} of {N + 1:,} "
+                        f"({100 * (k + 1) / (N + 1):.0f} %), {now - self.t0:.0f} s so far",
+                        file=self.stream,
+                        flush=True,
+                    )
 
     def close(self) -> None:
         if self.bar is not None:
             self.bar.close()
 
 
+class _Phase:
+    """One line on ``stream`` when a phase (writing the figures) is still running after
+    ``after`` seconds, and one when it ends; nothing for a quick phase."""
+
+    def __init__(self, what: str, stream, enabled: bool, after: float = 1.0):
+        self.what, self.stream, self.enabled, self.after = what, stream, enabled, after
+        self.printed = False
+
+    def _say(self):
+        self.printed = True
+        print(f"armcontrol: {self.what}…", file=self.stream, flush=True)
+
+    def __enter__(self):
+        self.t0 = time.perf_counter()
+        self.timer = threading.Timer(self.after, self._say)
+        self.timer.daemon = True
+        if self.enabled:
+            self.timer.start()
+        return self
+
+    def __exit__(self, *exc):
+        self.timer.cancel()
+        if self.printed:
+            dt = time.perf_counter() - self.t0
+            print(f"armcontrol: {self.what}: done in {dt:.1f} s", file=self.stream, flush=True)
+        return False
+
+
+def planned_files(job: Job) -> list[str]:
+    """The names a run of ``job`` writes in its folder."""
+    figures = [
+        f"{name}.png"
+        for name in job.outputs.figures
+        if not (name == "states" and job.controller.state_size() == 0)
+    ]
+    return [job.outputs.result, job.outputs.summary, *figures, CONFIG_NAME]
+
+
+def result_bytes(job: Job) -> int:
+    """An upper bound of the result file's size (the uncompressed log)."""
+    from ..sim.budget import log_bytes, samples
+
+    s = job.settings
+    step = s["period"] if s["period"] is not None else (s["output_interval"] or 1e-3)
+    n = job.robot.n
+    return log_bytes(samples(s["duration"], step), n, job.plant.state_size(),
+                     job.controller.state_size())  # fmt: skip
+
+
 def run_job(job: Job, folder=None, *, progress: bool = True, stream=None) -> RunOutcome:
     """Simulate ``job`` and write its outputs into ``folder`` (default ``job.outputs.folder``).
+
+    The folder is checked and locked first (:class:`~.output.OutputError` before any work);
+    Ctrl-C during the run stops it at a sample boundary and writes the partial result
+    (``status`` "interrupted"); a second Ctrl-C aborts (:exc:`KeyboardInterrupt`), leaving only
+    complete files.
 
     Parameters
     ----------
     progress : bool
         Show a progress bar on ``stream`` (default stderr) when the run lasts over
-        :data:`PROGRESS_DELAY` seconds.
+        :data:`PROGRESS_DELAY` seconds (off a terminal: a line now and then), and a line for
+        every other long phase.
     """
+    from ..sim.interrupt import stop_on_interrupt
 
     stream = sys.stderr if stream is None else stream
-    folder = Path(job.outputs.folder if folder is None else folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    bar = _Progress(stream, progress)
-    return _run_and_write(job, folder, bar)
+    folder = job.outputs.folder if folder is None else folder
+    out = OutputFolder(folder, planned_files(job), result_bytes(job))
+    out.open()
+    try:
+        with stop_on_interrupt(stream) as notice:
+            bar = _Progress(stream, progress)
+            return _run_and_write(job, out, bar, stream, progress, notice)
+    finally:
+        out.close()
 
 
-def _run_and_write(job: Job, folder: Path, bar) -> RunOutcome:
+def _run_and_write(job: Job, out: OutputFolder, bar, stream, progress: bool, notice):
     # the figure workers start first: they import matplotlib on the other core while the
     # simulation runs
     workers = FigureWorkers(len(job.outputs.figures))
+    notice.on_abort += [out.close, workers.terminate]  # a second Ctrl-C: parts go, then exit
     try:
-        return _simulate_and_write(job, folder, bar, workers)
+        return _simulate_and_write(job, out, bar, workers, stream, progress, notice)
+    except BaseException:
+        workers.terminate()  # an abort (second Ctrl-C) or a failure: do not wait for figures
+        raise
     finally:
         workers.close()
 
 
-def _simulate_and_write(job: Job, folder: Path, bar, workers) -> RunOutcome:
+def _simulate_and_write(job: Job, out: OutputFolder, bar, workers, stream, progress, notice):
+    from ..sim.interrupt import SimulationInterrupted
     from ..sim.simulate import SimulationError, simulate
 
+    status = "completed"
     try:
         result = simulate(job.plant, job.controller, job.reference, progress=bar, **job.settings)
         reason = ""
+    except SimulationInterrupted as exc:
+        result, reason, status = exc.result, str(exc), "interrupted"
     except SimulationError as exc:
-        result, reason = exc.result, str(exc)
+        result, reason, status = exc.result, str(exc), "stopped"
     finally:
         bar.close()
+    notice.message = (
+        "Ctrl-C: the simulation is over; finishing its files (Ctrl-C again aborts, keeping "
+        "the files already complete)"
+    )
     config_text = dumps(job.config)
     result.info["config"] = config_text
     result.info["robot"] = job.robot.name
     if job.title:
         result.info["title"] = job.title
 
-    files = []
-    path = folder / job.outputs.result
-    result.save(path)
-    files.append(path)
-    path = folder / CONFIG_NAME
-    path.write_text(config_text, encoding="utf-8")
-    files.append(path)
+    errors: list[str] = []
+    files: list[Path] = []
+
+    def attempt(name: str, write) -> None:
+        try:
+            write(out.part(name))
+            files.append(out.commit(name))
+        except OSError as exc:  # no room, no permission: the other files are still written
+            out.discard(name)
+            errors.append(f"{name}: {exc.strerror or exc}")
+
+    out.clear_previous()
+    attempt(CONFIG_NAME, lambda p: p.write_text(config_text, encoding="utf-8"))  # lists the rest
+    with _Phase("writing the result file", stream, progress):
+        attempt(job.outputs.result, result.save)
     summary = _summary(job, result)
-    path = folder / job.outputs.summary
-    path.write_text(summary + "\n", encoding="utf-8")
-    files.append(path)
-    files.extend(write_figures(result, job.robot, folder, job.outputs.figures, workers))
-    return RunOutcome(result, not reason, reason, summary, files)
+    attempt(job.outputs.summary, lambda p: p.write_text(summary + "\n", encoding="utf-8"))
+    names = [n[: -len(".png")] for n in planned_files(job) if n.endswith(".png")]
+    if names:
+        with _Phase(f"drawing {len(names)} figure{'s' if len(names) > 1 else ''}", stream,
+                    progress):  # fmt: skip
+            tasks = [(name, result, job.robot, out.part(f"{name}.png")) for name in names]
+            for name, problem in zip(names, workers.draw(tasks), strict=True):
+                if problem:
+                    out.discard(f"{name}.png")
+                    errors.append(f"{name}.png: {problem}")
+                else:
+                    files.append(out.commit(f"{name}.png"))
+    return RunOutcome(result, not reason, reason, summary, files, status, errors)
 
 
 def _summary(job: Job, result) -> str:
@@ -148,12 +277,22 @@ def _make(name, result, robot, path):
     return path
 
 
-def _draw(task):
+def _draw(task) -> str:
+    """Draw one figure; "" when written, else why not (the other figures go on)."""
     name, result, robot, path = task
-    return _make(name, result, robot, path)
+    try:
+        _make(name, result, robot, path)
+    except OSError as exc:
+        return str(exc.strerror or exc)
+    except Exception as exc:  # a figure must not cost the others (or the run's exit)
+        return f"could not be drawn: {type(exc).__name__}: {exc}"
+    return ""
 
 
-def _import_matplotlib():
+def _worker_start():
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
     import matplotlib.backends.backend_agg  # noqa: F401
     import matplotlib.figure  # noqa: F401
 
@@ -163,7 +302,7 @@ class FigureWorkers:
 
     The workers are forked at once and import matplotlib (~0.5 s) while this process goes on
     (the simulation); one figure or one core: nothing is started and the figures are drawn in
-    this process.
+    this process. Workers ignore Ctrl-C; :meth:`terminate` stops them at once (an abort).
     """
 
     def __init__(self, count: int):
@@ -171,15 +310,21 @@ class FigureWorkers:
         workers = min(count, os.cpu_count() or 1)
         if workers > 1 and "fork" in multiprocessing.get_all_start_methods():
             context = multiprocessing.get_context("fork")
-            self.pool = ProcessPoolExecutor(
-                workers, mp_context=context, initializer=_import_matplotlib
-            )
+            self.pool = ProcessPoolExecutor(workers, mp_context=context, initializer=_worker_start)
             self.pool.submit(int)  # a fork-context pool starts all its workers on a first task
 
-    def draw(self, tasks) -> list[Path]:
+    def draw(self, tasks) -> list[str]:
+        """Draw ``tasks`` (name, result, robot, path); per task "" or why it failed."""
         if self.pool is None:
             return [_draw(task) for task in tasks]
         return list(self.pool.map(_draw, tasks))
+
+    def terminate(self) -> None:
+        if self.pool is not None:
+            for process in list(getattr(self.pool, "_processes", {}).values()):
+                process.terminate()
+            self.pool.shutdown(wait=False, cancel_futures=True)
+            self.pool = None
 
     def close(self) -> None:
         if self.pool is not None:
@@ -196,6 +341,5 @@ def write_figures(result, robot, folder, names, workers: FigureWorkers | None = 
         for name in names
         if not (name == "states" and result.controller_state.shape[1] == 0)
     ]
-    if workers is None:
-        return [_draw(task) for task in tasks]
-    return workers.draw(tasks)
+    problems = [_draw(t) for t in tasks] if workers is None else workers.draw(tasks)
+    return [task[3] for task, problem in zip(tasks, problems, strict=True) if not problem]

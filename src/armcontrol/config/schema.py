@@ -56,6 +56,7 @@ ROBOT = {
     "base_link": Text(doc="URDF link fixed to the world"),
     "tip_link": Text(doc="URDF link at the end of the chain"),
     "gravity": Numbers(doc="gravity in the URDF base frame [m/s²]", ranks=(1,), length=3),
+    "locked_joints": AnyTable(doc="URDF joints held at a value [rad or m]: {joint = value, ...}"),
     "payload": Table(PAYLOAD, doc="payload carried by the plant (unknown to the controller)"),
     "errors": Table(ERRORS, doc="parameter errors of the plant (unknown to the controller)"),
 }

@@ -194,6 +194,53 @@ def tracking_error(measurement: Measurement, reference: Reference) -> tuple[np.n
     return reference.q - measurement.q, reference.qd - measurement.qd
 
 
+#: The rule a feedback gain obeys unless the caller accepts an unstable loop: the same words
+#: from the Python API (``PD.create(n, kp, kv)``) and a job file (``controller.kp``).
+POSITIVE_GAIN = (
+    "must be > 0 (a positive definite gain), unless allow_unstable is set (an unstable loop "
+    "on purpose)"
+)
+
+
+class GainError(ValueError):
+    """A gain refused by its controller: ``name`` (e.g. "kp"), the ``value`` given and the
+    rule it breaks (``allowed``, e.g. :data:`POSITIVE_GAIN`)."""
+
+    def __init__(self, name: str, value, allowed: str):
+        self.name = name
+        self.value = value
+        self.allowed = allowed
+        shown = np.asarray(value).tolist() if isinstance(value, np.ndarray) else value
+        super().__init__(f"gain {name} = {shown!r}: {allowed}")
+
+
+def is_positive_gain(k: np.ndarray) -> bool:
+    """Positive diagonal entries (a diagonal gain), or a positive definite symmetric part.
+
+    The matrix is scaled by its largest entry first, so huge finite gains (1e308) are judged
+    without overflow.
+    """
+    k = np.asarray(k, dtype=float)
+    if k.ndim < 2:
+        return bool(np.all(k > 0))
+    if np.count_nonzero(k - np.diag(np.diag(k))) == 0:
+        return bool(np.all(np.diag(k) > 0))
+    scale = float(np.max(np.abs(k)))
+    if not np.isfinite(scale) or scale == 0.0:
+        return False
+    s = k / scale
+    return float(np.linalg.eigvalsh(0.5 * (s + s.T)).min()) > 0.0
+
+
+def check_gain(value, n: int, name: str, *, allow_unstable: bool = False) -> np.ndarray:
+    """:func:`as_gain`, then :data:`POSITIVE_GAIN` (unless ``allow_unstable``): a
+    :class:`GainError` naming the gain otherwise."""
+    k = as_gain(value, n, name)
+    if not allow_unstable and not is_positive_gain(k):
+        raise GainError(name, value, POSITIVE_GAIN)
+    return k
+
+
 def as_gain(value, n: int, name: str) -> np.ndarray:
     """A gain given as a scalar, a length-n vector (diagonal) or an n×n matrix → n×n matrix.
 

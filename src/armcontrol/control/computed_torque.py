@@ -16,7 +16,7 @@ import numpy as np
 from ..jit import kernel
 from ..model import Robot
 from ..model import kernels as mk
-from .base import Controller, as_gain
+from .base import Controller, check_gain
 from .law import Law, pack, take_matrix
 
 
@@ -55,8 +55,15 @@ class ComputedTorquePD(Controller):
     kv: np.ndarray
 
     @classmethod
-    def create(cls, model: Robot, kp, kv) -> ComputedTorquePD:
-        return cls(model=model, kp=as_gain(kp, model.n, "kp"), kv=as_gain(kv, model.n, "kv"))
+    def create(cls, model: Robot, kp, kv, *, allow_unstable: bool = False) -> ComputedTorquePD:
+        """Outer-loop gains K_p, K_v > 0 (:data:`~.base.POSITIVE_GAIN`); ``allow_unstable=True``
+        accepts any finite gains."""
+        n = model.n
+        return cls(
+            model=model,
+            kp=check_gain(kp, n, "kp", allow_unstable=allow_unstable),
+            kv=check_gain(kv, n, "kv", allow_unstable=allow_unstable),
+        )
 
     @property
     def n(self) -> int:

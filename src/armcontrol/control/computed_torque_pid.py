@@ -24,7 +24,7 @@ import numpy as np
 from ..jit import kernel
 from ..model import Robot
 from ..model import kernels as mk
-from .base import Controller, Measurement, Reference, as_gain
+from .base import Controller, Measurement, Reference, check_gain
 from .computed_torque import model_torque
 from .law import Law, pack, take_matrix
 
@@ -80,16 +80,20 @@ class ComputedTorquePID(Controller):
     integral0: np.ndarray
 
     @classmethod
-    def create(cls, model: Robot, kp, kv, ki, integral0=None) -> ComputedTorquePID:
+    def create(
+        cls, model: Robot, kp, kv, ki, integral0=None, *, allow_unstable: bool = False
+    ) -> ComputedTorquePID:
+        """Gains K_p, K_v, K_i > 0 (:data:`~.base.POSITIVE_GAIN`); ``allow_unstable=True``
+        accepts any finite gains."""
         n = model.n
         z0 = np.zeros(n) if integral0 is None else np.asarray(integral0, dtype=float)
         if z0.shape != (n,) or not np.all(np.isfinite(z0)):
             raise ValueError(f"integral0 must be {n} finite numbers, got {integral0!r}")
         return cls(
             model=model,
-            kp=as_gain(kp, n, "kp"),
-            kv=as_gain(kv, n, "kv"),
-            ki=as_gain(ki, n, "ki"),
+            kp=check_gain(kp, n, "kp", allow_unstable=allow_unstable),
+            kv=check_gain(kv, n, "kv", allow_unstable=allow_unstable),
+            ki=check_gain(ki, n, "ki", allow_unstable=allow_unstable),
             integral0=z0,
         )
 

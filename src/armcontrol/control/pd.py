@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..jit import kernel
-from .base import Controller, as_gain
+from .base import Controller, check_gain
 from .law import Law, pack, take_matrix
 
 
@@ -40,8 +40,14 @@ class PD(Controller):
     n: int
 
     @classmethod
-    def create(cls, n: int, kp, kv) -> PD:
-        return cls(kp=as_gain(kp, n, "kp"), kv=as_gain(kv, n, "kv"), n=n)
+    def create(cls, n: int, kp, kv, *, allow_unstable: bool = False) -> PD:
+        """Gains K_p, K_v > 0 (:data:`~.base.POSITIVE_GAIN`); ``allow_unstable=True`` accepts
+        any finite gains (a loop made to diverge)."""
+        return cls(
+            kp=check_gain(kp, n, "kp", allow_unstable=allow_unstable),
+            kv=check_gain(kv, n, "kv", allow_unstable=allow_unstable),
+            n=n,
+        )
 
     def compiled_law(self) -> Law:
         return Law(pd_law, pack(self.kp, self.kv), work_size=self.n, name="PD")

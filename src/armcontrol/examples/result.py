@@ -67,13 +67,21 @@ class ExampleResult:
         return "\n".join(f"{a:<{w0}}  {b:<{w1}}  {c}" for a, b, c in rows)
 
     @property
+    def source_text(self) -> str:
+        """What the statements come from: "the paper" (Yu et al. 2020: the ``ts-`` examples)
+        or "the book"."""
+        return "the paper" if self.example.startswith("ts") else "the book"
+
+    @property
     def verdict(self) -> str:
-        """Which of the book's statements were reproduced, and which numbers are our own."""
+        """Which statements of the book (or the paper) were reproduced, and which numbers are
+        the implementation's own (checked against themselves: "OWN CHECK", not "REPRODUCED")."""
         lines = [f"Example {self.example}: {self.title}", ""]
+        src = self.source_text
         groups = (
-            ("book", "Statements of the book"),
-            ("derived", "Derived from the book's law and numbers (not printed)"),
-            ("own", "The implementation's own numbers (the book gives none)"),
+            ("book", f"Statements of {src}"),
+            ("derived", f"Derived from {src}'s law and numbers (not printed)"),
+            ("own", f"The implementation's own numbers ({src} gives none)"),
         )
         for source, heading in groups:
             chosen = [s for s in self.statements if s.source == source]
@@ -81,7 +89,10 @@ class ExampleResult:
                 continue
             lines.append(f"{heading}:")
             for s in chosen:
-                mark = "REPRODUCED" if s.reproduced else "NOT REPRODUCED"
+                if source == "own":
+                    mark = "OWN CHECK OK" if s.reproduced else "OWN CHECK NOT REPRODUCED"
+                else:
+                    mark = "REPRODUCED" if s.reproduced else "NOT REPRODUCED"
                 lines.append(f"  [{mark}] {s.text}")
                 lines.append(f"      measured: {s.measured}")
             lines.append("")
@@ -89,7 +100,7 @@ class ExampleResult:
             lines.append(f"note: {note}")
         book = [s for s in self.statements if s.source == "book"]
         ok = sum(s.reproduced for s in book)
-        lines.append(f"{ok} of {len(book)} statements of the book reproduced.")
+        lines.append(f"{ok} of {len(book)} statements of {src} reproduced.")
         others = [s for s in self.statements if s.source != "book"]
         if others:
             lines.append(

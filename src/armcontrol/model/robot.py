@@ -163,6 +163,29 @@ class Robot:
     def motor_inertia(self) -> np.ndarray:
         return np.array([link.motor_inertia for link in self.links])
 
+    def dynamics_problem(self) -> str:
+        """Why this arm cannot be simulated, or "" when it can (a kinematic model may lack it).
+
+        A joint that moves no mass and no inertia (every link beyond it massless, the joint
+        without armature) gives M(q) a zero row for every q: no torque turns into acceleration
+        (a URDF without ``<inertial>`` tags). :class:`~armcontrol.sim.RigidArm` refuses such an
+        arm with this message, the job files and the command line too.
+        """
+        moved = False
+        for i in range(self.n - 1, -1, -1):
+            link = self.links[i]
+            moved = moved or link.mass > 0.0 or bool(np.any(link.inertia != 0.0))
+            if not moved and link.armature <= 0.0:
+                name = f" ({link.name})" if link.name else ""
+                beyond = f"link {i + 1} has" if i == self.n - 1 else f"links {i + 1}–{self.n} have"
+                return (
+                    f"link {i + 1}{name}: joint {i + 1} moves no mass: {beyond} zero mass and "
+                    "inertia and the joint no armature, so M(q) is singular (no torque "
+                    "accelerates the joint); give the links a mass and inertia (a URDF "
+                    "<inertial>)"
+                )
+        return ""
+
     def check_q(self, q, name: str = "q") -> np.ndarray:
         """q as a float array of shape (n,) or (batch, n); a clear error otherwise."""
         arr = np.asarray(q, dtype=float)

@@ -1,13 +1,25 @@
 """Simulation: plants, sensors, actuation, the sampled-data simulator, results and metrics."""
 
 from .actuation import Actuation
+from .interrupt import SimulationInterrupted, stop_on_interrupt
 from .loop_parts import SimulationError
 from .plants import Plant, RigidArm
-from .result import Result
+from .result import Result, ResultFileError
 from .sensors import Sensors
 from .simulate import simulate
 
-__all__ = ["Actuation", "Plant", "RigidArm", "Result", "Sensors", "SimulationError", "simulate"]
+__all__ = [
+    "Actuation",
+    "Plant",
+    "Result",
+    "ResultFileError",
+    "RigidArm",
+    "Sensors",
+    "SimulationError",
+    "SimulationInterrupted",
+    "simulate",
+    "stop_on_interrupt",
+]
 
 from ..lazy import lazy_exports  # noqa: E402
 

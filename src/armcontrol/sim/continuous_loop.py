@@ -21,6 +21,7 @@ from ..control.law import LAW_TYPE, Measured
 from ..jit import compile_notice, kernel
 from .actuation import ACTUATION_ARGS_TYPE
 from .digital_loop import _initial_state
+from .interrupt import armed, interrupted, stop_requested
 from .loop_parts import (
     DATA_TYPE,
     INPUTS_TYPE,
@@ -298,7 +299,8 @@ def run_continuous(
         loop = _get("run")
         stages = 2 * substeps + 1
         offsets = 0.5 * h * np.arange(stages)
-        chunk = N + 1 if (progress is None and plant.disturbance is None) else CHUNK
+        one_chunk = progress is None and plant.disturbance is None and not armed()
+        chunk = N + 1 if one_chunk else CHUNK
         for k0 in range(0, N + 1, chunk):
             k1 = min(N + 1, k0 + chunk)
             times = np.arange(k0, k1) * dt_out
@@ -316,6 +318,8 @@ def run_continuous(
             if progress is not None:
                 for j in range(k0, k if status else k1):
                     progress(j, N)
+            if not status and k1 <= N and stop_requested():  # Ctrl-C: stop at the chunk's end
+                raise interrupted(info, (k1 - 1) * dt_out, k1, result(k1))
             if status == 3:
                 raise bad_law
             if status == 2:
@@ -383,16 +387,28 @@ def _solve(f, X, duration, times, method, rtol, atol, bound):
         return bound - np.max(np.abs(Y)) if np.all(np.isfinite(Y)) else -1.0
 
     escape.terminal = True
+    asked = []  # Ctrl-C: the step at which it was seen ends the run (a root at that instant)
+
+    def stop(t, Y):
+        if not stop_requested():
+            return 1.0
+        if not asked:
+            asked.append(t)
+        return asked[0] - t
+
+    stop.terminal = True
     failed = None
     try:
         sol = solve_ivp(
             finite(f), (0.0, duration), X, method=method, t_eval=times, rtol=rtol, atol=atol,
-            events=escape,
+            events=(escape, stop),
         )  # fmt: skip
         states = sol.y.T
         t_stop = sol.t_events[0][0] if sol.t_events[0].size else sol.t[-1]
         if sol.status == -1:
             failed = f"the {method} solver failed: {sol.message}"
+        elif sol.t_events[1].size and not sol.t_events[0].size:
+            failed = INTERRUPTED
     except NotFinite as exc:
         # solve_ivp returns nothing then: integrate again up to the last sample before it
         failed = f"the state derivative became NaN or infinite at t = {exc.t:.6g} s"
@@ -409,7 +425,12 @@ def _solve(f, X, duration, times, method, rtol, atol, bound):
     return states, failed, t_stop
 
 
+INTERRUPTED = "interrupted"
+
+
 def _stopped(info, failed, t_stop, bound, k, result):
+    if failed == INTERRUPTED:
+        raise interrupted(info, float(info["output_interval"]) * (k - 1), k, result(k))
     why = failed or f"|state| reached state_bound = {bound:g} (or became NaN)"
     info["status"] = f"stopped at t = {t_stop:.6g} s: " + (failed or "the state left state_bound")
     raise SimulationError(
@@ -480,4 +501,6 @@ def run_continuous_python(
         _write(log, k, times[k], X[:m], meas.q, meas.qd, meas.q, meas.qd, refrows, u, u_cmd, z)
         if progress is not None:
             progress(k, N)
+        if k < N and stop_requested():  # Ctrl-C: stop after this sample
+            raise interrupted(info, times[k], k + 1, result(k + 1))
     return result(N + 1)

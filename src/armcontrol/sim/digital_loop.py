@@ -26,6 +26,7 @@ from numba import types
 from ..control.law import LAW_TYPE, Measured
 from ..jit import compile_elsewhere, compile_notice, kernel
 from .actuation import ACTUATION_ARGS_TYPE, actuate
+from .interrupt import armed, interrupted, stop_requested
 from .loop_parts import (
     DATA_TYPE,
     INPUTS_TYPE,
@@ -239,7 +240,8 @@ def run_digital(
     z = z0.copy()
     z_new = z0.copy()
     rows = N + 1
-    chunk = rows if (progress is None and plant.disturbance is None) else CHUNK
+    one_chunk = progress is None and plant.disturbance is None and not armed()
+    chunk = rows if one_chunk else CHUNK
     for k0 in range(0, rows, chunk):
         k1 = min(rows, k0 + chunk)
         times = np.arange(k0, k1) * T
@@ -259,6 +261,9 @@ def run_digital(
             for j in range(k0, min(done, rows)):
                 progress(j, N)
         if status == OK:
+            if k1 < rows and stop_requested():  # Ctrl-C: stop at this chunk's end
+                raise interrupted(info, (k1 - 1) * T, k1, log_result(
+                    log, k1, controller.state_names(), info, plant))  # fmt: skip
             continue
         t = k * T
         result = lambda count: log_result(log, count, controller.state_names(), info, plant)

@@ -6,12 +6,20 @@ rendered by the Agg canvas: no pyplot state, no window, safe in batch jobs and o
 matplotlib is imported inside the functions so that ``import armcontrol`` stays fast.
 
 A partial result (``SimulationError.result`` of a diverged run) plots like any other; its
-status is in the title.
+status is in the title (wrapped to the figure's width).
+
+A long run is decimated for plotting: each line keeps, of every one of :data:`PLOT_POINTS`
+equal slices of the run, its first sample and the samples where it is smallest and largest
+(so no peak is lost, and a figure of 2·10⁶ samples draws as fast as one of 10⁴). The data are
+not changed. Inside :func:`write_errors` a figure that cannot be written is recorded instead of
+raising (the command line then still prints its verdict).
 """
 
 from __future__ import annotations
 
 import math
+import textwrap
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +28,42 @@ from .result import Result
 
 #: Legends list at most this many entries (a controller may have hundreds of states).
 MAX_LEGEND = 12
+#: Slices a long line is decimated to (about 3 points each: first, min, max).
+PLOT_POINTS = 2000
+#: Most tool poses the end-effector figure computes (the path is smooth: a stride suffices).
+PATH_POINTS = 20000
+
+_collectors: list[dict] = []
+
+
+@contextmanager
+def write_errors():
+    """Within it, a figure whose file cannot be written (OSError) is recorded in the yielded
+    dict (path → why) instead of raising."""
+    failed: dict[str, str] = {}
+    _collectors.append(failed)
+    try:
+        yield failed
+    finally:
+        _collectors.remove(failed)
+
+
+def _thin(t: np.ndarray, y: np.ndarray):
+    """(t, y) decimated to the first, smallest and largest sample of each of
+    :data:`PLOT_POINTS` slices (unchanged when short)."""
+    N = t.shape[0]
+    if N <= 3 * PLOT_POINTS:
+        return t, y
+    b = math.ceil(N / PLOT_POINTS)
+    rows = math.ceil(N / b)
+    pad = rows * b - N
+    yy = np.concatenate([np.asarray(y, dtype=float), np.full(pad, np.nan)]).reshape(rows, b)
+    start = np.arange(rows) * b
+    low = np.argmin(np.where(np.isnan(yy), np.inf, yy), axis=1) + start
+    high = np.argmax(np.where(np.isnan(yy), -np.inf, yy), axis=1) + start
+    idx = np.unique(np.concatenate([start, low, high, [N - 1]]))
+    idx = idx[idx < N]
+    return t[idx], y[idx]
 
 
 def _figure(rows: int = 1, cols: int = 1, *, height: float = 2.2, width: float = 8.0, **kw):
@@ -66,6 +110,12 @@ def _title(result: Result, what: str) -> str:
     return head if status in ("", "completed") else f"{head} ({status})"
 
 
+def _suptitle(fig, text: str) -> None:
+    """A title wrapped to the figure's width (a diverged run's status is long)."""
+    width = max(30, int(fig.get_figwidth() * 9.5))
+    fig.suptitle(textwrap.fill(text, width))
+
+
 def _check(result: Result) -> int:
     if not isinstance(result, Result):
         raise TypeError(f"result must be an armcontrol.sim.Result, got {type(result).__name__}")
@@ -77,8 +127,13 @@ def _check(result: Result) -> int:
 def _finish(fig, path, dpi: int):
     if path is not None:
         path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=dpi)
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fig.savefig(path, dpi=dpi)
+        except OSError as exc:
+            if not _collectors:
+                raise
+            _collectors[-1][str(path)] = str(exc.strerror or exc)
     return fig
 
 
@@ -88,12 +143,12 @@ def joint_tracking(result: Result, robot=None, *, path=None, dpi: int = 120):
     fig, axes = _joint_grid(n)
     units = _units(robot, n, "q")
     for i, ax in enumerate(axes):
-        ax.plot(result.t, result.q[:, i], label="q (actual)")
-        ax.plot(result.t, result.q_ref[:, i], "--", label="q_d (reference)")
+        ax.plot(*_thin(result.t, result.q[:, i]), label="q (actual)")
+        ax.plot(*_thin(result.t, result.q_ref[:, i]), "--", label="q_d (reference)")
         ax.set_ylabel(f"q{i + 1} [{units[i]}]")
         ax.grid(True, alpha=0.3)
     axes[0].legend(loc="best", fontsize="small")
-    fig.suptitle(_title(result, "joint tracking"))
+    _suptitle(fig, _title(result, "joint tracking"))
     return _finish(fig, path, dpi)
 
 
@@ -108,7 +163,7 @@ def tracking_errors(result: Result, robot=None, *, log: bool = False, path=None,
     units = set(_units(robot, n, "q"))
     e = result.error
     for i in range(n):
-        ax.plot(result.t, np.abs(e[:, i]) if log else e[:, i], label=f"joint {i + 1}")
+        ax.plot(*_thin(result.t, np.abs(e[:, i]) if log else e[:, i]), label=f"joint {i + 1}")
     if log and np.any(np.abs(e[np.isfinite(e)]) > 0):
         ax.set_yscale("log")
     ax.set_xlabel("t [s]")
@@ -116,7 +171,7 @@ def tracking_errors(result: Result, robot=None, *, log: bool = False, path=None,
     ax.grid(True, which="both" if log else "major", alpha=0.3)
     if n <= MAX_LEGEND:
         ax.legend(loc="best", fontsize="small", ncols=2 if n > 3 else 1)
-    fig.suptitle(_title(result, "tracking error"))
+    _suptitle(fig, _title(result, "tracking error"))
     return _finish(fig, path, dpi)
 
 
@@ -134,14 +189,14 @@ def torques(result: Result, robot=None, *, path=None, dpi: int = 120):
     u, c = result.torque, result.torque_commanded
     differs = not np.array_equal(u, c, equal_nan=True)
     for i, ax in enumerate(axes):
-        ax.step(result.t, u[:, i], where="post", label="applied")
+        ax.step(*_thin(result.t, u[:, i]), where="post", label="applied")
         if differs:
-            ax.step(result.t, c[:, i], "--", where="post", label="commanded", alpha=0.8)
+            ax.step(*_thin(result.t, c[:, i]), "--", where="post", label="commanded", alpha=0.8)
         ax.set_ylabel(f"{symbol}{i + 1} [{units[i]}]")
         ax.grid(True, alpha=0.3)
     if differs:
         axes[0].legend(loc="best", fontsize="small")
-    fig.suptitle(_title(result, "motor voltages" if voltage else "joint torques"))
+    _suptitle(fig, _title(result, "motor voltages" if voltage else "joint torques"))
     return _finish(fig, path, dpi)
 
 
@@ -172,14 +227,14 @@ def plant_states(result: Result, *, path=None, dpi: int = 120):
     fig, axes = _figure(len(groups), 1, height=2.6, sharex=True)
     for ax, (prefix, cols) in zip(axes[:, 0], groups.items(), strict=True):
         for j in cols:
-            ax.plot(result.t, result.state[:, j], label=result.plant_state_names[j])
+            ax.plot(*_thin(result.t, result.state[:, j]), label=result.plant_state_names[j])
         unit = _STATE_UNITS.get(prefix, "")
         ax.set_ylabel(f"{prefix} [{unit}]" if unit else prefix)
         ax.grid(True, alpha=0.3)
         if len(cols) <= MAX_LEGEND:
             ax.legend(loc="best", fontsize="small", ncols=2 if len(cols) > 4 else 1)
     axes[-1, 0].set_xlabel("t [s]")
-    fig.suptitle(_title(result, "plant states beyond q, q̇"))
+    _suptitle(fig, _title(result, "plant states beyond q, q̇"))
     return _finish(fig, path, dpi)
 
 
@@ -206,20 +261,22 @@ def controller_states(result: Result, *, names=None, path=None, dpi: int = 120):
     fig, axes = _figure(1, 1, height=4.0)
     ax = axes[0, 0]
     for j in index:
-        ax.plot(result.t, z[:, j], label=labels[j])
+        ax.plot(*_thin(result.t, z[:, j]), label=labels[j])
     ax.set_xlabel("t [s]")
-    ax.set_ylabel("internal state")
+    ax.set_ylabel("internal state z [SI unit of each entry]")
     ax.grid(True, alpha=0.3)
     if len(index) <= MAX_LEGEND:
         ax.legend(loc="best", fontsize="small", ncols=2 if len(index) > 4 else 1)
-    fig.suptitle(_title(result, "controller internal state"))
+    _suptitle(fig, _title(result, "controller internal state"))
     return _finish(fig, path, dpi)
 
 
 def end_effector_path(result: Result, robot, *, path=None, dpi: int = 120):
-    """The tool-point path in 3-D, actual against reference (fkine(q) and fkine(q_d)).
+    """The tool-point path, actual against reference (fkine(q) and fkine(q_d)): in 3-D, or in
+    the plane of the motion when one coordinate stays constant (a planar arm).
 
-    Two lines (actual, reference) and a marker at the start of each; equal axis scales.
+    Two lines (actual, reference) and a marker at the start of each; equal axis scales. A long
+    run is drawn through at most :data:`PATH_POINTS` evenly spaced samples (and the last).
     """
     n = _check(result)
     if robot.n != n:
@@ -227,8 +284,38 @@ def end_effector_path(result: Result, robot, *, path=None, dpi: int = 120):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
+    rows = len(result)
+    if rows > PATH_POINTS:
+        keep = np.unique(np.r_[np.arange(0, rows, math.ceil(rows / PATH_POINTS)), rows - 1])
+        result = _rows(result, keep)
     p = result.end_effector(robot)[:, :3, 3]
     p_ref = result.end_effector_reference(robot)[:, :3, 3]
+    both = np.vstack([p, p_ref])
+    both = both[np.all(np.isfinite(both), axis=1)]
+    lo, hi = (both.min(axis=0), both.max(axis=0)) if both.size else (np.zeros(3), np.ones(3))
+    span = max(float(np.max(hi - lo)), 1e-6)
+    mid = 0.5 * (lo + hi)
+    flat = [i for i in range(3) if hi[i] - lo[i] <= 1e-9 * span]
+    title = _title(result, f"end-effector path ({robot.name})")
+    names = ("x [m]", "y [m]", "z [m]")
+    if len(flat) == 1:  # planar motion: the plane of the other two coordinates
+        a, b = (i for i in range(3) if i != flat[0])
+        fig = Figure(figsize=(7.0, 6.0), layout="constrained")
+        FigureCanvasAgg(fig)
+        ax = fig.add_subplot()
+        ax.plot(p[:, a], p[:, b], label="actual")
+        ax.plot(p_ref[:, a], p_ref[:, b], "--", label="reference")
+        ax.scatter(p[0, a], p[0, b], marker="o", color="C0")
+        ax.scatter(p_ref[0, a], p_ref[0, b], marker="x", color="C1")
+        ax.set_xlim(mid[a] - 0.55 * span, mid[a] + 0.55 * span)
+        ax.set_ylim(mid[b] - 0.55 * span, mid[b] + 0.55 * span)
+        ax.set_aspect("equal")
+        ax.set_xlabel(names[a])
+        ax.set_ylabel(names[b])
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper left", fontsize="small")
+        _suptitle(fig, f"{title}, in the plane {names[flat[0]][0]} = {mid[flat[0]]:.4g} m")
+        return _finish(fig, path, dpi)
     fig = Figure(figsize=(7.0, 6.0), layout="constrained")
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(projection="3d")
@@ -236,22 +323,30 @@ def end_effector_path(result: Result, robot, *, path=None, dpi: int = 120):
     ax.plot(p_ref[:, 0], p_ref[:, 1], p_ref[:, 2], "--", label="reference")
     ax.scatter(*p[0], marker="o", color="C0")
     ax.scatter(*p_ref[0], marker="x", color="C1")
-    both = np.vstack([p, p_ref])
-    both = both[np.all(np.isfinite(both), axis=1)]
     if both.size:
-        lo, hi = both.min(axis=0), both.max(axis=0)
-        span = max(float(np.max(hi - lo)), 1e-6)
-        mid = 0.5 * (lo + hi)
         ax.set_xlim(mid[0] - span / 2, mid[0] + span / 2)
         ax.set_ylim(mid[1] - span / 2, mid[1] + span / 2)
         ax.set_zlim(mid[2] - span / 2, mid[2] + span / 2)
     ax.set_box_aspect((1, 1, 1))
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_zlabel("z [m]")
+    ax.set_xlabel(names[0])
+    ax.set_ylabel(names[1])
+    ax.set_zlabel(names[2])
     ax.legend(loc="upper left", fontsize="small")
-    fig.suptitle(_title(result, f"end-effector path ({robot.name})"))
+    _suptitle(fig, title)
     return _finish(fig, path, dpi)
+
+
+def _rows(result: Result, keep: np.ndarray) -> Result:
+    """The samples ``keep`` of ``result`` (for plotting a long path)."""
+    from dataclasses import fields
+
+    from .result import ARRAYS
+
+    kw = {f.name: getattr(result, f.name) for f in fields(result)}
+    for name in ARRAYS:
+        kw[name] = kw[name][keep]
+    kw["t_substeps"] = kw["state_substeps"] = None
+    return Result(**kw)
 
 
 def save_all(result: Result, folder, robot=None, *, dpi: int = 120) -> list[Path]:

@@ -17,6 +17,7 @@ from ..control.base import Measurement
 from ..trajectory.reference import Reference
 from .actuation import actuate
 from .digital_loop import CHUNK, _initial_state, periods
+from .interrupt import interrupted, stop_requested
 from .loop_parts import (
     SimulationError,
     diverged,
@@ -124,6 +125,8 @@ def run_python(
                 progress(k, N)
             if k == N:
                 break
+            if stop_requested():  # Ctrl-C: stop after this sample
+                raise interrupted(info, t, k + 1, result(k + 1))
             dist = dists[r if dists.shape[0] > 1 else 0]
             if needs_qdd and p:  # an ideal accelerometer: q̈ of the plant under u
                 dx = plant.derivative(t, x, u)

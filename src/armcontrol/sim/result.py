@@ -23,6 +23,57 @@ ARRAYS = (
 )
 #: Present when a digital run logs every integration step (``log_substeps``).
 SUBSTEP_ARRAYS = ("t_substeps", "state_substeps")
+#: The ``format`` attribute of a result file, and the layout version :meth:`Result.save` writes.
+FORMAT = "armcontrol.sim.Result"
+FORMAT_VERSION = 1
+#: Bytes per HDF5 chunk of a dataset (each chunk is compressed and checksummed on its own).
+CHUNK_BYTES = 1 << 18
+_HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
+
+
+class ResultFileError(ValueError):
+    """A result file that cannot be read back as it was written; names the file and why."""
+
+    def __init__(self, path, problem: str):
+        self.path = str(path)
+        self.problem = problem
+        super().__init__(f"{path}: {problem}")
+
+
+TEXT_ATTRS = ("info", "state_names", "plant_state_names")
+
+
+def _crc(texts) -> int:
+    import zlib
+
+    data = "\0".join(str(t) for t in texts).encode("utf-8", "surrogateescape")
+    return zlib.crc32(data) & 0xFFFFFFFF
+
+
+def _check_file(path) -> None:
+    """Refuse what is not an HDF5 file at all, before h5py's messages would."""
+    import os
+
+    try:
+        size = os.path.getsize(path)
+        with open(path, "rb") as fh:
+            head = fh.read(8)
+    except FileNotFoundError:
+        raise ResultFileError(path, "no such file") from None
+    except IsADirectoryError:
+        raise ResultFileError(path, "is a folder, not a result file") from None
+    except OSError as exc:
+        raise ResultFileError(path, f"cannot be read ({exc.strerror or exc})") from None
+    if size == 0:
+        raise ResultFileError(path, "is empty (a run that did not finish writing it?)")
+    if head != _HDF5_SIGNATURE:
+        import h5py
+
+        if not h5py.is_hdf5(path):  # (its signature may follow a user block)
+            raise ResultFileError(
+                path,
+                "is not an HDF5 file (not an armcontrol result, or its first bytes are damaged)",
+            )
 
 
 @dataclass(eq=False)
@@ -86,35 +137,110 @@ class Result:
 
     # --- files --------------------------------------------------------------------------------
     def save(self, path) -> None:
-        """Write an HDF5 file: one dataset per array, with units; settings as attributes."""
+        """Write an HDF5 file: one dataset per array, with units; settings as attributes.
+
+        Datasets are chunked, compressed (shuffle + gzip) and checksummed (HDF5's Fletcher-32
+        filter); the file uses the HDF5 1.10 format, whose metadata carry checksums too, so
+        :meth:`load` refuses a damaged file instead of returning altered numbers. ``version``
+        (:data:`FORMAT_VERSION`) names the layout of datasets and attributes.
+        """
         import h5py
 
-        with h5py.File(path, "w") as f:
-            f.attrs["format"] = "armcontrol.sim.Result"
-            f.attrs["version"] = 1
-            f.attrs["info"] = json.dumps(self.info, default=_jsonable)
-            f.attrs["state_names"] = json.dumps(list(self.state_names))
-            f.attrs["plant_state_names"] = json.dumps(list(self.plant_state_names))
+        with h5py.File(path, "w", libver=("v110", "v110")) as f:  # checksummed; HDF5 >= 1.10
+            f.attrs["format"] = FORMAT
+            f.attrs["version"] = FORMAT_VERSION
+            texts = [
+                json.dumps(self.info, default=_jsonable),
+                json.dumps(list(self.state_names)),
+                json.dumps(list(self.plant_state_names)),
+            ]
+            for key, text in zip(TEXT_ATTRS, texts, strict=True):
+                f.attrs[key] = text
+            # strings live in HDF5's global heap, which has no checksum of its own
+            f.attrs["text_crc32"] = np.uint32(_crc(texts))
             for name in ARRAYS + SUBSTEP_ARRAYS:
                 value = getattr(self, name)
                 if value is None:
                     continue
-                d = f.create_dataset(name, data=value)
+                value = np.asarray(value)
+                filters = {}
+                if value.size:  # HDF5 cannot chunk an empty array (nothing to check there)
+                    rows = max(1, min(value.shape[0], CHUNK_BYTES // max(1, value[:1].nbytes)))
+                    filters = dict(
+                        chunks=(rows, *value.shape[1:]),
+                        compression="gzip",
+                        compression_opts=4,
+                        shuffle=True,
+                        fletcher32=True,
+                    )
+                d = f.create_dataset(name, data=value, **filters)
                 d.attrs["description"] = _DESCRIPTIONS[name]
 
     @classmethod
     def load(cls, path) -> Result:
+        """Read a file written by :meth:`save`.
+
+        Raises
+        ------
+        ResultFileError
+            A missing, empty, truncated, damaged (a checksum fails) or foreign file, or one
+            without a dataset; the message names the file and what is wrong.
+        """
+        try:
+            return cls._load(path)
+        except ResultFileError:
+            raise
+        except Exception as exc:  # h5py's OSError / KeyError, a JSON or shape problem
+            raise ResultFileError(path, f"is damaged (reading it failed: {exc})") from None
+
+    @classmethod
+    def _load(cls, path) -> Result:
         import h5py
 
-        with h5py.File(path, "r") as f:
-            if f.attrs.get("format") != "armcontrol.sim.Result":
-                raise ValueError(f"{path} is not an armcontrol result file")
-            arrays = {name: np.array(f[name]) for name in ARRAYS}
-            arrays.update({name: np.array(f[name]) for name in SUBSTEP_ARRAYS if name in f})
-            info = json.loads(f.attrs["info"])
-            names = json.loads(f.attrs["state_names"])
-            plant_names = json.loads(f.attrs.get("plant_state_names", "[]"))
-        return cls(**arrays, state_names=names, info=info, plant_state_names=plant_names)
+        _check_file(path)
+        try:
+            f = h5py.File(path, "r")
+        except OSError as exc:
+            raise ResultFileError(path, f"is damaged or truncated (HDF5: {exc})") from None
+        with f:
+            if f.attrs.get("format") != FORMAT:
+                raise ResultFileError(
+                    path,
+                    "is an HDF5 file but not an armcontrol result file (or its header is damaged)",
+                )
+            version = int(f.attrs.get("version", 0))
+            if not 1 <= version <= FORMAT_VERSION:
+                raise ResultFileError(
+                    path,
+                    f"has format version {version}; this armcontrol reads versions 1 to "
+                    f"{FORMAT_VERSION} (a newer armcontrol wrote it?)",
+                )
+            for name in ARRAYS:
+                if name not in f:
+                    raise ResultFileError(
+                        path, f"lacks the dataset {name!r} (damaged, or not a complete result)"
+                    )
+            names = [n for n in ARRAYS + SUBSTEP_ARRAYS if n in f]
+            arrays = {}
+            for name in names:
+                try:
+                    arrays[name] = np.array(f[name])
+                except OSError as exc:
+                    raise ResultFileError(
+                        path, f"dataset {name!r} is damaged (HDF5: {exc})"
+                    ) from None
+            try:
+                texts = [f.attrs.get(key, "[]") for key in TEXT_ATTRS]
+                crc = f.attrs.get("text_crc32")
+                if crc is not None and int(crc) != _crc(texts):
+                    raise ValueError("the checksum of info and state names does not match")
+                info, state_names, plant_names = (json.loads(text) for text in texts)
+            except (KeyError, OSError, ValueError, TypeError) as exc:
+                raise ResultFileError(path, f"has damaged attributes ({exc})") from None
+        rows = {arrays[name].shape[0] if arrays[name].ndim else -1 for name in ARRAYS}
+        if len(rows) != 1 or not isinstance(info, dict):
+            raise ResultFileError(path, "is damaged (its datasets disagree in length)")
+        return cls(**arrays, state_names=state_names, info=info, plant_state_names=plant_names)
 
     def slice(self, stop: int) -> Result:
         """The first ``stop`` samples."""

@@ -23,6 +23,9 @@ called once per sample (:mod:`.python_loop`). ``result.info["loop"]`` says which
 
 A run that produces NaN/Inf or leaves ``state_bound`` stops with :class:`SimulationError`,
 which says when and why and carries the partial :class:`Result` (every sample computed so far).
+A run whose log would not fit in this machine's memory is refused before it starts
+(:func:`~.budget.check_budget`); inside :func:`~.interrupt.stop_on_interrupt` a Ctrl-C stops it
+at a sample boundary with :class:`~.interrupt.SimulationInterrupted` (the partial result).
 """
 
 from __future__ import annotations
@@ -33,6 +36,7 @@ import numpy as np
 
 from ..control.base import Controller
 from .actuation import Actuation
+from .budget import check_budget
 from .loop_parts import SimulationError
 from .plants.base import as_plant
 from .result import Result
@@ -112,6 +116,11 @@ def simulate(
         raise ValueError(f"x0 must have {plant.state_size()} entries, got shape {x0.shape}")
     if log_substeps and (period is None or method != "rk4"):
         raise ValueError("log_substeps needs a digital run (a period T) with method 'rk4'")
+    step = period if period is not None else (output_interval or 1e-3)
+    check_budget(  # before anything is allocated: a run too large for this machine's memory
+        duration, step, plant.n, x0.size, controller.state_size(), digital=period is not None,
+        trace_rows=int(round(duration / step)) * substeps if log_substeps else 0,
+    )  # fmt: skip
     law = None
     if compiled is not False:
         why = why_not_compiled(plant, controller, method, period)

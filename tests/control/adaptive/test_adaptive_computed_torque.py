@@ -21,6 +21,8 @@ from armcontrol.control.base import Measurement
 from armcontrol.model import inertia
 from armcontrol.sim import RigidArm, simulate
 
+pytestmark = pytest.mark.slow
+
 EX621_BOX = BoxProjection.around([0.8, 2.3], [0.05, 0.1])
 
 

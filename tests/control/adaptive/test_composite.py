@@ -21,6 +21,8 @@ from armcontrol.trajectory.reference import Reference
 
 from arms_for_tests import random_arm
 
+pytestmark = pytest.mark.slow
+
 
 def _run(robot, par, ctrl, ref, duration, dt=2e-3):
     n = robot.n

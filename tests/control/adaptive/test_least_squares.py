@@ -17,6 +17,8 @@ from armcontrol.model.arms.two_link import two_link_planar
 from armcontrol.sim import RigidArm, simulate
 from armcontrol.trajectory import Sinusoid
 
+pytestmark = pytest.mark.slow
+
 THETA = np.array([0.8, 2.3, -0.5])
 
 

@@ -17,6 +17,7 @@ from armcontrol.control.base import Measurement
 from armcontrol.sim import RigidArm, simulate
 
 
+@pytest.mark.slow
 def test_static_filter_is_slotine_li():
     pb = PassivityBasedAdaptive.create(MASSES, 2.5, 10, 20, theta0=[0.3, 1.0])
     sl = SlotineLi.create(MASSES, 2.5, 10, 20, theta0=[0.3, 1.0])
@@ -53,6 +54,7 @@ def _history(c, res):
     return V, integral, cumulative_simpson(rr, x=res.t, initial=0.0), beta
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fp", [None, 0.05])
 def test_pid_passivity_lyapunov_and_convergence(fp):
     c = PassivityBasedAdaptive.create(MASSES, 2.5, 10, 20, theta0=[0, 0], psi=4.0, fp=fp)

@@ -22,6 +22,7 @@ def test_box_of_example_6_2_1():
         BoxProjection.create([1, 0], [0, 1])
 
 
+@pytest.mark.slow
 @given(st.lists(floats, min_size=2, max_size=2), st.lists(floats, min_size=2, max_size=2))
 def test_projection_never_increases_the_lyapunov_derivative(theta, rate):
     """−θ̃ᵀΓ⁻¹Proj ρ ≤ −θ̃ᵀΓ⁻¹ρ for θ* in the box, Γ diagonal (Ioannou & Sun §8.5.1)."""
@@ -33,6 +34,7 @@ def test_projection_never_increases_the_lyapunov_derivative(theta, rate):
     assert -(tt * gamma_inv) @ proj <= -(tt * gamma_inv) @ np.asarray(rate) + 1e-12
 
 
+@pytest.mark.slow
 def test_digital_slotine_li_with_projection_stays_in_the_box():
     """The digital update resets θ̂ into the box after every forward-Euler step."""
     import math

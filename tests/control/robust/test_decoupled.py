@@ -24,6 +24,7 @@ def test_require_decoupled():
         require_decoupled(two_link_planar("ex5.2-1"), [[0.1, 0.2]])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("zeta", [0.5, 1.0])
 def test_error_dynamics_are_exactly_linear(zeta):
     """Notes §4 item 24: ë + K_v ė + K_p e = 0 exactly, against expm of the error system."""

@@ -129,6 +129,7 @@ def test_realisation_refuses_improper_beyond_pd():
         Realisation.of(Rational.of([0.0, 0.0, 1.0]))
 
 
+@pytest.mark.slow
 def test_linear_compensator_exact_model_matches_linear_closed_loop():
     """Exact M̂, N̂: ë = −C(s)e; the simulated error equals expm of the [e, ė, x] system."""
     arm = two_link_planar("ex5.2-1")
@@ -171,6 +172,7 @@ def test_inferred_sugie_pid_closed_loop():
     assert k1(0.0) == pytest.approx(1.0) and k1.relative_degree() == 2 and k1.is_stable()
 
 
+@pytest.mark.slow
 def test_two_degree_of_freedom_output_follows_the_prefilter():
     """Thm 5.2-5 (5.87): with the exact model q → K1 q_d (q − w → 0, w the prefilter state)."""
     arm = two_link_planar("ex5.2-1")

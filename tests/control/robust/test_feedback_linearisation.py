@@ -134,6 +134,7 @@ def test_perturbation_bounds_vanish_for_the_exact_model(arm):
     assert again == crude
 
 
+@pytest.mark.slow
 def test_exact_model_gives_the_linear_error_dynamics(arm):
     """M̂ = M, N̂ = N: ë + K_v ė + K_p e = 0 (4.37); compared with expm of the error system."""
     ref = Sinusoid.create([0.0, 0.0], 1.0, 2 * math.pi, phase=[0.0, 0.5 * math.pi])

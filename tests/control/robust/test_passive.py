@@ -29,6 +29,7 @@ def test_from_filter_gains_and_validation(arm):
         PassiveController.create(arm, 1.0, 1.0, u2=3.0)
 
 
+@pytest.mark.slow
 def test_lyapunov_function_decreases_with_u2_zero(arm):
     """V = ½ėᵀMė + ½eᵀK_pe, V̇ = −ėᵀK_vė ≤ 0 (exact model, u2 = 0), from a nonzero error."""
     ctrl = PassiveController.from_filter(arm, 5.0, 20.0)

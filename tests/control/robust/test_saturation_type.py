@@ -47,6 +47,7 @@ def test_robust_term_is_continuous_unit_vector_of_magnitude_rho():
     assert np.allclose(robust_term(w / 5.0 * 1.000001, 2.0, 1.0), robust_term(w / 5.0, 2.0, 1.0))
 
 
+@pytest.mark.slow
 def test_laws_match_their_formulas():
     rng = np.random.default_rng(3)
     q, qd = rng.normal(size=2), rng.normal(size=2)

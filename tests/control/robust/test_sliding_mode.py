@@ -50,6 +50,7 @@ def _s(res):
     return res.error_rate + LAM * res.error
 
 
+@pytest.mark.slow
 def test_sign_convention_and_law():
     """s = ė + Λe = q̇_r − q̇; with the exact model τ = Mq̈_r + V_m q̇_r + G + K sgn(s)."""
     c = SlotineSlidingMode.create(ARM, LAM, [3.0, 4.0])
@@ -153,6 +154,7 @@ def test_chen_online_gain_from_elementwise_bounds():
     assert np.all(np.abs(s[res.t >= 0.5]) <= 0.02)
 
 
+@pytest.mark.slow
 def test_young_set_point_regulation():
     """(5.102)–(5.103): constant levels τ± = ±60 N·m dominate gravity; q → q_d (set point)."""
     from armcontrol.trajectory.reference import Reference

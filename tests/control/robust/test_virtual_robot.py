@@ -50,6 +50,7 @@ def _run(arm, nominal, duration=2.0):
     return ctrl, ey, q0, qd0
 
 
+@pytest.mark.slow
 def test_exact_model_gives_linear_task_error(arm):
     """M̂ = M: ë_y + K_v ė_y + K_p e_y = 0 exactly (compared with expm)."""
     ctrl, ey, q0, qd0 = _run(arm, arm)
@@ -61,6 +62,7 @@ def test_exact_model_gives_linear_task_error(arm):
     assert np.abs(ey[0]).max() > 0.1  # a real initial error was removed
 
 
+@pytest.mark.slow
 def test_constant_nominal_inertia_still_tracks(arm):
     """M̂ = 3I (N exact): not exact any more, but the task error becomes small."""
     _, ey, _, _ = _run(arm, 3.0 * np.eye(2), duration=2.5)

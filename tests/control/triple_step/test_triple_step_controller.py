@@ -67,6 +67,7 @@ def test_literal_three_parts_equal_the_reduced_form(seed):
     np.testing.assert_allclose(ctrl.torque(0.0, meas, ref, chi), parts.total)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("arm", ["puma560", "stanford", "scara"])
 def test_equals_computed_torque_pid_on_any_rigid_arm(arm):
     """For a rigid arm the controller is CT with a PID loop 1+k0+k1k2, k0k2, k1+k2."""
@@ -102,6 +103,7 @@ def test_bad_gains_are_refused_naming_the_gain():
         TripleStep.create(RigidArmForm(ARM), k2=[1.0, 2.0])
 
 
+@pytest.mark.slow
 def test_simulated_error_matches_the_analytic_error_dynamics():
     """Exact model, continuous control: e(t) solves χ⃛ + 53χ̈ + 576χ̇ + 190χ = 0."""
     ctrl = TripleStep.create(RigidArmForm(ARM, extra_friction=triple_step_friction))
@@ -165,6 +167,7 @@ class _CoupledAffineSystem(AffineForm):
         return np.concatenate([self.output_rate(x1, x2), self.f2(x1, x2) + self.G2 @ u])
 
 
+@pytest.mark.slow
 def test_general_affine_form_with_nonzero_A_follows_the_error_dynamics():
     """Eqs. (6), (7), (16) on a system whose A(x) ≠ 0: the output error still obeys (20)–(22)."""
     system = _CoupledAffineSystem()

@@ -94,6 +94,7 @@ def _energy_along(model, rhs, t_end=3.0):
     return np.array([model.energy(x) for x in sol.y.T])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("gears", [(1.0, 1.0), (3.0, -2.0)])
 def test_energy_never_increases_with_zero_voltage(gears):
     """Notes §4 item 15: E = K_link + ½q̇_MᵀJ_Mq̇_M + ½ΔᵀK_sΔ + P is non-increasing for v = 0."""

@@ -84,6 +84,7 @@ def _simulate(model, x0, voltage, t_end=1.0):
     return sol
 
 
+@pytest.mark.slow
 def test_third_order_trajectories_converge_to_the_reduced_model_as_l_goes_to_0():
     """Exercise 3.6-2: the error in q is O(T), T = L/R_a the electrical time constant."""
     robot = two_link()

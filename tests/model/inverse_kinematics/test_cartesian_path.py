@@ -85,6 +85,7 @@ def test_pose_path_on_the_puma_recovers_the_joint_trajectory():
     np.testing.assert_allclose(path.qdd, qdd_t, atol=1e-6)
 
 
+@pytest.mark.slow
 def test_redundant_position_path_gives_minimum_norm_rates_and_their_derivative():
     """7 joints, 3 task rows: J q̇ = ṗ, J q̈ + J̇ q̇ = p̈, q̇ ⊥ null(J), and q̈ = d(q̇)/dt."""
     robot = random_arm(11, n=7, joints="RRRRRRR")

@@ -28,6 +28,7 @@ def assert_solves_pose(robot, result: IKResult, T, tol=1e-9):
     assert angle < tol
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("orientation", ["log", "cross"])
 def test_converges_on_the_puma_560_for_random_reachable_poses(orientation):
     """Poses reached by a q inside the limits, solved from a guess 0.3 rad (σ) away.
@@ -52,6 +53,7 @@ def test_converges_on_the_puma_560_for_random_reachable_poses(orientation):
     assert hits >= 90
 
 
+@pytest.mark.slow
 def test_converges_from_the_nominal_pose_for_most_puma_poses():
     """A local method from one fixed guess: most poses (measured: 30 of 40 here), not all."""
     rng = np.random.default_rng(7)
@@ -65,6 +67,7 @@ def test_converges_from_the_nominal_pose_for_most_puma_poses():
     assert hits >= 24
 
 
+@pytest.mark.slow
 @given(seed=seeds)
 def test_converges_on_a_random_7_joint_arm_position_only(seed):
     robot = random_arm(seed, n=7)
@@ -76,6 +79,7 @@ def test_converges_on_a_random_7_joint_arm_position_only(seed):
     np.testing.assert_allclose(fkine(robot, result.q)[:3, 3], p, atol=1e-10)
 
 
+@pytest.mark.slow
 @given(seed=seeds)
 def test_converges_on_a_random_7_joint_arm_full_pose(seed):
     robot = random_arm(seed, n=7)
@@ -115,6 +119,7 @@ def test_a_target_beyond_a_joint_limit_is_not_reached_and_limits_hold():
     )
 
 
+@pytest.mark.slow
 @given(seed=seeds)
 def test_result_stays_within_the_puma_limits_for_any_start(seed):
     rng = np.random.default_rng(seed)

@@ -94,6 +94,7 @@ def test_printed_theta23_fails_fk(q):
     assert np.linalg.norm(fkine(robot, printed)[:3, 3] - p) > 1e-3
 
 
+@pytest.mark.slow
 @pytest.mark.book
 @pytest.mark.parametrize("branch", [0, 1, 2, 3])
 def test_closest_rule_follows_the_lemniscate_without_jumps(branch):
@@ -128,6 +129,7 @@ def test_closest_rule_picks_the_nearest_branch():
             assert np.all(np.abs(chosen - q_previous) < 0.06)  # unwrapped next to q_previous
 
 
+@pytest.mark.slow
 def test_unwrapping_keeps_joint1_continuous_around_the_base():
     """A circle about the base axis crosses atan2's cut at ±π: with unwrapping q1 grows past
     π and reaches 4π after two turns on one branch. The paper's rule read literally (no

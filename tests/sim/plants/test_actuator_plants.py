@@ -187,6 +187,7 @@ def voltage_pd_with_inner_feedback(t, period, measured, reference, state, params
     return v, state
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", ["motor", "third_order", "flexible"])
 def test_a_law_reading_the_motor_outputs_runs_alike_in_both_loops(kind):
     plant, _ = plants(PUMA)[kind]

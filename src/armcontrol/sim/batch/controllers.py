@@ -12,11 +12,15 @@ from ...control import PD, ComputedTorquePD
 from ...model import Robot
 
 
-def computed_torque_pd(model: Robot, kp, kv) -> ComputedTorquePD:
-    """τ = M̂(q̈_d + K_v ė + K_p e) + N̂ (book (4.32)–(4.37)) with ``model`` as M̂, N̂."""
-    return ComputedTorquePD.create(model, kp, kv)
+def computed_torque_pd(model: Robot, kp, kv, allow_unstable: bool = True) -> ComputedTorquePD:
+    """τ = M̂(q̈_d + K_v ė + K_p e) + N̂ (book (4.32)–(4.37)) with ``model`` as M̂, N̂.
+
+    A sweep may cross into unstable gains on purpose (its diverging runs are reported as
+    such), so any finite gains are accepted unless ``allow_unstable=False``."""
+    return ComputedTorquePD.create(model, kp, kv, allow_unstable=allow_unstable)
 
 
-def pd(model: Robot, kp, kv) -> PD:
-    """τ = K_p e + K_v ė (book §4.4); ``model`` only gives the number of joints."""
-    return PD.create(model.n, kp, kv)
+def pd(model: Robot, kp, kv, allow_unstable: bool = True) -> PD:
+    """τ = K_p e + K_v ė (book §4.4); ``model`` only gives the number of joints. Any finite
+    gains, as :func:`computed_torque_pd`, unless ``allow_unstable=False``."""
+    return PD.create(model.n, kp, kv, allow_unstable=allow_unstable)

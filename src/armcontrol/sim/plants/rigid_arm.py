@@ -26,6 +26,7 @@ from ...model.articulated_body import (
     outward_velocities,
 )
 from ...model.kernels import CHAIN_WIDTH
+from ...model.link import ModelError
 from ...model.robot import Robot
 from ...model.smooth_friction import SmoothFriction
 from .base import Plant, PlantKernels
@@ -63,6 +64,9 @@ class RigidArm(Plant):
     disturbance_on: str = "torque"
 
     def __post_init__(self):
+        why = self.robot.dynamics_problem()
+        if why:
+            raise ModelError(f"{self.robot.name}: {why}")
         f = self.smooth_friction
         if f is not None and (not isinstance(f, SmoothFriction) or f.n != self.robot.n):
             raise ValueError(

@@ -1,0 +1,162 @@
+"""The same bad value refused alike by the Python API, the TOML layer and the command line:
+each check lives where its object is built (the controllers' constructors, the Robot, the
+simulator's size check), and the job file and the command line print that check's own words
+(issue 12)."""
+
+from __future__ import annotations
+
+import pytest
+import tomli_w
+
+from armcontrol.cli import EXIT_INVALID, main
+from armcontrol.config import ConfigError, build_job
+from armcontrol.control import PD, ComputedTorquePD
+from armcontrol.control.base import POSITIVE_GAIN, GainError
+from armcontrol.control.computed_torque_pid import ComputedTorquePID
+from armcontrol.model.arms import get
+from armcontrol.model.link import ModelError
+from armcontrol.model.urdf import load_urdf
+from armcontrol.sim import RigidArm, simulate
+from armcontrol.sim.budget import BudgetError
+from armcontrol.trajectory import Sinusoid
+
+TWO_LINK = get("two_link")
+
+BASE = {
+    "robot": {"arm": "two_link"},
+    "controller": {"type": "pd", "kp": 100.0, "kv": 20.0},
+    "reference": {"type": "sinusoid", "amplitude": 0.3, "period": 2.0},
+    "simulation": {"duration": 0.2, "period": 0.002},
+    "outputs": {"figures": False},
+}
+
+MASSLESS = """<robot name="massless">
+  <link name="base"/><link name="l1"/><link name="l2"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+  </joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="1 0 0"/>
+    <axis xyz="0 0 1"/></joint>
+</robot>"""
+
+
+def job(**sections) -> dict:
+    out = {k: dict(v) for k, v in BASE.items()}
+    for name, table in sections.items():
+        out[name] = table
+    return out
+
+
+def toml_refusal(data: dict, base_dir=None):
+    with pytest.raises(ConfigError) as refused:
+        build_job(data, base_dir=base_dir)
+    return refused.value.issues
+
+
+def cli_refusal(tmp_path, data: dict, capsys) -> str:
+    path = tmp_path / "job.toml"
+    path.write_text(tomli_w.dumps(data))
+    assert main(["validate", str(path)]) == EXIT_INVALID
+    return capsys.readouterr().err
+
+
+GAINS = [
+    # (controller table, the API call, the gain refused, its value)
+    (
+        {"type": "pd", "kp": -1.0, "kv": 20.0},
+        lambda **kw: PD.create(2, -1.0, 20.0, **kw),
+        "kp",
+        -1.0,
+    ),
+    (
+        {"type": "pd", "kp": 100.0, "kv": 0.0},
+        lambda **kw: PD.create(2, 100.0, 0.0, **kw),
+        "kv",
+        0.0,
+    ),
+    (
+        {"type": "computed_torque", "kp": [[1.0, 3.0], [3.0, 1.0]], "kv": 20.0},
+        lambda **kw: ComputedTorquePD.create(TWO_LINK, [[1.0, 3.0], [3.0, 1.0]], 20.0, **kw),
+        "kp",
+        [[1.0, 3.0], [3.0, 1.0]],
+    ),
+    (
+        {"type": "computed_torque_pid", "kp": 100.0, "kv": 20.0, "ki": [5.0, -5.0]},
+        lambda **kw: ComputedTorquePID.create(TWO_LINK, 100.0, 20.0, [5.0, -5.0], **kw),
+        "ki",
+        [5.0, -5.0],
+    ),
+]
+
+
+@pytest.mark.parametrize("table, api, key, value", GAINS)
+def test_a_bad_gain_gets_the_same_words_from_api_toml_and_cli(
+    tmp_path, capsys, table, api, key, value
+):
+    with pytest.raises(GainError) as api_refusal:
+        api()
+    assert api_refusal.value.allowed == POSITIVE_GAIN
+    assert str(api_refusal.value) == f"gain {key} = {value!r}: {POSITIVE_GAIN}"
+    (issue,) = toml_refusal(job(controller=table))
+    assert (issue.path, issue.allowed) == (f"controller.{key}", api_refusal.value.allowed)
+    err = cli_refusal(tmp_path, job(controller=table), capsys)
+    assert f"controller.{key} = {value!r}: {POSITIVE_GAIN}" in err
+
+
+@pytest.mark.parametrize("table, api, key, value", GAINS)
+def test_allow_unstable_accepts_it_in_the_api_and_the_toml_alike(table, api, key, value):
+    controller = api(allow_unstable=True)
+    built = build_job(job(controller=table | {"allow_unstable": True})).controller
+    assert type(built) is type(controller)
+    assert (getattr(built, key) == getattr(controller, key)).all()
+
+
+def test_a_huge_but_positive_gain_is_judged_without_overflow():
+    PD.create(2, [[1e308, 0.0], [0.0, 1e308]], 1.0)
+    ComputedTorquePD.create(TWO_LINK, [[1e308, 1e307], [1e307, 1e308]], 1.0)
+    build_job(job(controller={"type": "computed_torque", "kp": 1e308, "kv": 1.0}))
+
+
+def test_a_massless_arm_gets_the_same_words_from_api_toml_and_cli(tmp_path, capsys):
+    urdf = tmp_path / "massless.urdf"
+    urdf.write_text(MASSLESS)
+    robot = load_urdf(str(urdf))  # a kinematic model: fine
+    why = robot.dynamics_problem()
+    assert why.startswith("link 2 (l2): joint 2 moves no mass")
+    with pytest.raises(ModelError) as api_refusal:
+        RigidArm(robot)  # a plant: refused where it is built
+    assert why in str(api_refusal.value)
+    data = job(robot={"urdf": "massless.urdf"})
+    (issue,) = toml_refusal(data, base_dir=tmp_path)
+    assert issue.path == "robot.urdf" and issue.allowed == f"cannot be simulated: {why}"
+    assert why in cli_refusal(tmp_path, data, capsys)
+    assert main(["model", str(urdf)]) == 0  # the model is shown, with the reason it cannot run
+    assert f"cannot be simulated: {why}" in capsys.readouterr().out
+
+
+def test_a_bad_urdf_gets_the_same_words_from_api_toml_and_cli(tmp_path, capsys):
+    urdf = tmp_path / "bad.urdf"
+    urdf.write_text(MASSLESS.replace('type="revolute"', 'type="floating"', 1))
+    with pytest.raises(ModelError) as api_refusal:
+        load_urdf(str(urdf))
+    why = str(api_refusal.value).removeprefix(f"{urdf}: ")
+    assert "'floating'" in why
+    data = job(robot={"urdf": "bad.urdf"})
+    (issue,) = toml_refusal(data, base_dir=tmp_path)
+    assert issue.path == "robot.urdf" and why in issue.allowed
+    assert why in cli_refusal(tmp_path, data, capsys)
+    with pytest.raises(SystemExit) as cli:
+        main(["model", str(urdf)])
+    assert cli.value.code == EXIT_INVALID and why in str(cli.value)
+
+
+def test_a_job_too_large_gets_the_same_words_from_api_toml_and_cli(tmp_path, capsys, monkeypatch):
+    from armcontrol.sim import budget
+
+    monkeypatch.setattr(budget, "available_memory", lambda: 8 * 2**30)  # the same machine
+    reference = Sinusoid.create([0.0, 0.0], 0.3, 2.0)
+    with pytest.raises(BudgetError) as api_refusal:
+        simulate(RigidArm(TWO_LINK), PD.create(2, 100.0, 20.0), reference, 1000.0, period=1e-7)
+    data = job(simulation={"duration": 1000.0, "period": 1e-7})
+    (issue,) = toml_refusal(data)
+    assert issue.path == "simulation.duration" and issue.allowed == str(api_refusal.value)
+    assert str(api_refusal.value) in cli_refusal(tmp_path, data, capsys)
