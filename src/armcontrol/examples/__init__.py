@@ -65,6 +65,8 @@ EXAMPLES = MappingProxyType(
         "9.2-3": "armcontrol.examples.ex_9_2_3",
         "9.5-1": "armcontrol.examples.ex_9_5_1",
         "9-hybrid": "armcontrol.examples.ex_9_hybrid",
+        "10.5-1": "armcontrol.examples.ex_10_5_1",
+        "10.5-2": "armcontrol.examples.ex_10_5_2",
     }
 )
 

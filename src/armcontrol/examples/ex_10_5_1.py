@@ -1,0 +1,238 @@
+"""Example 10.5.1: listing 10.3's pick-and-place, on the simulator and on a separate robot.
+
+Book set-up (§10.5, listings 10.3 and 10.4): a Puma560 with a DefaultGripper and a
+DefaultTrajectoryGenerator runs ``moveTo(0.3, 0.2, 0.1)`` → ``gripper.close()`` →
+``moveTo(0.3, 0.2, 0.15)`` (lift 0.05 m) → ``moveTo(0.5, 0.4, 0.1)`` → ``gripper.open()``;
+listing 10.4 sends the same set points to a simulated and a real arm to compare them. The
+listings print no result.
+
+Here the same program (one configuration, one ``[program]``) runs twice on the platform: on
+backend (a), armcontrol's own plant stepped by the servo loop, and on backend (c), a robot in
+another process (``armcontrol robot-server``) that owns its clock and its plant and is driven
+over a loopback socket. The trajectory generator is attached explicitly (as listing 10.4 does;
+listing 10.3 forgets to). Goals are tool positions, solved by damped least squares from the
+previous goal; each move is a quintic within V = 1 rad/s, A = 2 rad/s². The logs of the two
+runs are read back and compared move by move (each move aligned on its first sample: the moves
+start when the program reaches them, at a wall-clock time of its own in each run). The
+controller is computed torque, K_p = 100, K_v = 20, with the arm's own model, on the PUMA
+without its joint friction (``friction = false``): with it, the digital computed torque's
+Coulomb compensation F_c sgn(q̇) chatters at rest (q̇ ≈ 0 changes sign from sample to sample) and
+the light wrist joints drift by tens of degrees over the run, a limit of model-based Coulomb
+compensation at zero velocity that is not this example's subject.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from .result import ExampleResult, Statement
+
+TITLE = "Pick-and-place of listing 10.3 on backend (a) and on a robot in another process"
+PICK = (0.3, 0.2, 0.1)
+LIFT = (0.3, 0.2, 0.15)
+PLACE = (0.5, 0.4, 0.1)
+#: Backend (a) is the simulator itself; (c) drives the same plant from another process, where a
+#: command that misses its robot period is applied one period late (the robot holds the previous
+#: one). With every command on time the paths agree to rounding (measured ~1e-5 rad on a quiet
+#: machine); on a loaded one, late commands perturb them by millimetres. Allowed difference of
+#: the joint paths [rad] (own; the measured value and the late commands are printed).
+TOLERANCE = 0.02
+
+
+def configuration(backend: str, log: str | None = None) -> dict:
+    """The platform configuration of the example (the same for both backends but ``backend``)."""
+    return {
+        "platform": {"log": log} if log else {},
+        "puma": {
+            "class": "Puma560",
+            "backend": backend,
+            "trajectory_generator": "tragen",
+            "arm_options": {"friction": False},
+            "controller": {"type": "computed_torque", "kp": 100.0, "kv": 20.0},
+            # tolerances for a shared machine (the robot's own watchdog included): a fault
+            # here would be the load's, not the example's
+            "safety": {
+                "torque_limit": 300.0,
+                "deadline_tolerance": 0.1,
+                "max_dropped": 50,
+                "watchdog": 0.2,
+                "late_tolerance": 0.1,
+            },
+            "robot_watchdog": 0.2,
+        },
+        "tragen": {
+            "class": "DefaultTrajectoryGenerator",
+            "max_velocity": 1.0,
+            "max_acceleration": 2.0,
+        },
+        "gripper": {"class": "DefaultGripper", "manipulator": "puma"},
+        "program": {
+            "steps": [
+                {"object": "tragen", "command": "move_to", "args": {"position": list(PICK)}},
+                {"object": "gripper", "command": "close"},
+                {"object": "tragen", "command": "move_to", "args": {"position": list(LIFT)}},
+                {"object": "tragen", "command": "move_to", "args": {"position": list(PLACE)}},
+                {"object": "gripper", "command": "open"},
+            ]
+        },
+    }
+
+
+def run_backend(backend: str, log_path: Path):
+    """Run the program on ``backend``; returns (log data, fault, program status)."""
+    from ..platform.config import build_platform
+    from ..platform.log import read_log
+
+    plat = build_platform(configuration(backend, str(log_path)))
+    with plat:
+        status = plat.run_program()
+    return read_log(log_path), plat.fault, status
+
+
+def move_starts(qd_ref: np.ndarray) -> list[int]:
+    """Indices where the reference starts to move (after a sample at rest)."""
+    moving = np.any(np.abs(qd_ref) > 1e-12, axis=1)
+    return [int(k) for k in np.flatnonzero(moving[1:] & ~moving[:-1]) + 1]
+
+
+def run(out_dir=None, quick: bool = False) -> ExampleResult:
+    from ..model.kinematics import fkine_path
+    from ..platform.log import log_result
+
+    out = Path(out_dir) if out_dir is not None else Path(tempfile.mkdtemp(prefix="ex10.5-1-"))
+    out.mkdir(parents=True, exist_ok=True)
+    runs = {}
+    for backend in ("simulated", "remote"):
+        runs[backend] = run_backend(backend, out / f"pick_and_place_{backend}.mcap")
+    from ..model.arms import get
+
+    robot = get("puma560")
+    res = {b: log_result(r[0]) for b, r in runs.items()}
+    tool = {b: fkine_path(robot, r.q)[:, :3, 3] for b, r in res.items()}
+    starts = {b: move_starts(r.qd_ref) for b, r in res.items()}
+    events = {
+        b: [e for e in r[0].events if e["kind"].startswith("gripper.")] for b, r in runs.items()
+    }
+    # the tool where each move ends (the sample before the next move starts, or the last)
+    goals = (PICK, LIFT, PLACE)
+    reached = {}
+    for b, r in res.items():
+        ends = [s - 1 for s in starts[b][1:]] + [len(r.t) - 1]
+        reached[b] = [tool[b][k] for k in ends[: len(goals)]]
+    err_goal = max(
+        (
+            float(np.linalg.norm(p - np.array(g)))
+            for b in reached
+            for p, g in zip(reached[b], goals, strict=False)
+        ),
+        default=np.inf,
+    )
+    # the joint paths, move by move, aligned on each move's first sample
+    diffs = []
+    ka, kc = starts["simulated"], starts["remote"]
+    qa, qc = res["simulated"].q, res["remote"].q
+    for j in range(min(len(ka), len(kc))):
+        ea = ka[j + 1] if j + 1 < len(ka) else len(qa)
+        ec = kc[j + 1] if j + 1 < len(kc) else len(qc)
+        m = min(ea - ka[j], ec - kc[j])
+        diffs.append(float(np.max(np.abs(qa[ka[j] : ka[j] + m] - qc[kc[j] : kc[j] + m]))))
+    diff = max(diffs) if diffs else np.inf
+    track = {b: float(np.max(np.abs(r.q_ref - r.q))) for b, r in res.items()}
+    order_ok = all(
+        [e["kind"] for e in events[b]] == ["gripper.closed", "gripper.open"] for b in events
+    )
+    complete = {b: r[0].complete for b, r in runs.items()}
+    faults = {b: r[1] for b, r in runs.items()}
+    status = {b: r[2] for b, r in runs.items()}
+    statements = [
+        Statement(
+            "listing 10.3's program brings the tool to (0.3, 0.2, 0.1), lifts it 0.05 m and "
+            "places it at (0.5, 0.4, 0.1), on the simulator and on the robot process",
+            "book",
+            bool(
+                err_goal < 1e-3
+                and all(s == 0 for s in status.values())
+                and all(len(starts[b]) == 3 for b in starts)
+            ),
+            f"largest distance of the tool from a goal at the end of its move: {err_goal:.2e} m; "
+            f"moves per run: { {b: len(s) for b, s in starts.items()} }",
+        ),
+        Statement(
+            "the gripper closes at the pick point and opens at the place point",
+            "book",
+            bool(order_ok),
+            f"gripper events: { {b: [e['kind'] for e in ev] for b, ev in events.items()} }",
+        ),
+        Statement(
+            f"the same program gives the same joint paths on backends (a) and (c), move by move "
+            f"(within {TOLERANCE:g} rad)",
+            "own",
+            bool(diff <= TOLERANCE),
+            f"max |q_a − q_c| = {diff:.3g} rad (per move: {[f'{d:.2g}' for d in diffs]})",
+        ),
+        Statement(
+            "both runs ended without a fault and their logs are complete",
+            "own",
+            bool(all(f is None for f in faults.values()) and all(complete.values())),
+            f"faults: {faults}; complete: {complete}",
+        ),
+    ]
+    metrics = []
+    for b, r in res.items():
+        metrics += [
+            (b, "cycles", str(len(r.t))),
+            (b, "max |q_d − q| [rad]", f"{track[b]:.3g}"),
+            (b, "max |τ| [N m]", f"{np.max(np.abs(r.torque)):.1f}"),
+        ]
+    metrics.append(("a vs c", "max |Δq| per move [rad]", f"{diff:.3g}"))
+    files = _figures(out, res, tool, starts)
+    return ExampleResult(
+        example="10.5-1",
+        title=TITLE,
+        results={f"backend {b}": r for b, r in res.items()},
+        metrics=metrics,
+        statements=statements,
+        files=files,
+        notes=[
+            f"logs: {out / 'pick_and_place_simulated.mcap'}, {out / 'pick_and_place_remote.mcap'}"
+        ],
+    )
+
+
+def _figures(out: Path, res, tool, starts) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+    ax = axes[0]
+    for b, style in (("simulated", "-"), ("remote", "--")):
+        p = tool[b]
+        ax.plot(p[:, 0], p[:, 1], style, label=f"backend {'a' if b == 'simulated' else 'c'}")
+    for g, name in ((PICK, "pick"), (PLACE, "place")):
+        ax.plot(g[0], g[1], "ko")
+        ax.annotate(name, g[:2])
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title("tool path (top view)")
+    ax.legend(fontsize=8)
+    ax = axes[1]
+    a, c = res["simulated"], res["remote"]
+    ka, kc = starts["simulated"], starts["remote"]
+    if ka and kc:
+        m = min(len(a.t) - ka[0], len(c.t) - kc[0])
+        s = np.arange(m) * (a.t[1] - a.t[0])
+        ax.plot(s, a.q[ka[0] : ka[0] + m, :3], lw=1.0)
+        ax.plot(s, c.q[kc[0] : kc[0] + m, :3], "k:", lw=0.8)
+    ax.set_xlabel("time from the first move [s]")
+    ax.set_ylabel("q₁…₃ [rad] (dotted: backend c)")
+    ax.set_title("joint paths")
+    fig.tight_layout()
+    path = out / "pick_and_place.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [path]
