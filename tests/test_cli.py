@@ -39,3 +39,17 @@ def test_help_is_fast_and_does_not_load_numba():
     code = "import sys, armcontrol.cli as c; c.build_parser(); print('numba' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_model_list_prints_each_arm_with_its_description_and_source(capsys):
+    from armcontrol.model.arms import ARMS, DESCRIPTIONS
+
+    assert set(DESCRIPTIONS) == set(ARMS)
+    assert main(["model", "--list"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == len(ARMS)
+    for line in lines:
+        name = line.split()[0]
+        what, source = DESCRIPTIONS[name]
+        assert line == f"{name:14s} {what} — {source}"
+        assert ARMS[name] not in line  # not the "module:function" target

@@ -28,9 +28,11 @@ def _say(text: str, stream=None) -> None:
 
 
 def run_platform(
-    config: str, *, simulation: bool = False, wait: bool = False, log: str | None = None
-) -> int:
-    """Run a platform configuration (module docstring); returns the exit status."""
+    config: str, *, simulation: bool = False, wait: bool = False, log: str | None = None,
+    ui: bool = False, ui_port: int = 8080,
+) -> int:  # fmt: skip
+    """Run a platform configuration (module docstring); returns the exit status. ``ui``: the
+    browser page (``armcontrol ui --attach``, its own process) on 127.0.0.1:``ui_port``."""
     from ..config.issues import ConfigError
     from .config import load_platform, run_program
 
@@ -58,6 +60,12 @@ def run_platform(
             _say(f"armcontrol platform: platform.control_socket: {exc}", sys.stderr)
             return 2
         _say(f"control socket {sock.url}  token {sock.token}")
+    page = None
+    if ui and sock is not None:
+        from .ui.launch import start_page
+
+        page = start_page(sock.url, port=ui_port, config=config)
+        _say(f"page {page.url} (read-only until the token is typed in)")
     stop = threading.Event()
 
     def on_signal(signum, frame):
@@ -98,6 +106,8 @@ def run_platform(
     finally:
         for s, h in old.items():
             signal.signal(s, h)
+        if page is not None:
+            page.stop()
         if sock is not None:
             sock.close()
     if manager.fault is not None:
@@ -174,8 +184,12 @@ def add_subparsers(sub) -> None:
         help="wait for the start (Enter, or POST /start with the token)",
     )
     p.add_argument("--log", metavar="FILE", help="log every servo cycle to this MCAP file")
+    p.add_argument("--ui", action="store_true", help="serve the browser page (armcontrol ui)")
+    p.add_argument("--ui-port", type=int, default=8080, metavar="PORT",
+                   help="the page's port on 127.0.0.1 (default 8080)")  # fmt: skip
     p.set_defaults(
-        func=lambda a: run_platform(a.config, simulation=a.simulation, wait=a.wait, log=a.log)
+        func=lambda a: run_platform(a.config, simulation=a.simulation, wait=a.wait, log=a.log,
+                                    ui=a.ui, ui_port=a.ui_port)  # fmt: skip
     )
     p = sub.add_parser("log", help="read a platform log (MCAP): a summary or a plot")
     actions = p.add_subparsers(dest="action", metavar="ACTION", required=True)
