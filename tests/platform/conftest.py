@@ -20,13 +20,19 @@ class TestTooLong(Exception):
     """A platform test ran past TEST_BOUND."""
 
 
+@pytest.fixture
+def test_bound() -> int:
+    """The alarm of this folder's tests, in seconds (a subfolder's conftest may override it)."""
+    return TEST_BOUND
+
+
 @pytest.fixture(autouse=True)
-def _bounded():
+def _bounded(test_bound):
     def fail(*_):
-        raise TestTooLong(f"the test ran for more than {TEST_BOUND} s")
+        raise TestTooLong(f"the test ran for more than {test_bound} s")
 
     previous = signal.signal(signal.SIGALRM, fail)
-    signal.alarm(TEST_BOUND)
+    signal.alarm(test_bound)
     try:
         yield
     finally:

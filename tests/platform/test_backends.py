@@ -25,7 +25,6 @@ from armcontrol.model.arms.puma560 import nominal_configuration
 from armcontrol.model.kinematics import fkine, jacobian
 from armcontrol.platform.hardware.interface import CommandRejected
 from armcontrol.platform.hardware.simulated import SimulatedRobot
-from armcontrol.platform.hardware.socket_robot import no_recompile
 from armcontrol.sim.plants import RigidArm
 from armcontrol.trajectory import Reference
 
@@ -52,23 +51,13 @@ def run(hw, ctl, steps: int = 1000, goal=GOAL) -> np.ndarray:
     hw.connect()
     hw.enable_power()
     hw.set_brakes(False)
-    plant = getattr(hw, "plant", None)
     q = []
-    with no_recompile(plant) if plant is not None else _nothing():
-        for _ in range(steps):
-            s = hw.read()
-            q.append(s.q)
-            hw.write(ctl.torque(s.t, Measurement(s.q, s.qd), ref, EMPTY))
-        q.append(hw.read().q)
+    for _ in range(steps):
+        s = hw.read()
+        q.append(s.q)
+        hw.write(ctl.torque(s.t, Measurement(s.q, s.qd), ref, EMPTY))
+    q.append(hw.read().q)
     return np.array(q)
-
-
-class _nothing:
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return False
 
 
 def test_simulated_and_mujoco_agree_under_the_same_controller():
@@ -109,16 +98,15 @@ def test_power_and_brakes_act_alike(make):
     hw.enable_power()
     with pytest.raises(CommandRejected, match="brakes are engaged"):
         hw.write(np.zeros(6))
-    with no_recompile(hw.plant) if make == "simulated" else _nothing():
-        for _ in range(50):  # braked: held still, time goes on
-            hw.idle()
-        s = hw.read()
-        np.testing.assert_array_equal(s.q, Q0)
-        assert s.seq == 50 and s.t == pytest.approx(0.05)
-        hw.disable_power()
-        hw.set_brakes(False)  # power off, brakes released: the arm falls under gravity
-        for _ in range(100):
-            hw.idle()
+    for _ in range(50):  # braked: held still, time goes on
+        hw.idle()
+    s = hw.read()
+    np.testing.assert_array_equal(s.q, Q0)
+    assert s.seq == 50 and s.t == pytest.approx(0.05)
+    hw.disable_power()
+    hw.set_brakes(False)  # power off, brakes released: the arm falls under gravity
+    for _ in range(100):
+        hw.idle()
     s = hw.read()
     assert np.max(np.abs(s.q - Q0)) > 1e-3 and not hw.powered
 
@@ -129,10 +117,9 @@ def test_falling_arm_is_the_same_on_both():
         hw.connect()
         hw.set_brakes(False)
         q = []
-        with no_recompile(hw.plant) if isinstance(hw, SimulatedRobot) else _nothing():
-            for _ in range(300):
-                hw.idle()
-                q.append(hw.read().q)
+        for _ in range(300):
+            hw.idle()
+            q.append(hw.read().q)
         falls.append(np.array(q))
     assert np.max(np.abs(falls[0][-1] - Q0)) > 0.01
     assert np.max(np.abs(falls[0] - falls[1])) <= TOLERANCE

@@ -20,7 +20,6 @@ from armcontrol.model.arms.puma560 import nominal_configuration
 from armcontrol.platform.hardware.interface import CommandRejected, HardwareFault, LinkLost
 from armcontrol.platform.hardware.remote import RemoteRobot, measure_round_trip
 from armcontrol.platform.hardware.simulated import SimulatedRobot
-from armcontrol.platform.hardware.socket_robot import no_recompile
 from armcontrol.sim.plants import RigidArm
 from armcontrol.trajectory import Reference
 
@@ -171,18 +170,17 @@ def test_pd_gravity_holds_the_puma_through_the_socket(start_server):
     sim.enable_power()
     sim.set_brakes(False)
     checked = 0
-    with no_recompile(plant):
-        for (a, _, _), (b, echo, flags) in zip(record, record[1:], strict=False):
-            if b.seq != a.seq + 1 or flags["braked"] or echo not in sent:
-                continue  # not one whole period under a known command
-            sim.x[:] = plant.initial_state(a.q, a.qd)
-            sim.seq, sim.t = a.seq, a.t
-            sim.write(sent[echo])
-            s = sim.read()
-            np.testing.assert_array_equal(s.q, b.q)
-            np.testing.assert_array_equal(s.qd, b.qd)
-            assert s.t == b.t
-            checked += 1
+    for (a, _, _), (b, echo, flags) in zip(record, record[1:], strict=False):
+        if b.seq != a.seq + 1 or flags["braked"] or echo not in sent:
+            continue  # not one whole period under a known command
+        sim.x[:] = plant.initial_state(a.q, a.qd)
+        sim.seq, sim.t = a.seq, a.t
+        sim.write(sent[echo])
+        s = sim.read()
+        np.testing.assert_array_equal(s.q, b.q)
+        np.testing.assert_array_equal(s.qd, b.qd)
+        assert s.t == b.t
+        checked += 1
     assert checked > 0
 
 

@@ -734,10 +734,7 @@ class boosted:
 def _is_stepped(hw) -> bool:
     """Whether the robot's time is its write count (backends a and b): then the loop never
     skips a deadline."""
-    flag = getattr(hw, "stepped", None)
-    if flag is not None:
-        return bool(flag)
-    return any(c.__name__ in ("SimulatedRobot", "MuJoCoRobot") for c in type(hw).__mro__)
+    return bool(getattr(hw, "stepped", False))  # SteppedRobot (hardware/interface.py)
 
 
 class ServoLoop:

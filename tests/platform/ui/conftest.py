@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import os
 import shutil
-import signal
 import sys
 from pathlib import Path
 
@@ -26,22 +25,9 @@ CHROMIUM_ARGS = ["--use-gl=angle", "--use-angle=swiftshader", "--enable-unsafe-s
                  "--no-sandbox"]  # fmt: skip
 
 
-class TestTooLong(Exception):
-    """A page test ran past TEST_BOUND."""
-
-
-@pytest.fixture(autouse=True)
-def _bounded():
-    def fail(*_):
-        raise TestTooLong(f"the test ran for more than {TEST_BOUND} s")
-
-    previous = signal.signal(signal.SIGALRM, fail)
-    signal.alarm(TEST_BOUND)
-    try:
-        yield
-    finally:
-        signal.alarm(0)
-        signal.signal(signal.SIGALRM, previous)
+@pytest.fixture
+def test_bound() -> int:
+    return TEST_BOUND
 
 
 @pytest.fixture

@@ -118,3 +118,72 @@ class HardwareInterface(ABC):
         if self.braked:
             raise CommandRejected("the brakes are engaged: set_brakes(False) first")
         return u
+
+
+class SteppedRobot(HardwareInterface):
+    """A simulated robot whose time is its write count: each :meth:`write` (or :meth:`idle`)
+    advances it by one servo period T, so its run does not depend on the wall clock (the servo
+    loop never skips a deadline for it: ``stepped``). Brakes hold the joints still; power off
+    engages them. Subclasses give :meth:`_connected`, :meth:`_advance` (one period under u),
+    :meth:`_hold` (velocities to zero) and :meth:`_input_size`.
+    """
+
+    stepped = True
+    #: What the messages call this robot.
+    label = "simulated robot"
+    period: float
+    seq: int = 0
+    t: float = 0.0
+
+    @abstractmethod
+    def _connected(self) -> bool: ...
+
+    @abstractmethod
+    def _advance(self, u: np.ndarray) -> None: ...
+
+    @abstractmethod
+    def _hold(self) -> None: ...
+
+    @abstractmethod
+    def _input_size(self) -> int: ...
+
+    def _require_connected(self) -> None:
+        if not self._connected():
+            raise CommandRejected(f"the {self.label} is not connected: connect() first")
+
+    def write(self, command) -> None:
+        self._require_connected()
+        self._step(self._check_command(command))
+
+    def idle(self) -> None:
+        """One period with no command: zero input, or held still when braked."""
+        self._require_connected()
+        self._step(np.zeros(self._input_size()))
+
+    def _step(self, u: np.ndarray) -> None:
+        if self._braked:
+            self._hold()
+        else:
+            self._advance(u)
+        self.seq += 1
+        self.t = self.seq * self.period
+
+    def disconnect(self) -> None:
+        self._powered = False
+        self._braked = True
+
+    def enable_power(self) -> None:
+        self._require_connected()
+        self._powered = True
+
+    def disable_power(self) -> None:
+        self._powered = False
+        self._braked = True
+        if self._connected():
+            self._hold()
+
+    def set_brakes(self, engaged: bool) -> None:
+        self._require_connected()
+        self._braked = bool(engaged)
+        if self._braked:
+            self._hold()

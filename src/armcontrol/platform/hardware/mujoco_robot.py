@@ -22,10 +22,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .interface import CommandRejected, HardwareInterface, StateSample
+from .interface import StateSample, SteppedRobot
 
 
-class MuJoCoRobot(HardwareInterface):
+class MuJoCoRobot(SteppedRobot):
     """The Robot ``robot`` in MuJoCo, started at rest at ``q0``.
 
     Parameters
@@ -118,13 +118,13 @@ class MuJoCoRobot(HardwareInterface):
         self.seq = 0
         self.t = 0.0
 
-    def disconnect(self) -> None:
-        self._powered = False
-        self._braked = True
+    label = "MuJoCo robot"
 
-    def _require_connected(self) -> None:
-        if self.model is None:
-            raise CommandRejected("the MuJoCo robot is not connected: connect() first")
+    def _connected(self) -> bool:
+        return self.model is not None
+
+    def _input_size(self) -> int:
+        return self.n
 
     def tool_force(self) -> np.ndarray:
         """Σ of the contact forces the tool geom exerts on what it touches (world frame, N)."""
@@ -149,44 +149,14 @@ class MuJoCoRobot(HardwareInterface):
             self.t, self.seq, np.array(self.data.qpos), np.array(self.data.qvel), None, force
         )
 
-    def write(self, command) -> None:
-        self._require_connected()
-        self._step(self._check_command(command))
-
-    def idle(self) -> None:
-        """One period with no command: zero input, or held still when braked."""
-        self._require_connected()
-        self._step(np.zeros(self.n))
-
-    def _step(self, u: np.ndarray) -> None:
-        if self._braked:
-            self._hold()
-        else:
-            data = self.data
-            data.qfrc_applied[:] = u
-            step, model = self._mj.mj_step, self.model
-            for _ in range(self.substeps):
-                step(model, data)
-        self.seq += 1
-        self.t = self.seq * self.period
+    def _advance(self, u: np.ndarray) -> None:
+        data = self.data
+        data.qfrc_applied[:] = u
+        step, model = self._mj.mj_step, self.model
+        for _ in range(self.substeps):
+            step(model, data)
 
     def _hold(self) -> None:
         self.data.qvel[:] = 0.0
         self.data.qfrc_applied[:] = 0.0
         self._mj.mj_forward(self.model, self.data)
-
-    def enable_power(self) -> None:
-        self._require_connected()
-        self._powered = True
-
-    def disable_power(self) -> None:
-        self._powered = False
-        self._braked = True
-        if self.model is not None:
-            self._hold()
-
-    def set_brakes(self, engaged: bool) -> None:
-        self._require_connected()
-        self._braked = bool(engaged)
-        if self._braked:
-            self._hold()

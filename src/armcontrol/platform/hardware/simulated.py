@@ -14,10 +14,10 @@ from __future__ import annotations
 import numpy as np
 
 from ...sim.plants.base import Plant, stage_disturbance
-from .interface import CommandRejected, HardwareInterface, StateSample
+from .interface import StateSample, SteppedRobot
 
 
-class SimulatedRobot(HardwareInterface):
+class SimulatedRobot(SteppedRobot):
     """The plant ``plant`` as a robot, started at rest at ``q0``.
 
     Parameters
@@ -67,17 +67,16 @@ class SimulatedRobot(HardwareInterface):
         self.seq = 0
         self.t = 0.0
         self._trace = np.zeros((0, self.x.size))
+        self._no_disturbance = np.zeros((1, self.n))
         out = k.outputs(0.0, self.x, k.params, self._work)
         self._present = {"current": out.current.size > 0, "force": out.force.size > 0,
                          "extra": out.extra.size > 0}  # fmt: skip
 
-    def disconnect(self) -> None:
-        self._powered = False
-        self._braked = True
+    def _connected(self) -> bool:
+        return self._kernels is not None
 
-    def _require_connected(self):
-        if self._kernels is None:
-            raise CommandRejected("the simulated robot is not connected: connect() first")
+    def _input_size(self) -> int:
+        return self._kernels.input_size
 
     def read(self, timeout: float = 0.0) -> StateSample:
         self._require_connected()
@@ -89,44 +88,17 @@ class SimulatedRobot(HardwareInterface):
             opt(out.force), opt(out.extra),
         )  # fmt: skip
 
-    def write(self, command) -> None:
-        self._require_connected()
-        u = self._check_command(command)
-        self._step(u)
-
-    def idle(self) -> None:
-        """One period with no command: zero input, or held still when braked."""
-        self._require_connected()
-        self._step(np.zeros(self._kernels.input_size))
-
-    def _step(self, u: np.ndarray) -> None:
+    def _advance(self, u: np.ndarray) -> None:
         k = self._kernels
-        if self._braked:
-            self._hold()
-        else:
-            h = self.period / self.substeps
-            dist = stage_disturbance(self.plant.disturbance, self.t, h, self.substeps, self.n)
-            k.step(self.t, self.x, u, dist, h, self.substeps, self._work, self._trace)
-        self.seq += 1
-        self.t = self.seq * self.period
+        h = self.period / self.substeps
+        d = self.plant.disturbance
+        dist = (
+            self._no_disturbance if d is None
+            else stage_disturbance(d, self.t, h, self.substeps, self.n)
+        )  # fmt: skip
+        k.step(self.t, self.x, u, dist, h, self.substeps, self._work, self._trace)
 
     def _hold(self) -> None:
         """Brakes: every velocity of the state set to zero (the state's q̇ block)."""
         off = self._kernels.acceleration_offset  # x = [positions (off), velocities (off), …]
         self.x[off : 2 * off] = 0.0
-
-    def enable_power(self) -> None:
-        self._require_connected()
-        self._powered = True
-
-    def disable_power(self) -> None:
-        self._powered = False
-        self._braked = True
-        if self._kernels is not None:
-            self._hold()
-
-    def set_brakes(self, engaged: bool) -> None:
-        self._require_connected()
-        self._braked = bool(engaged)
-        if self._braked:
-            self._hold()

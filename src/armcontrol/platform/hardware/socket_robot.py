@@ -38,7 +38,6 @@ import socket
 import sys
 import time
 from collections import deque
-from contextlib import contextmanager
 from importlib import import_module
 
 import numpy as np
@@ -134,23 +133,15 @@ class RobotServer:
         return self.address
 
     def _first_step(self) -> None:
-        """Take the first powered step now, on a throwaway robot of the same plant, with the
-        plant's kernels never compiled again in this process (see :func:`no_recompile`)."""
+        """Take the first powered step now, on a throwaway robot of the same plant: the
+        plant's kernels are compiled (or loaded) before the first client's period."""
         robot = self.robot
         warm = SimulatedRobot(robot.plant, robot.q0, robot.period, robot.substeps)
-        warm.connect()  # (connect compiles: before compilation is switched off)
-        guard = self._no_recompile = no_recompile(robot.plant)  # held: for the server's life
-        guard.__enter__()
-        try:
-            warm.enable_power()
-            warm.set_brakes(False)
-            warm.write(np.zeros(robot.n))
-            warm.idle()
-        except RuntimeError as exc:  # a SimulatedRobot that compiles on its first step
-            if "compilation disabled" not in str(exc):
-                raise
-            guard.__exit__(None, None, None)
-            warm.write(np.zeros(robot.n))
+        warm.connect()
+        warm.enable_power()
+        warm.set_brakes(False)
+        warm.write(np.zeros(robot.n))
+        warm.idle()
 
     def _reset_session(self, client) -> None:
         self.client = client
@@ -448,18 +439,6 @@ class RobotServer:
             ok, message = False, f"op {op.name} is not a control this robot does"
         self.control_seq = seq
         self.control_ack = self._send(PacketType.ACK, Ack(op, ok, message), self.client, now)
-
-
-@contextmanager
-def no_recompile(plant):
-    """The plant's kernels compiled (or loaded) for their signatures, with compilation off.
-
-    :meth:`~armcontrol.sim.plants.base.PlantKernels.compile` now switches compilation off for
-    good and Python passes ``derivative`` as a function address (``PlantKernels.step``), so
-    nothing is specialised per process; this block only makes sure of the compile.
-    """
-    plant._kernels().compile()
-    yield
 
 
 # --- construction from options ---------------------------------------------------------------
