@@ -46,15 +46,12 @@ from .forms import (
     book_arm,
     build_result,
     coriolis_from_inertia,
+    coriolis_gravity_forms,
     derive,
     frame_positions,
-    inertia_dot,
-    is_skew,
     is_symmetric,
     lagrange_terms,
-    plain,
     same,
-    tidy,
     time_derivative,
     tool_position,
 )
@@ -140,7 +137,6 @@ def forms(d: dict) -> tuple[list[Form], list[Statement]]:
     p_mass = frame_positions(arm, rb)[1]
     v_mass = time_derivative(p_mass, q, qd)
     K_point = sp.expand((m1 + m2) * (v_mass.T * v_mass)[0, 0] / 2)
-    S = (inertia_dot(M, q, qd) - 2 * Vm).applyfunc(sp.expand)
     christoffel_lhs = (M * sp.Matrix(qdd) + V + G).applyfunc(sp.expand)
     tv = two_velocity(rb, x, xd, xd, xdd)
 
@@ -270,48 +266,27 @@ def forms(d: dict) -> tuple[list[Form], list[Statement]]:
             numeric=inertia(rb, x),
             section=mat,
         ),
-        Form(
-            "(3.26) V(q, q̇)",
-            V,
-            V_BOOK,
-            checks=(
-                Check(
-                    "V = Ṁq̇ − ½∂(q̇ᵀMq̇)/∂q (3.89) of the derived M",
-                    same(V, coriolis_from_inertia(M, q, qd)),
-                    "sympy",
-                ),
+        *coriolis_gravity_forms(
+            "(3.26)",
+            V=V,
+            V_book=V_BOOK,
+            G=G,
+            G_book=G_BOOK,
+            Vm=Vm,
+            M=M,
+            P=P,
+            q=q,
+            qd=qd,
+            numeric=(coriolis_vector(rb, x, xd), gravity(rb, x), coriolis(rb, x, xd)),
+            section=mat,
+            names=NAMES,
+            v_checks=(
                 Check(
                     "unchanged by the M22 correction: (3.89) of the printed M gives the same V",
                     same(V, coriolis_from_inertia(M_BOOK, q, qd)),
                     "sympy",
                 ),
             ),
-            numeric=coriolis_vector(rb, x, xd),
-            section=mat,
-        ),
-        Form(
-            "(3.26) G(q)",
-            G,
-            G_BOOK,
-            checks=(
-                Check(
-                    "G = ∂P/∂q (3.90)",
-                    same(G, sp.Matrix([sp.diff(P, v) for v in q])),
-                    "sympy",
-                ),
-            ),
-            numeric=gravity(rb, x),
-            section=mat,
-        ),
-        Form(
-            "V_m(q, q̇) Christoffel matrix (3.144)",
-            Vm,
-            checks=(
-                Check("V_m q̇ = V", same(Vm * sp.Matrix(qd), V), "sympy"),
-                Check("Ṁ − 2V_m is skew-symmetric", is_skew(S), f"S = {plain(tidy(S), NAMES)}"),
-            ),
-            numeric=coriolis(rb, x, xd),
-            section=mat,
         ),
     ]
     v1 = sp.Poly(V[0], thd, rd).monoms()

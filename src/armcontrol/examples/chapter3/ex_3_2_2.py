@@ -42,11 +42,9 @@ from .forms import (
     Names,
     book_arm,
     build_result,
-    coriolis_from_inertia,
+    coriolis_gravity_forms,
     derive,
     frame_positions,
-    inertia_dot,
-    is_skew,
     is_symmetric,
     lagrange_terms,
     plain,
@@ -199,7 +197,6 @@ def forms(d: dict) -> tuple[list[Form], list[Statement]]:
     K2 = sp.expand(m2 * (v2.T * v2)[0, 0] / 2)
     P1 = sp.expand(-m1 * (gvec.T * p1)[0, 0])
     P2 = sp.expand(-m2 * (gvec.T * p2)[0, 0])
-    S = (inertia_dot(M, q, qd) - 2 * Vm).applyfunc(sp.expand)
     christoffel_lhs = (M * sp.Matrix(qdd) + V + G).applyfunc(sp.expand)
     tv = two_velocity(rb, x, xd, xd, xdd)
     tip = fkine(rb, x)[:3, 3]
@@ -280,39 +277,20 @@ def forms(d: dict) -> tuple[list[Form], list[Statement]]:
             numeric=inertia(rb, x),
             section=mat,
         ),
-        Form(
-            "(3.48) V(q, q̇)",
-            V,
-            V_BOOK,
-            checks=(
-                Check(
-                    "V = Ṁq̇ − ½∂(q̇ᵀMq̇)/∂q (3.89) of the derived M",
-                    same(V, coriolis_from_inertia(M, q, qd)),
-                    "sympy",
-                ),
-            ),
-            numeric=coriolis_vector(rb, x, xd),
+        *coriolis_gravity_forms(
+            "(3.48)",
+            V=V,
+            V_book=V_BOOK,
+            G=G,
+            G_book=G_BOOK,
+            Vm=Vm,
+            M=M,
+            P=P,
+            q=q,
+            qd=qd,
+            numeric=(coriolis_vector(rb, x, xd), gravity(rb, x), coriolis(rb, x, xd)),
             section=mat,
-        ),
-        Form(
-            "(3.48) G(q)",
-            G,
-            G_BOOK,
-            checks=(
-                Check("G = ∂P/∂q (3.90)", same(G, sp.Matrix([sp.diff(P, v) for v in q])), "sympy"),
-            ),
-            numeric=gravity(rb, x),
-            section=mat,
-        ),
-        Form(
-            "V_m(q, q̇) Christoffel matrix (3.144)",
-            Vm,
-            checks=(
-                Check("V_m q̇ = V", same(Vm * sp.Matrix(qd), V), "sympy"),
-                Check("Ṁ − 2V_m is skew-symmetric", is_skew(S), f"S = {plain(tidy(S), NAMES)}"),
-            ),
-            numeric=coriolis(rb, x, xd),
-            section=mat,
+            names=NAMES,
         ),
     ]
     Mq = M.free_symbols & set(q)

@@ -35,10 +35,9 @@ from .forms import (
     book_arm,
     build_result,
     coriolis_from_inertia,
+    coriolis_gravity_forms,
     derive,
     frame_positions,
-    inertia_dot,
-    is_skew,
     is_symmetric,
     plain,
     same,
@@ -128,7 +127,6 @@ def forms(d: dict) -> tuple[list[Form], list[Statement]]:
     p_mass = frame_positions(arm, rb)[2]
     v_mass = time_derivative(p_mass, q, qd)
     K_point = sp.expand(Jb * thd**2 / 2 + (m1 + m2) * (v_mass.T * v_mass)[0, 0] / 2)
-    S = (inertia_dot(M, q, qd) - 2 * Vm).applyfunc(sp.expand)
     sec = "Manipulator dynamics (3.52)"
     out = [
         Form(
@@ -159,39 +157,20 @@ def forms(d: dict) -> tuple[list[Form], list[Statement]]:
             numeric=inertia(rb, x),
             section=sec,
         ),
-        Form(
-            "(3.52) V(q, q̇)",
-            V,
-            V_BOOK,
-            checks=(
-                Check(
-                    "V = Ṁq̇ − ½∂(q̇ᵀMq̇)/∂q (3.89) of the derived M",
-                    same(V, coriolis_from_inertia(M, q, qd)),
-                    "sympy",
-                ),
-            ),
-            numeric=coriolis_vector(rb, x, xd),
+        *coriolis_gravity_forms(
+            "(3.52)",
+            V=V,
+            V_book=V_BOOK,
+            G=G,
+            G_book=G_BOOK,
+            Vm=Vm,
+            M=M,
+            P=P,
+            q=q,
+            qd=qd,
+            numeric=(coriolis_vector(rb, x, xd), gravity(rb, x), coriolis(rb, x, xd)),
             section=sec,
-        ),
-        Form(
-            "(3.52) G(q)",
-            G,
-            G_BOOK,
-            checks=(
-                Check("G = ∂P/∂q (3.90)", same(G, sp.Matrix([sp.diff(P, v) for v in q])), "sympy"),
-            ),
-            numeric=gravity(rb, x),
-            section=sec,
-        ),
-        Form(
-            "V_m(q, q̇) Christoffel matrix (3.144)",
-            Vm,
-            checks=(
-                Check("V_m q̇ = V", same(Vm * sp.Matrix(qd), V), "sympy"),
-                Check("Ṁ − 2V_m is skew-symmetric", is_skew(S), f"S = {plain(tidy(S), NAMES)}"),
-            ),
-            numeric=coriolis(rb, x, xd),
-            section=sec,
+            names=NAMES,
         ),
         Form(
             "K = ½q̇ᵀM(q)q̇ (3.75)",

@@ -621,3 +621,52 @@ def is_symmetric(M) -> bool:
     """Whether M − Mᵀ = 0 identically."""
     M = sp.Matrix(M)
     return all(is_zero(e) for e in M - M.T)
+
+
+def coriolis_gravity_forms(
+    equation: str, *, V, V_book, G, G_book, Vm, M, P, q, qd, numeric, section: str,
+    names: Names, v_checks=(),
+) -> list[Form]:  # fmt: skip
+    """The forms V(q, q̇), G(q) of ``equation`` and the Christoffel V_m (3.144), each with the
+    checks every arm's derivation has: V = Ṁq̇ − ½∂(q̇ᵀMq̇)/∂q (3.89), G = ∂P/∂q (3.90),
+    V_m q̇ = V and Ṁ − 2V_m skew-symmetric. ``numeric`` = (V, G, V_m) of armcontrol.model at the
+    stated state; ``v_checks``: further checks of V."""
+    S = (inertia_dot(M, q, qd) - 2 * Vm).applyfunc(sp.expand)
+    v_num, g_num, vm_num = numeric
+    return [
+        Form(
+            f"{equation} V(q, q̇)",
+            V,
+            V_book,
+            checks=(
+                Check(
+                    "V = Ṁq̇ − ½∂(q̇ᵀMq̇)/∂q (3.89) of the derived M",
+                    same(V, coriolis_from_inertia(M, q, qd)),
+                    "sympy",
+                ),
+                *v_checks,
+            ),
+            numeric=v_num,
+            section=section,
+        ),
+        Form(
+            f"{equation} G(q)",
+            G,
+            G_book,
+            checks=(
+                Check("G = ∂P/∂q (3.90)", same(G, sp.Matrix([sp.diff(P, v) for v in q])), "sympy"),
+            ),
+            numeric=g_num,
+            section=section,
+        ),
+        Form(
+            "V_m(q, q̇) Christoffel matrix (3.144)",
+            Vm,
+            checks=(
+                Check("V_m q̇ = V", same(Vm * sp.Matrix(qd), V), "sympy"),
+                Check("Ṁ − 2V_m is skew-symmetric", is_skew(S), f"S = {plain(tidy(S), names)}"),
+            ),
+            numeric=vm_num,
+            section=section,
+        ),
+    ]
