@@ -82,3 +82,20 @@ def test_summary_and_plot(logged, tmp_path):
     shutil.copy(path, copy)
     png = plot(copy)
     assert png.exists() and png.stat().st_size > 10_000
+
+
+def test_a_file_that_is_not_mcap_is_refused_by_the_command_line(tmp_path):
+    """Garbage or an empty file is not "an interrupted log": exit 2 naming the file."""
+    import subprocess
+    import sys
+
+    for name, content in (("garbage.mcap", b"not a log at all"), ("empty.mcap", b"")):
+        path = tmp_path / name
+        path.write_bytes(content)
+        out = subprocess.run(
+            [sys.executable, "-m", "armcontrol", "log", "summary", str(path)],
+            capture_output=True, text=True, timeout=120,
+        )  # fmt: skip
+        assert out.returncode == 2, out
+        assert str(path) in out.stderr and "not an MCAP log" in out.stderr
+        assert "Traceback" not in out.stderr

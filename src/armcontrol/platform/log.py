@@ -520,6 +520,10 @@ def log_result(data: LogData, arm: str | None = None):
     )
 
 
+#: The first bytes of every MCAP file (the MCAP specification's magic).
+MCAP_MAGIC = b"\x89MCAP0\r\n"
+
+
 def read_log(path) -> LogData:
     """Every message of an MCAP log, tolerating a missing summary and footer and a last record
     cut short (a killed process): reading stops there and ``problem`` says so."""
@@ -543,6 +547,14 @@ def read_log(path) -> LogData:
             out.metadata[record.name] = dict(record.metadata)
 
     with open(path, "rb") as f:
+        head = f.read(len(MCAP_MAGIC))
+        if head != MCAP_MAGIC:
+            raise ValueError(
+                f"{path}: not an MCAP log (it does not start with MCAP's magic bytes)"
+                if head
+                else f"{path}: empty file, not an MCAP log"
+            )
+        f.seek(0)
         reader = StreamReader(f, emit_chunks=True)
         try:
             for record in reader.records:
