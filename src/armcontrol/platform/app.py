@@ -161,6 +161,19 @@ def log_command(action: str, path: str, out: str | None = None) -> int:
         return 2
 
 
+def _port(text: str) -> int:
+    """A TCP port 0–65535 (0: any free one), for argparse."""
+    import argparse
+
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"must be a port number 0–65535, got {text!r}")
+    return value
+
+
 def add_subparsers(sub) -> None:
     """Add ``platform`` and ``log`` to the command line's subcommands (stdlib only here)."""
     p = sub.add_parser(
@@ -185,7 +198,7 @@ def add_subparsers(sub) -> None:
     )
     p.add_argument("--log", metavar="FILE", help="log every servo cycle to this MCAP file")
     p.add_argument("--ui", action="store_true", help="serve the browser page (armcontrol ui)")
-    p.add_argument("--ui-port", type=int, default=8080, metavar="PORT",
+    p.add_argument("--ui-port", type=_port, default=8080, metavar="PORT",
                    help="the page's port on 127.0.0.1 (default 8080)")  # fmt: skip
     p.set_defaults(
         func=lambda a: run_platform(a.config, simulation=a.simulation, wait=a.wait, log=a.log,
