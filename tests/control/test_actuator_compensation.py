@@ -101,6 +101,7 @@ def rlfj_runs():
 
 
 # --- the Taylor-mode recursion --------------------------------------------------------------
+@pytest.mark.slow
 @pytest.mark.parametrize("robot", [PUMA, random_arm(4, n=5), random_arm(9, n=7, friction=True)],
                          ids=["PUMA 560", "random RP arm", "random RP arm, friction"])  # fmt: skip
 def test_taylor_recursion_gives_the_inverse_dynamics_and_its_time_derivatives(robot):
@@ -167,6 +168,7 @@ def _central(u, t):
 
 
 # --- the RLED corrective controller ---------------------------------------------------------
+@pytest.mark.slow
 @pytest.mark.parametrize("name", CASES)
 def test_rled_current_error_decays_exponentially(rled_runs, name):
     c, ref, result = rled_runs[name]
@@ -224,6 +226,7 @@ def test_rled_reads_the_measured_current():
 
 
 # --- the RLFJ corrective controller ---------------------------------------------------------
+@pytest.mark.slow
 @pytest.mark.parametrize("name", CASES)
 def test_rlfj_torque_error_obeys_the_second_order_law(rlfj_runs, name):
     c, ref, result = rlfj_runs[name]

@@ -40,6 +40,7 @@ def arc(**kw):
                                  kw.pop("eps0"), **kw)  # fmt: skip
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("per_joint", [False, True])
 @pytest.mark.parametrize("weights", [None, [2.0, 0.1]])
 def test_kernel_is_the_table(per_joint, weights):

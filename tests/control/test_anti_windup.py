@@ -83,6 +83,7 @@ def test_printed_4_113_is_not_the_plain_law():
     assert np.max(np.abs(plain - printed)) > 0.1
 
 
+@pytest.mark.slow
 def test_identical_to_plain_pid_without_saturation():
     aw = AntiWindupPID.create(2, KP, KV, KI, torque_limit=1e4, observer_pole=0.0)
     plain = ClassicalJointPID.create(2, KP, KV, KI)

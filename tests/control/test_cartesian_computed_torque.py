@@ -64,6 +64,7 @@ def test_task_space_form_equals_joint_space_form_4_142(seed):
     assert np.allclose(tau, expected, rtol=1e-9, atol=1e-9)
 
 
+@pytest.mark.slow
 def test_exact_model_gives_the_cartesian_error_system():
     q0, qd0 = np.array([0.2, 1.3]), np.zeros(2)
     ctl = CartesianComputedTorque.create(TWO_LINK, KP, KV, circle, rows=(0, 1))

@@ -44,6 +44,7 @@ def test_torque_is_the_model_inverse_dynamics_of_the_outer_loop(seed):
     np.testing.assert_allclose(tau, expected, rtol=1e-10, atol=1e-9)
 
 
+@pytest.mark.slow
 @given(st.integers(0, 10_000))
 def test_exact_model_closes_the_loop_to_the_linear_error_dynamics(seed):
     """Plant = model: q̈ = forward_dynamics(τ) gives ë + K_v ė + K_p e = 0 at any state (4.37)."""

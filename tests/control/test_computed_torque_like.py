@@ -81,6 +81,7 @@ def test_torque_is_the_tables_inverse_dynamics_form(law, seed):
     np.testing.assert_allclose(got_n, n_hat, rtol=1e-10, atol=1e-9)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("law", LAWS)
 @given(seed=st.integers(0, 10_000))
 def test_error_dynamics_form_a_equals_the_plant(law, seed):
@@ -178,6 +179,7 @@ def test_gravity_offset_of_classical_pd_and_the_notes_numbers(runs):
     assert np.all(runs["pd", 20.0][1] < 0.5 * mean)  # offset ∝ 1/k_p roughly (4.97)
 
 
+@pytest.mark.slow
 def test_pd_gravity_row_is_the_pd_gravity_controller():
     ctl, ref = make(ROBOT, "pd_gravity", 100.0, 20.0), REFERENCE(0.3)
     meas = Measurement(np.array([0.2, -0.1]), np.array([0.5, 0.3]))

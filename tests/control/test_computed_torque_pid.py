@@ -60,6 +60,7 @@ def test_pid_rejects_a_constant_disturbance_where_pd_leaves_an_offset():
     assert np.max(np.abs(pid.error)) > 0.01
 
 
+@pytest.mark.slow
 def test_digital_pid_rejects_the_disturbance_too():
     """Sampled at T = 1 ms: ε_{k+1} = ε_k + T e_k (the base class' Euler update), ZOH torque."""
     plant = RigidArm(ROBOT, disturbance=constant_disturbance)

@@ -34,6 +34,7 @@ def random_system(seed, nx=3, nu=2, ny=2, stable=False) -> StateSpace:
                              rng.normal(size=(ny, nu)))  # fmt: skip
 
 
+@pytest.mark.slow
 @settings(max_examples=30)
 @given(
     seed=st.integers(0, 10_000),
@@ -72,6 +73,7 @@ def test_discrete_transfer_is_continuous_at_substituted_s(seed, T, method):
     assert np.allclose(d.frequency_response(z), c.frequency_response(s), rtol=1e-7, atol=1e-9)
 
 
+@pytest.mark.slow
 @settings(max_examples=20)
 @given(seed=st.integers(0, 10_000), T=st.floats(1e-3, 2.0))
 def test_bilinear_maps_stable_poles_into_unit_disc(seed, T):
@@ -123,6 +125,7 @@ def test_digital_pd_lead_converges_to_continuous_response(method):
         assert 1.6 < coarse / fine < 2.5
 
 
+@pytest.mark.slow
 def test_sign_gives_the_continuous_design_and_not_its_mirror():
     """Sanity of the oracle: the error decays (stable), and the digital run follows it."""
     t, e = digital_error(1e-3, "bilinear")

@@ -105,6 +105,7 @@ def test_diagonal_weights_decouple_per_joint():
     np.testing.assert_allclose(design.kv, np.diag(kv), atol=1e-9)
 
 
+@pytest.mark.slow
 def test_lq_gains_drive_computed_torque():
     """The LQ outer loop used in computed torque (§4.6): exact model, ex. 4.4-1 arm and
     trajectory, from an initial error. e(t) follows ẋ = (A − BK) x."""

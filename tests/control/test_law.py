@@ -48,6 +48,7 @@ def user_law():
     return LawController.create(pd_gravity_kernel, pack(400.0, 40.0, ARM.kin.chain), n=ARM.n)
 
 
+@pytest.mark.slow
 def test_a_users_kernel_runs_compiled_and_equals_the_python_controller():
     kw = dict(
         period=1e-3, q0=[0.5, 0.8], sensors=Sensors(resolution=1e-6, position_noise=1e-6, seed=2),

@@ -124,6 +124,7 @@ def test_activation_derivative_is_the_jacobian_diagonal(name):
 
 
 # --------------------------------------------------------------------------- RBF basis ----
+@pytest.mark.slow
 @pytest.mark.book
 def test_rbf_grid_is_the_separable_gaussian_of_8_20():
     """图 8.2.2: a 5 × 5 grid on [−1, 1]² → 25 units; (8.20) = exp(−½(x−x̄)ᵀP⁻¹(x−x̄))."""
@@ -150,6 +151,7 @@ def test_random_feature_basis_is_the_fixed_first_layer():
 
 
 # -------------------------------------------------------------- kernels against numpy ----
+@pytest.mark.slow
 def test_flnn_kernel_is_8_36_and_8_40():
     rng = np.random.default_rng(2)
     c = flnn(kappa=0.3, H=[1.0, 0.4])
@@ -164,6 +166,7 @@ def test_flnn_kernel_is_8_36_and_8_40():
     np.testing.assert_allclose(c.state_rate(0, meas, ref, W.ravel()), rate.ravel(), rtol=1e-12)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("tuning", TUNINGS)
 def test_two_layer_kernel_is_8_51_8_58_8_60_8_61(tuning):
     rng = np.random.default_rng(3)
@@ -304,6 +307,7 @@ def assert_integrates(t, L, rate, rel=1e-4):
     assert gap <= quadrature(L, rel), gap
 
 
+@pytest.mark.slow
 @pytest.mark.book
 def test_two_layer_lyapunov_rate_and_decrease_outside_the_residual_set(two_layer_run):
     """Thm 8.5-1: L (8.62) has L̇ (8.65); L̇ < 0 where ‖r‖ > b_r or ‖Z̃‖_F > b_Z (tight form,
@@ -324,6 +328,7 @@ def test_two_layer_lyapunov_rate_and_decrease_outside_the_residual_set(two_layer
     assert not outside[res.t >= 1.0].any()  # then the state stays in the residual set
 
 
+@pytest.mark.slow
 @pytest.mark.book
 def test_flnn_lyapunov_rate_and_decrease_outside_the_residual_set(flnn_run):
     """Thm 8.4-1: L (8.41) has L̇ (8.44); L̇ < 0 where ‖r‖ > b_r (8.49) or ‖W̃‖_F > b_W (8.50,
@@ -392,6 +397,7 @@ def test_thm_8_5_3_backprop_tuning_is_passive():
         assert np.all(supplied >= -block.storage[0] - quadrature(block.storage))
 
 
+@pytest.mark.slow
 def test_flnn_weight_block_power_form(flnn_run):
     """§8.5.1, last paragraph: the e-modified FLNN tuning makes its weight block SSP."""
     c, res, W, _ = flnn_run
@@ -420,6 +426,7 @@ def set_point_runs(duration):
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.book
 def test_without_pe_backprop_drifts_and_e_modification_stays_bounded():
     """Thm 8.5-3 (passive only: boundedness needs PE) against Thm 8.5-4 (SSP: no PE needed)."""

@@ -95,6 +95,7 @@ def test_desired_regressor_is_the_notes_derivation_not_the_print():
         assert np.abs(Yd - printed).max() > 1.0
 
 
+@pytest.mark.slow
 def test_dcal_regressor_reads_the_reference_only():
     c = dcal()
     rng = np.random.default_rng(1)
@@ -192,6 +193,7 @@ def rcl(N=50, **kw):
                                     kw.pop("ka"), kw.pop("kl"), **kw)  # fmt: skip
 
 
+@pytest.mark.slow
 def test_rcl_delay_line_is_the_learning_recursion_at_the_samples():
     c = rcl(initial_line=np.arange(100.0).reshape(50, 2))
     rng = np.random.default_rng(3)
@@ -334,6 +336,7 @@ def test_a_run_in_parts_is_one_run():
                                rtol=0, atol=1e-9)  # fmt: skip
 
 
+@pytest.mark.slow
 def test_rcl_runs_on_the_puma_and_learns_trial_by_trial():
     robot = get("puma560", friction=False)
     M = puma_gains(robot)

@@ -25,6 +25,7 @@ def outcome():
     return ex_5_2_1.run(quick=True)
 
 
+@pytest.mark.slow
 def test_gain_effect(outcome):
     """Item 23: max|e| falls ~4× from (50, 25) to (225, 30); more torque initially."""
     assert outcome.statement("with K_p = 225").reproduced

@@ -38,6 +38,7 @@ def _max_error(outcome, name):
     return np.abs(outcome.results[name].error).max(axis=0)
 
 
+@pytest.mark.slow
 def test_printed_factorisation_fails(outcome):
     printed_central = _closed_loop_roots([2, 1], [1, 2, 1])
     realised = _closed_loop_roots(

@@ -34,6 +34,7 @@ def _one_minus_k1():
     return 1.0 - OMEGA1**2 / (s * s + 2 * ZETA * OMEGA1 * s + OMEGA1**2)
 
 
+@pytest.mark.slow
 def test_printed_k2_unstable_inferred_pid_stable(outcome):
     printed = np.roots([1.0, B2, B1, A1, OMEGA2])
     assert np.max(printed.real) > 0

@@ -22,6 +22,7 @@ def outcome():
     return example.run(quick=True)
 
 
+@pytest.mark.slow
 def test_every_statement_reproduced(outcome):
     failed = [s.text for s in outcome.statements if not s.reproduced]
     assert not failed, outcome.verdict

@@ -20,6 +20,7 @@ def outcome(tmp_path_factory):
     return example.run(out_dir=tmp_path_factory.mktemp("ex8"), quick=True)
 
 
+@pytest.mark.slow
 def test_every_statement_reproduced(outcome):
     failed = [s.text for s in outcome.statements if not s.reproduced]
     assert not failed, outcome.verdict

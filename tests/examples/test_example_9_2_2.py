@@ -14,6 +14,7 @@ def outcome():
     return example.run(quick=True)
 
 
+@pytest.mark.slow
 def test_every_statement_reproduced(outcome):
     failed = [s.text for s in outcome.statements if not s.reproduced]
     assert not failed, outcome.verdict
@@ -32,6 +33,7 @@ def test_the_corrections_by_hand():
     np.testing.assert_allclose(example.tangent_929(0.5), v[0], atol=1e-15)
 
 
+@pytest.mark.slow
 def test_the_press_numbers(outcome):
     r = outcome.results["press at q₂* = 0.5"]
     log = example.plant(0.0).contact_log(r)

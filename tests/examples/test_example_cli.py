@@ -13,6 +13,7 @@ def test_list(capsys):
     assert "4.4-1" in out and "4.5-1" in out
 
 
+@pytest.mark.slow
 def test_example_writes_figures_and_verdict(tmp_path, capsys):
     assert main(["example", "4.4-1", "--quick", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out

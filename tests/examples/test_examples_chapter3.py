@@ -105,6 +105,7 @@ def test_registered():
         assert get(i) is importlib.import_module(MODULES[i])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("example", IDS)
 def test_verdicts(outcomes, example):
     """Every statement is reproduced; exactly the expected printed forms are misprints."""
@@ -305,6 +306,7 @@ def test_331_printed_S_is_minus_the_skew_matrix_of_pinocchio():
         np.testing.assert_allclose(Mdot - 2 * C, -S_book(x, xd), rtol=0, atol=1e-7)
 
 
+@pytest.mark.slow
 def test_351_corrected_cartesian_inertia_against_pinocchio_and_fkine():
     """Independent: M' = 𝒥⁻ᵀM𝒥⁻¹ with M from Pinocchio and 𝒥 from central differences of
     fkine equals the derived M'; the printed (3.256) does not."""
@@ -327,6 +329,7 @@ def test_351_corrected_cartesian_inertia_against_pinocchio_and_fkine():
         assert np.abs(printed(x) - Jinv.T @ M @ Jinv).max() > 1e-2
 
 
+@pytest.mark.slow
 def test_361_transfer_functions_against_a_numeric_frequency_response():
     """Independent: C(jωI − A)⁻¹B of MotorWithFlexibleShaft by numpy equals the derived H_m,
     H_L and differs from the printed (3.283)–(3.284); the rigid (3.282) within its rounding."""

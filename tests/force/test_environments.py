@@ -145,6 +145,7 @@ def test_the_plant_is_forward_dynamics_with_the_contact_torque(robot_name):
     assert plant.measure(x).force == pytest.approx(f, abs=1e-12)
 
 
+@pytest.mark.slow
 def test_a_python_surface_gives_the_compiled_surfaces_plant():
     wall = WALL
     n = wall.surface.b
@@ -192,6 +193,7 @@ def test_starting_in_penetration_the_spring_pushes_out_and_the_mass_leaves():
     assert np.all(log.force[res.t > t_out + 1e-3] == 0.0)
 
 
+@pytest.mark.slow
 def test_the_sensor_bias_saturation_bandwidth_and_noise():
     """A static press (τ = G + J_pᵀf with the arm on the wall) read through the sensor models."""
     from armcontrol.examples.chapter9_setup import constant_torque, two_link_ik

@@ -109,6 +109,7 @@ def fit(t, y, w):
     return complex(a, b)  # y ≈ Im((a + ib) e^{iωt}) + c: the phasor a + ib
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("w_force, w_position", [(5.0, 2.0), (40.0, 10.0), (120.0, 4.0)])
 def test_the_closed_loop_is_the_target_impedance_in_frequency(w_force, w_position):
     """Normal row: f/f_d = Z_e/(Z_e + Z_fm)(jω) with the wall's Z_e = B_e + K_e/s; tangential

@@ -88,6 +88,7 @@ def test_surfaces_without_a_convex_solid_are_refused():
     assert "sphere" in mujoco_scene(arm, (ball,)).xml
 
 
+@pytest.mark.slow
 def test_hybrid_control_against_mujoco_tracks_force_and_position():
     """The same law object on the other engine (through its Python method)."""
     from armcontrol.examples.chapter9_setup import two_link_ik

@@ -67,6 +67,7 @@ def run(kf, *, period=None, bandwidth=200.0, duration=2.0, stabilisation=(0.0, 0
     return plant, simulate(plant, law, ref, duration, q0=on_ellipse(0.1), **kw)
 
 
+@pytest.mark.slow
 def test_the_constraint_holds_to_the_integrators_tolerance_and_the_errors_decay():
     plant, res = run(0.5, duration=3.0)
     psi = np.array([plant.constraint(x[:2])["psi"][0] for x in res.state])

@@ -20,6 +20,7 @@ from armcontrol.trajectory import Sinusoid
 pytestmark = pytest.mark.book
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("m, kp, kv, ke, xd, xe", [(1.0, 10.0, 10.0, 1000.0, 0.2, 0.0),
                                                    (2.0, 50.0, 20.0, 400.0, 0.61, 0.5)])
 def test_one_dof_steady_state_is_9_6_and_9_7(m, kp, kv, ke, xd, xe):
@@ -40,6 +41,7 @@ def test_one_dof_steady_state_is_9_6_and_9_7(m, kp, kv, ke, xd, xe):
     assert law.steady_state([xd], [xe], [ke])[0][0] == pytest.approx(x_ss)
 
 
+@pytest.mark.slow
 def test_n_link_steady_state_is_9_43_9_44_and_free_directions_reach_9_46():
     """The two-link arm against a wall x = 1.2 (K_e = 2000 N/m along x, free along y)."""
     arm = get("two_link")

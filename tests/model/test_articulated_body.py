@@ -43,6 +43,7 @@ ARMS = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.oracle
 @pytest.mark.parametrize("name", ARMS)
 @pytest.mark.parametrize("seed", range(4))

@@ -312,6 +312,7 @@ def _symbolic_check(name):
     assert worst <= RECONSTRUCTION
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", SYMBOLIC)
 def test_base_parameters_agree_with_the_symbolic_regressor(name):
     _symbolic_check(name)

@@ -461,6 +461,7 @@ def test_branching_tree_without_tip_names_the_branches():
         load_urdf(TREE + FINGER_LINK + FINGER_JOINT + "</robot>")
 
 
+@pytest.mark.slow
 @pytest.mark.oracle
 @given(seed=seeds)
 def test_chain_in_a_tree_keeps_fixed_side_links(seed):

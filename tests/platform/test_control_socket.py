@@ -29,6 +29,7 @@ def running():
         plat.shutdown()
 
 
+@pytest.mark.slow
 def test_status_and_objects_need_no_token(running):
     plat, sock, _, anonymous = running
     code, status = anonymous.get("/status")

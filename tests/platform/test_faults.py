@@ -74,12 +74,14 @@ def check(plat, arm, kinds, log):
     return data
 
 
+@pytest.mark.slow
 def test_sensor_dropout(server, tmp_path):
     log = tmp_path / "dropout.mcap"
     plat, arm = run_and_inject(remote(server), log, lambda a: a.inject("dropout", duration=2.0))
     check(plat, arm, {"link", "dropped"}, log)
 
 
+@pytest.mark.slow
 def test_stuck_encoder(server, tmp_path):
     log = tmp_path / "stuck.mcap"
     plat, arm = run_and_inject(remote(server), log, lambda a: a.inject("stuck", duration=2.0))
@@ -87,6 +89,7 @@ def test_stuck_encoder(server, tmp_path):
     assert "stuck" in plat.fault["message"]
 
 
+@pytest.mark.slow
 def test_nan_measurement(server, tmp_path):
     log = tmp_path / "nan.mcap"
     plat, arm = run_and_inject(remote(server), log, lambda a: a.inject("nan", count=3))
@@ -94,6 +97,7 @@ def test_nan_measurement(server, tmp_path):
     assert np.any(data.servo("arm")["fault"] == 1)  # the row of the NaN sample is logged
 
 
+@pytest.mark.slow
 def test_late_packets(server, tmp_path):
     log = tmp_path / "late.mcap"
     data = remote(server, safety={"late_tolerance": 0.02})
@@ -101,6 +105,7 @@ def test_late_packets(server, tmp_path):
     check(plat, arm, {"late", "dropped", "link"}, log)
 
 
+@pytest.mark.slow
 def test_a_controller_that_raises(server, tmp_path):
     log = tmp_path / "raise.mcap"
     failing = Failing(ComputedTorquePD.create(ROBOT, 100.0, 20.0), at=0.3)
@@ -108,6 +113,7 @@ def test_a_controller_that_raises(server, tmp_path):
     check(plat, arm, {"controller"}, log)
 
 
+@pytest.mark.slow
 def test_a_deadline_overrun(server, tmp_path):
     log = tmp_path / "slow.mcap"
     slow = Failing(ComputedTorquePD.create(ROBOT, 100.0, 20.0), at=0.3, mode="sleep", sleep=0.3)
@@ -116,6 +122,7 @@ def test_a_deadline_overrun(server, tmp_path):
     check(plat, arm, {"deadline"}, log)
 
 
+@pytest.mark.slow
 def test_a_torque_over_its_limit(server, tmp_path):
     log = tmp_path / "torque.mcap"
     data = remote(server, safety={"torque_limit": 40.0})
@@ -123,12 +130,14 @@ def test_a_torque_over_its_limit(server, tmp_path):
     check(plat, arm, {"torque"}, log)
 
 
+@pytest.mark.slow
 def test_the_robot_process_killed(server, tmp_path):
     log = tmp_path / "robot_killed.mcap"
     plat, arm = run_and_inject(remote(server), log, lambda a: server.kill())
     check(plat, arm, {"link", "dropped", "hardware"}, log)
 
 
+@pytest.mark.slow
 def test_the_platform_process_killed(server, tmp_path):
     """SIGKILL of the platform: its log is readable up to the last flush (the writer process
     closes it), and the robot's own watchdog switches the robot off."""

@@ -113,6 +113,7 @@ def _user_pd(t, period, measured, reference, state, params, work):
     return tau, state
 
 
+@pytest.mark.slow
 def test_a_users_own_kernel_runs_compiled():
     controller = LawController.create(_user_pd, pack(400.0, 40.0, [30.0, 10.0]), n=2,
                                       work_size=2)  # fmt: skip

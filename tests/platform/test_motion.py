@@ -51,6 +51,7 @@ def rows_of(arm):
     }
 
 
+@pytest.mark.slow
 def test_moves_to_joint_and_cartesian_goals_with_continuous_references():
     plat = build_platform(two_link())
     arm = plat.manager.get("arm")
@@ -72,6 +73,7 @@ def test_moves_to_joint_and_cartesian_goals_with_continuous_references():
     assert np.max(np.abs(np.diff(r["q_ref"], axis=0))) < 2.0 * T
 
 
+@pytest.mark.slow
 def test_blending_passes_a_via_goal_without_stopping():
     plat = build_platform(two_link())
     arm = plat.manager.get("arm")
@@ -102,6 +104,7 @@ def test_refuses_unreachable_and_out_of_limit_goals():
         arm.tragen.move_to()
 
 
+@pytest.mark.slow
 def test_trajectory_generator_swapped_while_moving_keeps_the_reference_smooth():
     plat = build_platform(two_link())
     arm = plat.manager.get("arm")
@@ -130,6 +133,7 @@ def _torques(controller, rows, k):
     return controller.torque(rows["t"][k], meas, ref, np.zeros(0))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("max_step", [0.05, 0.5])
 def test_controller_swap_while_moving_respects_the_torque_bound(max_step):
     weak = PD.create(2, 60.0, 10.0)

@@ -37,6 +37,7 @@ GOOD = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "mutate, expected",
     [
@@ -63,6 +64,7 @@ def test_configuration_errors_are_refused_before_anything_moves(tmp_path, mutate
     assert not log.exists()  # nothing was started
 
 
+@pytest.mark.slow
 def test_a_toml_syntax_error_is_refused(tmp_path):
     cfg = tmp_path / "broken.toml"
     cfg.write_text("[arm\nclass = 'TwoLink'\n")
@@ -71,6 +73,7 @@ def test_a_toml_syntax_error_is_refused(tmp_path):
     assert "Traceback" not in out.stderr
 
 
+@pytest.mark.slow
 def test_a_run_with_simulation_and_log_then_log_summary_and_plot(tmp_path):
     data = json.loads(json.dumps(GOOD))
     data["arm"]["backend"] = "remote"  # --simulation puts it on backend (a)
@@ -89,6 +92,7 @@ def test_a_run_with_simulation_and_log_then_log_summary_and_plot(tmp_path):
     assert run(["log", "summary", str(tmp_path / "missing.mcap")]).returncode == 2
 
 
+@pytest.mark.slow
 def test_wait_starts_on_the_tokened_start_request(tmp_path):
     cfg = write(tmp_path / "good.toml", GOOD)
     proc = subprocess.Popen(CLI + ["platform", "--config", str(cfg), "--simulation", "--wait"],
@@ -115,8 +119,11 @@ def test_wait_starts_on_the_tokened_start_request(tmp_path):
 
         assert post(None) == 401
         assert post(token) == 200
-        out, err = proc.communicate(timeout=120)
-        assert proc.returncode == 0, err
+        # read on through the text buffer that already holds the lines after the token's:
+        # communicate() would read the pipe beneath it and lose them
+        out = proc.stdout.read()
+        err = proc.stderr.read()
+        assert proc.wait(timeout=120) == 0, err
         assert "waiting for start" in out and "done" in out
     finally:
         if proc.poll() is None:

@@ -56,6 +56,7 @@ def test_link_masses_theta_is_the_books_phi(masses):
     assert np.allclose(masses.offset, 0.0)  # nothing known but the geometry
 
 
+@pytest.mark.slow
 @pytest.mark.book
 def test_slotine_li_regressor_matches_hand_y(masses):
     rng = np.random.default_rng(1)
@@ -80,6 +81,7 @@ def test_craig_regressor_matches_corrected_w(masses):
         assert abs(printed - W[0, 1]) > 1e-6  # the misprint is visible on random states
 
 
+@pytest.mark.slow
 def test_regressor_times_theta_is_the_dynamics(masses):
     robot = two_link_planar("ex6.2-1")
     rng = np.random.default_rng(3)

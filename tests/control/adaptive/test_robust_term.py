@@ -35,6 +35,7 @@ def runs():
     return {k: simulate(plant, c, SINE, 9.0, **kw) for k, c in laws.items()}
 
 
+@pytest.mark.slow
 def test_disturbance_spoils_plain_tracking_inside_the_residual_set(runs):
     """(6.175)–(6.176): ‖r‖ ultimately ≲ ‖T_d‖/λ_min(K_v) = 0.2236 but e does not → 0."""
     res = runs["plain"]

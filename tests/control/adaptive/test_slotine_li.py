@@ -122,6 +122,7 @@ def test_torque_and_digital_update_are_the_table_law():
     assert nxt == pytest.approx(theta + 1e-3 * 20 * Y.T @ r)
 
 
+@pytest.mark.slow
 def test_compiled_loop_runs_the_same_law():
     """The digital Python loop (forward-Euler θ̂ update) and the compiled loop agree."""
     c = ex631()

@@ -56,6 +56,7 @@ def test_mismatch_of_six_identity():
     assert 1 - (3 - 2 * math.sqrt(2)) / 6 <= a < 1.0
 
 
+@pytest.mark.slow
 @settings(max_examples=60, deadline=None)
 @given(angle, angle, rate, rate)
 def test_bounds_hold_on_random_states(q1, q2, w1, w2):

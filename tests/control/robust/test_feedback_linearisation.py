@@ -112,6 +112,7 @@ def test_lyapunov_conditions_for_the_examples_nominal(arm, grid):
     assert not lyapunov_design_holds(5.0, mu2, 12.5, bound, 0.1)["M̂ ≥ μ2 I"]
 
 
+@pytest.mark.slow
 def test_perturbation_is_the_exact_acceleration_defect(arm):
     """With τ = M̂ν + N̂ the plant gives q̈ = ν − η (5.13), η = M⁻¹[ΔMν + ΔN] + M⁻¹τ_d."""
     rng = np.random.default_rng(3)

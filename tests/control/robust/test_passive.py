@@ -45,6 +45,7 @@ def test_lyapunov_function_decreases_with_u2_zero(arm):
     assert v[-1] < 1e-2 * v[0]
 
 
+@pytest.mark.slow
 def test_zero_initial_error_stays_zero_with_u2_zero(arm):
     ctrl = PassiveController.from_filter(arm, 5.0, 20.0)
     res = simulate(RigidArm(arm), ctrl, _reference(), 2.0, q0=[0.0, 1.0], qd0=[1.0, 0.0],

@@ -77,6 +77,7 @@ def _late_error(controller, duration=3.5):
     return np.abs(res.error[res.t >= duration - 1.5]).max()
 
 
+@pytest.mark.slow
 def test_spong_ultimate_bound_shrinks_as_epsilon_decreases():
     rho = spong_bounding_function(ARM, NOM, RB, samples=512)
     bounds = [_late_error(SpongSaturation.create(NOM, 50, 25, rho, eps)) for eps in (1.0, 0.3, 0.1)]
@@ -84,6 +85,7 @@ def test_spong_ultimate_bound_shrinks_as_epsilon_decreases():
     assert bounds[2] < 0.3 * bounds[0]
 
 
+@pytest.mark.slow
 def test_dawson_ultimate_bound_shrinks_as_epsilon_decreases():
     rho = dawson_bounding_function(ARM, NOM, RB, 5.0, samples=512)
     bounds = [

@@ -82,6 +82,7 @@ def sign_run():
     return simulate(RigidArm(ARM), c, REF, 1.2, q0=Q0, qd0=QD0, period=1e-4, substeps=1)
 
 
+@pytest.mark.slow
 def test_reaching_time_and_exponential_sliding(sign_run):
     """Thm 5.3-2: with k_i from (5.116), s reaches 0 by √(2λmax V(0))/min β, then e ~ e^{−λt}."""
     res, T = sign_run, 1e-4

@@ -117,6 +117,7 @@ def test_simulated_error_matches_the_analytic_error_dynamics():
     assert np.abs(res.error[0]).max() > 0.05  # the test starts off the reference
 
 
+@pytest.mark.slow
 def test_lyapunov_function_does_not_increase_along_the_exact_loop():
     ctrl = TripleStep.create(RigidArmForm(ARM))
     ref = Sinusoid.create([0.1, 0.4, 0.2], amplitude=0.3, period=3.0)

@@ -40,6 +40,7 @@ def states(seed: int, n: int):
     )
 
 
+@pytest.mark.slow
 @given(st.integers(0, 10_000))
 def test_total_inertia_is_spd_and_total_mdot_minus_2vm_is_skew(seed):
     """Notes §4 item 13: M_total = M + R⁻²J_M SPD, Ṁ_total − 2V_m skew (table 3.3.1 holds)."""

@@ -104,6 +104,7 @@ def test_energy_never_increases_with_zero_voltage(gears):
     assert E[0] - E[-1] > 10.0  # and it does dissipate (≈ 23 J and 30 J of ≈ 16 J + P_min)
 
 
+@pytest.mark.slow
 def test_energy_is_conserved_without_damping():
     model = lossless_model()
     E = _energy_along(model, lambda x: model.state_derivative(x, np.zeros(2)))
