@@ -336,6 +336,7 @@ class ReplayPage:
             now = time.monotonic()
             dt, last = now - last, now
             with self._lock:
+                finished = False
                 if self.playing:
                     self.time += dt * float(self.speed.value)
                     if self.time >= self.t[-1]:
@@ -343,17 +344,19 @@ class ReplayPage:
                             self.time = float(self.t[0])
                         else:
                             self.time = float(self.t[-1])
-                            self.playing = False
-                            self.play_button.label = "Play"
+                            finished = True
                 t = self.time
                 k = self._index(t)
-                plot_due = now - last_plot >= 0.1 and k != shown_plot
+                plot_due = (now - last_plot >= 0.1 or finished) and k != shown_plot
                 try:
                     self._show(k, plots=plot_due)
                 except Exception:  # a client gone mid-update: the next frame retries
                     continue
                 if plot_due:
                     last_plot, shown_plot = now, k
+                if finished:  # only once the last sample is shown: a reader sees it at once
+                    self.playing = False
+                    self.play_button.label = "Play"
             if k != shown_time:
                 self.slider.value = float(self.t[k])
                 self.readout.content = self._time_text(float(self.t[k]))
