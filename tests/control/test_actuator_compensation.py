@@ -280,7 +280,7 @@ def test_rlfj_refuses_shaft_damping_and_bad_gains():
     with pytest.raises(ValueError, match="shaft damping"):
         RLFJCorrective.create(model, 5.0, 5.0, 10.0, 10.0)
     good = FlexibleJointArm(TWO_LINK, ex_7_4_2.model().motors, stiffness=100.0)
-    with pytest.raises(ValueError, match="K_Fv"):
+    with pytest.raises(ValueError, match=r"gain kfv = \[10.0, -1.0\]: must be > 0"):
         RLFJCorrective.create(good, 5.0, 5.0, 10.0, [10.0, -1.0])
     with pytest.raises(ValueError, match="diagonal"):
         RLEDCorrective.create(

@@ -124,6 +124,7 @@ def _build_sliding_mode(model, ctx: BuildContext):
         kind,
         width=width if kind == "saturation" else None,
         gain=slope if kind == "tanh" else None,
+        allow_unstable=ctx.allow_unstable,
     )
 
 
@@ -141,7 +142,7 @@ def _build_slotine_li(model, ctx: BuildContext):
         parametrisation = LinearParametrisation.link_masses(model)
     else:
         parametrisation = LinearParametrisation.inertial(model, [model.n - 1])
-    return SlotineLi.create(parametrisation, *gains, gamma)
+    return SlotineLi.create(parametrisation, *gains, gamma, allow_unstable=ctx.allow_unstable)
 
 
 register_controller(

@@ -11,9 +11,12 @@ from __future__ import annotations
 
 import copy
 import difflib
-import math
 from collections.abc import Callable, Sequence
 
+from ..ranges import entries_problem, number_problem
+from ..ranges import is_number as _is_number
+from ..ranges import range_text as _bounds_text
+from ..ranges import within as _within
 from .issues import MISSING, Issues
 
 
@@ -23,32 +26,6 @@ class _Invalid:
 
 
 INVALID = _Invalid()
-
-
-def _is_number(value) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool)
-
-
-def _bounds_text(gt, ge, lt, le) -> str:
-    parts = []
-    if gt is not None:
-        parts.append(f"> {gt:g}")
-    if ge is not None:
-        parts.append(f">= {ge:g}")
-    if lt is not None:
-        parts.append(f"< {lt:g}")
-    if le is not None:
-        parts.append(f"<= {le:g}")
-    return " and ".join(parts)
-
-
-def _within(x: float, gt, ge, lt, le) -> bool:
-    return (
-        (gt is None or x > gt)
-        and (ge is None or x >= ge)
-        and (lt is None or x < lt)
-        and (le is None or x <= le)
-    )
 
 
 class Field:
@@ -75,12 +52,10 @@ class Real(Field):
         self.bounds = (gt, ge, lt, le)
 
     def check(self, value, path, issues):
-        rule = _bounds_text(*self.bounds)
-        if not _is_number(value) or not math.isfinite(value):
-            issues.add(path, value, "must be a finite number" + (f" {rule}" if rule else ""))
-            return INVALID
-        if not _within(value, *self.bounds):
-            issues.add(path, value, f"must be {rule}")
+        gt, ge, lt, le = self.bounds
+        why = number_problem(value, gt=gt, ge=ge, lt=lt, le=le)  # the API's words too
+        if why:
+            issues.add(path, value, why)
             return INVALID
         return float(value)
 
@@ -176,13 +151,9 @@ class Numbers(Field):
         if rank not in self.ranks:
             issues.add(path, value, f"must be {self._shape_text()}")
             return INVALID
-        flat = _flatten(value)
-        if not all(math.isfinite(x) for x in flat):
-            issues.add(path, value, "entries must be finite numbers")
-            return INVALID
-        rule = _bounds_text(*self.bounds)
-        if rule and not all(_within(x, *self.bounds) for x in flat):
-            issues.add(path, value, f"every entry must be {rule}")
+        why = entries_problem(_flatten(value), gt=self.bounds[0], ge=self.bounds[1])
+        if why:
+            issues.add(path, value, why)
             return INVALID
         if self.length is not None and rank == 1 and len(value) != self.length:
             issues.add(path, value, f"must have {self.length} entries, got {len(value)}")

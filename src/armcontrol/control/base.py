@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..ranges import entries_problem, is_number, number_problem
 from ..trajectory.reference import Reference
 from .law import Law, measured, reference_rows
 
@@ -239,6 +240,62 @@ def check_gain(value, n: int, name: str, *, allow_unstable: bool = False) -> np.
     if not allow_unstable and not is_positive_gain(k):
         raise GainError(name, value, POSITIVE_GAIN)
     return k
+
+
+#: A gain that must be diagonal (the proof takes it diagonal): the API's and the TOML's words.
+DIAGONAL_GAIN = "must be diagonal: a number or one number per joint"
+#: A gain that must be symmetric as well as positive definite (an adaptation gain Γ, or a
+#: gain whose proof needs a symmetric positive definite matrix).
+SYMMETRIC_GAIN = "must be a symmetric positive definite matrix (or a number, or n numbers > 0)"
+
+
+def check_diagonal_gain(value, n: int, name: str, *, allow_unstable: bool = False) -> np.ndarray:
+    """A diagonal gain given as a number, n numbers or a diagonal n×n matrix → its (n,)
+    diagonal; :data:`DIAGONAL_GAIN` or :data:`POSITIVE_GAIN` (a :class:`GainError` naming the
+    gain) otherwise."""
+    k = as_gain(value, n, name)
+    if np.any(k != np.diag(np.diag(k))):
+        raise GainError(name, value, DIAGONAL_GAIN)
+    if not allow_unstable and not is_positive_gain(k):
+        raise GainError(name, value, POSITIVE_GAIN)
+    d = np.diag(k).copy()
+    d.setflags(write=False)
+    return d
+
+
+def check_symmetric_gain(value, n: int, name: str, *, allow_unstable: bool = False) -> np.ndarray:
+    """:func:`check_gain` (:data:`POSITIVE_GAIN`), then symmetric (:data:`SYMMETRIC_GAIN`)."""
+    k = check_gain(value, n, name, allow_unstable=allow_unstable)
+    if not np.allclose(k, k.T):
+        raise GainError(name, value, SYMMETRIC_GAIN)
+    return k
+
+
+def check_number(value, name: str, *, gt=None, ge=None, lt=None, le=None) -> float:
+    """One finite number within the bounds, or a :class:`GainError` naming it with the words a
+    job file prints for the same value (:func:`armcontrol.ranges.number_problem`)."""
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value.item()
+    why = number_problem(value, gt=gt, ge=ge, lt=lt, le=le)
+    if why:
+        raise GainError(name, value, why)
+    return float(value)
+
+
+def check_entries(value, n: int, name: str, *, gt=None, ge=None) -> np.ndarray:
+    """A number (broadcast) or n numbers, each finite and within the bounds → (n,); a number
+    is judged as :func:`check_number` does, a list as a job file judges a list."""
+    if is_number(value) or (isinstance(value, np.ndarray) and value.ndim == 0):
+        a = np.full(n, check_number(value, name, gt=gt, ge=ge))
+    else:
+        a = np.array(value, dtype=float)
+        if a.shape != (n,):
+            raise ValueError(f"gain {name} must be a number or {n} numbers, got shape {a.shape}")
+        why = entries_problem(a, gt=gt, ge=ge)
+        if why:
+            raise GainError(name, value, why)
+    a.setflags(write=False)
+    return a
 
 
 def as_gain(value, n: int, name: str) -> np.ndarray:

@@ -16,6 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..ranges import number_problem
 from .kernels import chain_array
 from .link import Link, ModelError
 from .spatial import (
@@ -272,9 +273,10 @@ class Robot:
         about that point (default: a point mass). The payload's parameters are added to the
         last link's (dynamics are linear in them, (3.158)).
         """
+        why = number_problem(mass, ge=0)  # the words of a job file's robot.payload.mass
+        if why:
+            raise ModelError(f"payload.mass = {mass!r}: {why}")
         mass = float(mass)
-        if not math.isfinite(mass) or mass < 0:
-            raise ModelError(f"payload: mass must be finite and >= 0, got {mass!r}")
         probe = Link(mass=mass, com=com, inertia=np.zeros((3, 3)) if inertia is None else inertia)
         phi_tool = parameters_from_body(probe.mass, probe.com, probe.inertia)
         phi_link = transform_parameters(phi_tool, self.tool[:3, :3], self.tool[:3, 3])

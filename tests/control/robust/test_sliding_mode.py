@@ -66,7 +66,7 @@ def test_sign_convention_and_law():
 
 
 def test_bad_gains_are_refused():
-    with pytest.raises(ValueError, match="Λ"):
+    with pytest.raises(ValueError, match=r"gain lam = \[1.0, -1.0\]: must be > 0"):
         SlotineSlidingMode.create(ARM, [1.0, -1.0], 1.0)
     with pytest.raises(ValueError, match="diagonal"):
         SlotineSlidingMode.create(ARM, LAM, [[1.0, 0.1], [0.1, 1.0]])

@@ -97,7 +97,7 @@ def test_parts_are_the_paper_formulas_for_a_rigid_arm():
 
 
 def test_bad_gains_are_refused_naming_the_gain():
-    with pytest.raises(ValueError, match="gain k1 must be finite and > 0"):
+    with pytest.raises(ValueError, match="gain k1 = -1.0: must be > 0"):
         TripleStep.create(RigidArmForm(ARM), k1=-1.0)
     with pytest.raises(ValueError, match="gain k2 must be a number or 3 numbers"):
         TripleStep.create(RigidArmForm(ARM), k2=[1.0, 2.0])

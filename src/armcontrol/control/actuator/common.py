@@ -4,27 +4,18 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..base import check_diagonal_gain
 from ..law import Measured, reference_rows
 
 
-def diagonal_gain(value, n: int, name: str) -> np.ndarray:
+def diagonal_gain(value, n: int, name: str, *, allow_unstable: bool = False) -> np.ndarray:
     """A diagonal positive gain given as a scalar, n numbers or a diagonal n×n matrix → (n,).
 
-    The proofs of §7.4 take K_Lp, K_Lv, K_Ep, K_Fp, K_Fv "n×n positive definite diagonal".
+    The proofs of §7.4 take K_Lp, K_Lv, K_Ep, K_Fp, K_Fv "n×n positive definite diagonal";
+    refused in the words of every controller and of a job file
+    (:func:`~armcontrol.control.base.check_diagonal_gain`).
     """
-    a = np.asarray(value, dtype=float)
-    if a.ndim == 2:
-        if a.shape != (n, n) or np.any(a - np.diag(np.diag(a))):
-            raise ValueError(f"gain {name} must be diagonal ({n}×{n}), got {a.tolist()}")
-        a = np.diag(a)
-    a = np.broadcast_to(a, (n,)) if a.ndim == 0 else a
-    if a.shape != (n,):
-        raise ValueError(f"gain {name} must be a scalar or {n} numbers, got shape {a.shape}")
-    if not np.all(np.isfinite(a)) or np.any(a <= 0):
-        raise ValueError(f"gain {name} must be finite and > 0, got {np.asarray(a).tolist()}")
-    out = np.array(a, dtype=float)
-    out.setflags(write=False)
-    return out
+    return check_diagonal_gain(value, n, name, allow_unstable=allow_unstable)
 
 
 def signals_along(kernel, params, work_size: int, result, reference, order: int, measure):

@@ -158,13 +158,16 @@ class RLEDCorrective(Controller):
     reference_order = 1  # q⃛_d (u̇_L)
 
     @classmethod
-    def create(cls, model: ThirdOrderArmWithMotors, klp, klv, kep) -> RLEDCorrective:
+    def create(
+        cls, model: ThirdOrderArmWithMotors, klp, klv, kep, *, allow_unstable: bool = False
+    ) -> RLEDCorrective:
+        """Diagonal gains, > 0 unless ``allow_unstable``."""
         n = model.robot.n
         return cls(
             model=model,
-            klp=diagonal_gain(klp, n, "K_Lp"),
-            klv=diagonal_gain(klv, n, "K_Lv"),
-            kep=diagonal_gain(kep, n, "K_Ep"),
+            klp=diagonal_gain(klp, n, "klp", allow_unstable=allow_unstable),
+            klv=diagonal_gain(klv, n, "klv", allow_unstable=allow_unstable),
+            kep=diagonal_gain(kep, n, "kep", allow_unstable=allow_unstable),
         )
 
     @property

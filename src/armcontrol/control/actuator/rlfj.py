@@ -181,7 +181,10 @@ class RLFJCorrective(Controller):
     reference_order = 2  # q⃛_d, q_d⁽⁴⁾ (ü_L)
 
     @classmethod
-    def create(cls, model: FlexibleJointArm, klp, klv, kfp, kfv) -> RLFJCorrective:
+    def create(
+        cls, model: FlexibleJointArm, klp, klv, kfp, kfv, *, allow_unstable: bool = False
+    ) -> RLFJCorrective:
+        """Diagonal gains, > 0 unless ``allow_unstable``; a model with shaft damping is refused."""
         n = model.robot.n
         if np.any(model.shaft_damping != 0):
             raise ValueError(
@@ -191,10 +194,10 @@ class RLFJCorrective(Controller):
             )
         return cls(
             model=model,
-            klp=diagonal_gain(klp, n, "K_Lp"),
-            klv=diagonal_gain(klv, n, "K_Lv"),
-            kfp=diagonal_gain(kfp, n, "K_Fp"),
-            kfv=diagonal_gain(kfv, n, "K_Fv"),
+            klp=diagonal_gain(klp, n, "klp", allow_unstable=allow_unstable),
+            klv=diagonal_gain(klv, n, "klv", allow_unstable=allow_unstable),
+            kfp=diagonal_gain(kfp, n, "kfp", allow_unstable=allow_unstable),
+            kfv=diagonal_gain(kfv, n, "kfv", allow_unstable=allow_unstable),
         )
 
     @property

@@ -33,7 +33,18 @@ import numpy as np
 from ...jit import kernel
 from ...model import Robot, inertia
 from ...model import kernels as mk
-from ..base import Controller, Measurement, Reference, as_gain, tracking_error
+from ..base import (
+    SYMMETRIC_GAIN,
+    Controller,
+    GainError,
+    Measurement,
+    Reference,
+    as_gain,
+    check_number,
+    check_symmetric_gain,
+    is_positive_gain,
+    tracking_error,
+)
 from ..law import Law, pack, take_array3, take_matrix, take_vector
 from .parametrisation import LinearParametrisation
 from .projection import (
@@ -58,9 +69,21 @@ def check_theta(theta, p: int, name: str) -> np.ndarray:
 
 
 def check_positive_definite(m: np.ndarray, name: str) -> None:
-    """Refuse a gain that is not symmetric positive definite, naming it."""
-    if not np.allclose(m, m.T) or np.linalg.eigvalsh(0.5 * (m + m.T)).min() <= 0:
-        raise ValueError(f"gain {name} must be symmetric positive definite, got {m.tolist()}")
+    """Refuse a gain that is not symmetric positive definite: a
+    :class:`~armcontrol.control.base.GainError` naming it (:data:`SYMMETRIC_GAIN`)."""
+    if not np.allclose(m, m.T) or not is_positive_gain(m):
+        raise GainError(name, m, SYMMETRIC_GAIN)
+
+
+def adaptation_gain(gamma, p: int) -> np.ndarray:
+    """Γ (p×p): a number γ > 0 (Γ = γI, judged as a job file judges ``gamma``), p numbers > 0
+    or a symmetric positive definite matrix."""
+    if np.ndim(gamma) == 0:
+        return as_gain(check_number(gamma, "gamma", gt=0), p, "gamma")
+    m = as_gain(gamma, p, "gamma")
+    if not np.allclose(m, m.T) or not is_positive_gain(m):
+        raise GainError("gamma", gamma, SYMMETRIC_GAIN)
+    return m
 
 
 @kernel(inline="always")
@@ -186,12 +209,14 @@ class SlotineLi(Controller):
 
     @classmethod
     def create(cls, parametrisation: LinearParametrisation, lam, kv, gamma, theta0=None, **extra):
-        """Validate the gains (scalar, diagonal or matrix); θ̂(0) defaults to the θ of the
-        controller's model, ``parametrisation.theta_of(parametrisation.model)``."""
+        """Validate the gains (scalar, diagonal or matrix; Λ, K_v positive definite unless
+        ``allow_unstable=True``, Γ always); θ̂(0) defaults to the θ of the controller's model,
+        ``parametrisation.theta_of(parametrisation.model)``."""
         n, p = parametrisation.model.n, parametrisation.size
-        lam, kv, gamma = as_gain(lam, n, "lam"), as_gain(kv, n, "kv"), as_gain(gamma, p, "gamma")
-        for m, name in ((lam, "lam"), (kv, "kv"), (gamma, "gamma")):
-            check_positive_definite(m, name)
+        unstable = bool(extra.pop("allow_unstable", False))
+        lam = check_symmetric_gain(lam, n, "lam", allow_unstable=unstable)
+        kv = check_symmetric_gain(kv, n, "kv", allow_unstable=unstable)
+        gamma = adaptation_gain(gamma, p)
         if theta0 is None:
             theta0 = parametrisation.theta_of(parametrisation.model)
         theta0 = check_theta(theta0, p, "theta0")

@@ -266,7 +266,7 @@ class DawsonSaturation(Controller):
         m = nominal_model(model)
         return cls(
             m,
-            _positive_diagonal(lam, m.n, "Λ"),
+            _positive_diagonal(lam, m.n, "lam"),
             as_gain(kp, m.n, "kp"),
             as_gain(kv, m.n, "kv"),
             _rho(rho),

@@ -34,7 +34,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...jit import kernel
-from ..base import Controller, Measurement, Reference, as_gain, python_fallback, tracking_error
+from ..base import (
+    Controller,
+    Measurement,
+    Reference,
+    check_diagonal_gain,
+    python_fallback,
+    tracking_error,
+)
 from ..law import Law, pack, take_vector
 from .bounds import (
     ElementwiseBounds,
@@ -52,16 +59,11 @@ from .nominal_model import (
 from .switching import Switching, switch, switching, switching_params
 
 
-def _positive_diagonal(value, n: int, name: str) -> np.ndarray:
-    """A diagonal gain given as a number, n numbers or a diagonal matrix → its n > 0 entries."""
-    m = as_gain(value, n, name)
-    if np.any(m != np.diag(np.diag(m))):
-        raise ValueError(f"gain {name} must be diagonal (book (5.105), (5.107)), got {m.tolist()}")
-    d = np.diag(m).copy()
-    if np.any(d <= 0):
-        raise ValueError(f"gain {name} must have entries > 0, got {d.tolist()}")
-    d.setflags(write=False)
-    return d
+def _positive_diagonal(value, n: int, name: str, *, allow_unstable: bool = False) -> np.ndarray:
+    """A diagonal gain given as a number, n numbers or a diagonal matrix → its n > 0 entries
+    (book (5.105), (5.107)): :func:`~armcontrol.control.base.check_diagonal_gain`, the words of
+    every controller and of a job file."""
+    return check_diagonal_gain(value, n, name, allow_unstable=allow_unstable)
 
 
 @dataclass(frozen=True, eq=False)
@@ -162,14 +164,18 @@ class SlotineSlidingMode(Controller):
     switching: Switching
 
     @classmethod
-    def create(cls, model, lam, k, switching_function="sign", *, width=None, gain=None):
+    def create(
+        cls, model, lam, k, switching_function="sign", *, width=None, gain=None,
+        allow_unstable=False,
+    ):  # fmt: skip
         """``switching_function``: "sign", "saturation" (with ``width`` φ) or "tanh" (with
-        ``gain`` g), or a :class:`Switching`."""
+        ``gain`` g), or a :class:`Switching`; Λ (``lam``) and K (``k``) diagonal, > 0 unless
+        ``allow_unstable``."""
         m = nominal_model(model)
         return cls(
             model=m,
-            lam=_positive_diagonal(lam, m.n, "Λ"),
-            k=_positive_diagonal(k, m.n, "K"),
+            lam=_positive_diagonal(lam, m.n, "lam", allow_unstable=allow_unstable),
+            k=_positive_diagonal(k, m.n, "k", allow_unstable=allow_unstable),
             switching=switching(switching_function, width=width, gain=gain),
         )
 
@@ -232,9 +238,13 @@ class ChenSlidingMode(SlotineSlidingMode):
 
     @classmethod
     def create(
-        cls, model, lam, k, switching_function="sign", *, width=None, gain=None, bounds=None
-    ):
-        base = SlotineSlidingMode.create(model, lam, k, switching_function, width=width, gain=gain)
+        cls, model, lam, k, switching_function="sign", *, width=None, gain=None, bounds=None,
+        allow_unstable=False,
+    ):  # fmt: skip
+        base = SlotineSlidingMode.create(
+            model, lam, k, switching_function, width=width, gain=gain,
+            allow_unstable=allow_unstable,
+        )  # fmt: skip
         if bounds is not None:
             if not isinstance(bounds, ElementwiseBounds):
                 raise TypeError(f"bounds must be ElementwiseBounds, got {type(bounds).__name__}")
@@ -286,7 +296,7 @@ class YoungSetPointVSS(Controller):
         return cls(
             tau_plus=plus,
             tau_minus=minus,
-            lam=_positive_diagonal(lam, n, "Λ"),
+            lam=_positive_diagonal(lam, n, "lam"),
             switching=switching(switching_function, width=width, gain=gain),
         )
 
@@ -333,7 +343,7 @@ def design_switching_gain(
     ``rate_bound``. The guarantee holds while the motion stays in that box (check it).
     """
     n = bounds.n
-    lam = _positive_diagonal(lam, n, "Λ")
+    lam = _positive_diagonal(lam, n, "lam")
     beta = np.broadcast_to(np.asarray(beta, dtype=float), (n,))
     if not (np.all(np.isfinite(beta)) and np.all(beta > 0)):
         raise ValueError(f"β must be > 0 (book (5.116)), got {beta!r}")

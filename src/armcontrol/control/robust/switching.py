@@ -27,6 +27,7 @@ from typing import ClassVar
 import numpy as np
 
 from ...jit import kernel
+from ..base import check_entries, check_number
 from ..law import pack
 
 #: The names :func:`switching` accepts.
@@ -34,10 +35,12 @@ SWITCHING_NAMES = ("sign", "saturation", "tanh")
 
 
 def _positive(value, name: str) -> np.ndarray:
+    """A width φ or a slope g: a number > 0, or one per joint (the words of a job file)."""
     a = np.asarray(value, dtype=float)
-    if a.ndim > 1 or not (np.all(np.isfinite(a)) and np.all(a > 0)):
-        raise ValueError(f"{name} must be a finite number > 0 (or one per joint), got {value!r}")
-    a = a.copy()
+    if a.ndim > 1:
+        raise ValueError(f"{name} must be a number or one number per joint, got {value!r}")
+    a = np.array(check_entries(value, a.size, name, gt=0) if a.ndim else check_number(value,
+                 name, gt=0))  # fmt: skip
     a.setflags(write=False)
     return a
 

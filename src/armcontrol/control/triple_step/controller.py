@@ -47,7 +47,14 @@ from ...jit import kernel
 from ...model import kernels as mk
 from ...model import two_velocity
 from ...model.smooth_friction import SmoothFriction
-from ..base import Controller, Measurement, Reference, python_fallback, tracking_error
+from ..base import (
+    Controller,
+    Measurement,
+    Reference,
+    check_entries,
+    python_fallback,
+    tracking_error,
+)
 from ..computed_torque_pid import pid_law
 from ..law import Law, pack, take_matrix, take_vector
 from .affine_form import AffineForm, RigidArmForm
@@ -69,15 +76,9 @@ class TripleStepParts(NamedTuple):
 
 
 def _positive_gain(name: str, value, n: int) -> np.ndarray:
-    a = np.asarray(value, dtype=float)
-    if a.ndim == 0:
-        a = np.full(n, float(a))
-    if a.shape != (n,):
-        raise ValueError(f"gain {name} must be a number or {n} numbers, got shape {a.shape}")
-    if not (np.all(np.isfinite(a)) and np.all(a > 0)):
-        raise ValueError(f"gain {name} must be finite and > 0, got {a.tolist()}")
-    a.setflags(write=False)
-    return a
+    """k_i > 0: a number or n numbers, refused in the words of a job file
+    (:func:`~armcontrol.control.base.check_entries`)."""
+    return check_entries(value, n, name, gt=0)
 
 
 @kernel
