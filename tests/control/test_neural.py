@@ -84,7 +84,7 @@ def test_names_are_checked_and_the_message_lists_the_choices():
         FunctionalLinkNN.create(2, 1, 1, 1, 0, basis="cmac")
     with pytest.raises(ValueError, match="grid"):
         FunctionalLinkNN.create(2, 1, 1, 1, 0)
-    with pytest.raises(ValueError, match="gain F must be positive definite"):
+    with pytest.raises(ValueError, match="gain F = -1.0: must be > 0"):
         TwoLayerNN.create(2, 4, 1, 1, -1.0, 1, 0, 0, 0)
     with pytest.raises(ValueError, match=r"V0 must be finite, shape \(11, 4\)"):
         TwoLayerNN.create(2, 4, 1, 1, 1, 1, 0, 0, 0, V0=np.zeros((10, 4)))

@@ -20,6 +20,7 @@ import math
 import numpy as np
 
 from ...jit import kernel
+from ..base import SYMMETRIC_GAIN, GainError, check_entries, check_number, is_positive_gain
 from ..law import pack, take_matrix, take_vector
 
 #: Activation functions by name (their code in the flat parameters is the index).
@@ -110,7 +111,9 @@ def tuning_gain(value, size: int, name: str) -> np.ndarray:
     symmetric positive definite; returned as a read-only matrix."""
     a = np.asarray(value, dtype=float)
     if a.ndim == 0:
-        a = np.full(size, float(a))
+        a = np.full(size, check_number(value, name, gt=0))
+    elif a.ndim == 1:
+        a = np.diag(check_entries(value, size, name, gt=0))
     if a.ndim == 1:
         if a.shape != (size,):
             raise ValueError(
@@ -123,10 +126,10 @@ def tuning_gain(value, size: int, name: str) -> np.ndarray:
             f"gain {name} must be a scalar, {size} numbers or a {size}×{size} matrix; got "
             f"shape {a.shape}"
         )
-    if not np.all(np.isfinite(a)) or not np.allclose(a, a.T):
-        raise ValueError(f"gain {name} must be finite and symmetric")
-    if np.linalg.eigvalsh(0.5 * (a + a.T)).min() <= 0:
-        raise ValueError(f"gain {name} must be positive definite")
+    if not np.all(np.isfinite(a)):
+        raise GainError(name, value, "entries must be finite numbers")
+    if not np.allclose(a, a.T) or not is_positive_gain(a):
+        raise GainError(name, value, SYMMETRIC_GAIN)
     a = a.copy()
     a.setflags(write=False)
     return a
@@ -187,15 +190,9 @@ def apply_gains(ffull, fdiag, fmat, hfull, hdiag, hmat, A, tmp, out):
 
 
 def check_scalar(value, name: str, *, positive: bool = False) -> float:
-    """A finite number ≥ 0 (> 0 with ``positive``), or a ValueError naming ``name``."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        v = math.nan
-    if not math.isfinite(v) or v < 0 or (positive and v == 0):
-        bound = "> 0" if positive else ">= 0"
-        raise ValueError(f"{name} must be a finite number {bound}, got {value!r}")
-    return v
+    """A finite number ≥ 0 (> 0 with ``positive``), or a
+    :class:`~armcontrol.control.base.GainError` naming ``name`` in the words of a job file."""
+    return check_number(value, name, gt=0) if positive else check_number(value, name, ge=0)
 
 
 __all__ = [

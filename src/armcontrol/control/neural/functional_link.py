@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ...jit import kernel
-from ..base import Controller, Measurement, Reference, as_gain
+from ..base import Controller, Measurement, Reference, check_gain
 from ..law import Law, pack, take_matrix, take_vector
 from .common import (
     ACTIVATIONS,
@@ -311,10 +311,7 @@ class FunctionalLinkNN(Controller):
             spec = RandomFeatures.create(n, hidden or 0, basis, scale, seed, input_weights)
         spec.check(n)
         L1 = spec.size + 1
-        lam, kv = as_gain(lam, n, "lam"), as_gain(kv, n, "kv")
-        for m, name in ((lam, "lam"), (kv, "kv")):
-            if np.linalg.eigvalsh(0.5 * (m + m.T)).min() <= 0:
-                raise ValueError(f"gain {name} must be positive definite")
+        lam, kv = check_gain(lam, n, "lam"), check_gain(kv, n, "kv")
         F, H = tuning_gain(F, L1, "F"), tuning_gain(H, n, "H")
         kappa = check_scalar(kappa, "kappa")
         W0 = np.zeros((L1, n)) if W0 is None else np.array(W0, dtype=float)

@@ -44,7 +44,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ...jit import kernel
-from ..base import Controller, Measurement, Reference, as_gain
+from ..base import Controller, Measurement, Reference, check_gain
 from ..law import Law, pack, take_matrix, take_vector
 from .common import (
     ACTIVATIONS,
@@ -205,10 +205,7 @@ class TwoLayerNN(Controller):
             raise ValueError(f"hidden must be a whole number >= 1, got {hidden!r}")
         hidden = int(hidden)
         nx, L1 = input_size(n), hidden + 1
-        lam, kv = as_gain(lam, n, "lam"), as_gain(kv, n, "kv")
-        for m, name in ((lam, "lam"), (kv, "kv")):
-            if np.linalg.eigvalsh(0.5 * (m + m.T)).min() <= 0:
-                raise ValueError(f"gain {name} must be positive definite")
+        lam, kv = check_gain(lam, n, "lam"), check_gain(kv, n, "kv")
         F, G, H = tuning_gain(F, L1, "F"), tuning_gain(G, nx, "G"), tuning_gain(H, n, "H")
         kappa, zb = check_scalar(kappa, "kappa"), check_scalar(zb, "zb")
         kz = np.asarray(kz, dtype=float)
