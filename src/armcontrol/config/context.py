@@ -3,7 +3,7 @@ that turn table entries into arrays of the right shape, recording an issue when 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -28,6 +28,9 @@ class BuildContext:
         Where refusals go.
     allow_unstable : bool
         Gains need only be finite (``controller.allow_unstable``).
+    config : dict
+        The whole checked configuration (what a builder needs of other sections, e.g. the
+        sample period or the motors of the robot); empty when not given.
     """
 
     section: str
@@ -36,6 +39,7 @@ class BuildContext:
     nominal: np.ndarray
     issues: Issues
     allow_unstable: bool = False
+    config: dict = field(default_factory=dict)
 
     def path(self, key: str) -> str:
         return f"{self.section}.{key}"

@@ -22,13 +22,16 @@ class ControllerType:
     """A controller family as the configuration sees it.
 
     ``build(model, ctx)`` gets the controller's own Robot and the checked table (via ``ctx``)
-    and returns the controller, or None after recording issues in ``ctx``.
+    and returns the controller, or None after recording issues in ``ctx``. ``plant`` says what
+    the controller drives: ``"rigid"`` (joint torques, the default) or the motor-driven arms
+    ``"rled"`` / ``"rlfj"`` of :mod:`~armcontrol.config.actuators`.
     """
 
     name: str
     doc: str
     fields: dict[str, Field]
     build: Callable[[object, BuildContext], object | None]
+    plant: str = "rigid"
 
 
 CONTROLLERS: dict[str, ControllerType] = {}
@@ -128,21 +131,36 @@ def _build_sliding_mode(model, ctx: BuildContext):
     )
 
 
+def parametrisation(model, estimate: str):
+    """The :class:`~armcontrol.control.adaptive.LinearParametrisation` an ``estimate`` names."""
+    from ..control.adaptive import LinearParametrisation
+
+    if estimate == "payload":
+        return LinearParametrisation.payload(model)
+    if estimate == "link_masses":
+        return LinearParametrisation.link_masses(model)
+    return LinearParametrisation.inertial(model, [model.n - 1])
+
+
+#: What an adaptive law of a job file estimates (``estimate``).
+ESTIMATES = ("payload", "link_masses", "last_link_inertial")
+ESTIMATE_DOC = (
+    "what is estimated: a tool payload's mass, the link masses, or the 10 inertial parameters "
+    "of the last link"
+)
+
+
 def _build_slotine_li(model, ctx: BuildContext):
-    from ..control.adaptive import LinearParametrisation, SlotineLi
+    from ..control.adaptive import SlotineLi
 
     gains = _gains(ctx, "lam", "kv")
     options = _values(ctx, "gamma", "estimate")
     if gains is None or options is None:
         return None
     gamma, estimate = options
-    if estimate == "payload":
-        parametrisation = LinearParametrisation.payload(model)
-    elif estimate == "link_masses":
-        parametrisation = LinearParametrisation.link_masses(model)
-    else:
-        parametrisation = LinearParametrisation.inertial(model, [model.n - 1])
-    return SlotineLi.create(parametrisation, *gains, gamma, allow_unstable=ctx.allow_unstable)
+    return SlotineLi.create(
+        parametrisation(model, estimate), *gains, gamma, allow_unstable=ctx.allow_unstable
+    )
 
 
 register_controller(
@@ -193,13 +211,12 @@ register_controller(
             "lam": _gain("Λ of r = ė + Λe: a number, n numbers or an n×n matrix"),
             "kv": _gain("K_v: a number, n numbers or an n×n matrix"),
             "gamma": Real(10.0, "adaptation gain Γ = γ I, γ > 0", gt=0),
-            "estimate": Choice(
-                ("payload", "link_masses", "last_link_inertial"),
-                "payload",
-                "what is estimated: a tool payload's mass, the link masses, or the 10 "
-                "inertial parameters of the last link",
-            ),
+            "estimate": Choice(ESTIMATES, "payload", ESTIMATE_DOC),
         },
         build=_build_slotine_li,
     )
 )
+
+
+# the families of later chapters register themselves (book ch. 7–8)
+from . import actuators, controllers_ch7_8  # noqa: E402, F401

@@ -217,6 +217,21 @@ class Names(Field):
         return list(dict.fromkeys(value))
 
 
+class Words(Field):
+    """A non-empty list of distinct strings whose allowed values depend on the arm (checked
+    when the job is built, e.g. the NN input names ``e1``, ``q_d2``)."""
+
+    def check(self, value, path, issues):
+        ok = isinstance(value, list) and value and all(isinstance(v, str) for v in value)
+        if not ok:
+            issues.add(path, value, "must be a non-empty list of names")
+            return INVALID
+        if len(set(value)) != len(value):
+            issues.add(path, value, "must not name an entry twice")
+            return INVALID
+        return list(value)
+
+
 class Table(Field):
     """A nested table with its own spec."""
 

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .actuators import check_plant, make_plant, with_drives
 from .context import BuildContext
 from .fields import INVALID, Gain, check_table, unknown_key
 from .issues import ConfigError, Issue, Issues
@@ -116,8 +117,11 @@ def build_job(data: dict, *, source: str | None = None, base_dir=None) -> Job:
         from .controllers import CONTROLLERS
 
         kind = CONTROLLERS[c["type"]]
-        ctx = BuildContext("controller", c, n, nominal, issues, c.get("allow_unstable", False))
-        if n is None:  # no arm: check what needs no arm (the signs of the gains)
+        ctx = BuildContext(
+            "controller", c, n, nominal, issues, c.get("allow_unstable", False), config
+        )
+        fits = robot is None or check_plant(kind.plant, config["robot"], c["type"], issues)
+        if n is None or not fits:  # no arm: check what needs no arm (the signs of the gains)
             for key, spec in kind.fields.items():
                 if isinstance(spec, Gain):
                     ctx.gain(key)
@@ -135,9 +139,11 @@ def build_job(data: dict, *, source: str | None = None, base_dir=None) -> Job:
         if not getattr(controller, "continuous", True):
             issues.add("controller.type", c["type"], "is discrete by nature: set simulation.period")
 
+    plant = None
+    if robot is not None and controller is not None:
+        plant = make_plant(robot, config["robot"], issues)
     if issues:
         raise ConfigError(_in_file_order(issues), source)
-    from ..sim.plants import RigidArm
 
     out = config["outputs"]
     outputs = Outputs(
@@ -146,7 +152,6 @@ def build_job(data: dict, *, source: str | None = None, base_dir=None) -> Job:
         result=out["result"],
         summary=out["summary"],
     )
-    plant = RigidArm(robot)
     _check_budget(sim, settings, robot.n, plant.state_size(), controller.state_size(), source)
     return Job(
         config=config,
@@ -234,6 +239,8 @@ def _build_robots(r: dict, raw: dict, config: dict, base_dir: Path, issues: Issu
         nominal_robot = _urdf_arm(r, base_dir, issues)
     if nominal_robot is None:
         return None, None, None
+    if "motors" in r:  # the rotors and gears the table gives (a URDF has none)
+        nominal_robot = with_drives(nominal_robot, r["motors"], issues) or nominal_robot
     why = nominal_robot.dynamics_problem()  # what the plant (RigidArm) would refuse
     if why:
         key = "urdf" if "urdf" in r else "arm"

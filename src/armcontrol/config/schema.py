@@ -49,6 +49,20 @@ ERRORS = {
     "seed": Integer(0, "seed of the random parameter errors", ge=0),
 }
 
+#: ``[robot.motors]``: DC motors at the joints (the plant then takes voltages, book §7.4;
+#: :mod:`~armcontrol.config.actuators`).
+MOTORS = {
+    "torque_constant": Numbers(MISSING, "K_T [N m/A]: a number or n numbers, > 0", gt=0),
+    "resistance": Numbers(MISSING, "armature resistance R_a [Ω]: a number or n numbers", gt=0),
+    "back_emf": Numbers(0.0, "back-emf constant K_b [V s/rad], >= 0", ge=0),
+    "inductance": Numbers(0.0, "armature inductance L [H], >= 0 (0: neglected)", ge=0),
+    "damping": Numbers(0.0, "rotor viscous damping B_M [N m s/rad, at the motor], >= 0", ge=0),
+    "coulomb": Numbers(0.0, "rotor Coulomb friction F_M [N m, at the motor], >= 0", ge=0),
+    "rotor_inertia": Numbers(doc="rotor inertia J_M [kg m², at the motor], >= 0", ge=0),
+    "gear_ratio": Numbers(doc="gear ratio N (motor turns per joint turn, nonzero)"),
+    "stiffness": Numbers(doc="joint stiffness K [N m/rad]: flexible joints (RLFJ), > 0", gt=0),
+}
+
 ROBOT = {
     "arm": Choice(_arm_names, doc="a named arm"),
     "urdf": Text(doc="a URDF file (relative to the configuration file)", suffixes=(".urdf",)),
@@ -59,6 +73,7 @@ ROBOT = {
     "locked_joints": AnyTable(doc="URDF joints held at a value [rad or m]: {joint = value, ...}"),
     "payload": Table(PAYLOAD, doc="payload carried by the plant (unknown to the controller)"),
     "errors": Table(ERRORS, doc="parameter errors of the plant (unknown to the controller)"),
+    "motors": Table(MOTORS, doc="DC motors at the joints: the plant takes voltages (§7.4)"),
 }
 
 CONTROLLER_COMMON = {

@@ -66,7 +66,16 @@ import numpy as np
 
 from ...jit import kernel
 from ...model import Robot, friction, inertia, two_velocity
-from ..base import Controller, Measurement, Reference, as_gain, tracking_error
+from ...ranges import entries_problem
+from ..base import (
+    Controller,
+    GainError,
+    Measurement,
+    Reference,
+    check_number,
+    check_symmetric_gain,
+    tracking_error,
+)
 from ..law import Law, pack, take_matrix, take_vector
 
 
@@ -117,13 +126,8 @@ def adaptive_robust_law(t, period, measured, reference, state, params, work):
 
 
 def _positive(value, name: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        v = math.nan
-    if not (math.isfinite(v) and v > 0):
-        raise ValueError(f"{name} must be one finite number > 0, got {value!r}")
-    return v
+    """One finite number > 0, refused in the words of a job file (``check_number``)."""
+    return check_number(value, name, gt=0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -154,19 +158,20 @@ class AdaptiveRobust(Controller):
         if isinstance(n, bool) or int(n) != n or n < 1:
             raise ValueError(f"n must be a positive whole number of joints, got {n!r}")
         n = int(n)
-        kv, lam = as_gain(kv, n, "kv"), as_gain(lam, n, "lam")
-        for m, name in ((kv, "kv"), (lam, "lam")):
-            if not np.allclose(m, m.T) or np.linalg.eigvalsh(0.5 * (m + m.T)).min() <= 0:
-                raise ValueError(f"gain {name} must be symmetric positive definite, got "
-                                 f"{m.tolist()}")  # fmt: skip
+        kv, lam = check_symmetric_gain(kv, n, "kv"), check_symmetric_gain(lam, n, "lam")
         th = np.array(theta0, dtype=float).reshape(-1)
-        if th.shape != (3,) or not np.all(np.isfinite(th)) or np.any(th < 0):
-            raise ValueError(f"theta0 must be 3 finite numbers >= 0 (δ̂₀, δ̂₁, δ̂₂), got {theta0!r}")
+        if th.shape != (3,):
+            raise ValueError(f"theta0 must be 3 numbers (δ̂₀, δ̂₁, δ̂₂), got {theta0!r}")
+        why = entries_problem(th, ge=0)
+        if why:
+            raise GainError("theta0", theta0, why)
         th.setflags(write=False)
         d = np.ones(n) if weights is None else np.array(weights, dtype=float).reshape(-1)
-        if d.shape != (n,) or not np.all(np.isfinite(d)) or np.any(d <= 0):
-            raise ValueError(f"weights must be {n} finite numbers > 0 (the diagonal of D), got "
-                             f"{weights!r}")  # fmt: skip
+        if d.shape != (n,):
+            raise ValueError(f"weights must be {n} numbers (the diagonal of D), got {weights!r}")
+        why = entries_problem(d, gt=0)
+        if why:
+            raise GainError("weights", weights, why)
         d.setflags(write=False)
         return cls(n, kv, lam, _positive(gamma, "gamma"), _positive(k_eps, "k_eps"),
                    _positive(eps0, "eps0"), th, bool(per_joint), d)  # fmt: skip
