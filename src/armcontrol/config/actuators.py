@@ -21,7 +21,7 @@ import numpy as np
 
 from .context import BuildContext
 from .controllers import ControllerType, register_controller
-from .fields import Gain
+from .fields import AnyTable, Choice, Gain
 from .issues import MISSING, Issues
 
 #: The plant a configuration makes, by what ``[robot.motors]`` holds.
@@ -146,41 +146,117 @@ def make_plant(robot, robot_table: dict, issues: Issues):
     return ElectricallyDrivenArm(model) if kind == RLED else ElasticJointArm(model)
 
 
-def _diagonal(doc: str) -> Gain:
-    return Gain(MISSING, doc + ": a number or n numbers (diagonal), > 0")
+def _diagonal(doc: str, default=MISSING) -> Gain:
+    return Gain(default, doc + ": a number or n numbers (diagonal), > 0")
 
 
-def _build(kind: str, names: tuple[str, ...]):
+def _link_law_table(ctx: BuildContext):
+    """(the controller type, its checked table) of ``controller.link_law``, or None after
+    recording what is wrong with it (its keys checked as a controller table's)."""
+    from .controllers import CONTROLLERS
+    from .fields import INVALID, check_table
+    from .schema import CONTROLLER_COMMON
+
+    path = ctx.path("link_law")
+    table = ctx.params["link_law"]
+    inner = [k for k in CONTROLLERS if CONTROLLERS[k].plant == RIGID]
+    head = check_table(
+        {"type": table.get("type")} if "type" in table else {},
+        {"type": Choice(inner, MISSING, "the rigid-link law u_L")},
+        path,
+        ctx.issues,
+    )
+    if "type" not in head:
+        return None
+    kind = CONTROLLERS[head["type"]]
+    spec = {"type": CONTROLLER_COMMON["type"], "model": CONTROLLER_COMMON["model"]} | kind.fields
+    before = len(ctx.issues)
+    params = check_table(
+        table, spec, path, ctx.issues, what=f"key for {path} type {head['type']!r}"
+    )
+    if params is INVALID or len(ctx.issues) > before:
+        return None
+    return kind, params
+
+
+def _link_law(arm, ctx: BuildContext, order: int, checked):
+    """The controller of ``controller.link_law`` (u_L), built on the link-side arm of ``arm``
+    and admitted by :func:`~armcontrol.control.actuator.link_law.link_law_problem`; None after
+    an issue (recorded at its keys)."""
+    from ..control.actuator.link_law import link_law_problem, link_side_robot
+    from .job import _built
+
+    kind, params = checked
+    path = ctx.path("link_law")
+    inner_ctx = BuildContext(path, params, ctx.n, ctx.nominal, ctx.issues, ctx.allow_unstable,
+                             ctx.config)  # fmt: skip
+    law = _built(kind.build, link_side_robot(arm), inner_ctx, ctx.issues)
+    if law is None:
+        return None
+    why = link_law_problem(law, order)
+    if why:
+        ctx.issues.add(f"{path}.type", kind.name, why)
+        return None
+    return law
+
+
+def _build(kind: str, link: tuple[str, ...], own: tuple[str, ...]):
     def build(model, ctx: BuildContext):
         from ..control.actuator import RLEDCorrective, RLFJCorrective
+        from ..control.actuator.link_law import RLEDLinkLaw, RLFJLinkLaw
 
         robot_table = ctx.config.get("robot", {})
-        gains = [ctx.gain(k) for k in names]  # the sign checked as for every gain
+        general = "link_law" in ctx.params
+        for key in link:
+            if general and key in ctx.params:
+                ctx.issue(key, ctx.params[key], "applies to the computed-torque u_L only (set "
+                          "the gains of controller.link_law instead)")  # fmt: skip
+            elif not general and key not in ctx.params:
+                ctx.issue(key, MISSING, f"required without controller.link_law: "
+                          f"{kind.upper()}'s computed-torque u_L gain")  # fmt: skip
+        checked = _link_law_table(ctx) if general else None
+        gains = [ctx.gain(k) for k in (own if general else link + own)]
         if any(g is None for g in gains) or plant_kind(robot_table) != kind:
+            return None
+        if any(i.path.startswith(ctx.section) for i in ctx.issues):
             return None
         robot = with_drives(model, robot_table["motors"], ctx.issues)
         arm = None if robot is None else actuator_model(kind, robot, robot_table["motors"],
                                                         ctx.issues)  # fmt: skip
         if arm is None:
             return None
+        if general:
+            if checked is None:
+                return None
+            law = _link_law(arm, ctx, 1 if kind == RLED else 2, checked)
+            if law is None:
+                return None
+            cls = RLEDLinkLaw if kind == RLED else RLFJLinkLaw
+            return cls.create(arm, law, *gains, allow_unstable=ctx.allow_unstable)
         cls = RLEDCorrective if kind == RLED else RLFJCorrective
         return cls.create(arm, *gains, allow_unstable=ctx.allow_unstable)
 
     return build
 
 
+LINK_LAW = AnyTable(
+    doc="the rigid-link law u_L as a controller table (type and its keys), designed on the "
+    "arm with its rotors; default: computed torque with klp, klv"
+)
+
 register_controller(
     ControllerType(
         name="rled",
         doc="RLED corrective (backstepping) controller: u_L computed torque, I_d = K⁻¹u_L, "
-        "u_E = L(İ_d + K_Ep η) + R_a I + K_b'q̇ (table 7.4.1, corrected); needs [robot.motors] "
-        "with inductance > 0",
+        "u_E = L(İ_d + K_Ep η) + R_a I + K_b'q̇ (table 7.4.1, corrected), or u_L any C¹ law "
+        "of the library as controller.link_law; needs [robot.motors] with inductance > 0",
         fields={
-            "klp": _diagonal("K_Lp of u_L = M̄(q̈_d + K_Lv ė + K_Lp e) + N (7.108)"),
-            "klv": _diagonal("K_Lv of u_L (7.108)"),
+            "klp": _diagonal("K_Lp of u_L = M̄(q̈_d + K_Lv ė + K_Lp e) + N (7.108)", None),
+            "klv": _diagonal("K_Lv of u_L (7.108)", None),
             "kep": _diagonal("current-loop gain K_Ep, η̇ = −K_Ep η (7.113)"),
+            "link_law": LINK_LAW,
         },
-        build=_build(RLED, ("klp", "klv", "kep")),
+        build=_build(RLED, ("klp", "klv"), ("kep",)),
         plant=RLED,
     )
 )
@@ -188,15 +264,16 @@ register_controller(
     ControllerType(
         name="rlfj",
         doc="RLFJ corrective controller: u_L computed torque, η = u_L − τ_s driven by "
-        "η̈ + K_Fv η̇ + K_Fp η = 0 (table 7.4.2, corrected); needs [robot.motors] with "
-        "stiffness (and rotor_inertia > 0)",
+        "η̈ + K_Fv η̇ + K_Fp η = 0 (table 7.4.2, corrected), or u_L any C² law of the library "
+        "as controller.link_law; needs [robot.motors] with stiffness (and rotor_inertia > 0)",
         fields={
-            "klp": _diagonal("K_Lp of u_L = M̄(q̈_d + K_Lv ė + K_Lp e) + N (7.136)"),
-            "klv": _diagonal("K_Lv of u_L (7.136)"),
+            "klp": _diagonal("K_Lp of u_L = M̄(q̈_d + K_Lv ė + K_Lp e) + N (7.136)", None),
+            "klv": _diagonal("K_Lv of u_L (7.136)", None),
             "kfp": _diagonal("K_Fp of η̈ + K_Fv η̇ + K_Fp η = 0"),
             "kfv": _diagonal("K_Fv of η̈ + K_Fv η̇ + K_Fp η = 0"),
+            "link_law": LINK_LAW,
         },
-        build=_build(RLFJ, ("klp", "klv", "kfp", "kfv")),
+        build=_build(RLFJ, ("klp", "klv"), ("kfp", "kfv")),
         plant=RLFJ,
     )
 )
