@@ -160,3 +160,123 @@ def test_a_job_too_large_gets_the_same_words_from_api_toml_and_cli(tmp_path, cap
     (issue,) = toml_refusal(data)
     assert issue.path == "simulation.duration" and issue.allowed == str(api_refusal.value)
     assert str(api_refusal.value) in cli_refusal(tmp_path, data, capsys)
+
+
+# --- every controller family and the payload (issue 12: one helper, one message) -----------
+def _sliding(**kw):
+    from armcontrol.control.robust import SlotineSlidingMode
+
+    args = {"lam": 5.0, "k": 2.0, "switching_function": "saturation", "width": 0.05} | kw
+    return SlotineSlidingMode.create(TWO_LINK, **args)
+
+
+def _slotine_li(**kw):
+    from armcontrol.control.adaptive import LinearParametrisation, SlotineLi
+
+    args = {"lam": 5.0, "kv": 20.0, "gamma": 10.0} | kw
+    return SlotineLi.create(LinearParametrisation.payload(TWO_LINK), **args)
+
+
+def _triple_step(**kw):
+    from armcontrol.control.triple_step import RigidArmForm, TripleStep
+
+    return TripleStep.create(RigidArmForm(TWO_LINK), **kw)
+
+
+def _two_layer(**kw):
+    from armcontrol.control.neural import TwoLayerNN
+
+    args = {"lam": 5.0, "kv": 20.0, "F": 50.0, "G": 50.0, "kappa": 0.0, "kz": 0.0, "zb": 0.0}
+    return TwoLayerNN.create(2, 10, **(args | kw))
+
+
+def _adaptive_robust(**kw):
+    from armcontrol.control.robust.adaptive_robust import AdaptiveRobust
+
+    args = {"kv": 20.0, "gamma": 5.0, "k_eps": 1.0, "eps0": 1.0} | kw
+    return AdaptiveRobust.create(2, **args)
+
+
+def _rled(**kw):
+    from armcontrol.control.actuator import RLEDCorrective
+    from armcontrol.model.actuators import DCMotors, ThirdOrderArmWithMotors
+
+    motors = DCMotors(torque_constant=2.0, back_emf=0.3, resistance=5.0, inductance=0.1)
+    args = {"klp": 5.0, "klv": 5.0, "kep": 5.0} | kw
+    return RLEDCorrective.create(ThirdOrderArmWithMotors(TWO_LINK, motors), **args)
+
+
+RLED_ROBOT = {
+    "arm": "two_link",
+    "motors": {"torque_constant": 2.0, "back_emf": 0.3, "resistance": 5.0, "inductance": 0.1},
+}
+SLIDING = {"type": "sliding_mode", "lam": 5.0, "k": 2.0}
+SLOTINE_LI = {"type": "slotine_li", "lam": 5.0, "kv": 20.0}
+TWO_LAYER = {"type": "two_layer_nn", "lam": 5.0, "kv": 20.0, "F": 50.0, "G": 50.0, "kappa": 0.0}
+ADAPTIVE_ROBUST = {"type": "adaptive_robust", "kv": 20.0, "gamma": 5.0, "k_eps": 1.0, "eps0": 1.0}
+RLED = {"type": "rled", "klp": 5.0, "klv": 5.0, "kep": 5.0}
+SKEW = [[2.0, 1.0], [-1.0, 2.0]]  # positive definite symmetric part, not symmetric
+OFF_DIAGONAL = [[2.0, 1.0], [1.0, 2.0]]  # symmetric positive definite, not diagonal
+
+SAME_WORDS = [
+    # (the job's sections, the refused path, the API call with the same value, the value)
+    ({"controller": SLIDING | {"lam": -1.0}}, "controller.lam", lambda: _sliding(lam=-1.0), -1.0),
+    ({"controller": SLIDING | {"k": OFF_DIAGONAL}}, "controller.k",
+     lambda: _sliding(k=OFF_DIAGONAL), OFF_DIAGONAL),
+    ({"controller": SLIDING | {"width": 0.0}}, "controller.width", lambda: _sliding(width=0.0),
+     0.0),
+    ({"controller": SLOTINE_LI | {"kv": SKEW}}, "controller.kv", lambda: _slotine_li(kv=SKEW),
+     SKEW),
+    ({"controller": SLOTINE_LI | {"lam": [1.0, -1.0]}}, "controller.lam",
+     lambda: _slotine_li(lam=[1.0, -1.0]), [1.0, -1.0]),
+    ({"controller": SLOTINE_LI | {"gamma": -2.0}}, "controller.gamma",
+     lambda: _slotine_li(gamma=-2.0), -2.0),
+    ({"controller": {"type": "triple_step", "k1": -1.0}}, "controller.k1",
+     lambda: _triple_step(k1=-1.0), -1.0),
+    ({"controller": {"type": "triple_step", "k0": float("inf")}}, "controller.k0",
+     lambda: _triple_step(k0=float("inf")), float("inf")),
+    ({"controller": TWO_LAYER | {"F": -1.0}}, "controller.F", lambda: _two_layer(F=-1.0), -1.0),
+    ({"controller": TWO_LAYER | {"kappa": -0.1}}, "controller.kappa",
+     lambda: _two_layer(kappa=-0.1), -0.1),
+    ({"controller": ADAPTIVE_ROBUST | {"eps0": 0.0}}, "controller.eps0",
+     lambda: _adaptive_robust(eps0=0.0), 0.0),
+    ({"controller": ADAPTIVE_ROBUST | {"kv": SKEW}}, "controller.kv",
+     lambda: _adaptive_robust(kv=SKEW), SKEW),
+    ({"robot": RLED_ROBOT, "controller": RLED | {"kep": 0.0}}, "controller.kep",
+     lambda: _rled(kep=0.0), 0.0),
+    ({"robot": RLED_ROBOT, "controller": RLED | {"klp": OFF_DIAGONAL}}, "controller.klp",
+     lambda: _rled(klp=OFF_DIAGONAL), OFF_DIAGONAL),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("sections, path, api, value", SAME_WORDS)
+def test_every_controller_refuses_a_bad_value_in_the_words_of_the_toml_and_cli(
+    tmp_path, capsys, sections, path, api, value
+):
+    from armcontrol.config.issues import show
+
+    with pytest.raises(GainError) as api_refusal:
+        api()
+    key = path.split(".")[-1]
+    assert api_refusal.value.name == key
+    assert str(api_refusal.value) == f"gain {key} = {value!r}: {api_refusal.value.allowed}"
+    (issue,) = toml_refusal(job(**sections))
+    assert (issue.path, issue.value, issue.allowed) == (path, value, api_refusal.value.allowed)
+    err = cli_refusal(tmp_path, job(**sections), capsys)
+    assert f"{path} = {show(value)}: {api_refusal.value.allowed}" in err
+    assert "Traceback" not in err
+
+
+@pytest.mark.parametrize("mass", [-1.0, float("nan")])
+def test_a_bad_payload_mass_gets_the_same_words_from_api_toml_and_cli(tmp_path, capsys, mass):
+    from armcontrol.config.issues import show
+
+    with pytest.raises(ModelError) as api_refusal:
+        TWO_LINK.with_payload(mass)
+    text = str(api_refusal.value)
+    assert text.startswith(f"payload.mass = {mass!r}: ")
+    allowed = text.removeprefix(f"payload.mass = {mass!r}: ")
+    data = job(robot={"arm": "two_link", "payload": {"mass": mass}})
+    (issue,) = toml_refusal(data)
+    assert (issue.path, issue.allowed) == ("robot.payload.mass", allowed)
+    assert f"robot.payload.mass = {show(mass)}: {allowed}" in cli_refusal(tmp_path, data, capsys)

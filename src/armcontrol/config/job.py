@@ -140,7 +140,7 @@ def build_job(data: dict, *, source: str | None = None, base_dir=None) -> Job:
             issues.add("controller.type", c["type"], "is discrete by nature: set simulation.period")
 
     plant = None
-    if robot is not None and controller is not None:
+    if robot is not None and controller is not None and not issues:  # a plant that can run
         plant = make_plant(robot, config["robot"], issues)
     if issues:
         raise ConfigError(_in_file_order(issues), source)

@@ -95,7 +95,7 @@ class Saturation(Switching):
 
     @classmethod
     def create(cls, width) -> Saturation:
-        return cls(width=_positive(width, "saturation width φ"))
+        return cls(width=_positive(width, "width"))
 
     def __call__(self, s) -> np.ndarray:
         return np.clip(np.asarray(s, dtype=float) / self.width, -1.0, 1.0)
@@ -117,7 +117,7 @@ class Tanh(Switching):
 
     @classmethod
     def create(cls, gain) -> Tanh:
-        return cls(gain=_positive(gain, "tanh gain g"))
+        return cls(gain=_positive(gain, "gain"))
 
     def __call__(self, s) -> np.ndarray:
         return np.tanh(self.gain * np.asarray(s, dtype=float))
