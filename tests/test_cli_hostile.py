@@ -237,6 +237,110 @@ def test_a_hostile_urdf_is_refused_cleanly_by_model_and_by_a_job(tmp_path, drawn
         assert "robot.urdf" in err or "controller" in err or "reference" in err, err
 
 
+#: (owner, tag, attribute, whether it is a vector, whether inf is allowed) of a valid arm's
+#: numbers; :func:`planted_urdf` spoils one of them.
+SLOTS = [
+    ("link 'l1'", "origin", "xyz", True, False),
+    ("link 'l1'", "mass", "value", False, False),
+    ("link 'l1'", "inertia", "ixx", False, False),
+    ("link 'l2'", "inertia", "iyz", False, False),
+    ("joint 'j1'", "origin", "rpy", True, False),
+    ("joint 'j2'", "origin", "xyz", True, False),
+    ("joint 'j1'", "axis", "xyz", True, False),
+    ("joint 'j2'", "limit", "lower", False, True),
+    ("joint 'j1'", "limit", "velocity", False, True),
+    ("joint 'j2'", "dynamics", "damping", False, False),
+]
+VECTOR_BAD = ["", "x", "1 2", "1 2 3 4", "nan 0 0", "a b c", "0 inf 0", "1,2,3"]
+SCALAR_BAD = ["", "x", "nan", "1 2", "inf", "-inf", "1e", "0x10"]
+
+
+def _arm_urdf(values: dict) -> str:
+    """A valid two-link chain with the numbers of ``values`` ((owner, tag, attribute) → text)."""
+
+    def v(owner, tag, attribute, default):
+        return values.get((owner, tag, attribute), default)
+
+    links = "".join(
+        f'<link name="{name}"><inertial>'
+        f'<origin xyz="{v(f"link {name!r}", "origin", "xyz", "0.5 0 0")}"/>'
+        f'<mass value="{v(f"link {name!r}", "mass", "value", "1")}"/>'
+        f'<inertia ixx="{v(f"link {name!r}", "inertia", "ixx", "0.1")}" ixy="0" ixz="0" iyy="0.1" '
+        f'iyz="{v(f"link {name!r}", "inertia", "iyz", "0")}" izz="0.1"/></inertial></link>'
+        for name in ("l1", "l2")
+    )
+    joints = "".join(
+        f'<joint name="{j}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
+        f'<origin xyz="{v(f"joint {j!r}", "origin", "xyz", "1 0 0")}" '
+        f'rpy="{v(f"joint {j!r}", "origin", "rpy", "0 0 0")}"/>'
+        f'<axis xyz="{v(f"joint {j!r}", "axis", "xyz", "0 0 1")}"/>'
+        f'<limit lower="{v(f"joint {j!r}", "limit", "lower", "-3")}" upper="3" effort="10" '
+        f'velocity="{v(f"joint {j!r}", "limit", "velocity", "5")}"/>'
+        f'<dynamics damping="{v(f"joint {j!r}", "dynamics", "damping", "0.1")}"/></joint>'
+        for j, parent, child in (("j1", "base", "l1"), ("j2", "l1", "l2"))
+    )
+    return f'<robot name="planted"><link name="base"/>{links}{joints}</robot>'
+
+
+@st.composite
+def planted_urdf(draw):
+    """(URDF text, the spoiled slot, its bad text): one number of a valid arm made malformed."""
+    slot = draw(st.sampled_from(SLOTS))
+    owner, tag, attribute, vector, inf_ok = slot
+    bad = [b for b in (VECTOR_BAD if vector else SCALAR_BAD) if not (inf_ok and "inf" in b)]
+    text = draw(st.sampled_from(bad))
+    return _arm_urdf({(owner, tag, attribute): text}), slot, text
+
+
+def test_the_planted_arm_is_valid_unspoiled(tmp_path):
+    (tmp_path / "arm.urdf").write_text(_arm_urdf({}), encoding="utf-8")
+    code, _, err = run_cli(["model", str(tmp_path / "arm.urdf")])
+    assert code == EXIT_OK, err
+
+
+@HOSTILE
+@given(planted_urdf())
+def test_a_malformed_urdf_number_is_refused_naming_file_element_attribute_and_value(
+    tmp_path, drawn
+):
+    text, (owner, tag, attribute, _, _), bad = drawn
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(text, encoding="utf-8")
+    code, _, err = run_cli(["model", str(urdf)])
+    assert_clean(code, err)
+    assert code == EXIT_INVALID, err
+    assert str(urdf) in err and owner in err and f"<{tag}>" in err, err
+    assert f"{attribute} = {bad!r}" in err, err
+    job = _job([(("robot", "arm"), None), (("robot", "urdf"), "arm.urdf")])
+    (tmp_path / "job.toml").write_text(tomli_w.dumps(job), encoding="utf-8")
+    code, _, err = run_cli(["validate", str(tmp_path / "job.toml")])
+    assert code == EXIT_INVALID and "robot.urdf" in err and f"{attribute} = {bad!r}" in err, err
+
+
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        ('<robot name="r"><link name="a"/><link name="b"/><link name="c"/><joint name="j" '
+         'type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint></robot>',
+         "links 'a', 'c' are the child of no joint"),
+        ('<robot name="r"><link name="a"/><link name="b"/><joint name="j" type="bogus">'
+         '<parent link="a"/><child link="b"/></joint></robot>',
+         "joint 'j': type = 'bogus': must be one of revolute"),
+        ('<robot name="r"><link name="a"/><link name="b"><visual><geometry><box size="1 1"/>'
+         "</geometry></visual></link></robot>",
+         "link 'b' <visual>/<geometry>/<box>: size = '1 1'"),
+        ('<robot name="r"><link name="a"/><joint name="j" type="revolute"><parent link="a"/>'
+         '<child link="a"/></joint></robot>', "a closed loop"),
+    ],
+)  # fmt: skip
+def test_tree_and_geometry_refusals_name_the_element(tmp_path, text, words):
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(text, encoding="utf-8")
+    code, _, err = run_cli(["model", str(urdf)])
+    assert_clean(code, err)
+    assert code == EXIT_INVALID and str(urdf) in err and words in err, err
+
+
 # --- command lines ---------------------------------------------------------------------------
 WORDS = [
     "model", "validate", "run", "example", "puma560", "two_link", "nosucharm", "arm.urdf",

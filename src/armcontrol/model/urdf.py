@@ -72,6 +72,7 @@ from .spatial import (
     rpy_to_rotation,
     transform_parameters,
 )
+from .urdf_values import check_values, describe_parser_error
 
 MOVING_JOINTS = {"revolute": "R", "continuous": "R", "prismatic": "P"}
 
@@ -140,11 +141,12 @@ def _parse(source) -> tuple[_urdf.Robot, str]:
         if not path.is_file():
             raise FileNotFoundError(f"URDF file not found: {where}")
         data = path.read_bytes()
+    check_values(data, where)  # every number and joint type, named with its element
     try:
         with _parser_messages(where) as unknown:
             model = _urdf.Robot.from_xml_string(data)
     except Exception as exc:  # lxml syntax errors, ParseError, the parser's assertions
-        raise URDFError(f"{where}: not a readable URDF: {exc}") from exc
+        raise URDFError(f"{where}: not a readable URDF: {describe_parser_error(str(exc))}") from exc
     _report_unknown(unknown, where)
     return model, where
 
@@ -170,7 +172,8 @@ def _body(model: _urdf.Robot, link_name: str, where: str) -> np.ndarray:
         mass = float(inertial.mass)
         probe = Link(mass=mass, com=T[:3, 3], inertia=R @ I @ R.T, name=link_name)
     except (TypeError, ValueError) as exc:
-        raise URDFError(f"{where}: link {link_name!r} <inertial>: {exc}") from exc
+        why = str(exc).removeprefix(f"link ({link_name}): ")  # the link is named already
+        raise URDFError(f"{where}: link {link_name!r} <inertial>: {why}") from exc
     return parameters_from_body(probe.mass, probe.com, probe.inertia)
 
 
@@ -341,16 +344,43 @@ def _limits(joint, where: str) -> dict:
     return out
 
 
-def _gear_ratios(model: _urdf.Robot) -> dict[str, float]:
+def _gear_ratios(model: _urdf.Robot, where: str) -> dict[str, float]:
     """Joint name → mechanicalReduction of single-joint, single-actuator transmissions."""
     out = {}
     for tr in model.transmissions:
         joints, actuators = getattr(tr, "joints", None), getattr(tr, "actuators", None)
         if joints and actuators and len(joints) == 1 and len(actuators) == 1:
             ratio = actuators[0].mechanicalReduction
-            if ratio is not None and float(ratio) != 0.0:
-                out[joints[0].name] = float(ratio)
+            if ratio is None:
+                continue
+            try:
+                value = float(ratio)
+            except (TypeError, ValueError):
+                value = math.nan
+            if not math.isfinite(value):
+                raise URDFError(
+                    f"{where}: transmission {tr.name!r} <actuator>/<mechanicalReduction> = "
+                    f"{ratio!r}: must be a finite number"
+                ) from None
+            if value != 0.0:
+                out[joints[0].name] = value
     return out
+
+
+def _root(model: _urdf.Robot, where: str) -> str:
+    """The one link that is no joint's child, or a URDFError naming the candidates."""
+    roots = [name for name in model.link_map if name not in model.parent_map]
+    if len(roots) == 1:
+        return roots[0]
+    if not roots:
+        raise URDFError(
+            f"{where}: every link is the child of a joint (a closed loop): no root link; "
+            f"links: {', '.join(repr(k) for k in model.link_map)}"
+        )
+    raise URDFError(
+        f"{where}: links {', '.join(repr(r) for r in roots)} are the child of no joint "
+        f"(several roots: the URDF is not one tree); pass base_link= one of them"
+    )
 
 
 def load_urdf(
@@ -416,10 +446,7 @@ def load_urdf(
             )
     locked = _locked_values(model, locked_joints, where)
     if base_link is None:
-        try:
-            base_link = model.get_root()
-        except AssertionError as exc:
-            raise URDFError(f"{where}: {exc}") from exc
+        base_link = _root(model, where)
     tip_link, chain = _chain(model, base_link, tip_link, where)
     joints = [model.joint_map[j] for j in chain]
     for joint in joints:
@@ -443,7 +470,7 @@ def load_urdf(
     if not any(_fixed_transform(j, locked) is None for j in joints):
         raise URDFError(f"{where}: no moving joint between {base_link!r} and {tip_link!r}")
 
-    gear = _gear_ratios(model)
+    gear = _gear_ratios(model, where)
     chain_set = set(chain)
     dropped: dict[str, list] = {}
     base = np.eye(4)
