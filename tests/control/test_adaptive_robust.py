@@ -136,10 +136,13 @@ def test_epsilon_decays_exactly_and_estimates_never_decrease():
 
 @pytest.mark.parametrize(
     "kw, match",
-    [(dict(gamma=0.0), "gamma must be"), (dict(k_eps=-1.0), "k_eps must be"),
-     (dict(eps0=math.nan), "eps0 must be"), (dict(kv=[1.0, -1.0]), "gain kv"),
-     (dict(theta0=[1.0, -1.0, 0.0]), "theta0 must be"), (dict(lam=[[1, 2], [0, 1]]), "gain lam"),
-     (dict(weights=[1.0, 0.0]), "weights must be")],
+    [(dict(gamma=0.0), "gain gamma = 0.0: must be > 0"),
+     (dict(k_eps=-1.0), "gain k_eps = -1.0: must be > 0"),
+     (dict(eps0=math.nan), "gain eps0 = nan: must be a finite number > 0"),
+     (dict(kv=[1.0, -1.0]), "gain kv"),
+     (dict(theta0=[1.0, -1.0, 0.0]), r"gain theta0 = \[1.0, -1.0, 0.0\]: every entry must be >= 0"),
+     (dict(lam=[[1, 2], [0, 1]]), "gain lam"),
+     (dict(weights=[1.0, 0.0]), r"gain weights = \[1.0, 0.0\]: every entry must be > 0")],
 )  # fmt: skip
 def test_refuses_bad_input_naming_the_field(kw, match):
     with pytest.raises(ValueError, match=match):
