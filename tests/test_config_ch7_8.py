@@ -180,7 +180,7 @@ def test_bad_motor_values_are_refused_naming_the_key():
     for key, (value, words) in bad.items():
         robot = {"arm": "two_link", "motors": RLED_ROBOT["motors"] | {key: value}}
         issues = refused(job(CASES["rled"][0], robot))
-        issue = next(i for i in issues if i.path == f"robot.motors.{key}")
+        (issue,) = [i for i in issues if i.path == f"robot.motors.{key}"]  # reported once
         assert issue.value == value and words in issue.allowed
     # a flexible joint needs a rotor inertia (the arm's own is 0)
     robot = {"arm": "two_link", "motors": {k: v for k, v in RLFJ_ROBOT["motors"].items()

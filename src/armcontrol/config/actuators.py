@@ -218,8 +218,8 @@ def _build(kind: str, link: tuple[str, ...], own: tuple[str, ...]):
         gains = [ctx.gain(k) for k in (own if general else link + own)]
         if any(g is None for g in gains) or plant_kind(robot_table) != kind:
             return None
-        if any(i.path.startswith(ctx.section) for i in ctx.issues):
-            return None
+        if any(i.path.startswith((ctx.section, "robot.motors")) for i in ctx.issues):
+            return None  # (the drives' issues are recorded once, by the robot section)
         robot = with_drives(model, robot_table["motors"], ctx.issues)
         arm = None if robot is None else actuator_model(kind, robot, robot_table["motors"],
                                                         ctx.issues)  # fmt: skip
