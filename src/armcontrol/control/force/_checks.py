@@ -3,56 +3,56 @@ the field)."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from ..base import as_gain
+from ..base import (
+    POSITIVE_GAIN,
+    SYMMETRIC_GAIN,
+    GainError,
+    as_gain,
+    check_entries,
+    check_number,
+)
+
+#: A gain that may be zero in some directions (a damping or stiffness that is off there).
+SEMIDEFINITE_GAIN = "must be positive semidefinite (no negative entry)"
 
 
 def positive_gain(value, n: int, name: str, *, allow_zero: bool = False) -> np.ndarray:
-    """An n×n gain (scalar, n numbers or a matrix) that is symmetric positive (semi)definite."""
+    """An n×n gain (scalar, n numbers or a matrix) that is symmetric positive (semi)definite;
+    refused with a :class:`~armcontrol.control.base.GainError` in the words of every controller
+    (:data:`~armcontrol.control.base.POSITIVE_GAIN`, :data:`~armcontrol.control.base.
+    SYMMETRIC_GAIN`)."""
     K = np.array(as_gain(value, n, name))
     if not np.allclose(K, K.T, atol=1e-12 * max(1.0, float(np.abs(K).max(initial=0.0)))):
-        raise ValueError(f"gain {name} must be symmetric, got {K.tolist()}")
+        raise GainError(name, value, SYMMETRIC_GAIN)
     eig = np.linalg.eigvalsh(0.5 * (K + K.T)) if n else np.zeros(0)
-    ok = np.all(eig >= 0.0) if allow_zero else np.all(eig > 0.0)
-    if not ok:
-        kind = "positive semidefinite (no negative entry)" if allow_zero else "positive definite"
-        raise ValueError(f"gain {name} must be {kind}, got {K.tolist()}")
+    if allow_zero and not np.all(eig >= 0.0):
+        raise GainError(name, value, SEMIDEFINITE_GAIN)
+    if not allow_zero and not np.all(eig > 0.0):
+        raise GainError(name, value, POSITIVE_GAIN)
     K.setflags(write=False)
     return K
 
 
 def nonnegative(value: float, name: str) -> float:
-    v = float(value)
-    if not (math.isfinite(v) and v >= 0.0):
-        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
-    return v
+    """A finite number >= 0 (:func:`~armcontrol.control.base.check_number`)."""
+    return check_number(value, name, ge=0)
 
 
 def positive(value: float, name: str) -> float:
-    v = float(value)
-    if not (math.isfinite(v) and v > 0.0):
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-    return v
+    """A finite number > 0 (:func:`~armcontrol.control.base.check_number`)."""
+    return check_number(value, name, gt=0)
 
 
 def per_direction(value, n: int, name: str, *, minimum: float | None = 0.0,
                   strict: bool = False) -> np.ndarray:  # fmt: skip
     """n finite numbers (a scalar is broadcast), each ≥ ``minimum`` (> with ``strict``)."""
-    a = np.array(np.broadcast_to(np.asarray(value, dtype=float), (n,)), dtype=float)
-    if a.shape != (n,) or not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} must be a scalar or {n} finite numbers, got {value!r}")
-    if minimum is not None:
-        bad = a <= minimum if strict else a < minimum
-        if np.any(bad):
-            rel = ">" if strict else ">="
-            raise ValueError(
-                f"{name} must be {rel} {minimum:g} in every direction, got {a.tolist()}"
-            )
-    a.setflags(write=False)
-    return a
+    a = np.asarray(value, dtype=float)
+    if a.shape not in ((), (n,)):
+        raise ValueError(f"{name} must be a scalar or {n} numbers, got {value!r}")
+    bounds = {} if minimum is None else ({"gt": minimum} if strict else {"ge": minimum})
+    return check_entries(value, n, name, **bounds)
 
 
 def selection_matrix(value, n: int, name: str = "selection") -> np.ndarray:
