@@ -17,6 +17,7 @@ from armcontrol.control.actuator.link_law import (
     link_side_robot,
 )
 from armcontrol.control.base import Controller, Measurement
+from armcontrol.control.neural import TwoLayerNN
 from armcontrol.control.reduced_computation import RepetitiveControl
 from armcontrol.control.robust import SlotineSlidingMode
 from armcontrol.model.actuators import DCMotors, FlexibleJointArm, ThirdOrderArmWithMotors
@@ -167,6 +168,8 @@ class _UserLaw(Controller):
         (lambda: RepetitiveControl.create(2, 1.0, 0.01, 20.0, 100.0, 1.0, 10.0), 1,
          "not a continuous-time law"),
         (lambda: _UserLaw(), 1, "not one of the library laws"),
+        (lambda: TwoLayerNN.create(2, 4, 5.0, 20.0, 50.0, 50.0, 0.05, 0.1, 10.0), 2,
+         "κ‖r‖Ŵ is not differentiable at r = 0"),
     ],
 )  # fmt: skip
 def test_laws_the_design_cannot_differentiate_are_refused_with_the_reason(law, order, words):
@@ -185,6 +188,9 @@ def test_admissible_laws_pass_with_their_order():
     assert link_law_problem(PD.create(2, 1.0, 1.0), 2) is None
     assert (
         link_law_problem(SlotineSlidingMode.create(robot, 5.0, 2.0, "tanh", gain=50.0), 2) is None
+    )
+    assert (
+        link_law_problem(TwoLayerNN.create(2, 4, 5.0, 20.0, 50.0, 50.0, 0.0, 0.1, 10.0), 2) is None
     )
     sat = SlotineSlidingMode.create(robot, 5.0, 2.0, "saturation", width=0.1)
     assert link_law_problem(sat, 1) is None  # C¹ a.e.: admitted for RLED only

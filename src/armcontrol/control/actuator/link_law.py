@@ -16,9 +16,11 @@ M̄⁻¹η (7.109)/(7.137) — so the link error inherits the law's own guarante
 3. it is a law of this library whose smoothness is known (:func:`link_law_problem`).
 
 Admissible: PD, PD + gravity, computed torque (PD and PID outer loops), Slotine–Li, DCAL, the
-triple-step controller, Slotine's and Chen's sliding mode with tanh switching, the two-layer NN;
-for RLED only (C¹, not C²): sliding mode with the saturation sat(s/φ) (kinks at |s| = φ), the
-adaptive robust law (‖r‖, ‖e‖ in θ̂̇) and the functional-link NN with κ > 0 (κ‖r‖ in Ŵ̇).
+triple-step controller, Slotine's and Chen's sliding mode with tanh switching, the NNs with
+κ = 0; for RLED only (C¹, not C²): sliding mode with the saturation sat(s/φ) (kinks at
+|s| = φ), the adaptive robust law (‖r‖, ‖e‖ in θ̂̇) and the NNs with κ > 0 (κ‖r‖ in Ŵ̇). As
+for the tables' own computed torque, a Coulomb friction term in a model-based u_L is constant
+between velocity reversals only: its jump at a reversal is not differentiated.
 Refused, with the reason: the sign switching (discontinuous), Young's set-point VSS, the
 repetitive law (a delay line, no time derivative), Craig's adaptive computed torque (reads q̈),
 and every law not listed.
@@ -59,7 +61,6 @@ _ORDER = {
     "SlotineLi": 2,
     "DesiredCompensation": 2,
     "TripleStep": 2,
-    "TwoLayerNN": 2,
     "AdaptiveRobust": 1,
 }
 #: Why the others cannot be u_L.
@@ -95,7 +96,7 @@ def link_law_order(law) -> tuple[int, str]:
     name = type(law).__name__
     if name in ("SlotineSlidingMode", "ChenSlidingMode"):
         return _sliding_mode_order(law)
-    if name == "FunctionalLinkNN":
+    if name in ("FunctionalLinkNN", "TwoLayerNN"):
         return _flnn_order(law)
     if name in _REFUSED:
         return 0, _REFUSED[name]
@@ -104,7 +105,11 @@ def link_law_order(law) -> tuple[int, str]:
         return _ORDER[name], why if _ORDER[name] < 2 else ""
     return 0, (
         "it is not one of the library laws whose smoothness is known ("
-        + ", ".join(sorted([*_ORDER, "SlotineSlidingMode", "ChenSlidingMode", "FunctionalLinkNN"]))
+        + ", ".join(
+            sorted(
+                [*_ORDER, "SlotineSlidingMode", "ChenSlidingMode", "FunctionalLinkNN", "TwoLayerNN"]
+            )
+        )  # fmt: skip
         + ")"
     )
 
