@@ -114,6 +114,7 @@ def assert_one_run(folder: Path) -> dict:
 
 
 # --- Ctrl-C ----------------------------------------------------------------------------------
+@pytest.mark.slow
 def test_ctrl_c_mid_run_keeps_a_loadable_partial_result_and_its_figures(tmp_path):
     duration = 2000.0  # 2·10⁶ samples: far longer than the 1.5 s before the Ctrl-C
     job = job_file(tmp_path, duration=duration, figures='["tracking", "errors"]')
@@ -140,6 +141,7 @@ def test_ctrl_c_mid_run_keeps_a_loadable_partial_result_and_its_figures(tmp_path
     assert_only_complete_files(out)
 
 
+@pytest.mark.slow
 def test_a_second_ctrl_c_aborts_leaving_only_complete_files(tmp_path):
     job = job_file(tmp_path, duration=2000.0, figures="true")
     out = tmp_path / "out"
@@ -159,6 +161,7 @@ def test_a_second_ctrl_c_aborts_leaving_only_complete_files(tmp_path):
 
 
 # --- one run per folder ----------------------------------------------------------------------
+@pytest.mark.slow
 def test_two_concurrent_runs_into_one_folder_never_mix(tmp_path):
     a = job_file(tmp_path, "a.toml", duration=200.0, figures='["tracking", "errors"]', title="a")
     b = job_file(tmp_path, "b.toml", duration=200.0, figures='["torques"]', title="b")
@@ -192,6 +195,7 @@ def _must_not_run(*args, **kwargs):
     raise AssertionError("the simulation started although the output was refused")
 
 
+@pytest.mark.slow
 def test_a_reused_folder_holds_only_the_new_runs_files(tmp_path):
     out = tmp_path / "out"
     out.mkdir()
@@ -242,6 +246,7 @@ def test_example_out_under_a_file_is_refused_before_the_example_runs(tmp_path, m
     assert main(["example", "4.4-1", "--out", str(tmp_path / "file" / "out")]) == EXIT_INVALID
 
 
+@pytest.mark.slow
 def test_a_file_that_cannot_be_written_costs_only_itself(tmp_path, monkeypatch, capsys):
     def no_room(self, path):
         raise OSError(28, "No space left on device")

@@ -128,6 +128,7 @@ def _check_job(tmp_path, mutations) -> None:
         assert any(name in err for name in named), (mutations, err)
 
 
+@pytest.mark.slow
 def test_every_field_with_every_hostile_value_is_refused_naming_it(tmp_path):
     """The exhaustive sweep: each field of the job set, one at a time, to each hostile value
     (or removed)."""
@@ -136,6 +137,7 @@ def test_every_field_with_every_hostile_value_is_refused_naming_it(tmp_path):
             _check_job(tmp_path, [(where, value)])
 
 
+@pytest.mark.slow
 @HOSTILE
 @given(st.lists(mutation, min_size=1, max_size=3))
 def test_hostile_combinations_are_refused_naming_a_field(tmp_path, mutations):
@@ -215,6 +217,7 @@ def urdf_texts(draw) -> tuple[str, list[str]]:
     return text, names
 
 
+@pytest.mark.slow
 @HOSTILE
 @given(urdf_texts())
 def test_a_hostile_urdf_is_refused_cleanly_by_model_and_by_a_job(tmp_path, drawn):
@@ -350,6 +353,7 @@ WORDS = [
 ]  # fmt: skip
 
 
+@pytest.mark.slow
 @HOSTILE
 @given(st.lists(st.sampled_from(WORDS) | st.text(max_size=6), max_size=6))
 def test_a_hostile_command_line_is_refused_cleanly(tmp_path, monkeypatch, argv):

@@ -61,6 +61,7 @@ def write(tmp_path, text, name="job.toml"):
     return path
 
 
+@pytest.mark.slow
 def test_run_writes_result_figures_and_summary(tmp_path, capsys):
     job_file = write(tmp_path, SHORT)
     out = tmp_path / "out"
@@ -93,6 +94,7 @@ def test_run_writes_result_figures_and_summary(tmp_path, capsys):
     assert stored == load_config(job_file).config
 
 
+@pytest.mark.slow
 def test_the_written_configuration_repeats_the_run(tmp_path):
     first, second = tmp_path / "a", tmp_path / "b"
     assert main(["run", str(write(tmp_path, SHORT)), "--out", str(first), "--no-progress"]) == 0
@@ -111,6 +113,7 @@ def test_outputs_folder_is_relative_to_the_working_directory(tmp_path, monkeypat
     assert not list((work / "short-out").glob("*.png"))  # figures = false
 
 
+@pytest.mark.slow
 def test_a_diverging_run_writes_its_partial_result_and_exits_nonzero(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["run", str(write(tmp_path, DIVERGING)), "--out", str(out)]) == 1

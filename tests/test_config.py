@@ -418,6 +418,7 @@ positive = st.floats(1e-3, 1e4)
 finite = st.floats(-10.0, 10.0)
 
 
+@pytest.mark.slow
 @given(
     kp=st.one_of(positive, st.lists(positive, min_size=2, max_size=2)),
     amplitude=st.one_of(finite, st.lists(finite, min_size=2, max_size=2)),
@@ -455,6 +456,7 @@ def test_every_bad_gain_is_refused_at_its_path(bad):
     assert err.value.paths() == ["controller.kv"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("table", "cls"),
     [

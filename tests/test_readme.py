@@ -17,6 +17,7 @@ def test_the_readme_has_its_examples():
     assert any("LawController" in b for b in BLOCKS)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("index", range(len(BLOCKS)))
 def test_a_readme_example_runs(index, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)

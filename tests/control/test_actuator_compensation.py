@@ -184,6 +184,7 @@ def test_rled_current_error_decays_exponentially(rled_runs, name):
     np.testing.assert_allclose(eta, sig["desired_current"] - result.state[:, 2 * c.n :])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", CASES)
 def test_rled_lyapunov_function_is_non_increasing(rled_runs, name):
     c, ref, result = rled_runs[name]
@@ -249,6 +250,7 @@ def test_rlfj_torque_error_obeys_the_second_order_law(rlfj_runs, name):
                                rtol=0, atol=1e-7 * scale / ks.min())  # fmt: skip
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", CASES)
 def test_rlfj_lyapunov_function_is_non_increasing(rlfj_runs, name):
     """The corrected V = xᵀP_L x + w ξᵀP_F ξ with the weight w the condition needs (1, except

@@ -81,6 +81,7 @@ def test_exact_model_gives_the_cartesian_error_system():
     assert np.max(np.abs(e - analytic)) < 1e-6
 
 
+@pytest.mark.slow
 def test_orientation_offset_on_puma_decays():
     robot = puma560(friction=False)
     q0 = nominal_configuration() + np.array([0.1, -0.2, 0.3, 0.2, -0.3, 0.1])

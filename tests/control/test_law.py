@@ -63,6 +63,7 @@ def test_a_users_kernel_runs_compiled_and_equals_the_python_controller():
     assert np.abs(a.error[-200:]).max() < np.abs(a.error[:5]).max()  # it controls
 
 
+@pytest.mark.slow
 def test_the_kernel_is_the_python_method_too():
     ctl = user_law()
     m = Measurement(q=np.array([0.3, 0.1]), qd=np.array([0.2, -0.4]))
@@ -94,6 +95,7 @@ def test_a_kernel_with_the_wrong_signature_is_refused_naming_the_contract():
         ctl.torque(0.0, Measurement(q=np.zeros(2), qd=np.zeros(2)), REF(0.0), np.zeros(0))
 
 
+@pytest.mark.slow
 def test_a_returned_array_of_the_wrong_length_is_refused_naming_the_output():
     m = Measurement(q=np.zeros(2), qd=np.zeros(2))
     bad = LawController.create(short_torque, n=2)

@@ -350,6 +350,7 @@ def test_flnn_lyapunov_rate_and_decrease_outside_the_residual_set(flnn_run):
     assert not outside[res.t >= 1.0].any()
 
 
+@pytest.mark.slow
 @pytest.mark.book
 def test_thm_8_5_2_the_error_system_is_state_strictly_passive(two_layer_run, flnn_run):
     """L = ½rᵀMr (8.77): L̇ = rᵀξ₀ − rᵀK_v r (8.79), so ∫rᵀξ₀ ≥ ∫rᵀK_v r − L(0) for all t."""

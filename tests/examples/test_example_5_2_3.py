@@ -49,6 +49,7 @@ def test_printed_factorisation_fails(outcome):
         assert not outcome.statement(prefix).reproduced
 
 
+@pytest.mark.slow
 def test_corrected_family_passes(outcome):
     roots = np.sort(_closed_loop_roots([1 + 2 * K, K], [1, K + 2]).real)
     np.testing.assert_allclose(roots, [-K, -1.0, -1.0], atol=1e-6)

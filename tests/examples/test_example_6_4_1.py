@@ -34,6 +34,7 @@ def test_every_statement_reproduced(outcome):
     assert "NOT REPRODUCED" not in outcome.verdict
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["K(s) = Λ", "K(s) = Λ + Ψ/s"])
 def test_passivity_integral_is_the_parameter_energy(outcome, name):
     beta = 0.5 * THETA @ THETA / GAMMA

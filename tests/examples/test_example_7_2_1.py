@@ -23,6 +23,7 @@ def test_every_statement_reproduced(outcome):
     assert sum(s.source == "book" for s in outcome.statements) == 2
 
 
+@pytest.mark.slow
 def test_corrected_regressor_reaches_1e_8_and_the_printed_one_does_not(outcome):
     good, printed = outcome.results["DCAL"], outcome.results["DCAL, printed (7.31)"]
     assert good.t[-1] == pytest.approx(20.0) and printed.t[-1] == pytest.approx(20.0)

@@ -29,6 +29,7 @@ def window(res, a, b):
     return np.abs(res.error[(res.t >= a) & (res.t <= b)]).max()
 
 
+@pytest.mark.slow
 def test_numbers_of_the_notes(outcome):
     res = outcome.results["ARC (‖r‖)"]
     assert window(res, 15, 20) == pytest.approx(0.14, abs=5e-3)

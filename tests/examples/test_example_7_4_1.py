@@ -29,6 +29,7 @@ def test_every_statement_reproduced(outcome):
     assert "NOT REPRODUCED" not in outcome.verdict
 
 
+@pytest.mark.slow
 def test_closed_form_start(outcome):
     """At t = 0: q = q̇ = I = 0, q_d = sin t. u_L(0) = m̄K_Lv = 6 N·m → I_d(0) = 3 A; q̈(0) = 0,
     u̇_L(0) = m̄(q⃛_d + K_Lp ė) = 1.2(−1 + 5) = 4.8 → u_E(0) = L_a(4.8/2 + 5·3) = 1.74 V."""

@@ -29,6 +29,7 @@ def test_every_statement_reproduced(outcome):
     assert any(s.source == "book" for s in outcome.statements)
 
 
+@pytest.mark.slow
 def test_closed_form_start(outcome):
     """At t = 0 (all states 0, q_d = sin t): q̈ = q⃛ = 0, u_L = m̄K_Lv = 6, u̇_L = m̄(−1 + K_Lp) =
     4.8, ü_L = m̄(0 − K_Lv) = −6, so u_F(0) = (J/K)(ü_L + K_Fv η̇ + K_Fp η) = 0.02·102 = 2.04."""

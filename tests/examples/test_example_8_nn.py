@@ -38,6 +38,7 @@ def late(res, window):
     return np.abs(res.error[res.t >= res.t[-1] - window]).max()
 
 
+@pytest.mark.slow
 def test_nets_beat_pd_on_both_arms(outcome):
     r = outcome.results
     pd2 = late(r["two-link, PD"], 5.0)

@@ -21,6 +21,7 @@ def test_every_statement_reproduced(outcome):
     assert sum(s.source == "book" for s in outcome.statements) == 2
 
 
+@pytest.mark.slow
 def test_numbers(outcome):
     # the press: f = (2, 0) N at u − u_e = f₁/k_e = 2 mm (k_e = 1000 N/m, ex. 9.2-3's value)
     log = example.plant().contact_log(outcome.results["press f = (2, 0) N"])

@@ -30,6 +30,7 @@ def test_u_d_and_the_steady_force():
     assert f_ss == pytest.approx(1.9802, abs=1e-4)
 
 
+@pytest.mark.slow
 def test_the_notes_simulation(outcome):
     """v(t) and the 2 % settling time of the notes' simulation (notes §2, [derived]):
     v(1, 2, 3, 4, 5) = 1.8866, 2.6393, 2.8831, 2.9621, 2.9877; settling 3.59 s."""

@@ -20,6 +20,7 @@ def test_every_statement_reproduced(outcome):
     assert sum(s.source == "book" for s in outcome.statements) == 3
 
 
+@pytest.mark.slow
 def test_numbers(outcome):
     m = {(run, q): v for run, q, v in outcome.metrics}
     # λ_d = 4 N at the end; the ellipse's normal force |∇ψ|λ = √(1 + 3x²)·4 (problem 9.5-2)

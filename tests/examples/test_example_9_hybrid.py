@@ -21,6 +21,7 @@ def test_every_statement_reproduced(outcome):
     assert sum(s.source == "book" for s in outcome.statements) == 3
 
 
+@pytest.mark.slow
 def test_both_engines_ran_the_same_law(outcome):
     a = outcome.results["hybrid P/F, armcontrol"]
     m = outcome.results["hybrid P/F, MuJoCo"]

@@ -121,6 +121,7 @@ def test_verdicts(outcomes, example):
             assert s.source == "derived" and "; derived " in s.text and "misprint —" in s.text
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("example", IDS)
 def test_report_has_both_forms_and_numbers(outcomes, example):
     r = outcomes[example]

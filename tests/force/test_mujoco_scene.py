@@ -58,6 +58,7 @@ def test_the_soft_contact_is_made_to_the_environments_stiffness_and_damping(fric
         assert f[0] > 0  # the force on the wall points into it
 
 
+@pytest.mark.slow
 def test_a_static_press_reaches_the_springs_penetration_in_mujoco():
     """τ = G + J_pᵀ(8, 0, 0) at the spring's equilibrium δ = 8 N/K_e: MuJoCo's soft contact
     holds it there (the y direction is neutral: a wrong stiffness would set the tool moving)."""

@@ -171,6 +171,7 @@ def test_joint_torque_jt_f_passes_a_virtual_work_check(seed, joints, convention)
     np.testing.assert_allclose(tau, -grad, atol=1e-6)
 
 
+@pytest.mark.slow
 @given(seed=seeds, convention=conventions)
 def test_manipulability_is_abs_det_j_for_a_square_jacobian(seed, convention):
     robot, q, _ = arm_and_state(seed, "RRPRRR", convention)

@@ -169,6 +169,7 @@ def _assert_base_parameters_right(robot, model):
     return bp
 
 
+@pytest.mark.slow
 @pytest.mark.oracle
 @pytest.mark.parametrize("name", list(ARMS))
 def test_base_parameters_of_every_named_arm(name):

@@ -60,6 +60,7 @@ def run(hw, ctl, steps: int = 1000, goal=GOAL) -> np.ndarray:
     return np.array(q)
 
 
+@pytest.mark.slow
 def test_simulated_and_mujoco_agree_under_the_same_controller():
     ctl = controller()
     a = run(SimulatedRobot(RigidArm(ARM), Q0), ctl)
@@ -125,6 +126,7 @@ def test_falling_arm_is_the_same_on_both():
     assert np.max(np.abs(falls[0] - falls[1])) <= TOLERANCE
 
 
+@pytest.mark.slow
 def test_mujoco_wall_force_at_the_tool():
     """The two-link arm pushed by PD + gravity into a wall at x = 1.55 m: the force sensor
     reads the force the tool exerts on the wall (+x, into it), zero before contact, and at rest

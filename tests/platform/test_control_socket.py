@@ -41,6 +41,7 @@ def test_status_and_objects_need_no_token(running):
     assert code == 200 and gains["controller"]["kp"] == 100.0
 
 
+@pytest.mark.slow
 def test_moving_needs_the_token(running):
     plat, sock, client, anonymous = running
     code, body = anonymous.command("arm", "move_to", q=[0.5, 0.0])

@@ -24,6 +24,7 @@ def logged(tmp_path_factory):
     return path, arm, rows
 
 
+@pytest.mark.slow
 def test_every_cycle_is_in_the_log(logged):
     path, arm, rows = logged
     data = read_log(path)
@@ -74,6 +75,7 @@ def test_a_log_cut_short_is_read_up_to_its_last_whole_chunk(logged, tmp_path):
     assert seen == sorted(seen, reverse=True)
 
 
+@pytest.mark.slow
 def test_summary_and_plot(logged, tmp_path):
     path, arm, rows = logged
     text = summary(path)
@@ -84,6 +86,7 @@ def test_summary_and_plot(logged, tmp_path):
     assert png.exists() and png.stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_a_file_that_is_not_mcap_is_refused_by_the_command_line(tmp_path):
     """Garbage or an empty file is not "an interrupted log": exit 2 naming the file."""
     import subprocess

@@ -83,6 +83,7 @@ def test_control_round_trip(op, args):
     assert p.body == Control(op, args)
 
 
+@pytest.mark.slow
 @given(op=st.sampled_from(list(Op)), ok=st.booleans(), message=st.text(max_size=200))
 def test_ack_round_trip(op, ok, message):
     assert unpack(pack(header(PacketType.ACK), Ack(op, ok, message))).body == Ack(op, ok, message)

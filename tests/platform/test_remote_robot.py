@@ -71,6 +71,7 @@ def drive(robot: RemoteRobot, ctl, samples: int, *, wall: float = 20.0, goal=GOA
     raise AssertionError(f"{samples} samples did not pass within {wall} s of wall time")
 
 
+@pytest.mark.slow
 def test_connect_checks_the_description(start_server):
     server = start_server(**SERVER)
     for kwargs, message in [
@@ -91,6 +92,7 @@ def test_connect_checks_the_description(start_server):
     robot.disconnect()  # idempotent
 
 
+@pytest.mark.slow
 def test_a_second_client_is_refused_while_the_first_drives(start_server):
     server = start_server(**SERVER)
     first = connected(server)
@@ -114,6 +116,7 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+@pytest.mark.slow
 def test_power_and_brakes(start_server):
     server = start_server(**SERVER)
     ctl = pd_gravity()
@@ -147,6 +150,7 @@ def test_power_and_brakes(start_server):
     robot.disconnect()
 
 
+@pytest.mark.slow
 def test_pd_gravity_holds_the_puma_through_the_socket(start_server):
     """0.5 s of PD + gravity from 0.3 rad away: the error falls below 1e-3 rad, and every
     period the client saw whole (samples k and k + 1 both received) is one SimulatedRobot step
@@ -184,6 +188,7 @@ def test_pd_gravity_holds_the_puma_through_the_socket(start_server):
     assert checked > 0
 
 
+@pytest.mark.slow
 def test_robot_watchdog_powers_off_when_commands_stop(start_server):
     server = start_server(arm="puma560", arm_options={"friction": False})  # watchdog 0.05 s
     robot = connected(server)
@@ -207,6 +212,7 @@ def test_robot_watchdog_powers_off_when_commands_stop(start_server):
     robot.disconnect()
 
 
+@pytest.mark.slow
 def test_dropout_stalls_the_sequence_then_it_resumes(start_server):
     server = start_server(**SERVER)
     robot = connected(server, link_timeout=2.0)
@@ -226,6 +232,7 @@ def test_dropout_stalls_the_sequence_then_it_resumes(start_server):
     robot.disconnect()
 
 
+@pytest.mark.slow
 def test_a_dropout_longer_than_the_link_timeout_loses_the_link(start_server):
     server = start_server(**SERVER)
     robot = connected(server, link_timeout=0.1)
@@ -239,6 +246,7 @@ def test_a_dropout_longer_than_the_link_timeout_loses_the_link(start_server):
     robot.disconnect()
 
 
+@pytest.mark.slow
 def test_stuck_encoder_reports_a_constant_q_while_the_arm_moves(start_server):
     server = start_server(**SERVER)
     ctl = pd_gravity()
@@ -275,6 +283,7 @@ def new_samples(robot: RemoteRobot, count: int, wall: float = 10.0) -> list:
     return out
 
 
+@pytest.mark.slow
 def test_nan_in_q_for_the_next_states(start_server):
     """The next ``count`` states carry NaN in q (one joint, or all with joint -1); a client
     reads the newest state only, so it sees some of them, never a NaN after them."""
@@ -296,6 +305,7 @@ def test_nan_in_q_for_the_next_states(start_server):
     robot.disconnect()
 
 
+@pytest.mark.slow
 def test_late_states_grow_the_round_trip(start_server):
     """A state sent ``delay`` s after it was made cannot arrive sooner: every round trip
     measured while the fault lasts is at least the delay."""
@@ -318,6 +328,7 @@ def test_late_states_grow_the_round_trip(start_server):
     robot.disconnect()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("how", ["exit", "sigkill"])
 @pytest.mark.parametrize("writing", [True, False], ids=["writing", "reading"])
 def test_a_dead_server_is_link_lost(start_server, how, writing):
@@ -349,6 +360,7 @@ def test_a_dead_server_is_link_lost(start_server, how, writing):
     robot.disconnect()
 
 
+@pytest.mark.slow
 def test_a_terminated_server_says_bye(start_server):
     server = start_server(**SERVER)
     robot = connected(server)
@@ -361,6 +373,7 @@ def test_a_terminated_server_says_bye(start_server):
     assert "ticks" in server.output
 
 
+@pytest.mark.slow
 def test_measure_round_trip(start_server):
     server = start_server(**SERVER)
     rt = measure_round_trip(server.address, 300)

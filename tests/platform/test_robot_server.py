@@ -65,6 +65,7 @@ def test_the_subcommand_registers():
     assert args.func.__name__ == "run"
 
 
+@pytest.mark.slow
 def test_a_failing_start_reports_the_server_output():
     with pytest.raises(RuntimeError, match=r"ended \(exit 2\)(.|\n)*unknown arm 'nope'"):
         start_robot_server("nope", startup_timeout=60.0)
@@ -72,6 +73,7 @@ def test_a_failing_start_reports_the_server_output():
         start_robot_server(colour="red")
 
 
+@pytest.mark.slow
 def test_any_plant_through_plant_option(tmp_path, monkeypatch, start_server):
     (tmp_path / "my_plants.py").write_text(
         textwrap.dedent(
@@ -95,6 +97,7 @@ def test_any_plant_through_plant_option(tmp_path, monkeypatch, start_server):
     robot.disconnect()
 
 
+@pytest.mark.slow
 def test_duration_ends_the_server_cleanly(start_server):
     server = start_server(arm="two_link", duration=0.3, rate=500.0)
     assert server.process.wait(30) == 0

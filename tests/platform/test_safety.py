@@ -49,6 +49,7 @@ def check_safe(plat, arm, kind, log_path=None):
         assert s["t"].size > 10 and np.any(s["fault"] > 0)
 
 
+@pytest.mark.slow
 def test_torque_over_its_limit_is_a_fatal_error(tmp_path):
     log = tmp_path / "torque.mcap"
     plat, arm = run_to_fault(with_log(two_link(safety={"torque_limit": 40.0}), log))
@@ -107,6 +108,7 @@ def test_workspace_box():
     check_safe(plat, arm, "workspace")
 
 
+@pytest.mark.slow
 def test_a_controller_that_raises_leads_to_the_damped_stop(tmp_path):
     log = tmp_path / "raise.mcap"
     failing = Failing(ComputedTorquePD.create(ROBOT, 100.0, 20.0), at=0.3)

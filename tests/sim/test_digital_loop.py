@@ -47,6 +47,7 @@ def assert_same(a, b, tol=1e-12):
     assert a.plant_state_names == b.plant_state_names
 
 
+@pytest.mark.slow
 def test_puma_demo_job_2s():
     a, b = both(RigidArm(ROBOT), CT, REF, 2.0, period=1e-3, substeps=5)
     assert_same(a, b)
@@ -57,6 +58,7 @@ def test_puma_demo_job_2s():
     assert b.plant_state_names == [f"q{i}" for i in range(1, 7)] + [f"qd{i}" for i in range(1, 7)]
 
 
+@pytest.mark.slow
 def test_saturation_delay_and_rate_limit():
     for act in (
         Actuation(torque_limit=[20, 40, 10, 5e-3, 5e-2, 5e-4]),
@@ -71,6 +73,7 @@ def test_saturation_delay_and_rate_limit():
             np.testing.assert_array_equal(b.torque[: act.delay], 0.0)
 
 
+@pytest.mark.slow
 def test_sensors_quantization_noise_and_velocity_filter():
     for sens in (
         Sensors(counts_per_revolution=2**14, velocity="difference", filter_alpha=3.0),
@@ -168,6 +171,7 @@ def test_what_runs_in_python():
 
 
 # --- the RK4 stages' cos/sin by angle addition ----------------------------------------------
+@pytest.mark.slow
 def test_trig_near_a_base_equals_libm_to_rounding():
     """joint_trig_near (used for RK4 stages 2–4) gives libm's cos/sin to a few ulp, for
     offsets up to 1/32 rad and beyond it (where it calls libm), and keeps NaN."""
@@ -291,6 +295,7 @@ def test_smooth_friction_plant_in_the_compiled_loop_equals_the_python_loop():
     assert np.abs(frictionless.q - a.q).max() > 1e-6
 
 
+@pytest.mark.slow
 def test_triple_step_literal_parts_and_reduced_form_agree():
     """TripleStep on a RigidArmForm with the paper's smooth friction: its literal three parts
     (6), (7), (16) and its reduced form (17), each compiled, agree to rounding, and each as its

@@ -173,6 +173,7 @@ def test_end_effector_path_of_a_spatial_arm_is_3d():
     assert (ax.get_xlabel(), ax.get_zlabel()) == ("x [m]", "z [m]")
 
 
+@pytest.mark.slow
 def test_save_all_writes_readable_pngs(run, robot, tmp_path):
     paths = figures.save_all(run, tmp_path / "figs", robot)
     names = [p.name for p in paths]
@@ -190,6 +191,7 @@ def test_single_figure_saved_to_path(tmp_path):
     assert path.read_bytes()[:8] == PNG_MAGIC
 
 
+@pytest.mark.slow
 def test_a_diverged_run_is_saved_loaded_and_plotted(robot, tmp_path):
     ref = Sinusoid.create(np.zeros(2), 0.5, 5.0)
     with pytest.raises(SimulationError) as info:
@@ -212,6 +214,7 @@ def test_a_diverged_run_is_saved_loaded_and_plotted(robot, tmp_path):
     assert "stopped" in figures.joint_tracking(loaded)._suptitle.get_text()
 
 
+@pytest.mark.slow
 def test_non_finite_samples_still_plot(robot, tmp_path):
     r = synthetic(2)
     r.q[-3:] = [np.inf, np.nan]
@@ -227,6 +230,7 @@ def test_bad_input_is_refused(robot):
         figures.torques(synthetic(3), robot)
 
 
+@pytest.mark.slow
 def test_matplotlib_is_lazy_and_pyplot_never_used():
     # a separate interpreter, so that other tests' imports do not count
     script = (
@@ -244,6 +248,7 @@ def test_matplotlib_is_lazy_and_pyplot_never_used():
     assert out.stdout.split() == ["False", "True", "False"]
 
 
+@pytest.mark.slow
 def test_plant_states_beyond_q_and_qd_are_plotted_with_their_names(tmp_path):
     """An electrically driven arm's currents get their own figure; the input is in volts."""
     from armcontrol.control import PD

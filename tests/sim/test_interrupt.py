@@ -43,6 +43,7 @@ SETTINGS = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("settings", SETTINGS.values(), ids=SETTINGS.keys())
 def test_a_stop_request_ends_the_run_with_the_first_samples_of_the_full_run(settings):
     controller = ComputedTorquePD.create(ROBOT, 100.0, 20.0)

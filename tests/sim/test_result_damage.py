@@ -62,6 +62,7 @@ def test_datasets_are_compressed_chunked_and_checksummed(tmp_path):
     assert_same(r, Result.load(tmp_path / "r.h5"))
 
 
+@pytest.mark.slow
 @DAMAGE
 @given(
     offset=st.floats(0.0, 1.0, exclude_max=True),

@@ -188,6 +188,7 @@ def test_digital_pd_follows_the_exact_zero_order_hold_recursion(compiled):
     assert np.max(np.abs(cont.q - result.q)) > 1e-2
 
 
+@pytest.mark.slow
 @LOOPS
 def test_digital_mode_converges_to_continuous_mode_linearly_in_T(compiled):
     """Approximate computed torque (plant with a payload the controller does not know)."""
@@ -252,6 +253,7 @@ def exact_ct_run(**settings) -> Result:
     )
 
 
+@pytest.mark.slow
 @pytest.mark.book
 @pytest.mark.parametrize(
     "settings",
@@ -268,6 +270,7 @@ def test_exact_computed_torque_gives_the_analytic_error_continuous(settings):
     assert np.max(np.abs(result.error)) > 0.1 and np.max(np.abs(result.error[-1])) < 1e-3
 
 
+@pytest.mark.slow
 @pytest.mark.book
 @LOOPS
 def test_exact_computed_torque_digital_is_within_order_T_of_the_analytic_error(compiled):
@@ -280,6 +283,7 @@ def test_exact_computed_torque_digital_is_within_order_T_of_the_analytic_error(c
 
 
 # --- controller internal state -----------------------------------------------------------------
+@pytest.mark.slow
 def test_continuous_mode_integrates_the_controller_state_with_the_plant():
     """I q̈ = k_p e − k_v q̇ + k_i z, ż = e, q_d = 1: linear in [q, q̇, z], solved by expm."""
     kp, kv, ki = 3.0, 2.0, 1.5
@@ -474,6 +478,7 @@ def test_velocity_filter_on_a_constant_velocity_ramp(alpha, compiled):
         np.testing.assert_array_equal(np.array([m[1] for m in ctl.measured]), result.qd_measured)
 
 
+@pytest.mark.slow
 @LOOPS
 def test_velocity_estimate_enters_the_control_loop(compiled):
     """PD computed torque from encoder counts and a filtered difference: it still tracks, but not

@@ -76,6 +76,7 @@ def test_example_4_2_1_joint_values_and_round_trip():
     assert up(0.0).q == pytest.approx((1.21285, -1.66468), abs=1e-5)
 
 
+@pytest.mark.slow
 @settings(max_examples=15)
 @given(st.floats(0.01, 2 * math.pi - 0.01))
 def test_joint_rates_are_the_derivatives_of_the_joint_positions(t):

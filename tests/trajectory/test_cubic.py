@@ -36,6 +36,7 @@ def test_problem_4_2_2_coefficients():
         assert traj(t).q[0] == pytest.approx(-130 + 260 * t - 155 * t**2 + 30 * t**3)
 
 
+@pytest.mark.slow
 @given(st.integers(0, 10_000))
 def test_boundary_conditions_and_c1_at_via_points(seed):
     t, q, v = random_table(seed)
@@ -64,6 +65,7 @@ def test_continuous_rule_gives_c2_and_heuristic_rule_is_the_stated_one():
     assert heur.velocities[:, 0].tolist() == pytest.approx([0.0, 1.5, 0.0, 0.0])
 
 
+@pytest.mark.slow
 @given(st.integers(0, 10_000), st.floats(0, 1))
 def test_derivatives_equal_finite_differences(seed, frac):
     t, q, v = random_table(seed)

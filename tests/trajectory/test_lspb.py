@@ -76,6 +76,7 @@ def test_printed_coefficients_break_continuity_and_corrected_ones_do_not():
         assert traj(t).q[0] == pytest.approx(q(t))  # the generator uses exactly these
 
 
+@pytest.mark.slow
 @given(
     st.lists(st.floats(-3, 3), min_size=2, max_size=2),
     st.lists(st.floats(-3, 3), min_size=2, max_size=2),

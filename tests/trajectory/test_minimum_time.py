@@ -24,6 +24,7 @@ def test_notes_example():
     )
 
 
+@pytest.mark.slow
 @given(st.floats(-5, 5), st.floats(-5, 5), st.floats(0.1, 10.0), st.floats(-2, 2))
 def test_closed_forms(q0, qf, a, t0):
     traj = MinimumTime.create(q0, qf, a, t0=t0)

@@ -38,6 +38,7 @@ def test_default_accelerations_are_zero_and_rest_to_rest():
     assert abs(CubicViaPoints.create([0.0, 2.0], [1.0, 3.0])(0.0).qdd[0]) > 0.1
 
 
+@pytest.mark.slow
 @given(st.integers(0, 10_000), st.floats(0, 1))
 def test_derivatives_equal_finite_differences(seed, frac):
     t, q, v, a = table(seed)

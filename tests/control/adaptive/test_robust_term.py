@@ -45,6 +45,7 @@ def test_disturbance_spoils_plain_tracking_inside_the_residual_set(runs):
     assert np.abs(res.error[late]).max() > 5e-3
 
 
+@pytest.mark.slow
 def test_boundary_layer_term_rejects_the_disturbance(runs):
     """k_d = 3 > max|T_di| = 2: |r_i| ultimately O(φ), far below the plain law's error."""
     res = runs["sat"]

@@ -101,6 +101,7 @@ def _lyapunov_run(controller):
     )
 
 
+@pytest.mark.slow
 def test_spong_lyapunov_function_of_book_p_decreases():
     """V = ½xᵀP_M x with the book's (5.139) P_M = [[K_p + ½K_v, ½M], [½M, M]] (true M(q)) is a
     Lyapunov function of the printed law (5.131) with w = ė + ½e (module docstring): from

@@ -27,6 +27,7 @@ def test_selected_by_name_with_validated_parameters():
             bad()
 
 
+@pytest.mark.slow
 @given(finite)
 def test_sign_like_and_bounded(s):
     for sw in (Sign(), Saturation.create(0.01), Tanh.create(3.0)):

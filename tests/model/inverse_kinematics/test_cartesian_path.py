@@ -32,6 +32,7 @@ def derivative(f, t):
     return (f[:-4] - 8 * f[1:-3] + 8 * f[3:-1] - f[4:]) / (12 * h)
 
 
+@pytest.mark.slow
 @pytest.mark.book
 @pytest.mark.parametrize("elbow", ["down", "up"])
 def test_circle_of_ex_4_2_1_agrees_with_numerical_differentiation(elbow):

@@ -55,6 +55,7 @@ def test_scenery_from_a_safety_table():
     assert Scenery.from_safety(None).box_min is None
 
 
+@pytest.mark.slow
 def test_replay_shows_the_sample_at_the_replay_time_and_plays_to_the_end(viser_server, make_result):
     result = make_result(1.0, period=1e-2)
     robot, _ = robot_of_result(result)
