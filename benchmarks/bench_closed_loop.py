@@ -387,8 +387,7 @@ def run_batch_any(robot, offsets: np.ndarray, duration: float, workers: int):
     """The batch through ``armcontrol.sim.batch.run_batch`` if it exists, else a process pool
     over ``simulate``. Returns (per-run metric dicts, description, backend)."""
     try:
-        from armcontrol.sim.batch import Job as BatchJob
-        from armcontrol.sim.batch import computed_torque_pd, monte_carlo, run_batch
+        from armcontrol.sim.batch import BatchJob, computed_torque_pd, monte_carlo, run_batch
     except ImportError:
         with ProcessPoolExecutor(max_workers=workers) as ex:
             out = list(

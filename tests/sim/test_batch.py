@@ -12,8 +12,8 @@ from hypothesis import strategies as st
 from armcontrol.model import arms
 from armcontrol.sim import Sensors, SimulationError
 from armcontrol.sim.batch import (
+    BatchJob,
     BatchResult,
-    Job,
     RunRecord,
     Scenario,
     gain_sweep,
@@ -33,7 +33,7 @@ DURATION = 0.5
 REFERENCE = Sinusoid.create([0.1, 0.2], 0.5, 5.0)
 
 
-def two_link_job(**changes) -> Job:
+def two_link_job(**changes) -> BatchJob:
     """Computed torque on the two-link arm, 1 kHz, noisy encoders (seeded per scenario)."""
     kw = dict(
         robot="two_link",
@@ -43,7 +43,7 @@ def two_link_job(**changes) -> Job:
         options={"period": 1e-3, "substeps": 5, "sensors": Sensors(position_noise=1e-4)},
     )
     kw.update(changes)
-    return Job(**kw)
+    return BatchJob(**kw)
 
 
 def mixed_scenarios() -> list[Scenario]:
@@ -326,7 +326,7 @@ def test_an_exception_other_than_simulation_error_is_recorded():
 
 
 def test_diverging_pd_sweep_records_the_unstable_gains():
-    job = Job("two_link", REFERENCE, 0.2, controller=pd, options={"period": 1e-3})
+    job = BatchJob("two_link", REFERENCE, 0.2, controller=pd, options={"period": 1e-3})
     runs = gain_sweep(
         {"kp": [-3000.0, 400.0], "kv": [40.0]}, Scenario(settings={"state_bound": 50.0})
     )

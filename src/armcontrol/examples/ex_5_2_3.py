@@ -27,11 +27,11 @@ from ..control.robust.dynamic_compensator import (
     closed_loop_characteristic,
     integral_action_parameter,
     is_hurwitz,
-    printed_example_5_2_3,
     satisfies_bezout,
 )
 from ..sim.metrics import max_error
 from . import chapter5_setup as setup
+from .chapter5_misprints import printed_example_5_2_3
 from .result import ExampleResult, Statement
 
 TITLE = "Dynamic compensator by coprime factorisation (Youla), corrected"

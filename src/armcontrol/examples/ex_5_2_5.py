@@ -25,10 +25,10 @@ from ..control.robust.dynamic_compensator import (
     is_hurwitz,
     sugie_pid,
     sugie_prefilter,
-    sugie_printed_k2,
 )
 from ..sim.metrics import max_error
 from . import chapter5_setup as setup
+from .chapter5_misprints import sugie_printed_k2
 from .result import ExampleResult, Statement
 
 TITLE = "Two-degree-of-freedom design (Sugie): prefilter K1 and PID K2, exact model"

@@ -22,13 +22,12 @@ from armcontrol.control.robust.dynamic_compensator import (
     double_integrator,
     integral_action_parameter,
     is_hurwitz,
-    printed_example_5_2_3,
     satisfies_bezout,
     sugie_pid,
     sugie_prefilter,
-    sugie_printed_k2,
     youla_controller,
 )
+from armcontrol.examples.chapter5_misprints import printed_example_5_2_3, sugie_printed_k2
 from armcontrol.model.arms.two_link import two_link_planar
 from armcontrol.sim import RigidArm, simulate
 from armcontrol.trajectory import Sinusoid

@@ -6,83 +6,61 @@ the direct passive controller (thm 5.3-1), sliding-mode controllers (Young, Slot
 Chen thm 5.3-3) with sign / saturation / tanh switching, the saturation-type controllers of Spong
 (thm 5.3-4) and Dawson (thm 5.3-5) with bounding functions computed from the robot, the decoupled
 design and the virtual robot (§5.4). Sign convention: e = q_d − q, s = ė + Λe, +K sw(s).
+
+The package exports the controllers, what they are built from (nominal models, switching
+functions, bounding functions, transfer functions, the task map) and the design functions that
+choose their parameters. The analysis helpers the tests and examples use (Bezout residuals,
+closed-loop characteristic polynomials, the theorems' conditions, Lyapunov functions) stay in
+their modules; the book's misprinted compensators are in
+:mod:`armcontrol.examples.chapter5_misprints`.
 """
 
 from ...lazy import lazy_exports
 
 #: name → the module that defines it (loaded on first use, see armcontrol.lazy)
 _LAZY = {
+    # controllers
     "AdaptiveRobust": ".adaptive_robust",
-    "nominal_model": ".nominal_model",
-    "switching": ".switching",
-    "BezoutFamily": ".dynamic_compensator",
-    "BoundingFunction": ".bounds",
     "ChenSlidingMode": ".sliding_mode",
-    "ConstantInertiaNominal": ".nominal_model",
     "DawsonSaturation": ".saturation_type",
     "DecoupledPD": ".decoupled",
-    "ElementwiseBounds": ".bounds",
     "LinearCompensator": ".dynamic_compensator",
-    "ModelNormBounds": ".bounds",
-    "NominalModel": ".nominal_model",
     "PassiveController": ".passive",
-    "PerturbationBound": ".feedback_linearisation",
-    "Rational": ".dynamic_compensator",
-    "Realisation": ".dynamic_compensator",
-    "ReferenceBounds": ".bounds",
-    "RobotNominal": ".nominal_model",
     "RobustFeedbackLinearisation": ".feedback_linearisation",
-    "SWITCHING_NAMES": ".switching",
-    "Saturation": ".switching",
-    "Sign": ".switching",
-    "SlidingVariables": ".sliding_mode",
     "SlotineSlidingMode": ".sliding_mode",
     "SpongSaturation": ".saturation_type",
-    "Switching": ".switching",
-    "Tanh": ".switching",
-    "TaskMap": ".virtual_robot",
     "TwoDegreeOfFreedom": ".dynamic_compensator",
     "VirtualRobot": ".virtual_robot",
     "YoungSetPointVSS": ".sliding_mode",
-    "as_nominal": ".feedback_linearisation",
+    # what the controllers are built from
+    "BoundingFunction": ".bounds",
+    "ConstantInertiaNominal": ".nominal_model",
+    "NominalModel": ".nominal_model",
+    "Rational": ".dynamic_compensator",
+    "ReferenceBounds": ".bounds",
+    "RobotNominal": ".nominal_model",
+    "Saturation": ".switching",
+    "Sign": ".switching",
+    "Switching": ".switching",
+    "Tanh": ".switching",
+    "TaskMap": ".virtual_robot",
+    "desired_velocity_term": ".passive",
+    "nominal_model": ".nominal_model",
+    "switching": ".switching",
+    # design functions
     "best_scalar_inertia": ".feedback_linearisation",
     "bezout_family": ".dynamic_compensator",
-    "bezout_residual": ".dynamic_compensator",
-    "closed_loop_characteristic": ".dynamic_compensator",
     "critically_damped_l1_gains": ".feedback_linearisation",
     "dawson_bounding_function": ".bounds",
     "design_switching_gain": ".sliding_mode",
-    "desired_velocity_term": ".passive",
-    "double_integrator": ".dynamic_compensator",
     "elementwise_bounds": ".bounds",
     "inertia_eigenvalue_bounds": ".bounds",
-    "inertia_eigenvalue_range": ".feedback_linearisation",
-    "inertia_mismatch": ".bounds",
-    "inertia_uncertainty": ".feedback_linearisation",
-    "input_output_design_holds": ".feedback_linearisation",
     "integral_action_parameter": ".dynamic_compensator",
-    "inverse_inertia_bounds": ".feedback_linearisation",
-    "is_hurwitz": ".dynamic_compensator",
-    "joint_grid": ".feedback_linearisation",
-    "joint_space_samples": ".bounds",
-    "lyapunov_design_holds": ".feedback_linearisation",
-    "lyapunov_direction": ".saturation_type",
     "model_norm_bounds": ".bounds",
-    "nominal_torque": ".feedback_linearisation",
-    "perturbation": ".feedback_linearisation",
     "perturbation_bounds": ".feedback_linearisation",
-    "printed_example_5_2_3": ".dynamic_compensator",
-    "reaching_time_bound": ".sliding_mode",
-    "require_decoupled": ".decoupled",
-    "robust_term": ".saturation_type",
-    "satisfies_bezout": ".dynamic_compensator",
-    "sliding_lyapunov": ".sliding_mode",
-    "sliding_variables": ".sliding_mode",
     "spong_bounding_function": ".bounds",
     "sugie_pid": ".dynamic_compensator",
     "sugie_prefilter": ".dynamic_compensator",
-    "sugie_printed_k2": ".dynamic_compensator",
-    "virtual_robot_condition": ".virtual_robot",
     "youla_controller": ".dynamic_compensator",
 }
 __getattr__, __dir__ = lazy_exports(__name__, _LAZY)

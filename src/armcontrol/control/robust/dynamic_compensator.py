@@ -17,8 +17,9 @@ The printed factorisation is wrong (notes-ch5-6 §2 Ex 5.2-3, §5 #11): (5.72) X
 Y = (s+1)²/(s+1)² violates (5.71); Q = k/(s(s+1)) (5.75) is not stable; the controllers (5.74),
 (5.76) and the realisation (5.78)–(5.79) all give unstable closed loops with 1/s² (the last:
 s³ + s² + (1+2k)s + k² + 4k + 1).
-:func:`printed_example_5_2_3` keeps them so that tests show these failures, and
-:func:`bezout_family` gives the correct stable proper family used instead
+:func:`armcontrol.examples.chapter5_misprints.printed_example_5_2_3` keeps them so that the
+example and the tests show these failures, and :func:`bezout_family` gives the correct stable
+proper family used instead
 
     N = 1/(s+1)²,  D = s²/(s+1)²,  X = ((1+2k)s + k)/(s+k),  Y = (s+k+2)/(s+k),
 
@@ -37,7 +38,8 @@ forward Euler).
 
 Thm 5.2-5 (Sugie et al., 2-DOF, :class:`TwoDegreeOfFreedom`): u = s²K1 v + K2(K1 v − q),
 v = q_d (5.86), so q = K1 q_d (5.87). The printed ν (5.91) drops the s²K1q_d feed-forward and
-the printed K2 (5.89) (a1 s + ω2)/(s(s+b2) + b1) destabilises 1/s² (s⁴+10s³+10s²+2s+12); the
+the printed K2 (5.89) (a1 s + ω2)/(s(s+b2) + b1) destabilises 1/s² (s⁴+10s³+10s²+2s+12,
+:func:`armcontrol.examples.chapter5_misprints.sugie_printed_k2`); the
 PID consistent with "s³ + b2 s² + b1 s + 1 stable" is K2 = (b2ω2 s² + b1ω2² s + ω2³)/s, closed
 loop ω2³ p(s/ω2), p(x) = x³ + b2 x² + b1 x + 1 (notes §2 Ex 5.2-5, §5 #12 — inferred).
 """
@@ -55,8 +57,6 @@ from ..base import Controller, Measurement, Reference, python_fallback, tracking
 from ..law import Law, pack, take_matrix, take_vector
 from .feedback_linearisation import as_nominal, nominal_torque
 from .nominal_model import NominalModel, nominal_two_velocity, packed_nominal, take_nominal
-
-_S = Polynomial([0.0, 1.0])
 
 
 def _poly(p) -> Polynomial:
@@ -271,37 +271,6 @@ def integral_action_parameter(family: BezoutFamily) -> float:
     """The constant Q = Y(0)/N(0) that puts a pole of C at s = 0 (integral action), so that a
     constant perturbation η leaves no steady error (C = (X+QD)/(Y−QN), D(0) = 0)."""
     return float(family.y(0.0) / family.n(0.0))
-
-
-@dataclass(frozen=True)
-class PrintedExample523:
-    """The printed, wrong Ex 5.2-3 data (5.69)–(5.79), kept to show that it fails."""
-
-    n: Rational
-    d: Rational
-    x: Rational
-    y: Rational
-    central: Rational  # (5.74)
-    q: Rational  # (5.75)
-    parametrised: Rational  # (5.76)
-    realised: Rational  # (5.78)–(5.79)
-
-
-def printed_example_5_2_3(k: float) -> PrintedExample523:
-    """(5.72) X = (2s+1)/(s+1)², Y = (s+1)²/(s+1)²; (5.74) C = (2s+1)/(s+1)²;
-    (5.75) Q = k/(s(s+1)); (5.76) C = [(2s+1)(s+1)+k]/(s(s+1)); (5.78)–(5.79) ẋ = −x + ke,
-    u = (2+k)x + (1+2k)e, i.e. C = (1+2k) + k(2+k)/(s+1)."""
-    sp1 = Polynomial([1.0, 1.0])
-    return PrintedExample523(
-        n=Rational.of(1.0, sp1**2),
-        d=Rational.of([0.0, 0.0, 1.0], sp1**2),
-        x=Rational.of([1.0, 2.0], sp1**2),
-        y=Rational.of(sp1**2, sp1**2),
-        central=Rational.of([1.0, 2.0], sp1**2),
-        q=Rational.of(k, _S * sp1),
-        parametrised=Rational.of(Polynomial([1.0, 2.0]) * sp1 + k, _S * sp1),
-        realised=Rational.of(1.0 + 2.0 * k) + Rational.of(k * (2.0 + k), sp1),
-    )
 
 
 # --------------------------------------------------------------------------- realisation
@@ -523,11 +492,6 @@ def sugie_pid(omega2: float, b1: float, b2: float) -> Rational:
     """K2 = (b2ω2 s² + b1ω2² s + ω2³)/s: the PID that gives the closed loop ω2³ p(s/ω2),
     p(x) = x³ + b2x² + b1x + 1, with 1/s² (inferred reading of (5.89), notes §5 #12)."""
     return Rational.of([omega2**3, b1 * omega2**2, b2 * omega2], [0.0, 1.0])
-
-
-def sugie_printed_k2(a1: float, omega2: float, b1: float, b2: float) -> Rational:
-    """The printed (5.89) K2 = (a1 s + ω2)/(s(s + b2) + b1) (destabilises 1/s²)."""
-    return Rational.of([omega2, a1], [b1, b2, 1.0])
 
 
 @dataclass(frozen=True, eq=False)

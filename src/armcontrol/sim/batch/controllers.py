@@ -1,6 +1,6 @@
 """Controller factories for batch jobs: ``factory(model_robot, **gains) -> Controller``.
 
-A :class:`~armcontrol.sim.batch.job.Job` builds each run's controller by calling its factory
+A :class:`~armcontrol.sim.batch.job.BatchJob` builds each run's controller by calling its factory
 with the controller's (nominal) model and the run's gains. Factories are module-level functions
 so that a job pickles by reference into worker processes and Dask workers. Any function with
 this signature works, e.g. ``functools.partial`` of a module-level function.

@@ -24,7 +24,7 @@ SIMULATE_OPTIONS = tuple(
 
 
 @dataclass(frozen=True, eq=False)
-class Job:
+class BatchJob:
     """The nominal run of a batch; ``job(scenario)`` simulates one scenario of it.
 
     For a scenario s the run is

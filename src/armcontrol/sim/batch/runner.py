@@ -37,7 +37,7 @@ def run_batch(
     Parameters
     ----------
     make_run : callable Scenario → Result
-        A :class:`~armcontrol.sim.batch.job.Job` or a function defined at module level (it is
+        A :class:`~armcontrol.sim.batch.job.BatchJob` or a function defined at module level (it is
         pickled into the workers). A run that raises :class:`~armcontrol.sim.SimulationError`
         is recorded as "failed" with the message and the partial result's metrics; any other
         exception as "error" with its message. Neither stops the batch.
@@ -136,7 +136,7 @@ def _check_picklable(what: str, obj) -> None:
     except Exception as exc:
         raise ValueError(
             f"{what} must be picklable to run in worker processes (define it at module level "
-            f"or use a Job); pickling {obj!r} failed: {type(exc).__name__}: {exc}"
+            f"or use a BatchJob); pickling {obj!r} failed: {type(exc).__name__}: {exc}"
         ) from None
 
 
