@@ -17,13 +17,12 @@ from hypothesis import strategies as st
 from scipy.linalg import expm
 from scipy.signal import TransferFunction
 
-from armcontrol.control import (
-    ComputedTorquePD,
+from armcontrol.control import ComputedTorquePD, sampling_period_bound
+from armcontrol.control.gain_design import (
     discrete_error_system,
     error_system_hinf_norms,
     error_transfer_functions,
     hinf_norm,
-    sampling_period_bound,
 )
 from armcontrol.model.arms import get
 from armcontrol.sim import RigidArm, simulate

@@ -1,4 +1,10 @@
-"""Controllers, one family per module, mirroring the book's chapters."""
+"""Controllers, one family per module, mirroring the book's chapters.
+
+The package exports the controllers, the law interface (``Law``, ``pack``, ``Measured``) and
+the design functions that choose gains and sample periods; analysis helpers (the sampled error
+system, the error transfer functions and their H∞ norms, stability checks) stay in their modules
+(:mod:`.gain_design`, :mod:`.classical_joint`).
+"""
 
 from ..lazy import lazy_exports
 
@@ -19,8 +25,6 @@ _LAZY = {
     "ClassicalJointPD": ".classical_joint",
     "ClassicalJointPID": ".classical_joint",
     "routh_ki_limit": ".classical_joint",
-    "require_stable_ki": ".classical_joint",
-    "LQOuterLoop": ".gain_design",
     "lq_outer_loop": ".gain_design",
     "lq_diagonal_gains": ".gain_design",
     "natural_frequency_gains": ".gain_design",
@@ -32,10 +36,6 @@ _LAZY = {
     "CartesianComputedTorque": ".cartesian_computed_torque",
     "ComputedTorqueLike": ".computed_torque_like",
     "sampling_period_bound": ".gain_design",
-    "discrete_error_system": ".gain_design",
-    "error_transfer_functions": ".gain_design",
-    "hinf_norm": ".gain_design",
-    "error_system_hinf_norms": ".gain_design",
 }
 __getattr__, __dir__ = lazy_exports(__name__, _LAZY)
 __all__ = list(_LAZY)

@@ -7,6 +7,10 @@ torque (table 6.1) with projection, Slotine–Li (table 6.2) and its robust modi
 (table 6.3, PID-type and Landau PI variants), persistency-of-excitation tools (§6.5), torque
 filtering and least squares (§6.6) and the composite law (table 6.4), corrected as the notes
 derive.
+
+The package exports the controllers, their building blocks and the design tools
+(``window_excitation``, ``reference_excitation``, ``identify``); the Lyapunov functions, error
+systems and the regressor helpers behind them stay in their modules.
 """
 
 from ...lazy import lazy_exports
@@ -16,26 +20,16 @@ _LAZY = {
     "LinearParametrisation": ".parametrisation",
     "AdaptiveComputedTorque": ".adaptive_computed_torque",
     "MeasurementWithAcceleration": ".adaptive_computed_torque",
-    "error_system": ".adaptive_computed_torque",
     "SlotineLi": ".slotine_li",
     "ModifiedSlotineLi": ".slotine_li",
-    "slotine_li_lyapunov": ".slotine_li",
-    "lyapunov_history": ".slotine_li",
     "PassivityBasedAdaptive": ".passivity_based",
     "SwitchingTerm": ".robust_term",
     "SwitchingSigma": ".sigma_modification",
     "BoxProjection": ".projection",
-    "ExcitationReport": ".persistency_of_excitation",
-    "cumulative_excitation": ".persistency_of_excitation",
-    "desired_regressor": ".persistency_of_excitation",
-    "excitation_integral": ".persistency_of_excitation",
-    "logged_regressor": ".persistency_of_excitation",
     "reference_excitation": ".persistency_of_excitation",
     "window_excitation": ".persistency_of_excitation",
     "TorqueFilter": ".torque_filtering",
-    "first_order_hold_filter": ".torque_filtering",
     "LeastSquares": ".least_squares",
-    "Identification": ".least_squares",
     "identify": ".least_squares",
     "CompositeAdaptive": ".composite",
 }
