@@ -151,3 +151,27 @@ def test_refuses_bad_input():
         StateSpace.create(np.ones((2, 3)), np.ones((2, 1)), np.ones((1, 2)), np.ones((1, 1)))
     ctl = DigitalLTIController.create(discretise(c, 1e-3), 1)
     assert ctl.continuous is False
+
+
+def test_takes_python_control_systems():
+    """A python-control system goes in as it is: discretise(ct.ss(...)) equals discretise of
+    the same matrices, a transfer function is converted, and a discrete python-control system
+    drives DigitalLTIController (the interface python-control users have)."""
+    import control as ct
+
+    c = pd_lead(KP, KD, POLE)
+    mine = discretise(c, 1e-3, "bilinear")
+    theirs = discretise(ct.ss(c.A, c.B, c.C, c.D), 1e-3, "bilinear")
+    for a, b in zip((mine.A, mine.B, mine.C, mine.D), (theirs.A, theirs.B, theirs.C, theirs.D),
+                    strict=True):  # fmt: skip
+        np.testing.assert_array_equal(a, b)
+    # the PD-lead as a transfer function: same frequency response, k_p + k_d N s/(s + N)
+    tf = ct.tf([KP + KD * POLE, KP * POLE], [1.0, POLE])
+    from_tf = discretise(tf, 1e-3, "bilinear")
+    z = 0.7 + 0.2j
+    np.testing.assert_allclose(from_tf.frequency_response(z), mine.frequency_response(z),
+                               rtol=1e-12)  # fmt: skip
+    ctl = DigitalLTIController.create(mine.to_control(), 1)
+    assert ctl.compensator.period == 1e-3
+    with pytest.raises(TypeError, match="StateSpace"):
+        discretise("not a system", 1e-3)

@@ -114,8 +114,8 @@ def test_error_transfer_functions_are_the_closed_loop_of_4_42():
     ((h, sh),) = error_transfer_functions(100.0, 20.0)
     w = np.array([0.3, 10.0, 77.0])
     s = 1j * w
-    np.testing.assert_allclose(h.freqresp(w)[1], 1 / (s**2 + 20 * s + 100), rtol=1e-12)
-    np.testing.assert_allclose(sh.freqresp(w)[1], s / (s**2 + 20 * s + 100), rtol=1e-12)
+    np.testing.assert_allclose(h(s), 1 / (s**2 + 20 * s + 100), rtol=1e-12)
+    np.testing.assert_allclose(sh(s), s / (s**2 + 20 * s + 100), rtol=1e-12)
 
 
 @given(st.floats(0.5, 200.0), st.floats(0.05, 3.0))
@@ -136,6 +136,21 @@ def test_hinf_numbers_of_the_notes_and_the_misprinted_4_58():
     assert h > 1 / (2 * 0.3 * 100) * 1.04  # (4.58)'s 1/(2ζω_n²) = |H(jω_n)| underestimates
     # worst joint of several
     assert error_system_hinf_norms([100.0, 2500.0], [20.0, 100.0]) == pytest.approx((0.01, 0.05))
+
+
+def test_hinf_norm_of_a_sharp_resonance_and_of_a_mimo_system():
+    """ζ = 5e-6: the closed forms ‖H‖∞ = 1/(2ζ√(1−ζ²)ω_n²), ‖sH‖∞ = 1/k_v (a peak 1e-5 wide in
+    relative frequency, which the former grid search missed by 1e-5); a diagonal MIMO system's
+    norm is its largest channel's (here 3/(s+2)'s DC gain 1.5)."""
+    import control as ct
+
+    kp, kv = 1e4, 1e-3
+    zeta = kv / (2 * np.sqrt(kp))
+    h, sh = error_system_hinf_norms(kp, kv)
+    assert h == pytest.approx(1 / (2 * zeta * np.sqrt(1 - zeta**2) * kp), rel=1e-9)
+    assert sh == pytest.approx(1 / kv, rel=1e-9)
+    mimo = ct.ss(np.diag([-2.0, -1.0]), np.eye(2), np.diag([3.0, 1.0]), np.zeros((2, 2)))
+    assert hinf_norm(mimo) == pytest.approx(1.5, rel=1e-9)
 
 
 def test_hinf_norm_general_siso_and_refusals():

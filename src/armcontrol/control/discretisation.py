@@ -12,11 +12,20 @@ replacing s with
   half plane into the unit disc): with W = (I − T A/2)⁻¹,
   Φ = W (I + T A/2), Γ = T W B, C_d = C W, D_d = D + (T/2) C W B.
 
-Both are computed by :func:`scipy.signal.cont2discrete` (methods "euler" and "bilinear"); the
-tests check these closed forms and K_d(z) = K(s(z)) at sample points. Euler of a PID's
-derivative (z − 1)/T is non-causal as a difference equation (notes-ch4 C7), so here the
-compensator is given in state space with a proper K(s) (e.g. a PD with a lead/filter pole, or
-the derivative taken from the measured ė as an input).
+Both are computed by python-control's ``sample_system`` (methods "euler" and "bilinear", which
+calls :func:`scipy.signal.cont2discrete`); the tests check these closed forms and
+K_d(z) = K(s(z)) at sample points. :func:`discretise` takes a python-control ``StateSpace`` or
+``TransferFunction`` as well as a :class:`StateSpace`.
+
+Euler of a PID's derivative (z − 1)/T is non-causal as a difference equation (notes-ch4 C7),
+so here the compensator is given in state space with a proper K(s) (e.g. a PD with a
+lead/filter pole, or the derivative taken from the measured ė as an input).
+
+:class:`StateSpace` is kept as a frozen, checked holder of the float matrices the compensator's
+kernel packs (python-control's ``StateSpace`` is a mutable I/O system object, and importing
+python-control costs about a second, which a digital run that is given its matrices does not
+need); its LTI operations are python-control's (:meth:`StateSpace.to_control`,
+:meth:`StateSpace.of`, :meth:`StateSpace.frequency_response`).
 
 :class:`DigitalLTIController` runs such a discrete compensator on the tracking error, either
 alone (τ = v, an independent-joint law) or as the outer loop of computed torque,
@@ -27,6 +36,7 @@ v_k's torque and x_{k+1}; a digital law with no continuous-time form).
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -75,6 +85,30 @@ class StateSpace:
             raise ValueError(f"period must be > 0, got {period!r}")
         return cls(A, B, C, D, None if period is None else float(period))
 
+    @classmethod
+    def of(cls, system) -> StateSpace:
+        """A :class:`StateSpace`, or one from a python-control ``StateSpace`` or
+        ``TransferFunction`` (converted by ``control.ss``; dt = 0 is continuous)."""
+        if isinstance(system, StateSpace):
+            return system
+        control = sys.modules.get("control")  # an LTI object exists only once it is imported
+        if control is None or not isinstance(system, control.LTI):
+            raise TypeError(
+                f"need an armcontrol StateSpace or a python-control StateSpace/TransferFunction, "
+                f"got {type(system).__name__}"
+            )
+        ss = control.ss(system)
+        if ss.dt is True:
+            raise ValueError("the python-control system is discrete with an unspecified dt")
+        period = None if not ss.dt else float(ss.dt)
+        return cls.create(ss.A, ss.B, ss.C, ss.D, period=period)
+
+    def to_control(self):
+        """The python-control ``StateSpace`` (dt = 0 for continuous, else the period)."""
+        import control
+
+        return control.ss(self.A, self.B, self.C, self.D, 0 if self.period is None else self.period)
+
     @property
     def inputs(self) -> int:
         return self.B.shape[1]
@@ -88,26 +122,25 @@ class StateSpace:
         return self.A.shape[0]
 
     def frequency_response(self, point: complex) -> np.ndarray:
-        """C (pI − A)⁻¹ B + D at the complex point p (s for continuous, z for discrete)."""
-        nx = self.states
-        return self.C @ np.linalg.solve(point * np.eye(nx) - self.A, self.B) + self.D
+        """C (pI − A)⁻¹ B + D at the complex point p (s for continuous, z for discrete), an
+        (outputs × inputs) matrix, evaluated by python-control."""
+        return np.asarray(self.to_control()(point, squeeze=False))
 
 
-def discretise(system: StateSpace, period: float, method: str = "bilinear") -> StateSpace:
+def discretise(system, period: float, method: str = "bilinear") -> StateSpace:
     """The discrete (Φ, Γ, C_d, D_d) of a continuous compensator by Euler (4.110) or bilinear
-    (Tustin, 4.111) substitution, via :func:`scipy.signal.cont2discrete`."""
+    (Tustin, 4.111) substitution, by python-control's ``sample_system``. ``system``: a
+    continuous :class:`StateSpace` or python-control ``StateSpace``/``TransferFunction``."""
+    system = StateSpace.of(system)
     if system.period is not None:
         raise ValueError("system is already discrete (period set); give a continuous one")
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     if not (np.isfinite(period) and period > 0):
         raise ValueError(f"period must be > 0, got {period!r}")
-    from scipy.signal import cont2discrete  # here: scipy.signal costs ~0.5 s to import
+    import control  # here: python-control costs about a second to import
 
-    Phi, Gamma, Cd, Dd, _ = cont2discrete(
-        (system.A, system.B, system.C, system.D), float(period), method=method
-    )
-    return StateSpace.create(Phi, Gamma, Cd, Dd, period=float(period))
+    return StateSpace.of(control.sample_system(system.to_control(), float(period), method=method))
 
 
 def pd_lead(kp, kd, pole, n: int | None = None) -> StateSpace:
@@ -206,8 +239,10 @@ class DigitalLTIController(Controller):
 
     @classmethod
     def create(
-        cls, compensator: StateSpace, n: int, model: Robot | None = None, use_velocity=False
+        cls, compensator, n: int, model: Robot | None = None, use_velocity=False
     ) -> DigitalLTIController:
+        """``compensator``: a discrete :class:`StateSpace` or python-control system."""
+        compensator = StateSpace.of(compensator)
         if compensator.period is None:
             raise ValueError("compensator is continuous: discretise it first (discretise(...))")
         width = 2 * n if use_velocity else n

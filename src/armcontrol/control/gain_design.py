@@ -12,6 +12,13 @@
 
   The text's (4.132) prints K_v = √(2 K_p), true only for Q_v = 0 (ζ = 1/√2); the general form
   is the correction (notes-ch4 §5 #25), checked against the Riccati solution in the tests.
+
+LTI work is python-control's: the sampled error system (``sample_system``), the error transfer
+functions (``TransferFunction``) and their H∞ norms (``control.norm``, slycot's AB13DD when
+slycot is installed — a dependency — else python-control's Hamiltonian bisection). The Riccati
+equation stays :func:`scipy.linalg.solve_continuous_are`, which is what python-control's own
+``care`` calls without slycot (with slycot it would switch to SB02MD and change the gains'
+last digits), and which avoids importing python-control (about a second) for a gain design.
 """
 
 from __future__ import annotations
@@ -137,19 +144,21 @@ def discrete_error_system(kp, kv, period: float) -> np.ndarray:
 
     The exact inner loop leaves ë = u (4.37); the outer loop u_k = −K_p e_k − K_v ė_k is held
     by a zero-order hold, so each joint is the ZOH-discretised double integrator
-    Φ = [[1, T], [0, 1]], Γ = [T²/2; T] (computed here by :func:`scipy.signal.cont2discrete`)
+    Φ = [[1, T], [0, 1]], Γ = [T²/2; T] (computed here by python-control's ``sample_system``)
     under state feedback. ``kp``, ``kv``: scalars or per-joint vectors; returns the (2n × 2n)
     matrix in the order x = [e; ė] (as :func:`error_system`).
     """
-    from scipy.signal import cont2discrete
+    import control
 
     kp_, kv_ = _per_joint_gains(kp, kv)
     if not (np.isfinite(period) and period > 0):
         raise ValueError(f"sampling period must be > 0 s, got {period!r}")
     n = kp_.shape[0]
     A, B = error_system(n)
-    phi, gamma, *_ = cont2discrete((A, B, np.eye(2 * n), np.zeros((2 * n, n))), period, "zoh")
-    return phi - gamma @ np.hstack([np.diag(kp_), np.diag(kv_)])
+    sampled = control.sample_system(
+        control.ss(A, B, np.eye(2 * n), np.zeros((2 * n, n))), float(period), method="zoh"
+    )
+    return sampled.A - sampled.B @ np.hstack([np.diag(kp_), np.diag(kv_)])
 
 
 def sampling_period_bound(kp, kv) -> float:
@@ -181,57 +190,55 @@ def sampling_period_bound(kp, kv) -> float:
 def error_transfer_functions(kp, kv) -> list[tuple[object, object]]:
     """Per joint, (H, sH) with H(s) = 1/(s² + k_v s + k_p): the transfer functions from the
     disturbance w = M⁻¹τ_d (4.33) to e and to ė of the PD computed-torque loop
-    ë + K_v ė + K_p e = w (4.42), (4.51)–(4.56). Returns :class:`scipy.signal.TransferFunction`
+    ë + K_v ė + K_p e = w (4.42), (4.51)–(4.56). Returns python-control ``TransferFunction``
     pairs; diagonal gains (4.45) make the error system n decoupled SISO loops.
     """
-    from scipy.signal import TransferFunction
+    import control
 
     kp_, kv_ = _per_joint_gains(kp, kv)
     return [
-        (TransferFunction([1.0], [1.0, v, p]), TransferFunction([1.0, 0.0], [1.0, v, p]))
+        (control.tf([1.0], [1.0, v, p]), control.tf([1.0, 0.0], [1.0, v, p]))
         for p, v in zip(kp_, kv_, strict=True)
     ]
 
 
-def hinf_norm(system, *, points: int = 2000) -> float:
-    """‖G‖∞ = sup_ω |G(jω)| of a stable SISO :class:`scipy.signal.lti` system (or (num, den)).
+def _as_control(system):
+    """A python-control LTI system from one, a :class:`scipy.signal.lti` or (num, den)."""
+    import control
 
-    The peak of :func:`scipy.signal.freqresp` over a dense log grid spanning the system's pole
-    and zero magnitudes (four decades either side), refined by bounded
-    :func:`scipy.optimize.minimize_scalar` in log ω around the best grid point; the DC gain and
-    the high-frequency limit (the direct feed-through) are included. Refuses unstable or
+    if isinstance(system, control.LTI):
+        return system
+    from scipy.signal import lti
+
+    if isinstance(system, lti):
+        tf = system.to_tf()
+        return control.tf(np.atleast_1d(np.squeeze(tf.num)), np.atleast_1d(tf.den))
+    num, den = system
+    return control.tf(num, den)
+
+
+def hinf_norm(system) -> float:
+    """‖G‖∞ = sup_ω σ̄(G(jω)) of a stable, proper continuous system: a python-control
+    ``StateSpace`` or ``TransferFunction``, a :class:`scipy.signal.lti` or (num, den).
+
+    Computed by ``control.norm(G, "inf")`` (slycot's AB13DD: the peak of the largest singular
+    value over frequency, found by the Hamiltonian-eigenvalue iteration of Bruinsma and
+    Steinbuch, not by a frequency grid; relative tolerance 1e-12). Refuses unstable or
     improper systems (the norm is infinite).
     """
-    from scipy.optimize import minimize_scalar
-    from scipy.signal import TransferFunction, freqresp, lti
+    import control
 
-    sys = system if isinstance(system, lti) else TransferFunction(*system)
-    tf = sys.to_tf() if hasattr(sys, "to_tf") else sys
-    num, den = np.atleast_1d(np.squeeze(tf.num)), np.atleast_1d(np.squeeze(tf.den))
-    poles = np.roots(den)
+    g = _as_control(system)
+    if isinstance(g, control.TransferFunction):
+        pairs = zip(g.num_array.ravel(), g.den_array.ravel(), strict=True)
+        if any(len(np.trim_zeros(n, "f")) > len(np.trim_zeros(d, "f")) for n, d in pairs):
+            raise ValueError("hinf_norm needs a proper system (numerator degree ≤ denominator's)")
+    if not g.isctime():
+        raise ValueError(f"hinf_norm needs a continuous-time system, got dt={g.dt!r}")
+    poles = g.poles()
     if np.any(poles.real >= 0):
         raise ValueError(f"hinf_norm needs a stable system, got poles {poles.tolist()}")
-    if len(np.trim_zeros(num, "f")) > len(np.trim_zeros(den, "f")):
-        raise ValueError("hinf_norm needs a proper system (numerator degree ≤ denominator's)")
-    scales = np.abs(np.concatenate([poles, np.roots(num)]))
-    scales = scales[scales > 0]
-    lo = np.log10(scales.min()) - 4 if scales.size else -4.0
-    hi = np.log10(scales.max()) + 4 if scales.size else 4.0
-    w = np.logspace(lo, hi, points)
-    _, h = freqresp(sys, w)
-    mag = np.abs(h)
-    k = int(np.argmax(mag))
-
-    def negative_gain(log_w: float) -> float:
-        return -float(np.abs(freqresp(sys, [10.0**log_w])[1][0]))
-
-    a, b = np.log10(w[max(k - 1, 0)]), np.log10(w[min(k + 1, points - 1)])
-    refined = -minimize_scalar(
-        negative_gain, bounds=(a, b), method="bounded", options={"xatol": 1e-12}
-    ).fun
-    dc = abs(np.polyval(num, 0.0) / np.polyval(den, 0.0))
-    high = abs(num[0] / den[0]) if len(num) == len(den) else 0.0
-    return float(max(mag[k], refined, dc, high))
+    return float(control.norm(g, "inf", tol=1e-12, print_warning=False))
 
 
 def error_system_hinf_norms(kp, kv) -> tuple[float, float]:

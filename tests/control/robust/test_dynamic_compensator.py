@@ -191,3 +191,20 @@ def test_two_degree_of_freedom_output_follows_the_prefilter():
 def test_double_integrator():
     g = double_integrator()
     assert g(2.0) == pytest.approx(0.25) and g.relative_degree() == 2
+
+
+def test_python_control_transfer_functions_go_in_and_out():
+    """Rational ↔ control.TransferFunction keeps the function (evaluated at s = 2j, 0.5), and a
+    LinearCompensator built from the python-control form has the same realisation."""
+    import control as ct
+
+    c = bezout_family(20.0, 3.0).controller(0.7)
+    tf = c.to_control()
+    for s in (2j, 0.5):
+        assert complex(tf(s)) == pytest.approx(complex(c(s)), rel=1e-12)
+    assert Rational.from_control(tf).equals(c, 1e-12)
+    arm = two_link_planar("ex5.2-1")
+    a, b = LinearCompensator.create(arm, c), LinearCompensator.create(arm, tf)
+    np.testing.assert_allclose(a.realisation.packed(), b.realisation.packed(), rtol=1e-12)
+    with pytest.raises(ValueError, match="single-input"):
+        Rational.from_control(ct.tf([[[1.0], [1.0]]], [[[1.0, 1.0], [1.0, 2.0]]]))

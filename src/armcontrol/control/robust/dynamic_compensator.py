@@ -26,15 +26,23 @@ proper family used instead
 whose central controller C = ((1+2k)s + k)/(s+k+2) gives the closed loop (s+1)²(s+k)
 (generalised to a factorisation pole p: closed loop (s+p)²(s+k)).
 
-Transfer functions are :class:`Rational` (numerator/denominator ``numpy.polynomial.Polynomial``):
-scipy.signal has no rational arithmetic and python-control is not a dependency, so this small
-class only multiplies, adds and compares polynomials (numpy does the polynomial work). A
-proper or relative-degree −1 (PD-like, using ė) C is realised by scipy.signal.tf2ss as the
-controller's internal state (:class:`LinearCompensator`), so it runs in the simulator: the
-laws' kernels (:func:`linear_compensator_law`, :func:`two_degree_of_freedom_law`) read the
-realisation's c_d, D, A, B, C_m from their parameters (:meth:`Realisation.packed`) and return
-the compensator state's rate ẋ = A x + B u (``update="rate"``: a digital run advances it by
-forward Euler).
+Transfer functions are :class:`Rational` (numerator/denominator ``numpy.polynomial.Polynomial``,
+ascending powers). This small class is kept instead of python-control's ``TransferFunction``
+for three operations that one lacks: a/d + b/d keeps the shared denominator d (python-control
+always cross-multiplies to (a d + b d)/d², so the Youla form (X + QD)/(Y − QN) would carry
+spurious pole–zero pairs into the compensator's realisation and its state), equality of
+rational functions (num·den' = num'·den, :meth:`Rational.equals`) and root cancellation
+(:meth:`Rational.reduced`, relative tolerance). Everything else is python-control's:
+:meth:`Rational.to_control` / :meth:`Rational.from_control` convert (and every design that
+takes a compensator accepts a python-control ``TransferFunction``), and the realisation below
+is ``control.ss(tf, method="scipy")`` (SciPy's controllable canonical form, so it does not
+depend on whether slycot is installed). A proper or relative-degree −1 (PD-like, using ė) C is
+realised as the controller's internal state (:class:`LinearCompensator`), so it runs in the
+simulator: the laws' kernels (:func:`linear_compensator_law`, :func:`two_degree_of_freedom_law`)
+read the realisation's c_d, D, A, B, C_m from their parameters (:meth:`Realisation.packed`) and
+return the compensator state's rate ẋ = A x + B u (``update="rate"``: a digital run advances it
+by forward Euler). python-control is imported only where it is used (``import control`` costs
+about a second).
 
 Thm 5.2-5 (Sugie et al., 2-DOF, :class:`TwoDegreeOfFreedom`): u = s²K1 v + K2(K1 v − q),
 v = q_d (5.86), so q = K1 q_d (5.87). The printed ν (5.91) drops the s²K1q_d feed-forward and
@@ -47,6 +55,7 @@ loop ω2³ p(s/ω2), p(x) = x³ + b2 x² + b1 x + 1 (notes §2 Ex 5.2-5, §5 #12
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -83,6 +92,26 @@ class Rational:
     def from_descending(cls, num, den) -> Rational:
         """From coefficient lists in descending powers (scipy.signal convention)."""
         return cls.of(np.asarray(num, dtype=float)[::-1], np.asarray(den, dtype=float)[::-1])
+
+    @classmethod
+    def from_control(cls, tf) -> Rational:
+        """From a SISO python-control ``TransferFunction`` (continuous time)."""
+        if tf.ninputs != 1 or tf.noutputs != 1:
+            raise ValueError(
+                f"Rational: need a single-input single-output transfer function, got "
+                f"{tf.noutputs} outputs × {tf.ninputs} inputs"
+            )
+        if tf.dt not in (0, None):
+            raise ValueError(
+                f"Rational: need a continuous-time transfer function, got dt={tf.dt!r}"
+            )
+        return cls.from_descending(tf.num_array[0, 0], tf.den_array[0, 0])
+
+    def to_control(self):
+        """The python-control ``TransferFunction`` num(s)/den(s) (for its analysis tools)."""
+        import control
+
+        return control.tf(self.num.coef[::-1], self.den.coef[::-1])
 
     def __add__(self, other) -> Rational:
         o = as_rational(other)
@@ -164,8 +193,12 @@ class Rational:
 
 
 def as_rational(x) -> Rational:
+    """A :class:`Rational` from a Rational, a python-control ``TransferFunction`` or a number."""
     if isinstance(x, Rational):
         return x
+    control = sys.modules.get("control")  # a TransferFunction exists only once it is imported
+    if control is not None and isinstance(x, control.TransferFunction):
+        return Rational.from_control(x)
     return Rational.of(float(x), 1.0)
 
 
@@ -290,7 +323,9 @@ class Realisation:
     d: float
 
     @classmethod
-    def of(cls, tf: Rational) -> Realisation:
+    def of(cls, tf) -> Realisation:
+        """The realisation of a :class:`Rational` or a python-control ``TransferFunction``."""
+        tf = as_rational(tf)
         if tf.relative_degree() < -1:
             raise ValueError(
                 f"compensator must have relative degree ≥ −1 (PD-like at most), got "
@@ -310,9 +345,12 @@ class Realisation:
             rc = np.zeros(_degree(den))
             rc[: len(remainder.coef)] = remainder.coef[: len(rc)]
             num_desc = np.trim_zeros(rc[::-1], "f")
-            from scipy import signal  # here: scipy.signal costs ~0.5 s to import
+            import control
 
-            a, b, c, _ = signal.tf2ss(num_desc if num_desc.size else [0.0], den.coef[::-1])
+            ss = control.ss(
+                control.tf(num_desc if num_desc.size else [0.0], den.coef[::-1]), method="scipy"
+            )
+            a, b, c = ss.A, ss.B, ss.C
         return cls(derivative=float(qc[1]), a=a, b=b[:, 0], c=c[0], d=float(qc[0]))
 
     @property
@@ -323,10 +361,10 @@ class Realisation:
         """Back to c_d s + D + C_m(sI − A)⁻¹B (for checks)."""
         if self.order == 0:
             return Rational.of([self.d, self.derivative])
-        from scipy import signal
+        import control
 
-        num, den = signal.ss2tf(self.a, self.b[:, None], self.c[None, :], np.zeros((1, 1)))
-        return Rational.from_descending(num[0], den) + Rational.of([self.d, self.derivative])
+        tf = control.ss2tf(control.ss(self.a, self.b[:, None], self.c[None, :], 0.0))
+        return Rational.from_control(tf) + Rational.of([self.d, self.derivative])
 
     def packed(self) -> np.ndarray:
         """(c_d, D, order, A, B, C_m) flat, as :func:`take_realisation` reads them."""
@@ -426,8 +464,10 @@ class LinearCompensator(Controller):
     realisation: Realisation
 
     @classmethod
-    def create(cls, nominal, compensator: Rational, n: int | None = None) -> LinearCompensator:
+    def create(cls, nominal, compensator, n: int | None = None) -> LinearCompensator:
+        """C(s) ``compensator``: a :class:`Rational` or a python-control ``TransferFunction``."""
         nom = as_nominal(nominal, n)
+        compensator = as_rational(compensator)
         return cls(
             nominal=nom, transfer_function=compensator, realisation=Realisation.of(compensator)
         )
@@ -520,6 +560,7 @@ class TwoDegreeOfFreedom(Controller):
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"{name} must be > 0, got {v!r}")
         nom = as_nominal(nominal, n)
+        k2 = as_rational(k2)
         return cls(nom, float(omega1), float(zeta), k2, Realisation.of(k2), prefilter_at_reference)
 
     @property
