@@ -29,6 +29,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..trajectory.reference import Reference
 from .law import Law, measured, reference_rows
@@ -232,7 +233,7 @@ def is_positive_gain(k: np.ndarray) -> bool:
     return float(np.linalg.eigvalsh(0.5 * (s + s.T)).min()) > 0.0
 
 
-def check_gain(value, n: int, name: str, *, allow_unstable: bool = False) -> np.ndarray:
+def check_gain(value: ArrayLike, n: int, name: str, *, allow_unstable: bool = False) -> np.ndarray:
     """:func:`as_gain`, then :data:`POSITIVE_GAIN` (unless ``allow_unstable``): a
     :class:`GainError` naming the gain otherwise."""
     k = as_gain(value, n, name)
@@ -241,7 +242,7 @@ def check_gain(value, n: int, name: str, *, allow_unstable: bool = False) -> np.
     return k
 
 
-def as_gain(value, n: int, name: str) -> np.ndarray:
+def as_gain(value: ArrayLike, n: int, name: str) -> np.ndarray:
     """A gain given as a scalar, a length-n vector (diagonal) or an n×n matrix → n×n matrix.
 
     Refuses other shapes and non-finite entries, naming the gain.

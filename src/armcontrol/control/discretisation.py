@@ -40,6 +40,7 @@ import sys
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..jit import kernel
 from ..model import Robot
@@ -69,7 +70,9 @@ class StateSpace:
     period: float | None = None
 
     @classmethod
-    def create(cls, A, B, C, D, period: float | None = None) -> StateSpace:
+    def create(
+        cls, A: ArrayLike, B: ArrayLike, C: ArrayLike, D: ArrayLike, period: float | None = None
+    ) -> StateSpace:
         A, B, C, D = (_matrix(m, name) for m, name in ((A, "A"), (B, "B"), (C, "C"), (D, "D")))
         nx = A.shape[0]
         if A.shape != (nx, nx):
@@ -143,7 +146,7 @@ def discretise(system, period: float, method: str = "bilinear") -> StateSpace:
     return StateSpace.of(control.sample_system(system.to_control(), float(period), method=method))
 
 
-def pd_lead(kp, kd, pole, n: int | None = None) -> StateSpace:
+def pd_lead(kp: ArrayLike, kd: ArrayLike, pole: ArrayLike, n: int | None = None) -> StateSpace:
     """A PD with a lead (filter) pole N, per joint: K(s) = k_p + k_d N s/(s + N).
 
     Gains are scalars or per-joint arrays; ``n`` repeats scalars over n joints.

@@ -24,12 +24,16 @@ last digits), and which avoids importing python-control (about a second) for a g
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.linalg import solve_continuous_are
 
 
-def natural_frequency_gains(omega_n, zeta=1.0) -> tuple[np.ndarray, np.ndarray]:
+def natural_frequency_gains(
+    omega_n: ArrayLike, zeta: ArrayLike = 1.0
+) -> tuple[np.ndarray, np.ndarray]:
     """(K_p, K_v) = (ω_n², 2ζω_n) per joint (4.48); ζ = 1 (default) is (4.49).
 
     ``omega_n`` and ``zeta``: scalars or one number per joint, ω_n > 0, ζ > 0.
@@ -81,7 +85,9 @@ def error_system(n: int) -> tuple[np.ndarray, np.ndarray]:
     return np.block([[zero, eye], [zero, zero]]), np.vstack([zero, eye])
 
 
-def lq_outer_loop(q_p, q_v, r, n: int | None = None) -> LQOuterLoop:
+def lq_outer_loop(
+    q_p: ArrayLike, q_v: ArrayLike, r: ArrayLike, n: int | None = None
+) -> LQOuterLoop:
     """Solve the ARE (4.122) for Q = diag(Q_p, Q_v) (4.131) and R; K = R⁻¹BᵀP (4.121).
 
     Weights: scalars, per-joint vectors or matrices; Q_p > 0 (so (√Q, A) is observable,
@@ -105,7 +111,9 @@ def lq_outer_loop(q_p, q_v, r, n: int | None = None) -> LQOuterLoop:
     return LQOuterLoop(kp=K[:, :n], kv=K[:, n:], riccati=P, closed_loop=A - B @ K)
 
 
-def lq_diagonal_gains(q_p, q_v, r) -> tuple[np.ndarray, np.ndarray]:
+def lq_diagonal_gains(
+    q_p: ArrayLike, q_v: ArrayLike, r: ArrayLike
+) -> tuple[np.ndarray, np.ndarray]:
     """Closed form per joint for diagonal weights: K_p = √(q_p/r), K_v = √(2K_p + q_v/r).
 
     Corrected (4.132) (the text drops q_v/r). Returns per-joint vectors.
@@ -139,7 +147,7 @@ def _per_joint_gains(kp, kv) -> tuple[np.ndarray, np.ndarray]:
     return kp_.astype(float), kv_.astype(float)
 
 
-def discrete_error_system(kp, kv, period: float) -> np.ndarray:
+def discrete_error_system(kp: ArrayLike, kv: ArrayLike, period: float) -> np.ndarray:
     """Φ_cl = Φ − Γ[K_p K_v]: the sampled PD computed-torque error system x_{k+1} = Φ_cl x_k.
 
     The exact inner loop leaves ë = u (4.37); the outer loop u_k = −K_p e_k − K_v ė_k is held
@@ -161,7 +169,7 @@ def discrete_error_system(kp, kv, period: float) -> np.ndarray:
     return sampled.A - sampled.B @ np.hstack([np.diag(kp_), np.diag(kv_)])
 
 
-def sampling_period_bound(kp, kv) -> float:
+def sampling_period_bound(kp: ArrayLike, kv: ArrayLike) -> float:
     """The largest sampling period T* with the digital PD computed-torque loop stable for all
     0 < T < T* (notes-ch4 §1.4/§1.5 [derived]; the translation has no such bound, §0.1).
 
@@ -187,7 +195,7 @@ def sampling_period_bound(kp, kv) -> float:
 # --- Error-system transfer functions and H∞ norms (§4.4.2, (4.51)–(4.60)) ----------------------
 
 
-def error_transfer_functions(kp, kv) -> list[tuple[object, object]]:
+def error_transfer_functions(kp: ArrayLike, kv: ArrayLike) -> list[tuple[Any, Any]]:
     """Per joint, (H, sH) with H(s) = 1/(s² + k_v s + k_p): the transfer functions from the
     disturbance w = M⁻¹τ_d (4.33) to e and to ė of the PD computed-torque loop
     ë + K_v ė + K_p e = w (4.42), (4.51)–(4.56). Returns python-control ``TransferFunction``
@@ -241,7 +249,7 @@ def hinf_norm(system) -> float:
     return float(control.norm(g, "inf", tol=1e-12, print_warning=False))
 
 
-def error_system_hinf_norms(kp, kv) -> tuple[float, float]:
+def error_system_hinf_norms(kp: ArrayLike, kv: ArrayLike) -> tuple[float, float]:
     """(‖H‖∞, ‖sH‖∞), the worst joint's, for the bounds ‖e‖ ≤ ‖H‖∞ d, ‖ė‖ ≤ ‖sH‖∞ d (4.55)–(4.56).
 
     Closed forms (k_p = ω_n², k_v = 2ζω_n), which the tests check this numerical value against:

@@ -45,6 +45,7 @@ from __future__ import annotations
 
 from collections import namedtuple
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numba import types
@@ -149,7 +150,7 @@ class Law:
         For messages.
     """
 
-    kernel: object
+    kernel: Any  # a numba dispatcher (numba ships no type stubs)
     params: np.ndarray
     state_size: int = 0
     update: str = "none"

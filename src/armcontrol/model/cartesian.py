@@ -21,6 +21,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .dynamics import coriolis, friction, gravity, inertia
 from .kinematics import jacobian, jacobian_dot
@@ -39,13 +40,13 @@ class TaskSpaceDynamics(NamedTuple):
     jacobian_dot: np.ndarray  # J̇ (selected rows)
 
 
-def task_jacobian(robot: Robot, q, rows=None) -> np.ndarray:
+def task_jacobian(robot: Robot, q: ArrayLike, rows=None) -> NDArray[np.float64]:
     """Rows ``rows`` of the geometric Jacobian (all 6 when None)."""
     J = jacobian(robot, q)
     return J if rows is None else J[list(rows)]
 
 
-def task_space_dynamics(robot: Robot, q, qd, rows=None) -> TaskSpaceDynamics:
+def task_space_dynamics(robot: Robot, q: ArrayLike, qd: ArrayLike, rows=None) -> TaskSpaceDynamics:
     """M', V'_m, G', F', N' of (3.239)–(3.250) at (q, q̇)."""
     q = np.asarray(q, dtype=float)
     qd = np.asarray(qd, dtype=float)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 from numba.core.errors import NumbaError
+from numpy.typing import ArrayLike, NDArray
 
 from . import kernels as _k
 from .articulated_body import aba as _aba
@@ -30,7 +31,7 @@ def _vec(robot: Robot, x, name: str) -> np.ndarray:
 _REFUSED = (TypeError, ValueError, NumbaError)
 
 
-def inertia(robot: Robot, q) -> np.ndarray:
+def inertia(robot: Robot, q: ArrayLike) -> NDArray[np.float64]:
     """M(q), n×n, symmetric positive definite (3.78), by the composite-rigid-body algorithm."""
     out = np.empty((robot.n, robot.n))
     if type(q) is np.ndarray:
@@ -43,7 +44,7 @@ def inertia(robot: Robot, q) -> np.ndarray:
     return out
 
 
-def coriolis(robot: Robot, q, qd) -> np.ndarray:
+def coriolis(robot: Robot, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
     """V_m(q, q̇), the Christoffel-form Coriolis/centripetal matrix (3.142)–(3.144)."""
     out = np.empty((robot.n, robot.n))
     if type(q) is np.ndarray and type(qd) is np.ndarray:
@@ -56,7 +57,7 @@ def coriolis(robot: Robot, q, qd) -> np.ndarray:
     return out
 
 
-def coriolis_vector(robot: Robot, q, qd) -> np.ndarray:
+def coriolis_vector(robot: Robot, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
     """V(q, q̇) = V_m(q, q̇) q̇ (3.89)."""
     out = np.empty(robot.n)
     if type(q) is np.ndarray and type(qd) is np.ndarray:
@@ -69,7 +70,7 @@ def coriolis_vector(robot: Robot, q, qd) -> np.ndarray:
     return out
 
 
-def gravity(robot: Robot, q) -> np.ndarray:
+def gravity(robot: Robot, q: ArrayLike) -> NDArray[np.float64]:
     """G(q) = ∂P/∂q (3.90)."""
     out = np.empty(robot.n)
     if type(q) is np.ndarray:
@@ -82,14 +83,22 @@ def gravity(robot: Robot, q) -> np.ndarray:
     return out
 
 
-def friction(robot: Robot, qd) -> np.ndarray:
+def friction(robot: Robot, qd: ArrayLike) -> NDArray[np.float64]:
     """F(q̇) = F_v q̇ + F_d sgn(q̇) (3.148)–(3.153)."""
     out = np.zeros(robot.n)
     _k.friction(robot.kin.chain, _vec(robot, qd, "qd"), out)
     return out
 
 
-def two_velocity(robot: Robot, q, qd, v, a, *, with_friction: bool = True) -> np.ndarray:
+def two_velocity(
+    robot: Robot,
+    q: ArrayLike,
+    qd: ArrayLike,
+    v: ArrayLike,
+    a: ArrayLike,
+    *,
+    with_friction: bool = True,
+) -> NDArray[np.float64]:
     """M(q)a + V_m(q, q̇)v + G(q) + F(q̇).
 
     The form the passivity-based adaptive controllers use (Slotine–Li, ch. 6, table 6.2) with
@@ -121,7 +130,9 @@ def two_velocity(robot: Robot, q, qd, v, a, *, with_friction: bool = True) -> np
     return out
 
 
-def inverse_dynamics(robot: Robot, q, qd, qdd, *, with_friction: bool = True) -> np.ndarray:
+def inverse_dynamics(
+    robot: Robot, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *, with_friction: bool = True
+) -> NDArray[np.float64]:
     """τ = M(q)q̈ + V_m(q, q̇)q̇ + G(q) + F(q̇)  (3.92 without τ_d), recursive Newton–Euler.
 
     ``with_friction`` switches F(q̇) on (the default) or off, as in :func:`forward_dynamics`.
@@ -156,7 +167,9 @@ def _chain(robot: Robot, with_friction: bool) -> np.ndarray:
     return chain
 
 
-def forward_dynamics(robot: Robot, q, qd, tau, *, with_friction: bool = True) -> np.ndarray:
+def forward_dynamics(
+    robot: Robot, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, *, with_friction: bool = True
+) -> NDArray[np.float64]:
     """q̈ = M(q)⁻¹(τ − V_m q̇ − G − F)  (3.211), in O(n) by the articulated-body algorithm.
 
     ``with_friction`` switches F(q̇) = F_v q̇ + F_d sgn(q̇) on (the default) or off, as in
@@ -177,7 +190,9 @@ def forward_dynamics(robot: Robot, q, qd, tau, *, with_friction: bool = True) ->
     return out
 
 
-def forward_dynamics_crba(robot: Robot, q, qd, tau, *, with_friction: bool = True) -> np.ndarray:
+def forward_dynamics_crba(
+    robot: Robot, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, *, with_friction: bool = True
+) -> NDArray[np.float64]:
     """q̈ = M(q)⁻¹(τ − V_m q̇ − G − F) by the composite-rigid-body algorithm and Cholesky;
     ``with_friction`` as in :func:`forward_dynamics`."""
     out = np.empty(robot.n)
@@ -191,13 +206,13 @@ def forward_dynamics_crba(robot: Robot, q, qd, tau, *, with_friction: bool = Tru
     return out
 
 
-def kinetic_energy(robot: Robot, q, qd) -> float:
+def kinetic_energy(robot: Robot, q: ArrayLike, qd: ArrayLike) -> float:
     """K = ½ q̇ᵀ M(q) q̇  (3.75)."""
     qd = _vec(robot, qd, "qd")
     return 0.5 * float(qd @ inertia(robot, q) @ qd)
 
 
-def potential_energy(robot: Robot, q) -> float:
+def potential_energy(robot: Robot, q: ArrayLike) -> float:
     """P = −Σ m_i gᵀ r_ci (3.82), r_ci the world centre of mass of link i (zero at the base)."""
     k = robot.kin
     Rw = np.empty((robot.n, 3, 3))
@@ -207,6 +222,6 @@ def potential_energy(robot: Robot, q) -> float:
     return -float(k.gravity @ first_moment.sum(axis=0))
 
 
-def total_energy(robot: Robot, q, qd) -> float:
+def total_energy(robot: Robot, q: ArrayLike, qd: ArrayLike) -> float:
     """H = K + P (3.201)."""
     return kinetic_energy(robot, q, qd) + potential_energy(robot, q)

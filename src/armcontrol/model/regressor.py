@@ -20,6 +20,7 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from . import kernels as _k
 from .dynamics import _REFUSED, _vec
@@ -28,7 +29,9 @@ from .robot import PARAMETERS_PER_LINK, Robot
 from .spatial import PARAMETER_NAMES, body_from_parameters, parameters_from_body
 
 
-def regressor(robot: Robot, q, qd, v, a) -> np.ndarray:
+def regressor(
+    robot: Robot, q: ArrayLike, qd: ArrayLike, v: ArrayLike, a: ArrayLike
+) -> NDArray[np.float64]:
     """Y(q, q̇, v, a) (n × 13n) with Y φ = M(q)a + V_m(q, q̇)v + G(q) + F(q̇).
 
     Friction columns use the measured velocity q̇, as in :func:`dynamics.two_velocity`.
@@ -54,7 +57,9 @@ def regressor(robot: Robot, q, qd, v, a) -> np.ndarray:
     return Y
 
 
-def regressor_desired(robot: Robot, q_d, qd_d, qdd_d) -> np.ndarray:
+def regressor_desired(
+    robot: Robot, q_d: ArrayLike, qd_d: ArrayLike, qdd_d: ArrayLike
+) -> NDArray[np.float64]:
     """Y_d = Y(q_d, q̇_d, q̇_d, q̈_d): the regressor on the desired trajectory (Sadegh–Horowitz)."""
     return regressor(robot, q_d, qd_d, qd_d, qdd_d)
 
@@ -67,16 +72,16 @@ def parameter_names(robot: Robot) -> list[str]:
     return names
 
 
-def parameters(robot: Robot) -> np.ndarray:
+def parameters(robot: Robot) -> NDArray[np.float64]:
     """φ of a robot (13n,)."""
-    out = []
+    out: list[ArrayLike] = []
     for L in robot.links:
         out.append(parameters_from_body(L.mass, L.com, L.inertia))
         out.append([L.armature, L.viscous, L.coulomb])
     return np.concatenate(out)
 
 
-def robot_from_parameters(robot: Robot, phi, *, check_inertia: bool = True) -> Robot:
+def robot_from_parameters(robot: Robot, phi: ArrayLike, *, check_inertia: bool = True) -> Robot:
     """A copy of ``robot`` (same kinematics, limits, drives) carrying the parameters φ.
 
     Refuses a φ that is not physical (negative mass, first moment without mass, inertia that is

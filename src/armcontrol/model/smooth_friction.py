@@ -10,7 +10,8 @@ compiled code; a controller that knows it adds it to its model's torque.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,6 +22,8 @@ class SmoothFriction:
 
     c: np.ndarray
     sharpness: float = 100.0
+    if TYPE_CHECKING:  # set in __post_init__, not a field
+        _table: np.ndarray = field(init=False)
 
     def __post_init__(self):
         c = np.array(self.c, dtype=float)

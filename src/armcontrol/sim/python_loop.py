@@ -26,7 +26,7 @@ from .loop_parts import (
     sample_disturbance,
     sample_reference,
 )
-from .result import digital_run_info
+from .result import Result, digital_run_info
 from .sensors import draw_noise, filter_reference, sense
 
 
@@ -53,7 +53,7 @@ def finite(rate):
 def run_python(
     plant, controller, reference, order, duration, x0, T, substeps, method, sensors, actuation,
     bound, rtol, atol, progress=None, log_substeps=False,
-) -> object:  # fmt: skip
+) -> Result:  # fmt: skip
     """The digital run of :func:`~armcontrol.sim.simulate` with the controller's Python methods."""
     N = periods(duration, T)
     n = plant.n

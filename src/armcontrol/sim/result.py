@@ -250,7 +250,7 @@ class Result:
         kw["state_names"] = list(self.state_names)
         kw["plant_state_names"] = list(self.plant_state_names)
         kw["info"] = dict(self.info)
-        if self.t_substeps is not None:
+        if self.t_substeps is not None and self.state_substeps is not None:
             substeps = int(self.info["substeps"])
             rows = max(0, (stop - 1) * substeps) + 1
             kw["t_substeps"] = self.t_substeps[:rows]

@@ -33,6 +33,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..control.base import Controller
 from .actuation import Actuation
@@ -53,9 +54,9 @@ def simulate(
     reference,
     duration: float,
     *,
-    q0=None,
-    qd0=None,
-    x0=None,
+    q0: ArrayLike | None = None,
+    qd0: ArrayLike | None = None,
+    x0: ArrayLike | None = None,
     period: float | None = None,
     substeps: int = 5,
     method: str = "rk4",

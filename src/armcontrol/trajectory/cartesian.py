@@ -21,6 +21,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..model.inverse_kinematics import TwoLinkPlanarIK, cartesian_to_joint
 from ..model.robot import Robot
@@ -66,7 +67,7 @@ class LinePath(CartesianPath):
     tf: float
 
     @classmethod
-    def create(cls, start, end, duration: float, t0: float = 0.0) -> LinePath:
+    def create(cls, start: ArrayLike, end: ArrayLike, duration: float, t0: float = 0.0) -> LinePath:
         """Raises ValueError for mismatched or non-finite points, or ``duration`` ≤ 0."""
         p0 = joint_vector("start", start)
         p1 = joint_vector("end", end, p0.shape[0])
@@ -81,9 +82,10 @@ class LinePath(CartesianPath):
         return self.start.shape[0]
 
     def derivative(self, t: float, k: int) -> np.ndarray:
-        t = self._clamp(t, k)
-        if t is None:
+        clamped = self._clamp(t, k)
+        if clamped is None:
             return np.zeros(self.dimension)
+        t = clamped
         T = self.tf - self.t0
         sigma = (
             _QUINTIC_TIMING.deriv(k)((t - self.t0) / T) / T**k
@@ -109,13 +111,13 @@ class CirclePath(CartesianPath):
     @classmethod
     def create(
         cls,
-        center,
+        center: ArrayLike,
         radius: float,
         period: float = 2.0 * math.pi,
         *,
         phase: float = 0.0,
-        u=None,
-        v=None,
+        u: ArrayLike | None = None,
+        v: ArrayLike | None = None,
         duration: float | None = None,
         t0: float = 0.0,
     ) -> CirclePath:
@@ -173,9 +175,10 @@ class CirclePath(CartesianPath):
         return self.center.shape[0]
 
     def derivative(self, t: float, k: int) -> np.ndarray:
-        t = self._clamp(t, k)
-        if t is None:
+        clamped = self._clamp(t, k)
+        if clamped is None:
             return np.zeros(self.dimension)
+        t = clamped
         w = 2.0 * math.pi / self.period
         th = w * (t - self.t0) + self.phase + 0.5 * k * math.pi
         value = self.radius * w**k * (math.cos(th) * self.u + math.sin(th) * self.v)

@@ -25,6 +25,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.interpolate import CubicSpline
 
 from .piecewise import PiecewisePolynomial
@@ -81,7 +82,9 @@ class CubicViaPoints(PiecewisePolynomial):
     velocities: np.ndarray = None  # type: ignore[assignment]
 
     @classmethod
-    def create(cls, times, positions, velocities="heuristic") -> CubicViaPoints:
+    def create(
+        cls, times: ArrayLike, positions: ArrayLike, velocities: ArrayLike | str = "heuristic"
+    ) -> CubicViaPoints:
         """Cubic segments through ``positions`` at ``times``.
 
         Parameters

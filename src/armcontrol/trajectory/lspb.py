@@ -31,6 +31,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .piecewise import PiecewisePolynomial, merge_joints, taylor_shift
 from .validation import finite_scalar, joint_vector, positive_vector
@@ -117,7 +118,14 @@ class LSPB(PiecewisePolynomial):
         )
 
     @classmethod
-    def create(cls, q_start, q_end, velocity, blend_time, t0: float = 0.0) -> LSPB:
+    def create(
+        cls,
+        q_start: ArrayLike,
+        q_end: ArrayLike,
+        velocity: ArrayLike,
+        blend_time: ArrayLike,
+        t0: float = 0.0,
+    ) -> LSPB:
         """LSPB from the book's design parameters: cruise speed |v_i| and blend time t_b.
 
         Each joint arrives at t_0 + |Δq_i|/|v_i| + t_b.

@@ -19,6 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .lspb import LSPB
 from .validation import finite_scalar, joint_vector, positive_vector
@@ -47,7 +48,9 @@ class MinimumTime(LSPB):
         return np.abs(self.velocity)
 
     @classmethod
-    def create(cls, q_start, q_end, max_acceleration, t0: float = 0.0) -> MinimumTime:
+    def create(  # type: ignore[override]  # another constructor of the LSPB profile
+        cls, q_start: ArrayLike, q_end: ArrayLike, max_acceleration: ArrayLike, t0: float = 0.0
+    ) -> MinimumTime:
         """The fastest rest-to-rest motion with |q̈_i| ≤ a_M,i.
 
         Raises

@@ -19,6 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .cubic import via_velocities
 from .piecewise import PiecewisePolynomial
@@ -58,7 +59,11 @@ class QuinticViaPoints(PiecewisePolynomial):
 
     @classmethod
     def create(
-        cls, times, positions, velocities="heuristic", accelerations=None
+        cls,
+        times: ArrayLike,
+        positions: ArrayLike,
+        velocities: ArrayLike | str = "heuristic",
+        accelerations: ArrayLike | None = None,
     ) -> QuinticViaPoints:
         """Quintic segments through ``positions`` at ``times``.
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -20,10 +21,14 @@ class Reference:
 class Trajectory:
     """A joint-space reference: ``traj(t)`` gives the :class:`Reference` at time t.
 
-    Subclasses implement :meth:`derivative`; ``order`` asks for derivatives beyond q̈_d.
+    Subclasses implement :meth:`derivative` and give ``n``, the number of joints (a property or
+    a field); ``order`` asks for derivatives beyond q̈_d.
     """
 
-    n: int
+    if TYPE_CHECKING:  # declared for the type checker only: subclasses define it either way
+
+        @property
+        def n(self) -> int: ...
 
     def derivative(self, t: float, k: int) -> np.ndarray:
         """d^k q_d / dt^k at t."""

@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .reference import Trajectory
 
@@ -23,7 +24,13 @@ class Sinusoid(Trajectory):
     phase: np.ndarray
 
     @classmethod
-    def create(cls, center, amplitude=0.5, period=5.0, phase=0.0) -> Sinusoid:
+    def create(
+        cls,
+        center: ArrayLike,
+        amplitude: ArrayLike = 0.5,
+        period: float = 5.0,
+        phase: ArrayLike = 0.0,
+    ) -> Sinusoid:
         c = np.asarray(center, dtype=float)
         n = c.shape[0]
         a = np.broadcast_to(np.asarray(amplitude, dtype=float), (n,)).copy()

@@ -22,6 +22,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .lspb import LSPB
 from .validation import finite_scalar, joint_vector, positive_vector
@@ -55,12 +56,12 @@ class SynchronisedLSPB(LSPB):
         return c + alpha / c
 
     @classmethod
-    def create(
+    def create(  # type: ignore[override]  # another constructor of the LSPB profile
         cls,
-        q_start,
-        q_end,
-        max_velocity,
-        max_acceleration,
+        q_start: ArrayLike,
+        q_end: ArrayLike,
+        max_velocity: ArrayLike,
+        max_acceleration: ArrayLike,
         duration: float | None = None,
         t0: float = 0.0,
     ) -> SynchronisedLSPB:

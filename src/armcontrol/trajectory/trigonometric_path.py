@@ -15,6 +15,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .cartesian import CartesianPath
 
@@ -33,7 +34,14 @@ class TrigonometricPath(CartesianPath):
     tf: float = math.inf
 
     @classmethod
-    def create(cls, center, velocity=None, terms=(), t0: float = 0.0, tf: float = math.inf):
+    def create(
+        cls,
+        center: ArrayLike,
+        velocity: ArrayLike | None = None,
+        terms=(),
+        t0: float = 0.0,
+        tf: float = math.inf,
+    ) -> TrigonometricPath:
         """Validate and build; ``terms`` is a sequence of (ω, cos amplitudes, sin amplitudes)."""
         c = np.asarray(center, dtype=float)
         if c.ndim != 1 or c.size == 0 or not np.all(np.isfinite(c)):
@@ -67,9 +75,10 @@ class TrigonometricPath(CartesianPath):
         return self.center.size
 
     def derivative(self, t: float, k: int) -> np.ndarray:
-        t = self._clamp(t, k)
-        if t is None:
+        clamped = self._clamp(t, k)
+        if clamped is None:
             return np.zeros(self.dimension)
+        t = clamped
         if k == 0:
             out = self.center + self.velocity * t
         elif k == 1:
