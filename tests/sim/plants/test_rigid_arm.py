@@ -17,7 +17,8 @@ from scipy.integrate import solve_ivp
 
 from armcontrol.model import Link, Robot, forward_dynamics
 from armcontrol.model.arms import get
-from armcontrol.sim.plants import RigidArm, rk4_python
+from armcontrol.sim.plants import RigidArm
+from armcontrol.sim.plants.base import rk4_python
 
 I_ZZ = 0.4  # joint inertia of the one-link arms below [kg m²]
 
@@ -215,7 +216,7 @@ def test_initial_state_and_disturbance_shapes_are_checked():
 def test_smooth_friction_is_integrated_in_compiled_code_like_its_python_form():
     """RigidArm(smooth_friction=c·atan(k q̇)) stays compiled and equals RK4 of its derivative."""
     from armcontrol.model.arms.triple_step import PAPER_FRICTION_LAW, triple_step_arm
-    from armcontrol.sim.plants import rk4_python
+    from armcontrol.sim.plants.base import rk4_python
 
     arm = RigidArm(triple_step_arm(), smooth_friction=PAPER_FRICTION_LAW)
     assert arm.compiled

@@ -11,9 +11,7 @@ from ...lazy import lazy_exports
 #: name → the module that defines it (loaded on first use, see armcontrol.lazy)
 _LAZY = {
     "DesiredCompensation": ".desired_compensation",
-    "dcal_lyapunov_history": ".desired_compensation",
     "RepetitiveControl": ".repetitive",
-    "rcl_lyapunov_history": ".repetitive",
     "repeatable_torque": ".repetitive",
     "sample_period_for": ".repetitive",
     "samples_per_period": ".repetitive",

@@ -4,9 +4,12 @@
 * :class:`MotorDrivenArm` — the arm with DC motors, inductance neglected (§3.6.1; voltages).
 * :class:`ElectricallyDrivenArm` — with inductance, x = [q, q̇, I] (§3.6.2, the RLED arm).
 * :class:`ElasticJointArm` — flexible joints, x = [q, q_M, q̇, q̇_M] (§3.6.3, the RLFJ arm).
+
+A plant of one's own brings its compiled kernels in a :class:`PlantKernels`, usually with
+:func:`rk4_advance` as its step; the pure-Python RK4 the tests compare with is ``base.rk4_python``.
 """
 
-from .base import Plant, PlantKernels, PythonPlant, as_plant, rk4_advance, rk4_python
+from .base import Plant, PlantKernels, PythonPlant, as_plant, rk4_advance
 from .elastic_joint_arm import ElasticJointArm
 from .electrically_driven_arm import ElectricallyDrivenArm
 from .motor_driven_arm import MotorDrivenArm
@@ -22,7 +25,6 @@ __all__ = [
     "RigidArm",
     "as_plant",
     "rk4_advance",
-    "rk4_python",
 ]
 
 from ...lazy import lazy_exports  # noqa: E402
