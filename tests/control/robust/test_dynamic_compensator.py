@@ -208,3 +208,13 @@ def test_python_control_transfer_functions_go_in_and_out():
     np.testing.assert_allclose(a.realisation.packed(), b.realisation.packed(), rtol=1e-12)
     with pytest.raises(ValueError, match="single-input"):
         Rational.from_control(ct.tf([[[1.0], [1.0]]], [[[1.0, 1.0], [1.0, 2.0]]]))
+
+
+def test_reduced_cancels_the_common_root():
+    """(s+1)(s+2)/((s+1)(s+3)) → (s+2)/(s+3) (python-control's minreal); no common root: as is."""
+    f = Rational.of(Polynomial.fromroots([-1.0, -2.0]), Polynomial.fromroots([-1.0, -3.0]))
+    r = f.reduced()
+    assert r.relative_degree() == 0 and len(r.poles()) == 1
+    assert r.equals(Rational.of([2.0, 1.0], [3.0, 1.0]), 1e-9)
+    g = Rational.of([2.0, 1.0], [3.0, 1.0])
+    assert len(g.reduced().poles()) == 1

@@ -28,15 +28,17 @@ whose central controller C = ((1+2k)s + k)/(s+k+2) gives the closed loop (s+1)²
 
 Transfer functions are :class:`Rational` (numerator/denominator ``numpy.polynomial.Polynomial``,
 ascending powers). This small class is kept instead of python-control's ``TransferFunction``
-for three operations that one lacks: a/d + b/d keeps the shared denominator d (python-control
+for two operations that one lacks: a/d + b/d keeps the shared denominator d (python-control
 always cross-multiplies to (a d + b d)/d², so the Youla form (X + QD)/(Y − QN) would carry
-spurious pole–zero pairs into the compensator's realisation and its state), equality of
-rational functions (num·den' = num'·den, :meth:`Rational.equals`) and root cancellation
-(:meth:`Rational.reduced`, relative tolerance). Everything else is python-control's:
-:meth:`Rational.to_control` / :meth:`Rational.from_control` convert (and every design that
-takes a compensator accepts a python-control ``TransferFunction``), and the realisation below
-is ``control.ss(tf, method="scipy")`` (SciPy's controllable canonical form, so it does not
-depend on whether slycot is installed). A proper or relative-degree −1 (PD-like, using ė) C is
+spurious pole–zero pairs into the compensator's realisation and its state), and equality of
+rational functions (num·den' = num'·den, :meth:`Rational.equals`); the arithmetic itself is
+numpy's polynomials, with no import of python-control (about a second) for a design that only
+builds a fraction. Everything else is python-control's: root cancellation
+(:meth:`Rational.reduced` is ``minreal``), :meth:`Rational.to_control` /
+:meth:`Rational.from_control` convert (and every design that takes a compensator accepts a
+python-control ``TransferFunction``), and the realisation below is
+``control.ss(tf, method="scipy")`` (SciPy's controllable canonical form, so it does not depend
+on whether slycot is installed). A proper or relative-degree −1 (PD-like, using ė) C is
 realised as the controller's internal state (:class:`LinearCompensator`), so it runs in the
 simulator: the laws' kernels (:func:`linear_compensator_law`, :func:`two_degree_of_freedom_law`)
 read the realisation's c_d, D, A, B, C_m from their parameters (:meth:`Realisation.packed`) and
@@ -148,21 +150,10 @@ class Rational:
             return Rational(self.num, o.num)
         return Rational(self.num * o.den, self.den * o.num)
 
-    def reduced(self, tol: float = 1e-6) -> Rational:
-        """Cancel numerator and denominator roots closer than ``tol`` (relative)."""
-        zeros, poles = list(_roots(self.num)), list(_roots(self.den))
-        kept = []
-        for z in zeros:
-            dist = [abs(z - p) for p in poles]
-            j = int(np.argmin(dist)) if dist else -1
-            if j >= 0 and dist[j] <= tol * max(1.0, abs(z)):
-                poles.pop(j)
-            else:
-                kept.append(z)
-        gain = np.trim_zeros(self.num.coef, "b")[-1] / np.trim_zeros(self.den.coef, "b")[-1]
-        num = Polynomial.fromroots(kept).coef.real * gain if kept else np.array([gain])
-        den = Polynomial.fromroots(poles).coef.real if poles else np.array([1.0])
-        return Rational.of(num, den)
+    def reduced(self, tol: float | None = None) -> Rational:
+        """Cancel coinciding numerator and denominator roots: python-control's ``minreal``
+        (``tol`` the absolute distance; default 1000·√ε·|z| for a zero z)."""
+        return Rational.from_control(self.to_control().minreal(tol))
 
     def __call__(self, s):
         return self.num(s) / self.den(s)
@@ -238,7 +229,9 @@ def satisfies_bezout(y, x, n, d, tol: float = 1e-9) -> bool:
 def closed_loop_characteristic(controller: Rational, plant: Rational | None = None) -> Polynomial:
     """d_p d_c + n_p n_c for negative unity feedback u = C e, e = r − y, y = P u.
 
-    Default plant 1/s²: s² d_c + n_c (ë = −C e for ν = q̈_d + C e).
+    Default plant 1/s²: s² d_c + n_c (ë = −C e for ν = q̈_d + C e). This is the denominator
+    of python-control's ``feedback(P*C, 1)``, formed here directly from the fractions as given
+    (``feedback`` would first cross-multiply P·C and add its pole–zero pairs).
     """
     p = double_integrator() if plant is None else plant
     return p.den * controller.den + p.num * controller.num
