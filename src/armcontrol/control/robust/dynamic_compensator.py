@@ -230,8 +230,8 @@ def closed_loop_characteristic(controller: Rational, plant: Rational | None = No
     """d_p d_c + n_p n_c for negative unity feedback u = C e, e = r − y, y = P u.
 
     Default plant 1/s²: s² d_c + n_c (ë = −C e for ν = q̈_d + C e). This is the denominator
-    of python-control's ``feedback(P*C, 1)``, formed here directly from the fractions as given
-    (``feedback`` would first cross-multiply P·C and add its pole–zero pairs).
+    of python-control's ``feedback(P*C, 1)``; formed here by the same two polynomial products,
+    so that a stability check does not import python-control (about a second).
     """
     p = double_integrator() if plant is None else plant
     return p.den * controller.den + p.num * controller.num
