@@ -122,6 +122,8 @@ class ReferenceBounds:
 class _ZeroModel(NominalModel):
     """M̂ = 0, V̂_m = 0, Ĝ = 0, F̂ = 0: bounds of the robot itself are bounds of robot − 0."""
 
+    n: int
+
     def __init__(self, n: int):
         self.n = n
 
@@ -194,7 +196,8 @@ def inertia_mismatch(
     eye = np.eye(robot.n)
     for q in joint_space_samples(robot, samples, seed):
         worst = max(
-            worst, np.linalg.norm(np.linalg.solve(nom.inertia(q), true.inertia(q)) - eye, 2)
+            worst,
+            float(np.linalg.norm(np.linalg.solve(nom.inertia(q), true.inertia(q)) - eye, 2)),
         )
     return (1.0 + margin) * worst
 
@@ -232,10 +235,10 @@ def model_norm_bounds(
     true, nom = _pair(robot, nominal)
     m = c = g = 0.0
     for q in joint_space_samples(robot, samples, seed):
-        m = max(m, np.linalg.norm(true.inertia(q) - nom.inertia(q), 2))
+        m = max(m, float(np.linalg.norm(true.inertia(q) - nom.inertia(q), 2)))
         dc = _coriolis_slices(true, q) - _coriolis_slices(nom, q)
         c = max(c, math.sqrt(sum(np.linalg.norm(dc[k], 2) ** 2 for k in range(robot.n))))
-        g = max(g, np.linalg.norm(true.gravity(q) - nom.gravity(q)))
+        g = max(g, float(np.linalg.norm(true.gravity(q) - nom.gravity(q))))
     fv, fc = true.friction_coefficients()
     nv, nc = nom.friction_coefficients()
     grow = 1.0 + margin

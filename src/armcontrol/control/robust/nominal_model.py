@@ -16,6 +16,7 @@ and :func:`nominal_inertia` M̂(q) for either kind. A NominalModel written in Py
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -24,6 +25,9 @@ from ...model import Robot, coriolis, friction, gravity, inertia, two_velocity
 from ...model import kernels as mk
 from ..law import pack, take_matrix
 
+if TYPE_CHECKING:
+    from ...model.smooth_friction import SmoothFriction
+
 #: Kind codes of a packed nominal model.
 NOMINAL_ROBOT, NOMINAL_CONSTANT = 0.0, 1.0
 
@@ -31,7 +35,10 @@ NOMINAL_ROBOT, NOMINAL_CONSTANT = 0.0, 1.0
 class NominalModel:
     """M̂(q), V̂_m(q, q̇), Ĝ(q), F̂(q̇) and the two-velocity form M̂a + V̂_m v + Ĝ + F̂."""
 
-    n: int
+    if TYPE_CHECKING:  # the number of joints: a property of every subclass
+
+        @property
+        def n(self) -> int: ...
 
     def inertia(self, q) -> np.ndarray:
         raise NotImplementedError
@@ -66,7 +73,7 @@ class RobotNominal(NominalModel):
     law the Robot cannot express, e.g. the triple-step paper's c arctan(100 q̇))."""
 
     robot: Robot
-    smooth_friction: object = None
+    smooth_friction: SmoothFriction | None = None
 
     @property
     def n(self) -> int:

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import ClassVar, cast
 
 import numpy as np
 
@@ -160,9 +160,9 @@ def switching_params(sw: Switching, n: int) -> np.ndarray | None:
     if kind is Sign:
         return pack(SIGN, np.zeros(n))
     if kind is Saturation:
-        return pack(SATURATION, np.broadcast_to(sw.width, (n,)))
+        return pack(SATURATION, np.broadcast_to(cast(Saturation, sw).width, (n,)))
     if kind is Tanh:
-        return pack(TANH, np.broadcast_to(sw.gain, (n,)))
+        return pack(TANH, np.broadcast_to(cast(Tanh, sw).gain, (n,)))
     return None
 
 
