@@ -17,27 +17,39 @@ The printed factorisation is wrong (notes-ch5-6 §2 Ex 5.2-3, §5 #11): (5.72) X
 Y = (s+1)²/(s+1)² violates (5.71); Q = k/(s(s+1)) (5.75) is not stable; the controllers (5.74),
 (5.76) and the realisation (5.78)–(5.79) all give unstable closed loops with 1/s² (the last:
 s³ + s² + (1+2k)s + k² + 4k + 1).
-:func:`printed_example_5_2_3` keeps them so that tests show these failures, and
-:func:`bezout_family` gives the correct stable proper family used instead
+:func:`armcontrol.examples.chapter5_misprints.printed_example_5_2_3` keeps them so that the
+example and the tests show these failures, and :func:`bezout_family` gives the correct stable
+proper family used instead
 
     N = 1/(s+1)²,  D = s²/(s+1)²,  X = ((1+2k)s + k)/(s+k),  Y = (s+k+2)/(s+k),
 
 whose central controller C = ((1+2k)s + k)/(s+k+2) gives the closed loop (s+1)²(s+k)
 (generalised to a factorisation pole p: closed loop (s+p)²(s+k)).
 
-Transfer functions are :class:`Rational` (numerator/denominator ``numpy.polynomial.Polynomial``):
-scipy.signal has no rational arithmetic and python-control is not a dependency, so this small
-class only multiplies, adds and compares polynomials (numpy does the polynomial work). A
-proper or relative-degree −1 (PD-like, using ė) C is realised by scipy.signal.tf2ss as the
-controller's internal state (:class:`LinearCompensator`), so it runs in the simulator: the
-laws' kernels (:func:`linear_compensator_law`, :func:`two_degree_of_freedom_law`) read the
-realisation's c_d, D, A, B, C_m from their parameters (:meth:`Realisation.packed`) and return
-the compensator state's rate ẋ = A x + B u (``update="rate"``: a digital run advances it by
-forward Euler).
+Transfer functions are :class:`Rational` (numerator/denominator ``numpy.polynomial.Polynomial``,
+ascending powers). This small class is kept instead of python-control's ``TransferFunction``
+for two operations that one lacks: a/d + b/d keeps the shared denominator d (python-control
+always cross-multiplies to (a d + b d)/d², so the Youla form (X + QD)/(Y − QN) would carry
+spurious pole–zero pairs into the compensator's realisation and its state), and equality of
+rational functions (num·den' = num'·den, :meth:`Rational.equals`); the arithmetic itself is
+numpy's polynomials, with no import of python-control (about a second) for a design that only
+builds a fraction. Everything else is python-control's: root cancellation
+(:meth:`Rational.reduced` is ``minreal``), :meth:`Rational.to_control` /
+:meth:`Rational.from_control` convert (and every design that takes a compensator accepts a
+python-control ``TransferFunction``), and the realisation below is
+``control.ss(tf, method="scipy")`` (SciPy's controllable canonical form, so it does not depend
+on whether slycot is installed). A proper or relative-degree −1 (PD-like, using ė) C is
+realised as the controller's internal state (:class:`LinearCompensator`), so it runs in the
+simulator: the laws' kernels (:func:`linear_compensator_law`, :func:`two_degree_of_freedom_law`)
+read the realisation's c_d, D, A, B, C_m from their parameters (:meth:`Realisation.packed`) and
+return the compensator state's rate ẋ = A x + B u (``update="rate"``: a digital run advances it
+by forward Euler). python-control is imported only where it is used (``import control`` costs
+about a second).
 
 Thm 5.2-5 (Sugie et al., 2-DOF, :class:`TwoDegreeOfFreedom`): u = s²K1 v + K2(K1 v − q),
 v = q_d (5.86), so q = K1 q_d (5.87). The printed ν (5.91) drops the s²K1q_d feed-forward and
-the printed K2 (5.89) (a1 s + ω2)/(s(s+b2) + b1) destabilises 1/s² (s⁴+10s³+10s²+2s+12); the
+the printed K2 (5.89) (a1 s + ω2)/(s(s+b2) + b1) destabilises 1/s² (s⁴+10s³+10s²+2s+12,
+:func:`armcontrol.examples.chapter5_misprints.sugie_printed_k2`); the
 PID consistent with "s³ + b2 s² + b1 s + 1 stable" is K2 = (b2ω2 s² + b1ω2² s + ω2³)/s, closed
 loop ω2³ p(s/ω2), p(x) = x³ + b2 x² + b1 x + 1 (notes §2 Ex 5.2-5, §5 #12 — inferred).
 """
@@ -45,6 +57,7 @@ loop ω2³ p(s/ω2), p(x) = x³ + b2 x² + b1 x + 1 (notes §2 Ex 5.2-5, §5 #12
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -55,8 +68,6 @@ from ..base import Controller, Measurement, Reference, python_fallback, tracking
 from ..law import Law, pack, take_matrix, take_vector
 from .feedback_linearisation import as_nominal, nominal_torque
 from .nominal_model import NominalModel, nominal_two_velocity, packed_nominal, take_nominal
-
-_S = Polynomial([0.0, 1.0])
 
 
 def _poly(p) -> Polynomial:
@@ -83,6 +94,26 @@ class Rational:
     def from_descending(cls, num, den) -> Rational:
         """From coefficient lists in descending powers (scipy.signal convention)."""
         return cls.of(np.asarray(num, dtype=float)[::-1], np.asarray(den, dtype=float)[::-1])
+
+    @classmethod
+    def from_control(cls, tf) -> Rational:
+        """From a SISO python-control ``TransferFunction`` (continuous time)."""
+        if tf.ninputs != 1 or tf.noutputs != 1:
+            raise ValueError(
+                f"Rational: need a single-input single-output transfer function, got "
+                f"{tf.noutputs} outputs × {tf.ninputs} inputs"
+            )
+        if tf.dt not in (0, None):
+            raise ValueError(
+                f"Rational: need a continuous-time transfer function, got dt={tf.dt!r}"
+            )
+        return cls.from_descending(tf.num_array[0, 0], tf.den_array[0, 0])
+
+    def to_control(self):
+        """The python-control ``TransferFunction`` num(s)/den(s) (for its analysis tools)."""
+        import control
+
+        return control.tf(self.num.coef[::-1], self.den.coef[::-1])
 
     def __add__(self, other) -> Rational:
         o = as_rational(other)
@@ -119,21 +150,10 @@ class Rational:
             return Rational(self.num, o.num)
         return Rational(self.num * o.den, self.den * o.num)
 
-    def reduced(self, tol: float = 1e-6) -> Rational:
-        """Cancel numerator and denominator roots closer than ``tol`` (relative)."""
-        zeros, poles = list(_roots(self.num)), list(_roots(self.den))
-        kept = []
-        for z in zeros:
-            dist = [abs(z - p) for p in poles]
-            j = int(np.argmin(dist)) if dist else -1
-            if j >= 0 and dist[j] <= tol * max(1.0, abs(z)):
-                poles.pop(j)
-            else:
-                kept.append(z)
-        gain = np.trim_zeros(self.num.coef, "b")[-1] / np.trim_zeros(self.den.coef, "b")[-1]
-        num = Polynomial.fromroots(kept).coef.real * gain if kept else np.array([gain])
-        den = Polynomial.fromroots(poles).coef.real if poles else np.array([1.0])
-        return Rational.of(num, den)
+    def reduced(self, tol: float | None = None) -> Rational:
+        """Cancel coinciding numerator and denominator roots: python-control's ``minreal``
+        (``tol`` the absolute distance; default 1000·√ε·|z| for a zero z)."""
+        return Rational.from_control(self.to_control().minreal(tol))
 
     def __call__(self, s):
         return self.num(s) / self.den(s)
@@ -164,8 +184,12 @@ class Rational:
 
 
 def as_rational(x) -> Rational:
+    """A :class:`Rational` from a Rational, a python-control ``TransferFunction`` or a number."""
     if isinstance(x, Rational):
         return x
+    control = sys.modules.get("control")  # a TransferFunction exists only once it is imported
+    if control is not None and isinstance(x, control.TransferFunction):
+        return Rational.from_control(x)
     return Rational.of(float(x), 1.0)
 
 
@@ -205,7 +229,9 @@ def satisfies_bezout(y, x, n, d, tol: float = 1e-9) -> bool:
 def closed_loop_characteristic(controller: Rational, plant: Rational | None = None) -> Polynomial:
     """d_p d_c + n_p n_c for negative unity feedback u = C e, e = r − y, y = P u.
 
-    Default plant 1/s²: s² d_c + n_c (ë = −C e for ν = q̈_d + C e).
+    Default plant 1/s²: s² d_c + n_c (ë = −C e for ν = q̈_d + C e). This is the denominator
+    of python-control's ``feedback(P*C, 1)``; formed here by the same two polynomial products,
+    so that a stability check does not import python-control (about a second).
     """
     p = double_integrator() if plant is None else plant
     return p.den * controller.den + p.num * controller.num
@@ -273,37 +299,6 @@ def integral_action_parameter(family: BezoutFamily) -> float:
     return float(family.y(0.0) / family.n(0.0))
 
 
-@dataclass(frozen=True)
-class PrintedExample523:
-    """The printed, wrong Ex 5.2-3 data (5.69)–(5.79), kept to show that it fails."""
-
-    n: Rational
-    d: Rational
-    x: Rational
-    y: Rational
-    central: Rational  # (5.74)
-    q: Rational  # (5.75)
-    parametrised: Rational  # (5.76)
-    realised: Rational  # (5.78)–(5.79)
-
-
-def printed_example_5_2_3(k: float) -> PrintedExample523:
-    """(5.72) X = (2s+1)/(s+1)², Y = (s+1)²/(s+1)²; (5.74) C = (2s+1)/(s+1)²;
-    (5.75) Q = k/(s(s+1)); (5.76) C = [(2s+1)(s+1)+k]/(s(s+1)); (5.78)–(5.79) ẋ = −x + ke,
-    u = (2+k)x + (1+2k)e, i.e. C = (1+2k) + k(2+k)/(s+1)."""
-    sp1 = Polynomial([1.0, 1.0])
-    return PrintedExample523(
-        n=Rational.of(1.0, sp1**2),
-        d=Rational.of([0.0, 0.0, 1.0], sp1**2),
-        x=Rational.of([1.0, 2.0], sp1**2),
-        y=Rational.of(sp1**2, sp1**2),
-        central=Rational.of([1.0, 2.0], sp1**2),
-        q=Rational.of(k, _S * sp1),
-        parametrised=Rational.of(Polynomial([1.0, 2.0]) * sp1 + k, _S * sp1),
-        realised=Rational.of(1.0 + 2.0 * k) + Rational.of(k * (2.0 + k), sp1),
-    )
-
-
 # --------------------------------------------------------------------------- realisation
 
 
@@ -321,7 +316,9 @@ class Realisation:
     d: float
 
     @classmethod
-    def of(cls, tf: Rational) -> Realisation:
+    def of(cls, tf) -> Realisation:
+        """The realisation of a :class:`Rational` or a python-control ``TransferFunction``."""
+        tf = as_rational(tf)
         if tf.relative_degree() < -1:
             raise ValueError(
                 f"compensator must have relative degree ≥ −1 (PD-like at most), got "
@@ -341,9 +338,12 @@ class Realisation:
             rc = np.zeros(_degree(den))
             rc[: len(remainder.coef)] = remainder.coef[: len(rc)]
             num_desc = np.trim_zeros(rc[::-1], "f")
-            from scipy import signal  # here: scipy.signal costs ~0.5 s to import
+            import control
 
-            a, b, c, _ = signal.tf2ss(num_desc if num_desc.size else [0.0], den.coef[::-1])
+            ss = control.ss(
+                control.tf(num_desc if num_desc.size else [0.0], den.coef[::-1]), method="scipy"
+            )
+            a, b, c = ss.A, ss.B, ss.C
         return cls(derivative=float(qc[1]), a=a, b=b[:, 0], c=c[0], d=float(qc[0]))
 
     @property
@@ -354,10 +354,10 @@ class Realisation:
         """Back to c_d s + D + C_m(sI − A)⁻¹B (for checks)."""
         if self.order == 0:
             return Rational.of([self.d, self.derivative])
-        from scipy import signal
+        import control
 
-        num, den = signal.ss2tf(self.a, self.b[:, None], self.c[None, :], np.zeros((1, 1)))
-        return Rational.from_descending(num[0], den) + Rational.of([self.d, self.derivative])
+        tf = control.ss2tf(control.ss(self.a, self.b[:, None], self.c[None, :], 0.0))
+        return Rational.from_control(tf) + Rational.of([self.d, self.derivative])
 
     def packed(self) -> np.ndarray:
         """(c_d, D, order, A, B, C_m) flat, as :func:`take_realisation` reads them."""
@@ -457,8 +457,10 @@ class LinearCompensator(Controller):
     realisation: Realisation
 
     @classmethod
-    def create(cls, nominal, compensator: Rational, n: int | None = None) -> LinearCompensator:
+    def create(cls, nominal, compensator, n: int | None = None) -> LinearCompensator:
+        """C(s) ``compensator``: a :class:`Rational` or a python-control ``TransferFunction``."""
         nom = as_nominal(nominal, n)
+        compensator = as_rational(compensator)
         return cls(
             nominal=nom, transfer_function=compensator, realisation=Realisation.of(compensator)
         )
@@ -525,11 +527,6 @@ def sugie_pid(omega2: float, b1: float, b2: float) -> Rational:
     return Rational.of([omega2**3, b1 * omega2**2, b2 * omega2], [0.0, 1.0])
 
 
-def sugie_printed_k2(a1: float, omega2: float, b1: float, b2: float) -> Rational:
-    """The printed (5.89) K2 = (a1 s + ω2)/(s(s + b2) + b1) (destabilises 1/s²)."""
-    return Rational.of([omega2, a1], [b1, b2, 1.0])
-
-
 @dataclass(frozen=True, eq=False)
 class TwoDegreeOfFreedom(Controller):
     """Sugie 2-DOF (thm 5.2-5): τ = M̂ν + N̂, ν = s²K1 q_d + K2(s)(K1 q_d − q) ((5.86), (5.90),
@@ -556,6 +553,7 @@ class TwoDegreeOfFreedom(Controller):
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"{name} must be > 0, got {v!r}")
         nom = as_nominal(nominal, n)
+        k2 = as_rational(k2)
         return cls(nom, float(omega1), float(zeta), k2, Realisation.of(k2), prefilter_at_reference)
 
     @property
