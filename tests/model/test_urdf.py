@@ -505,6 +505,17 @@ def test_unknown_tip_and_base_links():
         load_urdf(_one_joint(), base_link="b", tip_link="a")
 
 
+def test_a_joint_that_loops_back_is_refused_not_walked_forever():
+    """A link that is its own parent (drawn by the hostile URDF test: it made the chain walk
+    run forever, growing to 16 GB) and a loop below the base are refused with the joint."""
+    self_loop = (
+        '<robot name="x"><link name="a"/><link name="b"/><joint name="j" type="revolute">'
+        '<parent link="b"/><child link="b"/><axis xyz="0 0 1"/></joint></robot>'
+    )
+    with pytest.raises(URDFError, match="joint 'j' closes a loop at link 'b'"):
+        load_urdf(self_loop, base_link="a", tip_link="b")
+
+
 def _inertial(ixx: float, iyy: float, izz: float) -> str:
     return (
         f'<inertial><mass value="1"/><inertia ixx="{ixx}" ixy="0" ixz="0" iyy="{iyy}" iyz="0" '

@@ -195,10 +195,19 @@ def _check_tree(model: _urdf.Robot, where: str) -> None:
 
 
 def _subtree_leaves(model: _urdf.Robot, link: str) -> list[str]:
-    children = model.child_map.get(link, [])
-    if not children:
-        return [link]
-    return [leaf for _, child in children for leaf in _subtree_leaves(model, child)]
+    """The leaf links below ``link``; a URDFError when a joint leads back to a link above."""
+    leaves, path, stack = [], [], [(link, 0)]
+    while stack:  # depth first, without recursion: a loop is found, not overflowed
+        name, depth = stack.pop()
+        del path[depth:]
+        if name in path:
+            raise URDFError(f"the links below {link!r} form a loop at link {name!r}")
+        path.append(name)
+        children = model.child_map.get(name, [])
+        if not children:
+            leaves.append(name)
+        stack.extend((child, depth + 1) for _, child in reversed(children))
+    return leaves
 
 
 def _chain(model: _urdf.Robot, base: str, tip: str | None, where: str) -> tuple[str, list[str]]:
@@ -208,8 +217,12 @@ def _chain(model: _urdf.Robot, base: str, tip: str | None, where: str) -> tuple[
         if len(leaves) > 1:
             forks = []
             stack = [base]
+            visited = set()
             while stack:
                 link = stack.pop()
+                if link in visited:
+                    continue
+                visited.add(link)
                 kids = model.child_map.get(link, [])
                 if len(kids) > 1:
                     forks.append(f"{link!r} → {', '.join(repr(c) for _, c in kids)}")
@@ -222,10 +235,17 @@ def _chain(model: _urdf.Robot, base: str, tip: str | None, where: str) -> tuple[
         tip = leaves[0]
     joints = []
     link = tip
+    seen = {tip}
     while link != base:
         if link not in model.parent_map:
             raise URDFError(f"{where}: tip_link {tip!r} does not lie below base_link {base!r}")
         joint, link = model.parent_map[link]
+        if link in seen:  # a link that is its own ancestor: the walk would never end
+            raise URDFError(
+                f"{where}: joint {joint!r} closes a loop at link {link!r}: the links above "
+                f"tip_link {tip!r} must form a chain up to base_link {base!r}"
+            )
+        seen.add(link)
         joints.append(joint)
     return tip, joints[::-1]
 
