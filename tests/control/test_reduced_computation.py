@@ -4,7 +4,9 @@ Proven here: the desired regressor equals the notes' hand derivation of ex. 7.2-
 printed (7.31)); the corrected error systems (7.13), (7.47) and Lyapunov derivatives (7.17),
 (7.51) hold exactly at random states of an arm with friction (the printed signs do not); the
 RCL's delay line is (7.37) at the samples and its learning term changes by exactly
-T_s(−rᵀũ_d − ½rᵀK_L r); the refusals (period not a whole number of samples, wrong sample period,
+T_s(−rᵀũ_d − ½rᵀK_L r); its ring buffer advanced in place gives, over several periods, the run
+of the table's law written out here as a shift register (both loops, a diverging run too), and
+logs 2n numbers a sample; the refusals (period not a whole number of samples, wrong sample period,
 continuous mode, bad gains); both laws run on the PUMA 560. The loop equality is
 tests/sim/test_every_law_in_both_loops.py (catalogue/chapter7.py); ex. 7.2-1 and 7.2-2 are
 tests/examples/test_example_7_2_{1,2}.py.
@@ -13,15 +15,18 @@ tests/examples/test_example_7_2_{1,2}.py.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
 
 from armcontrol.control.adaptive import LinearParametrisation
-from armcontrol.control.base import Measurement
+from armcontrol.control.base import Controller, Measurement
 from armcontrol.control.reduced_computation import (
     DesiredCompensation,
     RepetitiveControl,
+    rcl_lyapunov_history,
+    repeatable_torque,
     sample_period_for,
     samples_per_period,
 )
@@ -30,7 +35,7 @@ from armcontrol.model import coriolis, friction, gravity, inertia, inverse_dynam
 from armcontrol.model.arms import get
 from armcontrol.model.arms.puma560 import nominal_configuration
 from armcontrol.model.arms.two_link import two_link_planar
-from armcontrol.sim import RigidArm, simulate
+from armcontrol.sim import RigidArm, SimulationError, simulate
 from armcontrol.trajectory import Reference, Sinusoid
 
 G = 9.8
@@ -199,12 +204,23 @@ def test_rcl_delay_line_is_the_learning_recursion_at_the_samples():
     z = c.initial_state(0.0, meas, ref)
     e, ed = ref.q - meas.q, ref.qd - meas.qd
     r = ed + c.lam @ e
+    line = c.line(z)
+    np.testing.assert_array_equal(line, c.initial_line)
+    np.testing.assert_array_equal(z[:2], line[0])  # logged: û_d(k − N), the line's output
     u_hat = z[:2] + c.kl * r  # û_d(k) = û_d(k − N) + K_L r_k (7.37)
     tau = c.torque(0.0, meas, ref, z)
     np.testing.assert_allclose(tau, u_hat + c.kv @ r + c.kp @ e + c.ka * (e @ e) * r, atol=1e-12)
+    z_before = z.copy()
     nxt = c.discrete_update(0.0, meas, ref, z, 0.05)
-    np.testing.assert_array_equal(nxt[:-2], z[2:])  # the line shifts by one sample
-    np.testing.assert_allclose(nxt[-2:], u_hat, atol=1e-12)
+    np.testing.assert_array_equal(z, z_before)  # the Python method does not touch its argument
+    np.testing.assert_array_equal(c.line(nxt)[:-1], line[1:])  # the line shifts by one sample
+    np.testing.assert_allclose(c.line(nxt)[-1], u_hat, atol=1e-12)
+    np.testing.assert_array_equal(nxt[:2], line[1])  # the next output, û_d(k + 1 − N)
+    np.testing.assert_allclose(nxt[2:4], u_hat, atol=1e-12)  # logged: û_d(k), stored last
+    for _ in range(60):  # around the ring more than once: still the shifted line
+        nxt2 = c.discrete_update(0.0, meas, ref, nxt, 0.05)
+        np.testing.assert_array_equal(c.line(nxt2)[:-1], c.line(nxt)[1:])
+        nxt = nxt2
 
 
 def test_rcl_learning_term_changes_by_the_corrected_amount():
@@ -226,7 +242,7 @@ def test_rcl_learning_term_changes_by_the_corrected_amount():
         return 0.5 * c.sample_period * np.sum(ut * ut / c.kl)
 
     r = (ref.qd - meas.qd) + c.lam @ (ref.q - meas.q)
-    u_tilde_k = u_d[-1] - nxt[-2:]
+    u_tilde_k = u_d[-1] - nxt[2:4]
     change = learning(nxt, u_d[1:]) - learning(z, u_d[:-1])
     expected = c.sample_period * (-r @ u_tilde_k - 0.5 * r @ (c.kl * r))
     assert change == pytest.approx(expected, rel=1e-10, abs=1e-10)
@@ -312,26 +328,120 @@ def test_rcl_learning_limit_bounds_the_learned_torque():
     c = rcl(initial_line=np.full((50, 2), 9.0), learning_limit=[10.0, 2.0])
     meas, ref = random_state(np.random.default_rng(6))
     nxt = c.discrete_update(0.0, meas, ref, c.initial_state(0.0, meas, ref), 0.05)
-    assert np.all(np.abs(nxt[-2:]) <= [10.0, 2.0])
+    assert np.all(np.abs(nxt[2:4]) <= [10.0, 2.0])
+    np.testing.assert_array_equal(c.line(nxt)[-1], nxt[2:4])
 
 
-def test_a_run_in_parts_is_one_run():
-    """chapter7_setup.run_in_parts (the examples' way around the logged delay line) gives the
-    single run: the parts continue from the last plant state and delay line."""
-    N = 1000
-    Ts = chapter7_setup.PERIOD / N
-    c = RepetitiveControl.create(2, chapter7_setup.PERIOD, Ts, 10.0, 10.0, 5.0, 10.0)
-    plant = RigidArm(two_link_planar("ex6.2-1"))
-    whole = simulate(plant, c, chapter7_setup.sine_cosine(), 1.5 * chapter7_setup.PERIOD,
-                     period=Ts, substeps=2, q0=[0, 0], qd0=[0, 0])  # fmt: skip
-    parts = chapter7_setup.run_in_parts(c, plant, 1.5 * chapter7_setup.PERIOD, 0.4, Ts, 2)
-    assert parts.info["parts"] > 3 and len(parts) == len(whole)
-    np.testing.assert_allclose(parts.t, whole.t, atol=1e-9)
-    np.testing.assert_allclose(parts.q, whole.q, rtol=0, atol=1e-11)
-    np.testing.assert_allclose(parts.torque, whole.torque, rtol=0, atol=1e-9)
-    r = whole.error_rate + whole.error @ c.lam.T
-    np.testing.assert_allclose(parts.controller_state, whole.controller_state[:, :2] + c.kl * r,
-                               rtol=0, atol=1e-9)  # fmt: skip
+@dataclass(frozen=True, eq=False)
+class ShiftRegisterRCL(Controller):
+    """The reference: the law of table 7.2.2 (7.36), (7.37) written out in Python, its state the
+    delay line itself, oldest first, shifted by one sample a step (no ring buffer, no kernel)."""
+
+    c: RepetitiveControl
+    continuous = False
+
+    def state_size(self):
+        return self.c.samples * self.c.n
+
+    def initial_state(self, t0, measurement, reference):
+        return np.array(self.c.initial_line, dtype=float).ravel()
+
+    def _terms(self, meas, ref, z):
+        c = self.c
+        e = ref.q - meas.q
+        r = ref.qd - meas.qd + c.lam @ e
+        u = z[: c.n] + c.kl * r  # û_d(k) = û_d(k − N) + K_L r_k (7.37)
+        if c.learning_limit is not None:
+            u = np.clip(u, -c.learning_limit, c.learning_limit)
+        return e, r, u
+
+    def torque(self, t, measurement, reference, state):
+        c = self.c
+        e, r, u = self._terms(measurement, reference, state)
+        return u + c.kv @ r + c.kp @ e + c.ka * (e @ e) * r  # (7.36)
+
+    def discrete_update(self, t, measurement, reference, state, period):
+        return np.concatenate([state[self.c.n :], self._terms(measurement, reference, state)[2]])
+
+
+#: 5 periods of 0.1 s (100 samples of 1 ms) on the catalogue's repeated reference, warm start and
+#: bounded learning so that the limit acts (catalogue/chapter7.py's second RCL)
+_RCL_PERIOD, _RCL_TS = 0.1, 1e-3
+_RCL_REF = Sinusoid.create([0.4, 0.9], amplitude=0.1, period=_RCL_PERIOD)
+
+
+def _rcl_runs(c, duration, **kw):
+    """(ring buffer, compiled loop), (ring buffer, Python loop), (shift register, Python loop)."""
+    kw = dict(dict(period=_RCL_TS, substeps=2, q0=[0.3, 1.0]), **kw)
+    out = []
+    for ctl, compiled in ((c, True), (c, False), (ShiftRegisterRCL(c), False)):
+        try:
+            out.append(simulate(RigidArm(FRICTION_ARM), ctl, _RCL_REF, duration,
+                                compiled=compiled, **kw))  # fmt: skip
+        except SimulationError as exc:
+            out.append(exc)
+    return out
+
+
+@pytest.mark.slow
+def test_rcl_ring_buffer_is_the_table_law_in_both_loops_over_several_periods():
+    """Over 5 periods the in-place ring buffer gives, in the compiled and the Python loop (to
+    1e-12: one kernel), the run of the table's law written as a shift register here (to 1e-10:
+    the same arithmetic in another order), and its log is û_d(k − N), û_d(k − 1) of that line."""
+    c = RepetitiveControl.create(2, _RCL_PERIOD, _RCL_TS, 20.0, 100.0, 10.0, [20.0, 10.0],
+                                 lam=5.0, initial_line=[[20.0, 5.0]] * 100,
+                                 learning_limit=[25.0, 8.0])  # fmt: skip
+    ring, ring_py, ref = _rcl_runs(c, 5 * _RCL_PERIOD)
+    assert ring.info["loop"] == "compiled" and ring_py.info["loop"] == "python"
+    assert ring.completed and ref.completed and len(ring) == len(ref) == 501
+    K, n = len(ring), 2
+    for name in ("q", "qd", "torque", "torque_commanded", "controller_state"):
+        a, b = getattr(ring, name), getattr(ring_py, name)
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * max(1.0, np.abs(a).max()))
+    for name in ("q", "qd", "torque"):
+        a, b = getattr(ring, name), getattr(ref, name)
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-10 * max(1.0, np.abs(a).max()))
+    # the log: (samples × 2n), named, the shift register's oldest and newest rows
+    assert ring.controller_state.shape == ring_py.controller_state.shape == (K, 2 * n)
+    assert ring.state_names == ["u_hat1[k-N]", "u_hat2[k-N]", "u_hat1[k-1]", "u_hat2[k-1]"]
+    line = ref.controller_state.reshape(K, c.samples, n)
+    np.testing.assert_allclose(ring.controller_state[:, :n], line[:, 0], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(ring.controller_state[:, n:], line[:, -1], rtol=0, atol=1e-9)
+    # the line at every sample rebuilt from the log (what rcl_lyapunov_history reads)
+    seq = c.logged_lines(ring)
+    for k in (0, 1, 99, 100, 101, 250, K - 1):
+        np.testing.assert_allclose(seq[k : k + c.samples], line[k], rtol=0, atol=1e-9)
+    # it learned over the periods, and the bound on û_d acted
+    assert np.abs(ring.controller_state[:, 1]).max() == pytest.approx(8.0, abs=1e-12)
+    assert np.ptp(ring.controller_state[-100:, 0]) > 1.0
+    u_d = repeatable_torque(FRICTION_ARM, _RCL_REF, np.arange(c.samples) * _RCL_TS)
+    V = rcl_lyapunov_history(c, FRICTION_ARM, ring, u_d)
+    direct = [c.tracking_energy(FRICTION_ARM, Measurement(q=ref.q[k], qd=ref.qd[k]),
+                                Reference(q=ref.q_ref[k], qd=ref.qd_ref[k], qdd=ref.qdd_ref[k]))
+              + 0.5 * _RCL_TS * np.sum((u_d[(k + np.arange(c.samples)) % c.samples]
+                                        - line[k]) ** 2 / c.kl)
+              for k in range(K)]  # fmt: skip
+    np.testing.assert_allclose(V, direct, rtol=1e-9)
+
+
+@pytest.mark.slow
+def test_a_diverging_rcl_run_keeps_its_partial_result_in_both_loops():
+    """A state bound (400) below the learned torque: every run stops after the sample whose û_d(k)
+    first leaves it (the in-place law's logged entries are what the loops check), and keeps the
+    samples before it, the same in all three runs."""
+    c = RepetitiveControl.create(2, _RCL_PERIOD, _RCL_TS, 20.0, 100.0, 10.0, 20.0, lam=5.0)
+    start = _RCL_REF(0.0)  # on the trajectory: û_d grows from 0 over the first periods
+    runs = _rcl_runs(c, 5 * _RCL_PERIOD, state_bound=400.0, q0=start.q, qd0=start.qd)
+    assert all(isinstance(r, SimulationError) for r in runs), runs
+    assert all("state_bound = 400" in str(r) for r in runs), [str(r) for r in runs]
+    ring, ring_py, ref = (r.result for r in runs)
+    assert 100 < len(ring) == len(ring_py) == len(ref) < 200  # in the second period
+    assert ring.controller_state.shape == (len(ring), 4)
+    np.testing.assert_allclose(ring.q, ring_py.q, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(ring.q, ref.q, rtol=0, atol=1e-10)
+    line = ref.controller_state.reshape(len(ref), c.samples, 2)
+    np.testing.assert_allclose(ring.controller_state[:, 2:], line[:, -1], rtol=0, atol=1e-9)
+    assert np.abs(ring.controller_state).max() <= 400.0
 
 
 def test_rcl_runs_on_the_puma_and_learns_trial_by_trial():

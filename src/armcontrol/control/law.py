@@ -27,6 +27,22 @@ filters), and the (empty) state itself for a static law. A ``"next"`` law declar
 box, or a covariance reset: the reset has no continuous counterpart). Both outputs may be views
 into ``work``: the caller copies them before the next call.
 
+**A large state: logged entries and the update in place.** A law declares how many leading
+entries of z the loops log, ``logged_state`` = L (all p by default): ``result.controller_state``
+is (samples × L) and the controller's ``state_names()`` name those L entries. A ``"next"`` law
+whose state is large but changes in few entries a sample (a delay line held as a ring buffer
+with its write position, :mod:`~armcontrol.control.reduced_computation.repetitive`) declares
+``in_place=True``: its kernel advances ``state`` itself to z_{k+1} and returns that very array
+as ``state_out``, so a sample costs the law's own O(changed) work instead of an O(p) copy, check
+and log row. The loops then log z_k's L entries before the call, check against the state bound
+only the L logged entries of z_{k+1} (an in-place law keeps in them every value it stores that
+sample, so nothing unchecked enters the state), and copy nothing. Python callers
+(:meth:`Law.evaluate`, hence ``Controller.torque`` and ``discrete_update``) hand the kernel a
+copy, so for them the law stays a function of its arguments. An in-place law is digital only
+(``continuous=False``) and does not read q̈ (``needs_acceleration=False``: the loops' second
+call would see z_{k+1}). On the servo platform, a sample that faults has already advanced an
+in-place law's state; the faulted law is not run again (the loop holds or stops the arm).
+
 Why this form (measured with numba 0.68, see ``benchmarks/README.md``): the simulator's
 compiled loop and the platform's servo loop take a law as a numba *first-class function*
 (``numba.types.FunctionType`` of :data:`LAW_SIGNATURE`). The loop is then compiled once, cached
@@ -147,6 +163,11 @@ class Law:
         Reference derivatives beyond q̈_d the kernel reads.
     name : str
         For messages.
+    logged_state : int, optional
+        L, the leading state entries the loops log (default: all ``state_size``).
+    in_place : bool
+        The kernel advances ``state`` in place and returns it (module docstring); needs
+        ``update="next"``, no continuous form and no q̈.
     """
 
     kernel: object
@@ -158,6 +179,8 @@ class Law:
     reference_order: int = 0
     name: str = ""
     continuous: bool | None = None
+    logged_state: int | None = None
+    in_place: bool = False
     _checked: dict = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self):
@@ -177,7 +200,20 @@ class Law:
                 'update="rate" or "next"'
             )
         if self.continuous is None:
-            object.__setattr__(self, "continuous", self.update != "next")
+            object.__setattr__(self, "continuous", self.update != "next" and not self.in_place)
+        logged = self.state_size if self.logged_state is None else self.logged_state
+        if isinstance(logged, bool) or int(logged) != logged or not 0 <= logged <= self.state_size:
+            raise LawError(
+                f"law {self.label}: logged_state must be a whole number in [0, state_size = "
+                f"{self.state_size}], got {self.logged_state!r}"
+            )
+        object.__setattr__(self, "logged_state", int(logged))
+        if self.in_place and (self.update != "next" or self.continuous or self.needs_acceleration):
+            raise LawError(
+                f'law {self.label}: in_place=True needs update="next", continuous=False and '
+                f"needs_acceleration=False, got update={self.update!r}, continuous="
+                f"{self.continuous!r}, needs_acceleration={self.needs_acceleration!r}"
+            )
         if not hasattr(self.kernel, "compile"):
             raise LawError(
                 f"law {self.label}: kernel must be a numba function (decorate it with "
@@ -209,7 +245,8 @@ class Law:
     def evaluate(
         self, t: float, period: float, meas: Measured, reference: np.ndarray, state, work=None
     ) -> tuple[np.ndarray, np.ndarray]:
-        """(torque, state_out) from the kernel, copied and checked (Python callers)."""
+        """(torque, state_out) from the kernel, copied and checked (Python callers; an
+        in-place law advances a copy of ``state``)."""
         self.compile()
         z = np.array(state, dtype=float).reshape(-1)
         if z.shape != (self.state_size,):

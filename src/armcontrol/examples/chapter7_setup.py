@@ -10,14 +10,12 @@ implementation's choices.
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from ..model.arms.two_link import two_link_planar
 from ..sim import RigidArm, simulate
-from ..sim.result import Result
 from ..trajectory import Sinusoid
 from .chapter4_setup import fmt
 from .chapter6_setup import THETA_TRUE, masses
@@ -59,56 +57,6 @@ def run_continuous(controller, plant, reference, duration: float):
     """The continuous closed loop from rest at q = 0: RK4 at 0.5 ms, logged every 10 ms."""
     return simulate(plant, controller, reference, duration, q0=[0, 0], qd0=[0, 0],
                     output_interval=1e-2, substeps=20)  # fmt: skip
-
-
-def run_in_parts(controller, plant, duration: float, part: float, sample_period: float,
-                 substeps: int, each=None):  # fmt: skip
-    """A digital run of a delay-line controller (:class:`RepetitiveControl`) on
-    :func:`sine_cosine`, from rest at q = 0, split into calls of ``part`` seconds so that the
-    logged delay line (n·N numbers a sample) of only one part is held at a time.
-
-    Each part starts from the plant state and the delay line the previous one ended with (the
-    kernel does not read t, so the parts make one run). ``each(result, first_sample)`` is
-    called on every part's result (e.g. to evaluate the Lyapunov function); the returned
-    result concatenates the parts, with ``controller_state`` replaced by the learned torque
-    û_d(t_k) = z_k[0] + K_L r_k applied at each sample (``state_names`` u_hat1, …).
-    """
-    steps = int(round(part / sample_period))
-    total = int(round(duration / sample_period))
-    pieces, k0, x0, c = [], 0, None, controller
-    while k0 < total:
-        k = min(steps, total - k0)
-        t0 = k0 * sample_period
-        kw = dict(q0=[0, 0], qd0=[0, 0]) if x0 is None else dict(x0=x0)
-        res = simulate(plant, c, sine_cosine(t0), k * sample_period, period=sample_period,
-                       substeps=substeps, **kw)  # fmt: skip
-        if not res.completed:
-            raise RuntimeError(f"the run stopped at t = {t0 + res.t[-1]:.4g} s: {res.info}")
-        if each is not None:
-            each(res, k0)
-        n = controller.n
-        r = res.error_rate + res.error @ controller.lam.T
-        learned = res.controller_state[:, :n] + r * controller.kl
-        keep = slice(None) if k0 + k >= total else slice(0, -1)
-        pieces.append((res, t0, learned, keep))
-        x0 = res.state[-1].copy()
-        c = replace(c, initial_line=controller.line(res.controller_state[-1]))
-        k0 += k
-    return _joined(pieces, controller.n)
-
-
-def _joined(pieces, n: int) -> Result:
-    """One Result of consecutive parts (each part's last sample is the next one's first)."""
-    first = pieces[0][0]
-    arrays = {}
-    for name in ("state", "q", "qd", "q_measured", "qd_measured", "q_ref", "qd_ref", "qdd_ref",
-                 "torque", "torque_commanded"):  # fmt: skip
-        arrays[name] = np.concatenate([getattr(r, name)[keep] for r, _, _, keep in pieces])
-    t = np.concatenate([r.t[keep] + t0 for r, t0, _, keep in pieces])
-    learned = np.concatenate([u[keep] for _, _, u, keep in pieces])
-    info = dict(pieces[-1][0].info, duration=float(t[-1]), parts=len(pieces))
-    return replace(first, t=t, controller_state=learned, info=info,
-                   state_names=[f"u_hat{i + 1}" for i in range(n)], **arrays)  # fmt: skip
 
 
 def rigid(robot, with_disturbance: bool = False):

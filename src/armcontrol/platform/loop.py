@@ -20,7 +20,8 @@ checks of :mod:`~armcontrol.platform.safety`, the law, the state update and the 
 law is called exactly as the simulator's digital loop calls it (:mod:`armcontrol.sim.
 digital_loop`): ``law(t_k, T, Measured(q, q̇, NaN, force, current, extra), reference_k, z_k,
 params, work)``, then z_{k+1} = z_k + T·ż (``update="rate"``) or the law's next state
-(``"next"``). The law reaches the compiled cycle as a first-class function built from its two
+(``"next"``; a law declared ``in_place`` advances z itself, and a log row holds the law's
+``logged_state`` entries of z_k: :mod:`armcontrol.control.law`). The law reaches the compiled cycle as a first-class function built from its two
 machine-code addresses (:func:`law_address`): passing the numba dispatcher itself costs ~50 µs
 a call (numba resolves its compiled address on every call), the addresses cost nothing, and
 the cycle is compiled once, cached on disk, for every law. A plain-Python controller (no
@@ -159,9 +160,13 @@ MODE_NAMES = {
     STOPPING: "stopping",
     BRAKED: "braked",
 }
-#: slot layout entries: params, work, state sizes, reference rows, update code, needs q̈.
-_P, _W, _S, _ROWS, _UPD, _ACC = 0, 1, 2, 3, 4, 5
+#: slot layout entries: params, work, state sizes, reference rows, update code, needs q̈,
+#: logged state entries.
+_P, _W, _S, _ROWS, _UPD, _ACC, _LOG = 0, 1, 2, 3, 4, 5, 6
+#: code 3: a "next" law that advances z in place (``Law.in_place``; the slot's z_next then
+#: keeps z_k's logged entries for the log row, and nothing is copied back)
 UPDATE_CODES = {"none": 0, "rate": 1, "next": 2}
+IN_PLACE = 3
 #: monitor array: prev q (n), stuck counts (n), prev q̇ (n), then these scalars.
 MON_JOINT, MON_VALUE, MON_HAVE_PREV, MON_BLEND, MON_DIFF = 0, 1, 2, 3, 4
 MON_SCALARS = 5
@@ -209,6 +214,9 @@ def _run_law(c, j, buf, lay, t, T, meas, ref_row, qdd, nan):
         for i in range(n):
             ref[r, i] = ref_row[r, i]
     law = law_at(c, j)
+    if lay[_UPD] == IN_PLACE:  # the log row's z_k, before the law advances z
+        for i in range(lay[_LOG]):
+            zn[i] = z[i]
     tau, out = law(t, T, meas, ref, z, params, work)
     if tau.shape[0] != n or out.shape[0] != p:
         return BAD_SHAPE, tau
@@ -233,6 +241,8 @@ def _run_law(c, j, buf, lay, t, T, meas, ref_row, qdd, nan):
 def _commit(buf, lay):
     P, W, p = lay[_P], lay[_W], lay[_S]
     o = P + W
+    if lay[_UPD] == IN_PLACE:
+        return
     for i in range(p):
         buf[o + i] = buf[o + p + i]
 
@@ -462,8 +472,8 @@ def _cycle(
     for i in range(n):
         row[o_tau + i] = tau_out[i]
     # 5. the log's controller state (z_k, before its update) and the monitor
-    pa = a_lay[_S]
-    oz = a_lay[_P] + a_lay[_W]
+    pa = a_lay[_LOG]
+    oz = a_lay[_P] + a_lay[_W] + (a_lay[_S] if a_lay[_UPD] == IN_PLACE else 0)
     for i in range(min(pa, width - o_z)):
         row[o_z + i] = a_buf[oz + i]
     if fresh != 0:
@@ -643,6 +653,7 @@ class Slot:
         else:
             rows = 3 + law.reference_order
             p, upd, acc = law.state_size, UPDATE_CODES[law.update], int(law.needs_acceleration)
+            upd = IN_PLACE if law.in_place else upd
         if rows > REF_ROWS:
             raise ValueError(
                 f"{self.name} needs {rows - 3} reference derivatives beyond q̈_d; the platform's "
@@ -654,7 +665,8 @@ class Slot:
         P, W = law.params.size, law.work_size
         self.buf = np.zeros(P + W + 2 * p + rows * n)
         self.buf[:P] = law.params
-        self.layout = np.array([P, W, p, rows, upd, acc], dtype=np.int64)
+        logged = law.logged_state if not self.python else 0
+        self.layout = np.array([P, W, p, rows, upd, acc, logged], dtype=np.int64)
         self.z = self.buf[P + W : P + W + p]
         self.py_state = np.zeros(0)
         self.n = n
@@ -662,6 +674,11 @@ class Slot:
     @property
     def state_size(self) -> int:
         return self.py_state.size if self.python else int(self.layout[_S])
+
+    @property
+    def logged_size(self) -> int:
+        """The state entries a log row holds (the law's ``logged_state``)."""
+        return self.py_state.size if self.python else int(self.layout[_LOG])
 
     def set_state(self, z) -> None:
         z = np.asarray(z, dtype=float).reshape(-1)
@@ -807,7 +824,7 @@ class ServoLoop:
             self._cycle = cycle()
         self.slot = Slot(controller, n)
         self.slot_b: Slot | None = None
-        p = self.slot.state_size
+        p = self.slot.logged_size
         self.p_cap = int(state_capacity if state_capacity is not None else max(p, 8))
         self.refs = RefRing(ref_capacity, n)
         self.log = LogRing(log_capacity, n, self.p_cap)

@@ -6,7 +6,8 @@ law on a compiled plant its right-hand side is one kernel, :func:`closed_loop_ra
 compiled fixed-step RK4 loop (:func:`run_continuous`) and scipy's ``solve_ivp`` (the other
 methods) both call; a Python controller or plant runs the same ODE in Python
 (:func:`run_continuous_python`). Samples are logged every ``output_interval``: the state, and
-the law's torque at that instant.
+the law's torque at that instant, and the law's logged state entries (``logged_state``, all of
+z unless the law declares fewer; an in-place law is digital only: :mod:`armcontrol.control.law`).
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ from .loop_parts import (
     log_result,
     new_log,
     sample_reference,
+    state_logging,
 )
 from .plants.base import DERIVATIVE_TYPE, OUTPUTS_TYPE, rk4_python, stage_disturbance
 from .python_loop import NotFinite, finite
@@ -123,7 +125,6 @@ def _run_continuous(
     M = X.shape[0]
     n = log.q.shape[1]
     m = settings.plant_size
-    p = M - m
     stages = 2 * s + 1
     k1s = np.empty(M)
     k2s = np.empty(M)
@@ -162,7 +163,7 @@ def _run_continuous(
             log.qdd_ref[k, i] = ref[2, i]
             log.torque[k, i] = u[i]
             log.torque_commanded[k, i] = u_cmd[i]
-        for i in range(p):
+        for i in range(log.controller_state.shape[1]):
             log.controller_state[k, i] = X[m + i]
         if k == settings.last:
             return 0, k1
@@ -281,7 +282,6 @@ def run_continuous(
     order = law.reference_order
     ref0 = reference(0.0, order) if order else reference(0.0)
     z0 = _initial_state(controller, plant, x0, ref0, law.state_size)
-    p = z0.size
     info = _info(dt_out, substeps, method, duration, controller, actuation, "compiled", plant)
     h = dt_out / substeps
     settings = ContinuousSettings(
@@ -291,7 +291,7 @@ def run_continuous(
     law_data = Data(law.params, law.work())
     plant_data = Data(pk.params, pk.work())
     act = actuation.args(n, None)
-    log = new_log(N + 1, n, m, p)
+    log = new_log(N + 1, n, m, law.logged_state)
     result = lambda count: log_result(log, count, controller.state_names(), info, plant)
     X = np.concatenate([x0, z0])
     bad_law = LawError(f"law {law.label} returned a torque or state output of the wrong length")
@@ -375,7 +375,7 @@ def _write(log, k, t, x, q, qd, qm, qdm, ref, u, u_cmd, z):
     log.q_measured[k], log.qd_measured[k] = qm, qdm
     log.q_ref[k], log.qd_ref[k], log.qdd_ref[k] = ref[0], ref[1], ref[2]
     log.torque[k], log.torque_commanded[k] = u, u_cmd
-    log.controller_state[k] = z
+    log.controller_state[k] = z[: log.controller_state.shape[1]]
 
 
 def _solve(f, X, duration, times, method, rtol, atol, bound):
@@ -452,7 +452,7 @@ def run_continuous_python(
     z0 = _initial_state(controller, plant, x0, ref0, controller.state_size())
     s = z0.size
     info = _info(dt_out, substeps, method, duration, controller, actuation, "python", plant)
-    log = new_log(N + 1, n, m, s)
+    log = new_log(N + 1, n, m, state_logging(controller)[0])
     result = lambda count: log_result(log, count, controller.state_names(), info, plant)
     needs_qdd = getattr(controller, "needs_acceleration", False)
 

@@ -9,7 +9,10 @@ steps with the same kernels):
 3. delay, rate limit and saturation (:func:`~.actuation.actuate`); the result is held over
    [t_k, t_{k+1}) (zero-order hold); the sample is logged;
 4. the internal state advances: z_{k+1} = z_k + T z_out (``update="rate"``) or z_out
-   (``"next"``); a law that reads q̈ gets the plant's q̈ under u_k in a second call;
+   (``"next"``); a law that reads q̈ gets the plant's q̈ under u_k in a second call; a law
+   that advances z in place (``in_place``, e.g. a delay line as a ring buffer) did so in step 2
+   (z_k's logged entries are logged before the call, and only its logged entries are checked
+   against the bound: :mod:`armcontrol.control.law`);
 5. the plant's ``advance``: ``substeps`` RK4 steps of T/substeps.
 
 The loop names no controller and no plant: it takes the law and the plant's three kernels as
@@ -63,6 +66,9 @@ def _run_samples(
     T = settings.period
     m = x.shape[0]
     p = z.shape[0]
+    logged = log.controller_state.shape[1]
+    in_place = settings.update == 3
+    checked = logged if in_place else p
     n = log.q.shape[1]
     rows = inputs.reference.shape[1]
     pos = np.empty(n)
@@ -92,6 +98,8 @@ def _run_samples(
                 law_ref[j, i] = ref[j, i]
         filter_reference(k, T, sensor_args, ref[0], ref[1], sensor_state, law_ref[1])
         meas = Measured(pos, vel, nan, plant_out.force, plant_out.current, plant_out.extra)
+        for i in range(logged):  # z_k, before an in-place law advances it
+            log.controller_state[k, i] = z[i]
         # 2. the law, once per sample
         tau, z_out = law(t, T, meas, law_ref, z, law_data.params, law_data.work)
         if tau.shape[0] != n:
@@ -106,6 +114,9 @@ def _run_samples(
         elif settings.update == 2:
             for i in range(p):
                 z_new[i] = z_out[i]
+        elif in_place:  # z is z_{k+1} already: its logged entries, for the check below
+            for i in range(logged):
+                z_new[i] = z[i]
         # 3. delay, rate limit, saturation; log the sample
         actuate(k, actuation, log.torque_commanded, log.torque, u)
         log.t[k] = t
@@ -120,8 +131,6 @@ def _run_samples(
             log.qd_ref[k, i] = ref[1, i]
             log.qdd_ref[k, i] = ref[2, i]
             log.torque[k, i] = u[i]
-        for i in range(p):
-            log.controller_state[k, i] = z[i]
         for i in range(n):
             if not np.isfinite(u[i]):
                 return TORQUE_NOT_FINITE, k
@@ -153,14 +162,15 @@ def _run_samples(
             xi = x_new[i]
             if not np.isfinite(xi) or abs(xi) > settings.bound:
                 return DIVERGED, k
-        for i in range(p):
+        for i in range(checked):
             zi = z_new[i]
             if not np.isfinite(zi) or abs(zi) > settings.bound:
                 return DIVERGED, k
         for i in range(m):
             x[i] = x_new[i]
-        for i in range(p):
-            z[i] = z_new[i]
+        if not in_place:
+            for i in range(p):
+                z[i] = z_new[i]
     return OK, k1
 
 
@@ -191,7 +201,6 @@ def run_digital(
     """
     from ..control.law import LawError
     from .loop_parts import (
-        UPDATE_CODES,
         Data,
         Inputs,
         LoopSettings,
@@ -201,6 +210,7 @@ def run_digital(
         new_log,
         sample_disturbance,
         sample_reference,
+        update_code,
     )
     from .result import digital_run_info
     from .sensors import draw_noise
@@ -224,10 +234,10 @@ def run_digital(
         period=T, substeps=substeps, method="rk4", duration=duration, controller=controller,
         actuation=actuation, sensors=sensors, loop="compiled", plant=plant,
     )  # fmt: skip
-    log = new_log(N + 1, n, m, law.state_size, N * substeps if log_substeps else 0)
+    log = new_log(N + 1, n, m, law.logged_state, N * substeps if log_substeps else 0)
     h = T / substeps
     settings = LoopSettings(
-        float(T), float(h), int(substeps), int(N), float(bound), UPDATE_CODES[law.update],
+        float(T), float(h), int(substeps), int(N), float(bound), update_code(law),
         int(law.needs_acceleration), int(pk.acceleration_offset),
     )  # fmt: skip
     law_data = Data(law.params, law.work())
@@ -275,7 +285,8 @@ def run_digital(
                 result(k + 1),
             )
         if status == DIVERGED:
-            why = diverged(x_new, bound) or diverged(z_new, bound)
+            checked = z_new[: law.logged_state] if law.in_place else z_new
+            why = diverged(x_new, bound) or diverged(checked, bound)
             info["status"] = f"stopped at t = {t + T:.6g} s: {why}"
             raise SimulationError(
                 f"simulation stopped at t = {t + T:.6g} s (after sample {k}): {why}; the result "

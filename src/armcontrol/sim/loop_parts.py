@@ -4,7 +4,9 @@ The reference (q_d and its derivatives), the sensor noise and the disturbance ar
 callables or a seeded random stream; every loop samples them here, a chunk of samples at a
 time, so the compiled loop and the Python loop see the same numbers. The log is a set of
 preallocated arrays that the loops fill row by row; a run that stops early keeps every row it
-filled.
+filled. Its ``controller_state`` is as wide as the law's logged entries (``logged_state`` of
+:class:`~armcontrol.control.law.Law`, all of z unless the law declares fewer): a law whose
+state is a long delay line logs what it applies, not the line (:func:`state_logging`).
 """
 
 from __future__ import annotations
@@ -21,8 +23,26 @@ from .result import Result
 _F, _I = types.float64, types.int64
 _A1, _A2, _A3 = types.float64[::1], types.float64[:, ::1], types.float64[:, :, ::1]
 
-#: A law's state output: "none" (static), "rate" (ż), "next" (z at the next sample).
+#: A law's state output: "none" (static), "rate" (ż), "next" (z at the next sample); code
+#: IN_PLACE: a "next" law that advances z itself (``Law.in_place``, :func:`update_code`).
 UPDATE_CODES = {"none": 0, "rate": 1, "next": 2}
+IN_PLACE = 3
+
+
+def update_code(law) -> int:
+    """The loops' code of ``law``'s state update (:data:`UPDATE_CODES`, or :data:`IN_PLACE`)."""
+    return IN_PLACE if law.in_place else UPDATE_CODES[law.update]
+
+
+def state_logging(controller) -> tuple[int, bool]:
+    """(L, in place) of a controller: its law's ``logged_state`` and ``in_place``, or (its
+    whole state, False) for a controller written in Python."""
+    get = getattr(controller, "built_law", None)
+    law = get() if callable(get) else None
+    if law is None:
+        return int(controller.state_size()), False
+    return int(law.logged_state), bool(law.in_place)
+
 
 #: Settings of one digital run (``last`` = N, the index of the final sample).
 LoopSettings = namedtuple(
@@ -52,7 +72,8 @@ DATA_TYPE = types.NamedUniTuple(_A1, 2, Data)
 
 
 def new_log(rows: int, n: int, m: int, p: int, trace_rows: int = 0) -> Log:
-    """A log of ``rows`` samples (NaN until written), n joints, plant state m, law state p."""
+    """A log of ``rows`` samples (NaN until written), n joints, plant state m, p logged law
+    state entries."""
 
     def z(*shape):
         return np.full(shape, np.nan)

@@ -6,7 +6,9 @@ plant with a Python part, or a scipy integrator between samples. It takes the st
 controller: the sensors (:func:`~.sensors.sense`), the error filter, the actuation
 (:func:`~.actuation.actuate`) and the plant's ``advance``; the reference, noise and
 disturbance come from the same samplers (:mod:`.loop_parts`). So for a built-in law, whose
-Python methods evaluate its kernel, both loops give the same run.
+Python methods evaluate its kernel, both loops give the same run: the same logged state entries
+(the law's ``logged_state``) and the same bound check (all of z_{k+1}, or an in-place law's
+logged entries; :mod:`armcontrol.control.law`).
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from .loop_parts import (
     new_log,
     sample_disturbance,
     sample_reference,
+    state_logging,
 )
 from .result import digital_run_info
 from .sensors import draw_noise, filter_reference, sense
@@ -62,9 +65,10 @@ def run_python(
     ref0 = reference(0.0, order) if order else reference(0.0)
     z = _initial_state(controller, plant, x0, ref0, controller.state_size())
     p = z.size
+    logged, in_place = state_logging(controller)
     if log_substeps and (method != "rk4" or not plant.compiled):
         raise ValueError("log_substeps needs the fixed-step RK4 and a compiled plant")
-    log = new_log(N + 1, n, m, p, N * substeps if log_substeps else 0)
+    log = new_log(N + 1, n, m, logged, N * substeps if log_substeps else 0)
     info = digital_run_info(
         period=T, substeps=substeps, method=method, duration=duration, controller=controller,
         actuation=actuation, sensors=sensors, loop="python", plant=plant,
@@ -113,7 +117,7 @@ def run_python(
             log.q_measured[k], log.qd_measured[k] = pos, vel
             log.q_ref[k], log.qd_ref[k], log.qdd_ref[k] = ref[0], ref[1], ref[2]
             log.torque[k] = u
-            log.controller_state[k] = z
+            log.controller_state[k] = z[:logged]
             if not np.all(np.isfinite(u)):
                 info["status"] = f"stopped at t = {t:.6g} s: the controller's torque is not finite"
                 raise SimulationError(
@@ -140,7 +144,7 @@ def run_python(
                 x_new = _advance(plant, t, x, u, dist, h, substeps, trace)
             else:
                 x_new = _solve(plant, t, x, u, T, method, rtol, atol, info, k, result)
-            why = diverged(x_new, bound) or diverged(z_new, bound)
+            why = diverged(x_new, bound) or diverged(z_new[:logged] if in_place else z_new, bound)
             if why:
                 info["status"] = f"stopped at t = {t + T:.6g} s: {why}"
                 raise SimulationError(
@@ -166,6 +170,7 @@ def _advance(plant, t, x, u, dist, h, substeps, trace):
 def _solve(plant, t, x, u, T, method, rtol, atol, info, k, result):
     """The plant over one period by a scipy solver (u held)."""
     from scipy.integrate import solve_ivp  # here: scipy.integrate is slow to import
+
     try:
         sol = solve_ivp(
             finite(lambda s, y: plant.derivative(s, y, u)), (t, t + T), x, method=method,

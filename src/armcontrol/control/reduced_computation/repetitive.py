@@ -15,13 +15,25 @@ with K_L = k_L (scalar in the book; n positive numbers allowed).
 
 **A delay line as the controller's discrete state.** (7.37) is a delay recursion, not an
 ODE: the law needs the learned torque over the whole last period. It is run digitally at a
-sample period T_s with T = N T_s: the internal state z is û_d at the N previous samples,
-oldest first (N rows of n, row-major), so at sample k
+sample period T_s with T = N T_s; the internal state holds û_d at the N previous samples as a
+ring buffer with its position j, so that a sample costs O(n), not O(N n):
 
-    û_d(k) = z_k[0] + K_L r_k,    τ_k = û_d(k) + K_v r_k + K_p e_k + k_a‖e_k‖² r_k,
-    z_{k+1} = (z_k[1], …, z_k[N−1], û_d(k))                                         (``"next"``)
+    z_k = (û_d(k − N) (n),  û_d(k − 1) (n),  j,  line (N × n, row-major))    p = N n + 2n + 1
 
-which is (7.37) exactly at the sample instants. **T must be a whole number of samples**
+where line row (j + i) mod N holds û_d(k − N + i), i = 0 … N − 1. At sample k
+
+    û_d(k) = line[j] + K_L r_k,    τ_k = û_d(k) + K_v r_k + K_p e_k + k_a‖e_k‖² r_k,
+    line[j] ← û_d(k),  j ← (j + 1) mod N,  z[0:n] ← line[j],  z[n:2n] ← û_d(k)
+
+which is (7.37) exactly at the sample instants. The kernel advances z in place
+(``in_place=True`` in :mod:`armcontrol.control.law`: ``Controller.discrete_update`` still
+returns a new array, the loops advance theirs) and the loops log only the first 2n entries
+(``logged_state``): û_d(t_k − T), the line's output applied at t_k before this sample's
+correction (so û_d(t_k) = logged + K_L r_k), and û_d(t_k − T_s), the value stored last. Every
+value stored is thus in the logged entries of the next state, which is what the loops check
+against the state bound; the whole line at every sample is rebuilt from the logged history
+where it is needed (:func:`rcl_lyapunov_history`, :meth:`RepetitiveControl.line` for one
+state). **T must be a whole number of samples**
 (|T/T_s − N| ≤ 1e-9 N): :meth:`RepetitiveControl.create` refuses any other pair with a
 ValueError naming both, and :func:`sample_period_for` gives the nearest admissible T_s (e.g.
 2π/6283 s for the book's T = 2π and a ~1 ms loop). An interpolating (fractional) delay line
@@ -55,9 +67,9 @@ the integral is the sum T_s Σ ũ_dᵀK_L⁻¹ũ_d over the delay line (:func:`r
 ``learning_limit`` (optional, problem 7.2-4) saturates û_d(k) into [−L, L] per joint before it is
 used and stored.
 
-The state has n·N entries; the simulator logs it at every sample (``result.controller_state``
-has 8·n·N bytes per logged sample), so a long run at a fine sample period is best split into
-several calls, each started from the last state (``initial_line``).
+A run's log holds 2n numbers of the state a sample whatever N is (before the ring buffer, the
+whole line was copied, checked and logged every sample: 0.02× the computed-torque job's
+real-time factor for a 5 s period at 1 kHz on the PUMA 560; benchmarks/families.py).
 """
 
 from __future__ import annotations
@@ -79,13 +91,16 @@ WHOLE_SAMPLES = 1e-9
 
 @kernel
 def repetitive_law(t, period, measured, reference, state, params, work):
-    """û_d(k) = z[0] + K_L r_k (7.37), τ = û_d(k) + K_v r + K_p e + k_a‖e‖²r (7.36), and the
-    delay line shifted by one sample, (z[1], …, z[N−1], û_d(k)) (``update="next"``).
+    """û_d(k) = line[j] + K_L r_k (7.37), τ = û_d(k) + K_v r + K_p e + k_a‖e‖²r (7.36); the
+    state advanced in place (``update="next"``, ``in_place``): line[j] ← û_d(k), j ← j + 1 mod N,
+    then the two logged blocks (module docstring).
 
-    params (T_s, has-limit, Λ, K_v, K_p, k_a, K_L (n), limit (n)); the state is the N × n line.
+    params (T_s, has-limit, Λ, K_v, K_p, k_a, K_L (n), limit (n)); the state (û_d(k − N),
+    û_d(k − 1), j, line).
     """
     n = measured.q.shape[0]
     p = state.shape[0]
+    N = (p - 2 * n - 1) // n
     ts = params[0]
     if period > 0.0 and abs(period - ts) > 1e-9 * ts:
         raise ValueError(
@@ -102,21 +117,33 @@ def repetitive_law(t, period, measured, reference, state, params, work):
     e, w = take_vector(work, 0, n)
     r, w = take_vector(work, w, n)
     tau, w = take_vector(work, w, n)
-    out, w = take_vector(work, w, p)
+    pos = state[2 * n]
+    j = int(pos)
+    if N < 1 or p != N * n + 2 * n + 1 or j != pos or j < 0 or j >= N:
+        raise ValueError(
+            "RepetitiveControl: the state is not (û_d(k − N), û_d(k − 1), j, line) with the "
+            "line's position j a whole number in [0, N)"
+        )
     error_signals(lam, measured, reference, e, r)
+    line = 2 * n + 1
+    at = line + j * n
     for i in range(n):
-        u = state[i] + kl[i] * r[i]
+        u = state[at + i] + kl[i] * r[i]
         if has_limit:
             if u > limit[i]:
                 u = limit[i]
             elif u < -limit[i]:
                 u = -limit[i]
         tau[i] = u
-        out[p - n + i] = u
-    for j in range(p - n):
-        out[j] = state[j + n]
+        state[at + i] = u
+        state[n + i] = u
+    j = j + 1 if j + 1 < N else 0
+    state[2 * n] = j
+    at = line + j * n
+    for i in range(n):
+        state[i] = state[at + i]
     pd_terms(kv, kp, ka, e, r, tau)
-    return tau, out
+    return tau, state
 
 
 def samples_per_period(period: float, sample_period: float) -> int:
@@ -214,16 +241,19 @@ class RepetitiveControl(Controller):
         return cls(n, float(period), float(sample_period), N, lam, kv, kp, ka, kl, line, limit)
 
     def state_size(self) -> int:
-        return self.n * self.samples
+        return self.n * self.samples + 2 * self.n + 1
 
     def state_names(self) -> list[str]:
-        N = self.samples
-        return [f"u_hat{i + 1}[k-{N - j}]" for j in range(N) for i in range(self.n)]
+        """Names of the logged entries: û_d(t − T) (the line's output now), û_d(t − T_s)."""
+        n = range(1, self.n + 1)
+        return [f"u_hat{i}[k-N]" for i in n] + [f"u_hat{i}[k-1]" for i in n]
 
     def initial_state(
         self, t0: float, measurement: Measurement, reference: Reference
     ) -> np.ndarray:
-        return np.array(self.initial_line, dtype=float).reshape(-1)
+        """(û_d0 at t0 − T, û_d0 at t0 − T_s, j = 0, the initial line)."""
+        line = np.array(self.initial_line, dtype=float)
+        return np.concatenate([line[0], line[-1], [0.0], line.ravel()])
 
     def compiled_law(self) -> Law:
         """:func:`repetitive_law` (``update="next"``, no continuous form)."""
@@ -231,14 +261,27 @@ class RepetitiveControl(Controller):
         limit = self.learning_limit if has else np.zeros(self.n)
         params = pack(self.sample_period, 1.0 if has else 0.0, self.lam, self.kv, self.kp,
                       self.ka, self.kl, limit)  # fmt: skip
-        p = self.state_size()
-        return Law(repetitive_law, params, p, "next", 3 * self.n + p,
-                   name="RepetitiveControl", continuous=False)  # fmt: skip
+        return Law(repetitive_law, params, self.state_size(), "next", 3 * self.n,
+                   name="RepetitiveControl", continuous=False, logged_state=2 * self.n,
+                   in_place=True)  # fmt: skip
 
     # -- analysis -------------------------------------------------------------------------
     def line(self, state) -> np.ndarray:
-        """The delay line of a state vector as N × n (row j: û_d at sample k − N + j)."""
-        return np.asarray(state, dtype=float).reshape(self.samples, self.n)
+        """The delay line of a (whole) state vector as N × n, oldest first (row i: û_d at
+        sample k − N + i)."""
+        z = np.asarray(state, dtype=float).reshape(-1)
+        n, N = self.n, self.samples
+        if z.shape != (self.state_size(),):
+            raise ValueError(f"state must have {self.state_size()} entries, got {z.shape}")
+        return np.roll(z[2 * n + 1 :].reshape(N, n), -int(z[2 * n]), axis=0)
+
+    def logged_lines(self, result) -> np.ndarray:
+        """û_d at samples −N … K − 2 of a K-sample digital ``result`` of this controller, run
+        from its ``initial_line``: the line at sample k is rows k … k + N − 1 (the logged
+        û_d(k − 1) of rows 1 … K − 1 after the initial line)."""
+        n = self.n
+        last = np.asarray(result.controller_state, dtype=float)[1:, n : 2 * n]
+        return np.vstack([np.asarray(self.initial_line, dtype=float), last])
 
     def lyapunov(
         self, true_robot: Robot, measurement: Measurement, reference: Reference, state,
@@ -246,12 +289,16 @@ class RepetitiveControl(Controller):
     ) -> float:  # fmt: skip
         """V = ½rᵀM(q)r + ½eᵀK_p e + ½ T_s Σ ũ_dᵀK_L⁻¹ũ_d (7.48, the integral as the sum over
         the delay line), ũ_d = u_d − û_d with ``u_d_line`` the true u_d at the line's samples."""
+        ut = np.asarray(u_d_line, dtype=float) - self.line(state)
+        learn = 0.5 * self.sample_period * float(np.sum(ut * ut / self.kl))
+        return self.tracking_energy(true_robot, measurement, reference) + learn
+
+    def tracking_energy(self, true_robot: Robot, measurement: Measurement, reference) -> float:
+        """½rᵀM(q)r + ½eᵀK_p e, the part of (7.48) without the delay line."""
         e, ed = tracking_error(measurement, reference)
         r = ed + self.lam @ e
         M = inertia(true_robot, measurement.q)
-        ut = np.asarray(u_d_line, dtype=float) - self.line(state)
-        learn = 0.5 * self.sample_period * float(np.sum(ut * ut / self.kl))
-        return float(0.5 * r @ M @ r + 0.5 * e @ self.kp @ e + learn)
+        return float(0.5 * r @ M @ r + 0.5 * e @ self.kp @ e)
 
 
 def repeatable_torque(true_robot: Robot, reference, times) -> np.ndarray:
@@ -266,19 +313,25 @@ def repeatable_torque(true_robot: Robot, reference, times) -> np.ndarray:
 def rcl_lyapunov_history(
     controller: RepetitiveControl, true_robot: Robot, result, u_d_period, first_sample: int = 0
 ) -> np.ndarray:
-    """V(t_k) of (7.48) at every sample of a digital ``result`` of ``controller`` (its logged
-    delay line), ``u_d_period`` the true u_d at the N samples of one period (t = 0 … T − T_s);
-    ``first_sample`` is the global index of the result's first sample (a run split in parts)."""
-    N = controller.samples
+    """V(t_k) of (7.48) at every sample of a digital ``result`` of ``controller`` run from its
+    ``initial_line`` (the line at each sample rebuilt from the logged û_d(k − 1),
+    :meth:`RepetitiveControl.logged_lines`), ``u_d_period`` the true u_d at the N samples of
+    one period (t = 0 … T − T_s); ``first_sample`` is the global index of the result's first
+    sample (u_d's phase)."""
+    c = controller
+    N, K = c.samples, result.t.size
     u_d = np.asarray(u_d_period, dtype=float)
-    out = np.empty(result.t.size)
-    for k in range(result.t.size):
-        # the line at sample k holds û_d at samples k − N … k − 1; u_d is T-periodic
-        idx = (first_sample + k - N + np.arange(N)) % N
+    seq = c.logged_lines(result)  # û_d at samples −N … K − 2
+    idx = (first_sample + np.arange(-N, K - 1)) % N  # u_d is T-periodic
+    ut = u_d[idx] - seq
+    w = np.sum(ut * ut / c.kl, axis=1)
+    sums = np.concatenate([[0.0], np.cumsum(w)])
+    learn = 0.5 * c.sample_period * (sums[N : N + K] - sums[:K])  # Σ over rows k … k + N − 1
+    out = np.empty(K)
+    for k in range(K):
         meas = Measurement(q=result.q[k], qd=result.qd[k])
         ref = Reference(q=result.q_ref[k], qd=result.qd_ref[k], qdd=result.qdd_ref[k])
-        out[k] = controller.lyapunov(true_robot, meas, ref, result.controller_state[k],
-                                     u_d[idx])  # fmt: skip
+        out[k] = c.tracking_energy(true_robot, meas, ref) + learn[k]
     return out
 
 
