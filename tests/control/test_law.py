@@ -159,3 +159,71 @@ def test_a_diverging_user_law_keeps_its_partial_result():
         simulate(RigidArm(ARM), ctl, REF, 5.0, period=1e-3, state_bound=20.0)
     assert info.value.result.info["loop"] == "compiled"
     assert 1 < len(info.value.result) < 5001
+
+
+@njit(cache=True)
+def summed_error_in_place(t, period, measured, reference, state, params, work):
+    """τ = k_i z, z_{k+1} = z_k + T e_k, advanced in place (``in_place``): the integral law's
+    forward-Euler run written as an in-place "next" law."""
+    n = measured.q.shape[0]
+    tau = work[:n]
+    for i in range(n):
+        tau[i] = params[0] * state[i]
+        state[i] += period * (reference[0, i] - measured.q[i])
+    return tau, state
+
+
+def test_a_law_logs_the_state_entries_it_declares_in_every_loop():
+    """``logged_state`` = 1 of a 2-entry state: every loop logs one column, the first entry of
+    the full log (the same run), named by ``state_names``."""
+    plant = RigidArm(ARM.with_payload(0.0))
+    full = LawController.create(integral_of_error, pack(5.0), n=2, state_size=2)
+    one = LawController.create(integral_of_error, pack(5.0), n=2, state_size=2, logged_state=1,
+                               state_names=("chi1",))  # fmt: skip
+    for kw in (dict(period=1e-3), dict(output_interval=1e-3)):
+        for compiled in (True, False):
+            a = simulate(plant, full, REF, 0.2, q0=[0.5, 0.8], compiled=compiled, **kw)
+            b = simulate(plant, one, REF, 0.2, q0=[0.5, 0.8], compiled=compiled, **kw)
+            assert a.controller_state.shape == (201, 2), (kw, compiled)
+            assert b.controller_state.shape == (201, 1) and b.state_names == ["chi1"]
+            np.testing.assert_array_equal(b.controller_state[:, 0], a.controller_state[:, 0])
+            np.testing.assert_array_equal(b.q, a.q)
+    assert LawController.create(integral_of_error, n=2, state_size=2, logged_state=0) \
+        .state_names() == []  # fmt: skip
+
+
+def test_an_in_place_law_is_the_same_run_as_its_next_form_in_both_loops():
+    """The integral law advanced in place gives the forward-Euler run of its rate form, in the
+    compiled and the Python loop, logging z_k (before the call advances it); its Python method
+    leaves its argument alone."""
+    plant = RigidArm(ARM.with_payload(0.0))
+    rate = LawController.create(integral_of_error, pack(5.0), n=2, state_size=2)
+    inplace = LawController.create(summed_error_in_place, pack(5.0), n=2, state_size=2,
+                                   update="next", work_size=2, in_place=True)  # fmt: skip
+    a = simulate(plant, rate, REF, 0.3, period=1e-3, q0=[0.5, 0.8])
+    for compiled in (True, False):
+        b = simulate(plant, inplace, REF, 0.3, period=1e-3, q0=[0.5, 0.8], compiled=compiled)
+        assert b.info["loop"] == ("compiled" if compiled else "python")
+        np.testing.assert_allclose(b.controller_state, a.controller_state, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(b.q, a.q, rtol=0, atol=1e-14)
+    z = np.array([0.1, 0.2])
+    m, r = Measurement(q=np.zeros(2), qd=np.zeros(2)), REF(0.0)
+    nxt = inplace.discrete_update(0.0, m, r, z, 1e-3)
+    np.testing.assert_array_equal(z, [0.1, 0.2])
+    np.testing.assert_allclose(nxt, z + 1e-3 * r.q, rtol=0, atol=1e-15)
+    with pytest.raises(ValueError, match="discrete by nature"):
+        simulate(plant, inplace, REF, 0.1, q0=[0.5, 0.8])
+
+
+def test_what_logged_state_and_in_place_are_refused_for():
+    with pytest.raises(LawError, match=r"logged_state must be a whole number in \[0, state_size"):
+        Law(integral_of_error, np.zeros(1), state_size=2, update="rate", logged_state=3)
+    with pytest.raises(LawError, match="logged_state must be"):
+        Law(integral_of_error, np.zeros(1), state_size=2, update="rate", logged_state=-1)
+    for kw in (dict(update="rate"), dict(update="next", continuous=True),
+               dict(update="next", needs_acceleration=True)):  # fmt: skip
+        with pytest.raises(LawError, match='in_place=True needs update="next"'):
+            Law(summed_error_in_place, np.zeros(1), state_size=2, in_place=True, **kw)
+    with pytest.raises(ValueError, match="state_names must name the 1 logged state entries"):
+        LawController.create(integral_of_error, n=2, state_size=2, logged_state=1,
+                             state_names=("a", "b"))  # fmt: skip

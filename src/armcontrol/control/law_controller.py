@@ -39,13 +39,16 @@ class LawController(Controller):
     def create(
         cls, kernel, params=(), *, n: int, state_size: int = 0, update: str | None = None,
         work_size: int = 0, state0=None, state_names=(), needs_acceleration: bool = False,
-        reference_order: int = 0, name: str = "",
+        reference_order: int = 0, name: str = "", logged_state: int | None = None,
+        in_place: bool = False,
     ) -> LawController:  # fmt: skip
         """The controller of ``kernel`` for an n-joint arm.
 
         ``update`` is "rate" (the kernel's second output is ż) or "next" (z at the next
         sample); default "rate" for a stateful law, "none" for a static one. ``state0`` is the
-        internal state at t0 (zeros by default).
+        internal state at t0 (zeros by default). ``logged_state`` (the leading state entries
+        logged, all by default; ``state_names`` names those) and ``in_place`` (the kernel
+        advances its state itself) are those of :class:`~armcontrol.control.law.Law`.
         """
         if int(n) != n or n < 1:
             raise ValueError(f"n must be a positive whole number of joints, got {n!r}")
@@ -53,14 +56,17 @@ class LawController(Controller):
             update = "rate" if state_size else "none"
         law = Law(
             kernel, np.asarray(params, dtype=float), int(state_size), update, int(work_size),
-            bool(needs_acceleration), int(reference_order), name,
+            bool(needs_acceleration), int(reference_order), name, logged_state=logged_state,
+            in_place=bool(in_place),
         )  # fmt: skip
         z0 = np.zeros(state_size) if state0 is None else np.array(state0, dtype=float)
         if z0.shape != (state_size,) or not np.all(np.isfinite(z0)):
             raise ValueError(f"state0 must be {state_size} finite numbers, got {state0!r}")
         names = tuple(state_names)
-        if names and len(names) != state_size:
-            raise ValueError(f"state_names must name the {state_size} state entries, got {names}")
+        if names and len(names) != law.logged_state:
+            raise ValueError(
+                f"state_names must name the {law.logged_state} logged state entries, got {names}"
+            )
         return cls(law, int(n), z0, names)
 
     def compiled_law(self) -> Law:
@@ -82,7 +88,7 @@ class LawController(Controller):
         return self.law.state_size
 
     def state_names(self) -> list[str]:
-        return list(self.names) or super().state_names()
+        return list(self.names) or [f"z{i}" for i in range(self.law.logged_state)]
 
     def initial_state(self, t0: float, measurement: Measurement, reference: Reference):
         return self.state0.copy()
