@@ -18,6 +18,7 @@ from armcontrol.control.computed_torque import ComputedTorquePD
 from armcontrol.control.computed_torque_pid import ComputedTorquePID
 from armcontrol.control.law import pack
 from armcontrol.control.law_controller import LawController
+from armcontrol.control.reduced_computation import RepetitiveControl
 from armcontrol.jit import kernel
 from armcontrol.model.arms import get
 from armcontrol.platform.config import build_platform
@@ -53,8 +54,9 @@ def field(arm, rows, name):
     [
         ComputedTorquePD.create(ROBOT, 100.0, 20.0),
         ComputedTorquePID.create(ROBOT, 100.0, 20.0, 50.0),
+        RepetitiveControl.create(2, 0.2, 1e-3, 20.0, 100.0, 10.0, 20.0, lam=5.0),
     ],
-    ids=["computed torque", "computed torque PID (state)"],
+    ids=["computed torque", "computed torque PID (state)", "repetitive (in-place state)"],
 )
 def test_same_trajectory_as_the_simulator(controller):
     duration = 0.8
@@ -65,7 +67,7 @@ def test_same_trajectory_as_the_simulator(controller):
     assert q.shape == sim.q.shape
     assert np.max(np.abs(q - sim.q)) <= TOL
     assert np.max(np.abs(field(arm, rows, "torque")[:N] - sim.torque[:N])) <= 1e-6
-    p = controller.state_size()
+    p = sim.controller_state.shape[1]  # the law's logged entries
     if p:
         z = field(arm, rows, "state")[: N + 1, :p]
         assert np.max(np.abs(z - sim.controller_state)) <= 1e-9
