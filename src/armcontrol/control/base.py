@@ -185,8 +185,10 @@ class Controller:
         return state + period * self.state_rate(t, measurement, reference, state)
 
     def state_names(self) -> list[str]:
-        """Labels of the internal state entries, for results and figures."""
-        return [f"z{i}" for i in range(self.state_size())]
+        """Labels of the logged internal state entries, for results and figures: all of them,
+        unless the law declares fewer (``Law.logged_state``, :mod:`armcontrol.control.law`)."""
+        law = self.built_law()
+        return [f"z{i}" for i in range(self.state_size() if law is None else law.logged_state)]
 
 
 def tracking_error(measurement: Measurement, reference: Reference) -> tuple[np.ndarray, np.ndarray]:
