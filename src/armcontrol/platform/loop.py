@@ -20,8 +20,7 @@ checks of :mod:`~armcontrol.platform.safety`, the law, the state update and the 
 law is called exactly as the simulator's digital loop calls it (:mod:`armcontrol.sim.
 digital_loop`): ``law(t_k, T, Measured(q, q̇, NaN, force, current, extra), reference_k, z_k,
 params, work)``, then z_{k+1} = z_k + T·ż (``update="rate"``) or the law's next state
-(``"next"``; a law declared ``in_place`` advances z itself, and a log row holds the law's
-``logged_state`` entries of z_k: :mod:`armcontrol.control.law`). The law reaches the compiled cycle as a first-class function built from its two
+(``"next"``). The law reaches the compiled cycle as a first-class function built from its two
 machine-code addresses (:func:`law_address`): passing the numba dispatcher itself costs ~50 µs
 a call (numba resolves its compiled address on every call), the addresses cost nothing, and
 the cycle is compiled once, cached on disk, for every law. A plain-Python controller (no
@@ -163,8 +162,9 @@ MODE_NAMES = {
 #: slot layout entries: params, work, state sizes, reference rows, update code, needs q̈,
 #: logged state entries.
 _P, _W, _S, _ROWS, _UPD, _ACC, _LOG = 0, 1, 2, 3, 4, 5, 6
-#: code 3: a "next" law that advances z in place (``Law.in_place``; the slot's z_next then
-#: keeps z_k's logged entries for the log row, and nothing is copied back)
+#: code 3: a "next" law that advances z in place (``Law.in_place``, armcontrol.control.law;
+#: the slot's z_next then keeps z_k's logged entries for the log row, nothing is copied back);
+#: a log row holds the law's ``logged_state`` entries of z_k
 UPDATE_CODES = {"none": 0, "rate": 1, "next": 2}
 IN_PLACE = 3
 #: monitor array: prev q (n), stuck counts (n), prev q̇ (n), then these scalars.
