@@ -295,7 +295,7 @@ def _describe(doc: str) -> str:
 def _example(args) -> int:
     """Run a worked example of the book, write its figures and print its verdict."""
     from .config.output import OutputError, OutputFolder
-    from .examples import EXAMPLES, get
+    from .examples import EXAMPLES, get, run
 
     if args.list:
         width = max(len(name) for name in EXAMPLES)
@@ -319,7 +319,7 @@ def _example(args) -> int:
 
     try:
         with write_errors() as failed:  # a figure that cannot be written: the verdict still
-            outcome = get(args.id).run(out_dir=out, quick=args.quick)
+            outcome = run(args.id, out_dir=out, quick=args.quick)
     finally:
         folder.close()
     print(outcome.table())

@@ -3,6 +3,10 @@
 :data:`EXAMPLES` maps an example ID ("4.4-1") to the module that implements it; every module has
 ``run(out_dir=None, quick=False) -> ExampleResult`` and a docstring with the book's set-up, what
 the translation lost and the defaults chosen. Modules are imported on demand.
+
+A module converted to a declaration holds ``EXAMPLE`` (:class:`~.declaration.Example`), read
+by the runner :func:`~.declaration.run_example`; the others still have their own
+``run(out_dir=None, quick=False)``. :func:`run` runs either.
 """
 
 from __future__ import annotations
@@ -79,8 +83,15 @@ def get(example: str) -> ModuleType:
 
 
 def run(example: str, out_dir=None, quick: bool = False) -> ExampleResult:
-    """Run ``example`` (see :func:`get`)."""
-    return get(example).run(out_dir=out_dir, quick=quick)
+    """Run ``example`` (see :func:`get`): its declaration through the runner, or its own
+    ``run`` while it has no declaration yet."""
+    module = get(example)
+    declared = getattr(module, "EXAMPLE", None)
+    if declared is not None:
+        from .declaration import run_example
+
+        return run_example(declared, out_dir=out_dir, quick=quick)
+    return module.run(out_dir=out_dir, quick=quick)
 
 
 __all__ = ["EXAMPLES", "ExampleResult", "Statement", "get", "run"]

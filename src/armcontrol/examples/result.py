@@ -18,13 +18,15 @@ class Statement:
     ``source`` is "book" (the book states it), "derived" (follows from the book's law and numbers
     by hand, e.g. an analytic error solution) or "own" (the book gives nothing: the number is this
     implementation's, shown so that a regression is visible). ``reproduced`` says whether the
-    simulation agrees; ``measured`` is the evidence, as text.
+    simulation agrees; ``measured`` is the evidence, as text; ``key`` the claim's stable name
+    (examples declared with :mod:`~armcontrol.examples.declaration`; empty in the others).
     """
 
     text: str
     source: str
     reproduced: bool
     measured: str
+    key: str = ""
 
     def __post_init__(self):
         if self.source not in SOURCES:
@@ -35,9 +37,10 @@ class Statement:
 class ExampleResult:
     """The outcome of ``run()`` of one worked example.
 
-    ``results`` maps a run name (e.g. "T = 5 ms") to its :class:`~armcontrol.sim.result.Result`;
-    ``metrics`` rows are (run, quantity, value); ``statements`` are the checked claims; ``files``
-    the figures written.
+    ``results`` maps a run's key (a declared example: e.g. "t_5_ms", its label "T = 5 ms" in
+    ``labels``; an example not yet declared: its name) to its
+    :class:`~armcontrol.sim.result.Result`; ``metrics`` rows are (run, quantity, value);
+    ``statements`` are the checked claims; ``files`` the figures written.
     """
 
     example: str
@@ -47,17 +50,25 @@ class ExampleResult:
     statements: list[Statement]
     files: list[Path] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    labels: dict[str, str] = field(default_factory=dict)
 
     @property
     def all_reproduced(self) -> bool:
         return all(s.reproduced for s in self.statements)
 
-    def statement(self, prefix: str) -> Statement:
-        """The statement whose text starts with ``prefix`` (KeyError if none)."""
+    def statement(self, key: str) -> Statement:
+        """The statement of key ``key``; in an example not yet declared (its statements have
+        no keys), the one whose text starts with ``key`` (KeyError if none)."""
         for s in self.statements:
-            if s.text.startswith(prefix):
+            if s.key and s.key == key:
                 return s
-        raise KeyError(f"example {self.example}: no statement starting with {prefix!r}")
+        keyed = [s.key for s in self.statements if s.key]
+        if keyed:
+            raise KeyError(f"example {self.example}: no statement {key!r}; keys: {keyed}")
+        for s in self.statements:
+            if s.text.startswith(key):
+                return s
+        raise KeyError(f"example {self.example}: no statement starting with {key!r}")
 
     def table(self) -> str:
         """The metrics as an aligned text table."""

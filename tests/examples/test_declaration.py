@@ -1,0 +1,90 @@
+"""The declaration layer of the examples: an Example's runs, measurements and claims read by one
+runner (armcontrol.examples.declaration), and its coexistence with examples not yet declared."""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from armcontrol.examples import EXAMPLES, get
+from armcontrol.examples.declaration import Claim, Example, Metric, Run, run_example
+
+
+def _result(value: float) -> SimpleNamespace:
+    """A stand-in for a run's Result: the runner only hands it to the measurements."""
+    return SimpleNamespace(q=np.full((3, 1), value))
+
+
+def _example(threshold: float = 1.0) -> Example:
+    return Example(
+        id="test-1",
+        title="a toy",
+        runs=(Run("small", lambda quick: _result(0.5 if quick else 0.1), "small run"),),
+        measure=lambda m: {"peak": float(np.max(np.abs(m.runs["small"].q)))},
+        claims=(
+            Claim(
+                "peak_below",
+                f"peak below {threshold}",
+                "book",
+                lambda m: (m.peak < threshold, f"peak = {m.peak:g}"),
+            ),  # fmt: skip
+            Claim("quick_seen", "quick is passed", "own", lambda m: (m.quick, f"{m.quick}")),
+        ),
+        metrics=(Metric("small run", "peak", lambda m: f"{m.peak:g}"),),
+        notes=("fixed", lambda m: f"peak {m.peak:g}"),
+    )
+
+
+def test_runner_judges_each_claim_on_the_measured_runs():
+    outcome = run_example(_example(), quick=True)
+    assert list(outcome.results) == ["small"] and outcome.labels == {"small": "small run"}
+    assert outcome.statement("peak_below").reproduced
+    assert outcome.statement("peak_below").measured == "peak = 0.5"
+    assert outcome.statement("quick_seen").reproduced
+    assert outcome.metrics == [("small run", "peak", "0.5")]
+    assert outcome.notes == ["fixed", "peak 0.5"]
+    assert "[REPRODUCED] peak below 1" in outcome.verdict
+
+
+def test_a_claim_that_fails_is_reported_not_reproduced():
+    outcome = run_example(_example(threshold=0.2), quick=True)
+    assert not outcome.statement("peak_below").reproduced
+    assert "[NOT REPRODUCED] peak below 0.2" in outcome.verdict
+    assert "0 of 1 statements of the book reproduced" in outcome.verdict
+
+
+def test_statements_are_found_by_key_not_by_text():
+    outcome = run_example(_example(), quick=False)
+    with pytest.raises(KeyError, match="no statement 'peak'"):
+        outcome.statement("peak")  # a prefix of the text is not a key
+
+
+@pytest.mark.parametrize("key", ["T = 5 ms", "Upper", "", "a-b"])
+def test_keys_are_identifiers(key):
+    with pytest.raises(ValueError, match="lower-case ASCII identifier"):
+        Run(key, lambda quick: None)
+    with pytest.raises(ValueError, match="lower-case ASCII identifier"):
+        Claim(key, "text", "book", lambda m: (True, ""))
+
+
+def test_doubled_keys_and_unknown_sources_are_refused():
+    with pytest.raises(ValueError, match="Claim.source"):
+        Claim("a", "text", "paper", lambda m: (True, ""))
+    claim = Claim("a", "text", "own", lambda m: (True, ""))
+    with pytest.raises(ValueError, match="claim keys used twice"):
+        Example("x", "t", runs=(), claims=(claim, claim))
+    run = Run("r", lambda quick: _result(0.0))
+    with pytest.raises(ValueError, match="run keys used twice"):
+        run_example(Example("x", "t", runs=(run, run), claims=()))
+
+
+def test_declared_examples_have_no_procedural_run():
+    """A declared example is read by the runner only; the others keep their own run()."""
+    declared = [n for n in EXAMPLES if hasattr(get(n), "EXAMPLE")]
+    for name in declared:
+        example = get(name).EXAMPLE
+        assert isinstance(example, Example) and example.id == name
+        assert not hasattr(get(name), "run"), name
+    for name in EXAMPLES:
+        if name not in declared:
+            assert callable(getattr(get(name), "run", None)), name
