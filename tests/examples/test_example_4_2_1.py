@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from armcontrol.examples import EXAMPLES, get
+from armcontrol.examples import EXAMPLES, run
 from armcontrol.examples.ex_4_2_1 import circle, elbow_side, sample
 from armcontrol.model import fkine
 from armcontrol.trajectory import example_4_2_1
@@ -20,7 +20,7 @@ pytestmark = [pytest.mark.book, pytest.mark.slow]
 
 @pytest.fixture(scope="module")
 def outcome():
-    return get("4.2-1").run(quick=True)
+    return run("4.2-1", quick=True)
 
 
 def test_registered():
@@ -73,7 +73,7 @@ def test_verdict(outcome):
 
 
 def test_figures_written(tmp_path):
-    files = get("4.2-1").run(out_dir=tmp_path).files
+    files = run("4.2-1", out_dir=tmp_path).files
     assert [f.name for f in files] == ["joint_trajectories.png", "circle.png"]
     for f in files:
         assert f.read_bytes()[:4] == b"\x89PNG" and f.stat().st_size > 1000

@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from armcontrol.examples import EXAMPLES, get
+from armcontrol.examples import EXAMPLES, get, run
 from armcontrol.examples import chapter4_setup as setup
 
 pytestmark = pytest.mark.book
@@ -18,11 +18,11 @@ pytestmark = pytest.mark.book
 
 @pytest.fixture(scope="module")
 def outcome():
-    return get("4.4-1").run(quick=True)
+    return run("4.4-1", quick=True)
 
 
 def test_registered():
-    assert "4.4-1" in EXAMPLES and get("4.4-1").run is not None
+    assert "4.4-1" in EXAMPLES and get("4.4-1").EXAMPLE.id == "4.4-1"
 
 
 def test_book_statement_critical_damping_without_overshoot(outcome):
@@ -31,7 +31,7 @@ def test_book_statement_critical_damping_without_overshoot(outcome):
     t = outcome.results["continuous"].t
     assert e.min() > -1e-9
     assert np.abs(e[t >= 1.0]).max() < 1e-3
-    assert outcome.statement("K_p = 100").reproduced
+    assert outcome.statement("critically_damped").reproduced
 
 
 def test_correct_implementation_matches_the_analytic_error(outcome):

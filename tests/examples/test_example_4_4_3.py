@@ -8,21 +8,21 @@ implementation gives: the printed sign (4.88) diverging, and this implementation
 import numpy as np
 import pytest
 
-from armcontrol.examples import EXAMPLES, get
-from armcontrol.examples.ex_4_4_3 import OMEGAS, label, steady_window
+from armcontrol.examples import EXAMPLES, run
+from armcontrol.examples.ex_4_4_3 import OMEGAS, key, steady_window
 
 pytestmark = [pytest.mark.book, pytest.mark.slow]
 
 
 @pytest.fixture(scope="module")
 def outcome():
-    return get("4.4-3").run(quick=True)
+    return run("4.4-3", quick=True)
 
 
 def _steady(outcome, quantity):
     rows = []
     for w in OMEGAS:
-        res = outcome.results[label(w)]
+        res = outcome.results[key(w)]
         rows.append(getattr(res, quantity)[steady_window(res)])
     return rows
 
@@ -36,7 +36,7 @@ def test_book_error_shrinks_with_omega_n_but_is_never_zero(outcome):
     assert np.all(np.diff(err, axis=0) < 0)
     assert np.all(err > 1e-4)
     assert err[-1, 0] < err[0, 0] / 50  # ω_n 10 → 100: roughly 1/ω_n²
-    assert outcome.statement("tracking improves").reproduced
+    assert outcome.statement("error_shrinks_with_gain").reproduced
 
 
 def test_book_zero_dc_error(outcome):
@@ -53,7 +53,7 @@ def test_book_smaller_torques_at_higher_gain_and_links_differ(outcome):
 
 def test_correct_implementation_printed_sign_diverges(outcome):
     """Derived (notes §5 #16): τ = −K_v ė − K_p e + G is positive feedback."""
-    res = outcome.results["printed sign (4.88), ω_n = 10"]
+    res = outcome.results["printed_sign"]
     assert res.info["status"].startswith("stopped")
     assert res.t[-1] < 1.0 and np.abs(res.error).max() > 100.0
 

@@ -12,7 +12,7 @@ import pytest
 
 from armcontrol.control import PD
 from armcontrol.examples import chapter4_setup as setup
-from armcontrol.examples import get
+from armcontrol.examples import run
 from armcontrol.examples.ex_4_5_1 import error_poles, filter_alpha, intersample_error
 from armcontrol.model.arms import get as get_arm
 from armcontrol.sim import RigidArm, Sensors, simulate
@@ -23,30 +23,30 @@ pytestmark = pytest.mark.book
 
 @pytest.fixture(scope="module")
 def outcome():
-    return get("4.5-1").run(quick=True)
+    return run("4.5-1", quick=True)
 
 
 def test_book_T_5ms_close_to_continuous(outcome):
     """Book: at T = 5 ms the error is very small, very similar to ex. 4.4-1."""
-    cont, fast = outcome.results["continuous"], outcome.results["T = 5 ms"]
+    cont, fast = outcome.results["continuous"], outcome.results["t_5_ms"]
     np.testing.assert_allclose(fast.t, cont.t)
     assert np.max(np.abs(fast.error - cont.error)) < 2e-3  # vs a 0.1 rad initial error
     late = fast.t >= 8.0
     assert np.abs(fast.error[late]).max() < 2e-4
-    assert outcome.statement("(a) T = 5 ms").reproduced
+    assert outcome.statement("t_5_ms_like_continuous").reproduced
 
 
 def test_book_T_100ms_sustained_period_2T_oscillation(outcome):
     """Book: T = 0.1 s gives a limit cycle in the torque. Correct implementation: the torque
     deviation from the T = 5 ms run flips sign every sample (pole z = −1) and does not decay."""
-    slow, fast = outcome.results["T = 0.1 s"], outcome.results["T = 5 ms"]
+    slow, fast = outcome.results["t_100_ms"], outcome.results["t_5_ms"]
     d = slow.torque[:, 1] - fast.torque[::20, 1]
     late, mid = slow.t >= 8.0, (slow.t >= 5.0) & (slow.t < 6.0)
     s = np.sign(d[late])
     assert np.all(s[1:] * s[:-1] < 0)
     assert np.abs(d[late]).max() > 10.0  # N·m, against τ2 of 7.5…11.9 N·m at T = 5 ms
     assert np.abs(d[late]).max() / np.abs(d[mid]).max() == pytest.approx(1.0, abs=0.15)
-    assert outcome.statement("(a) T = 0.1 s").reproduced
+    assert outcome.statement("t_100_ms_limit_cycle").reproduced
 
 
 def test_correct_implementation_pole_at_minus_one():
@@ -60,13 +60,13 @@ def test_correct_implementation_pole_at_minus_one():
 def test_book_position_only_larger_initial_transient_comparable_afterwards(outcome):
     """Book: position-only sensing gives a larger initial error transient than (a), otherwise
     comparable performance."""
-    a, b = outcome.results["T = 5 ms"], outcome.results["position only, T = 5 ms"]
+    a, b = outcome.results["t_5_ms"], outcome.results["position_only"]
     first = a.t <= 1.0
     assert np.abs(b.error[first, 0]).max() > 1.03 * np.abs(a.error[first, 0]).max()
     late = a.t >= 8.0
     assert np.abs(b.error[late]).max() < 1.5 * np.abs(a.error[late]).max()
     assert b.qd_measured[0] == pytest.approx([0.0, 0.0])  # zeroed at IK = 0
-    assert outcome.statement("(b) position-only").reproduced
+    assert outcome.statement("position_only_transient").reproduced
 
 
 def test_filter_pole_mapping():
@@ -96,7 +96,7 @@ def test_the_error_filter_hands_the_law_the_filtered_reference_velocity():
 def test_intersample_error_is_logged_at_every_rk_step(outcome):
     """The T = 0.1 s run keeps the state at every 5 ms step; its sample instants are the
     logged samples."""
-    slow = outcome.results["T = 0.1 s"]
+    slow = outcome.results["t_100_ms"]
     t, e = intersample_error(slow, setup.reference())
     assert t.size == 20 * (len(slow) - 1)
     np.testing.assert_allclose(t[::20], slow.t[:-1], atol=1e-12)
@@ -106,12 +106,12 @@ def test_intersample_error_is_logged_at_every_rk_step(outcome):
 def test_own_numbers_torque_swing_and_4_115(outcome):
     """Own numbers (notes §2 'computed here'): τ2 swing at T = 0.1 s, and the (4.115) variant
     larger but not divergent (the book's 'does not work' is not asserted)."""
-    slow = outcome.results["T = 0.1 s"]
+    slow = outcome.results["t_100_ms"]
     late = slow.t >= 8.0
     assert slow.torque[late, 1].min() == pytest.approx(-15.4, abs=0.3)
     assert slow.torque[late, 1].max() == pytest.approx(34.2, abs=0.3)
-    two = outcome.results["position only, T = 5 ms"]
-    one = outcome.results["position only (4.115), T = 5 ms"]
+    two = outcome.results["position_only"]
+    one = outcome.results["position_only_4_115"]
     steady = two.t >= 8.0
     assert np.abs(one.error[steady]).max() > 3 * np.abs(two.error[steady]).max()
     assert outcome.all_reproduced

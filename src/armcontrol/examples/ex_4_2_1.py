@@ -32,7 +32,7 @@ import numpy as np
 from ..model import fkine, jacobian
 from ..trajectory import example_4_2_1
 from .chapter4_setup import fmt
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric
 
 TITLE = "the two-link arm's Cartesian circle mapped to joint space (both elbows)"
 LINK_LENGTH = 2.0
@@ -40,6 +40,7 @@ CENTER = (2.0, 1.0)
 RADIUS = 0.5
 PERIOD = 2.0 * math.pi
 BRANCHES = ("down", "up")
+QUARTERS = [0, 100, 200, 300]  # t = 0, π/2, π, 3π/2 of the 401 samples
 
 #: [computed here] in notes-ch4 §2 (the book prints no numbers): (θ1, θ2) of the elbow-down
 #: branch at t = 0, π/2, π, 3π/2.
@@ -75,18 +76,13 @@ def elbow_side(q: np.ndarray) -> np.ndarray:
     return np.sign(tip[:, 0] * elbow[:, 1] - tip[:, 1] * elbow[:, 0])
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Convert the circle for both branches, check it, and (with ``out_dir``) write the figures.
-
-    ``quick`` changes nothing (the example takes well under a second).
-    """
+def measure(m) -> dict:
+    """Both branches sampled over one period, with the gaps the claims read."""
     t = np.linspace(0.0, PERIOD, 401)
     h = t[1] - t[0]
     p = circle(t)
     robot = example_4_2_1("down").robot
     data = {elbow: sample(elbow, t) for elbow in BRANCHES}
-    quarter = [0, 100, 200, 300]  # t = 0, π/2, π, 3π/2
-
     fk_gap, vel_gap, fd_gap, closure = {}, {}, {}, {}
     for elbow, (q, qd, qdd) in data.items():
         tips = np.array([fkine(robot, qi)[:2, 3] for qi in q])
@@ -100,83 +96,128 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
         fd_gap[elbow] = float(max(np.max(np.abs(d_q)), np.max(np.abs(d_qd))))
         closure[elbow] = float(np.max(np.abs(q[-1] - q[0])))
     q_down, q_up = data["down"][0], data["up"][0]
-    side_down, side_up = elbow_side(q_down), elbow_side(q_up)
-    mirror = float(np.max(np.abs(q_up[:, 1] + q_down[:, 1])))
-    at_quarters = q_down[quarter]
-    lo, hi = q_down.min(axis=0), q_down.max(axis=0)
+    return {
+        "t": t,
+        "h": h,
+        "p": p,
+        "data": data,
+        "fk_gap": fk_gap,
+        "vel_gap": max(vel_gap.values()),
+        "fd_gap": max(fd_gap.values()),
+        "closure": max(closure.values()),
+        "side_down": elbow_side(q_down),
+        "side_up": elbow_side(q_up),
+        "mirror": float(np.max(np.abs(q_up[:, 1] + q_down[:, 1]))),
+        "at_quarters": q_down[QUARTERS],
+        "lo": q_down.min(axis=0),
+        "hi": q_down.max(axis=0),
+    }
 
-    statements = [
-        Statement(
+
+def _elbow_down_convention(m):
+    q_down = m.data["down"][0]
+    holds = np.all(q_down[:, 1] > 0) and np.all(m.side_down < 0) and np.all(m.side_up > 0)
+    return holds, (
+        f"θ2 ∈ [{m.lo[1]:.4f}, {m.hi[1]:.4f}] > 0; (tip × elbow)_z < 0 at every sample "
+        f"(elbow down), > 0 for the other branch"
+    )
+
+
+def _own_values(m):
+    holds = np.allclose(m.at_quarters, NOTES_DOWN, atol=1e-5) and np.allclose(
+        [m.lo, m.hi], [[-0.7946, 1.6351], [-0.2520, 2.2437]], atol=2e-4
+    )
+    return holds, (
+        "; ".join(fmt(v, 6) for v in m.at_quarters)
+        + f"; θ1 ∈ [{m.lo[0]:.4f}, {m.hi[0]:.4f}], θ2 ∈ [{m.lo[1]:.4f}, {m.hi[1]:.4f}]"
+    )
+
+
+def _branch_metrics(elbow: str) -> list[Metric]:
+    name = f"elbow {elbow}"
+
+    def q(m, i=0):
+        return m.data[elbow][i]
+
+    def span(m, j):
+        return f"{q(m)[:, j].min():.4f}…{q(m)[:, j].max():.4f}"
+
+    return [
+        Metric(name, "q_d(0) [rad]", lambda m: fmt(q(m)[0], 6)),
+        Metric(name, "θ1 range [rad]", lambda m: span(m, 0)),
+        Metric(name, "θ2 range [rad]", lambda m: span(m, 1)),
+        Metric(name, "max |q̇_d| [rad/s]", lambda m: fmt(np.abs(q(m, 1)).max(axis=0))),
+        Metric(name, "max |q̈_d| [rad/s²]", lambda m: fmt(np.abs(q(m, 2)).max(axis=0))),
+        Metric(name, "max |FK(q_d) − p| [m]", lambda m: f"{m.fk_gap[elbow]:.1e}"),
+    ]
+
+
+EXAMPLE = Example(
+    id="4.2-1",
+    title=TITLE,
+    runs=(),  # no simulation: the reference is sampled (``quick`` changes nothing)
+    measure=measure,
+    claims=(
+        Claim(
+            "circle_elbow_down",
             "(4.2)–(4.6) map the circle x = 2 + ½cos t, y = 1 + ½sin t to joint angles "
             "(elbow down): the arm's tip traces the circle",
             "book",
-            fk_gap["down"] < 1e-12,
-            f"max |FK(q_d(t)) − p(t)| = {fk_gap['down']:.1e} over one period (401 samples)",
+            lambda m: (
+                m.fk_gap["down"] < 1e-12,
+                f"max |FK(q_d(t)) − p(t)| = {m.fk_gap['down']:.1e} over one period (401 samples)",
+            ),
         ),
-        Statement(
+        Claim(
+            "elbow_up_same_path",
             "the opposite sign of D gives elbow up and the same Cartesian path",
             "book",
-            fk_gap["up"] < 1e-12 and mirror < 1e-12,
-            f"elbow up: max |FK − p| = {fk_gap['up']:.1e}; max |θ2_up + θ2_down| = {mirror:.1e}",
+            lambda m: (
+                m.fk_gap["up"] < 1e-12 and m.mirror < 1e-12,
+                f"elbow up: max |FK − p| = {m.fk_gap['up']:.1e}; "
+                f"max |θ2_up + θ2_down| = {m.mirror:.1e}",
+            ),
         ),
-        Statement(
+        Claim(
+            "elbow_down_convention",
             "D = sin θ2 > 0 is elbow down: the elbow lies below the base-to-tip line "
             "(the convention of ex. A.3-5 is lost; this is the documented default)",
             "derived",
-            bool(np.all(q_down[:, 1] > 0) and np.all(side_down < 0) and np.all(side_up > 0)),
-            f"θ2 ∈ [{lo[1]:.4f}, {hi[1]:.4f}] > 0; (tip × elbow)_z < 0 at every sample "
-            f"(elbow down), > 0 for the other branch",
+            _elbow_down_convention,
         ),
-        Statement(
+        Claim(
+            "derivatives",
             "q̇_d = J⁻¹ṗ and q̈_d = J⁻¹(p̈ − J̇q̇) are the derivatives of q_d (not in the book)",
             "derived",
-            max(vel_gap.values()) < 1e-12 and max(fd_gap.values()) < 1e-3,
-            f"max |J q̇_d − ṗ| = {max(vel_gap.values()):.1e}; central differences of q_d, q̇_d "
-            f"against q̇_d, q̈_d: max gap {max(fd_gap.values()):.1e} (h = {h:.4f} s)",
+            lambda m: (
+                m.vel_gap < 1e-12 and m.fd_gap < 1e-3,
+                f"max |J q̇_d − ṗ| = {m.vel_gap:.1e}; central differences of q_d, q̇_d "
+                f"against q̇_d, q̈_d: max gap {m.fd_gap:.1e} (h = {m.h:.4f} s)",
+            ),
         ),
-        Statement(
+        Claim(
+            "path_closes",
             "the joint path closes after one period (no 2π jump), for both branches",
             "derived",
-            max(closure.values()) < 1e-9,
-            f"max |q_d(2π) − q_d(0)| = {max(closure.values()):.1e} rad",
+            lambda m: (m.closure < 1e-9, f"max |q_d(2π) − q_d(0)| = {m.closure:.1e} rad"),
         ),
-        Statement(
+        Claim(
+            "elbow_down_values",
             "elbow down at t = 0, π/2, π, 3π/2: (θ1, θ2) = (−0.45184, 1.66468), "
             "(−0.25216, 1.79133), (−0.51525, 2.20651), (−0.78436, 2.05867); "
             "θ1 ∈ [−0.7946, −0.2520], θ2 ∈ [1.6351, 2.2437]",
             "own",
-            bool(np.allclose(at_quarters, NOTES_DOWN, atol=1e-5))
-            and bool(np.allclose([lo, hi], [[-0.7946, 1.6351], [-0.2520, 2.2437]], atol=2e-4)),
-            "; ".join(fmt(v, 6) for v in at_quarters)
-            + f"; θ1 ∈ [{lo[0]:.4f}, {hi[0]:.4f}], θ2 ∈ [{lo[1]:.4f}, {hi[1]:.4f}]",
+            _own_values,
         ),
-    ]
-    metrics = []
-    for elbow, (q, qd, qdd) in data.items():
-        name = f"elbow {elbow}"
-        metrics += [
-            (name, "q_d(0) [rad]", fmt(q[0], 6)),
-            (name, "θ1 range [rad]", f"{q[:, 0].min():.4f}…{q[:, 0].max():.4f}"),
-            (name, "θ2 range [rad]", f"{q[:, 1].min():.4f}…{q[:, 1].max():.4f}"),
-            (name, "max |q̇_d| [rad/s]", fmt(np.abs(qd).max(axis=0))),
-            (name, "max |q̈_d| [rad/s²]", fmt(np.abs(qdd).max(axis=0))),
-            (name, "max |FK(q_d) − p| [m]", f"{fk_gap[elbow]:.1e}"),
-        ]
-    outcome = ExampleResult(
-        example="4.2-1",
-        title=TITLE,
-        results={},
-        metrics=metrics,
-        statements=statements,
-        notes=[
-            "the book prints no numbers for this example; the 'own' values are this "
-            "implementation's (they agree with notes-ch4 §2 [computed here])",
-            "elbow down = D > 0 is a documented default (ex. A.3-5 is not in the translation)",
-        ],
-    )
-    if out_dir is not None:
-        outcome.files = write_figures(Path(out_dir), t, p, data, quarter)
-    return outcome
+    ),
+    metrics=tuple(row for elbow in BRANCHES for row in _branch_metrics(elbow)),
+    notes=(
+        "the book prints no numbers for this example; the 'own' values are this "
+        "implementation's (they agree with notes-ch4 §2 [computed here])",
+        "elbow down = D > 0 is a documented default (ex. A.3-5 is not in the translation)",
+    ),
+    figures=lambda m, folder: write_figures(folder, m.t, m.p, m.data, QUARTERS),
+)
 
 
 def write_figures(folder: Path, t, p, data, quarter) -> list[Path]:

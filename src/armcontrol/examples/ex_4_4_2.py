@@ -29,7 +29,7 @@ from ..sim import RigidArm, simulate
 from ..sim.metrics import max_error
 from ..trajectory import Sinusoid
 from . import chapter4_setup as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric, Run
 
 TITLE = "PID computed-torque control of the two-link arm (continuous; rebuilt)"
 KI = 500.0
@@ -45,100 +45,143 @@ def _analytic(controller: ComputedTorquePID, t: np.ndarray) -> np.ndarray:
     return np.array([(expm(A * tk) @ x0)[2:4] for tk in t])
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Simulate the rebuilt ex. 4.4-2, check it, and (with ``out_dir``) write its figures."""
-    duration = 3.0 if quick else 10.0
+def _duration(quick: bool) -> float:
+    return 3.0 if quick else 10.0
+
+
+def _hold_time(quick: bool) -> float:
+    return 4.0 if quick else 8.0
+
+
+def simulate_tracking(quick: bool):
+    """PID computed torque on ex. 4.4-1's reference, exact model, from rest at q = 0."""
     robot = setup.arm()
-    pid = ComputedTorquePID.create(robot, setup.KP, setup.KV, KI)
     q0, qd0 = setup.initial_state()
-    tracking = simulate(
-        RigidArm(robot),
-        pid,
-        setup.reference(),
-        duration,
-        q0=q0,
-        qd0=qd0,
-        output_interval=1e-3,
-        substeps=5,
-    )
+    return simulate(RigidArm(robot), _pid(robot), setup.reference(), _duration(quick),
+                    q0=q0, qd0=qd0, output_interval=1e-3, substeps=5)  # fmt: skip
+
+
+def _pid(robot) -> ComputedTorquePID:
+    return ComputedTorquePID.create(robot, setup.KP, setup.KV, KI)
+
+
+def _pd(robot) -> ComputedTorquePD:
+    return ComputedTorquePD.create(robot, setup.KP, setup.KV)
+
+
+def simulate_set_point(law):
+    """(b) the arm with m2 = 2 kg (problem 4.4-4), unknown to ``law``, held at the set point."""
+
+    def simulate_one(quick: bool):
+        heavy = get("two_link", parameter_set="prob4.4-4")
+        hold = Sinusoid.create(SET_POINT, 0.0, 1.0)
+        return simulate(RigidArm(heavy), law(setup.arm()), hold, _hold_time(quick),
+                        q0=SET_POINT, output_interval=1e-3, substeps=5)  # fmt: skip
+
+    return simulate_one
+
+
+def measure(m) -> dict:
+    tracking = m.runs["tracking"]
+    pid = _pid(setup.arm())
     sample = slice(None, None, 50)  # the analytic solution every 50 ms
-    deviation = float(np.max(np.abs(tracking.error[sample] - _analytic(pid, tracking.t[sample]))))
-    poles = np.linalg.eigvals(pid.error_system_matrix())
-    cubic = np.roots([1.0, setup.KV, setup.KP, KI])
+    offset = {k: np.abs(m.runs[f"setpoint_{k}"].error[-1]) for k in ("pd", "pid")}
+    return {
+        "duration": _duration(m.quick),
+        "hold_time": _hold_time(m.quick),
+        "deviation": float(
+            np.max(np.abs(tracking.error[sample] - _analytic(pid, tracking.t[sample])))
+        ),
+        "poles": np.linalg.eigvals(pid.error_system_matrix()),
+        "cubic": np.roots([1.0, setup.KV, setup.KP, KI]),
+        "offset": offset,
+        "size": {k: float(np.linalg.norm(v)) for k, v in offset.items()},
+    }
 
-    # (b) an unknown payload at a set point: PD leaves an offset, PID removes it
-    heavy = get("two_link", parameter_set="prob4.4-4")
-    hold = Sinusoid.create(SET_POINT, 0.0, 1.0)
-    hold_time = 4.0 if quick else 8.0
-    runs = {}
-    for name, ctl in (
-        ("PD", ComputedTorquePD.create(robot, setup.KP, setup.KV)),
-        ("PID", ComputedTorquePID.create(robot, setup.KP, setup.KV, KI)),
-    ):
-        runs[name] = simulate(
-            RigidArm(heavy), ctl, hold, hold_time, q0=SET_POINT, output_interval=1e-3, substeps=5
-        )
-    offset = {k: np.abs(r.error[-1]) for k, r in runs.items()}
-    size = {k: float(np.linalg.norm(v)) for k, v in offset.items()}
 
-    statements = [
-        Statement(
+def _poles(m):
+    holds = all(np.sum(np.abs(m.poles - r) < 1e-6) == 2 for r in m.cubic) and bool(
+        np.all(m.poles.real < 0)
+    )
+    return holds, (
+        f"poles {np.round(np.sort_complex(m.cubic), 4).tolist()} (each twice); "
+        f"k_i = {KI:g} < k_v k_p = {setup.KV * setup.KP:g}"
+    )
+
+
+def _integral_removes_offset(m):
+    size, offset = m.size, m.offset
+    return size["pd"] > 1e-2 and size["pid"] < 1e-2 * size["pd"], (
+        f"|e({m.hold_time:g} s)|: PD {setup.fmt(offset['pd'])}, PID {setup.fmt(offset['pid'])} "
+        f"rad (norms {size['pd']:.3g}, {size['pid']:.3g})"
+    )
+
+
+def figures(m, folder: Path) -> list[Path]:
+    """errors_<run>.png of the three runs (log scale) and the integral states of the tracking."""
+    from ..sim.figures import controller_states, tracking_errors
+
+    folder.mkdir(parents=True, exist_ok=True)
+    files = []
+    for key, result in m.runs.items():
+        path = folder / f"errors_{key}.png"
+        tracking_errors(result, log=True, path=path)
+        files.append(path)
+    path = folder / "integral_tracking.png"
+    controller_states(m.runs["tracking"], path=path)
+    files.append(path)
+    return files
+
+
+EXAMPLE = Example(
+    id="4.4-2",
+    title=TITLE,
+    runs=(
+        Run("tracking", simulate_tracking),
+        Run("setpoint_pd", simulate_set_point(_pd), "set point PD"),
+        Run("setpoint_pid", simulate_set_point(_pid), "set point PID"),
+    ),
+    measure=measure,
+    claims=(
+        Claim(
+            "third_order_error",
             "with an exact model the error follows the third-order closed loop (4.72)",
             "derived",
-            deviation < 1e-6,
-            f"max |e − e_analytic| = {deviation:.2e} rad over {duration:g} s",
+            lambda m: (
+                m.deviation < 1e-6,
+                f"max |e − e_analytic| = {m.deviation:.2e} rad over {m.duration:g} s",
+            ),
         ),
-        Statement(
+        Claim(
+            "cubic_poles",
             "the eigenvalues of (4.72) are the roots of s³ + k_v s² + k_p s + k_i, all stable "
             "for k_i < k_v k_p",
             "derived",
-            all(np.sum(np.abs(poles - r) < 1e-6) == 2 for r in cubic)
-            and bool(np.all(poles.real < 0)),
-            f"poles {np.round(np.sort_complex(cubic), 4).tolist()} (each twice); "
-            f"k_i = {KI:g} < k_v k_p = {setup.KV * setup.KP:g}",
+            _poles,
         ),
-        Statement(
+        Claim(
+            "integral_removes_offset",
             "with m2 = 2 kg unknown to the controller, at a set point the PD outer loop keeps a "
             "steady error and the PID outer loop removes it",
             "own",
-            size["PD"] > 1e-2 and size["PID"] < 1e-2 * size["PD"],
-            f"|e({hold_time:g} s)|: PD {setup.fmt(offset['PD'])}, PID {setup.fmt(offset['PID'])} "
-            f"rad (norms {size['PD']:.3g}, {size['PID']:.3g})",
+            _integral_removes_offset,
         ),
-    ]
-    metrics = [
-        ("tracking", "max |e| [rad]", setup.fmt(max_error(tracking))),
-        ("tracking", "max |e − e_analytic| [rad]", f"{deviation:.2e}"),
-        ("set point, m2 unknown, PD", "|e| at the end [rad]", setup.fmt(offset["PD"])),
-        ("set point, m2 unknown, PID", "|e| at the end [rad]", setup.fmt(offset["PID"])),
-    ]
-    outcome = ExampleResult(
-        example="4.4-2",
-        title=TITLE,
-        results={"tracking": tracking, "set point PD": runs["PD"], "set point PID": runs["PID"]},
-        metrics=metrics,
-        statements=statements,
-        notes=[
-            "ex. 4.4-2 is absent from the translation: the set-up, K_i = 500, the initial state "
-            "and part (b) are documented defaults, and every number is this implementation's"
-        ],
-    )
-    if out_dir is not None:
-        from ..sim.figures import controller_states, tracking_errors
-
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        files = []
-        for name, result in (
-            ("tracking", tracking),
-            ("setpoint_pd", runs["PD"]),
-            ("setpoint_pid", runs["PID"]),
-        ):
-            path = out / f"errors_{name}.png"
-            tracking_errors(result, log=True, path=path)
-            files.append(path)
-        path = out / "integral_tracking.png"
-        controller_states(tracking, path=path)
-        files.append(path)
-        outcome.files = files
-    return outcome
+    ),
+    metrics=(
+        Metric("tracking", "max |e| [rad]", lambda m: setup.fmt(max_error(m.runs["tracking"]))),
+        Metric("tracking", "max |e − e_analytic| [rad]", lambda m: f"{m.deviation:.2e}"),
+        Metric(
+            "set point, m2 unknown, PD", "|e| at the end [rad]", lambda m: setup.fmt(m.offset["pd"])
+        ),
+        Metric(
+            "set point, m2 unknown, PID",
+            "|e| at the end [rad]",
+            lambda m: setup.fmt(m.offset["pid"]),
+        ),
+    ),
+    notes=(
+        "ex. 4.4-2 is absent from the translation: the set-up, K_i = 500, the initial state "
+        "and part (b) are documented defaults, and every number is this implementation's",
+    ),
+    figures=figures,
+)

@@ -30,7 +30,7 @@ from ..control.base import tracking_error
 from ..model import Robot, gravity
 from ..sim import RigidArm, SimulationError, simulate
 from . import chapter4_setup as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric, Run
 
 TITLE = "PD-gravity control of the two-link arm for several ω_n"
 OMEGAS = (10.0, 20.0, 50.0, 100.0)
@@ -62,6 +62,11 @@ def label(omega: float) -> str:
     return f"ω_n = {omega:g}"
 
 
+def key(omega: float) -> str:
+    """The run's key: "omega_10" for ω_n = 10."""
+    return f"omega_{omega:g}"
+
+
 def simulate_pd_gravity(robot, omega: float, duration: float, law=PDGravity.create):
     """One continuous run with k_p = ω_n², k_v = 2ω_n (4.89), RK4 1 ms, from rest at q = 0."""
     kp, kv = (float(g[0]) for g in natural_frequency_gains(omega))
@@ -75,106 +80,155 @@ def steady_window(result, period: float = setup.TRAJECTORY_PERIOD) -> np.ndarray
     return result.t >= result.t[-1] - period - 1e-9
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Simulate ex. 4.4-3 for every ω_n, check it, and (with ``out_dir``) write the figures."""
-    duration = 4.0 if quick else 10.0
-    robot = setup.arm()
-    runs = {label(w): simulate_pd_gravity(robot, w, duration) for w in OMEGAS}
+def _run(omega: float) -> Run:
+    return Run(
+        key(omega),
+        lambda quick: simulate_pd_gravity(setup.arm(), omega, 4.0 if quick else 10.0),
+        label(omega),
+    )
+
+
+def simulate_printed_sign(quick: bool):
+    """The printed sign from the same start, ω_n = 10, 2 s (it stops when it diverges)."""
     try:
-        printed = simulate_pd_gravity(
-            robot, OMEGAS[0], 2.0,
+        return simulate_pd_gravity(
+            setup.arm(), OMEGAS[0], 2.0,
             law=lambda r, kp, kv: PrintedSignPDGravity(model=r, kp=kp, kv=kv),
         )  # fmt: skip
     except SimulationError as exc:
-        printed = exc.result
-    runs["printed sign (4.88), ω_n = 10"] = printed
+        return exc.result
 
-    err = np.array([np.abs(runs[label(w)].error[steady_window(runs[label(w)])]).max(axis=0)
-                    for w in OMEGAS])  # fmt: skip
-    mean = np.array([runs[label(w)].error[steady_window(runs[label(w)])].mean(axis=0)
-                     for w in OMEGAS])  # fmt: skip
-    tau = np.array([np.abs(runs[label(w)].torque[steady_window(runs[label(w)])]).max(axis=0)
-                    for w in OMEGAS])  # fmt: skip
-    dc_ratio = float(np.max(np.abs(mean) / err))
-    diverged = printed.info.get("status", "").startswith("stopped")
-    printed_peak = float(np.max(np.abs(printed.error)))
+
+def measure(m) -> dict:
+    steady = [m.runs[key(w)] for w in OMEGAS]
+    windows = [r.error[steady_window(r)] for r in steady]
+    err = np.array([np.abs(e).max(axis=0) for e in windows])
+    mean = np.array([e.mean(axis=0) for e in windows])
+    tau = np.array([np.abs(r.torque[steady_window(r)]).max(axis=0) for r in steady])
+    printed = m.runs["printed_sign"]
+    return {
+        "err": err,
+        "mean": mean,
+        "tau": tau,
+        "dc_ratio": float(np.max(np.abs(mean) / err)),
+        "printed": printed,
+        "diverged": printed.info.get("status", "").startswith("stopped"),
+        "printed_peak": float(np.max(np.abs(printed.error))),
+        "table": "; ".join(f"{w:g}: {setup.fmt(e, 3)}" for w, e in zip(OMEGAS, err, strict=True)),
+    }
+
+
+def _own_numbers(m):
     notes_err = np.array([NOTES_MAX_ERROR[w] for w in OMEGAS])
     notes_tau = np.array([NOTES_MAX_TAU1[w] for w in OMEGAS])
-    table = "; ".join(f"{w:g}: {setup.fmt(e, 3)}" for w, e in zip(OMEGAS, err, strict=True))
+    holds = np.allclose(m.err, notes_err, rtol=0.05, atol=5e-5) and np.allclose(
+        m.tau[:, 0], notes_tau, atol=0.05
+    )
+    return holds, f"max |e|: {m.table}; max |τ1|: " + ", ".join(f"{x:.2f}" for x in m.tau[:, 0])
 
-    statements = [
-        Statement(
+
+def _metrics(i: int, omega: float) -> list[Metric]:
+    name = label(omega)
+    return [
+        Metric(name, "max |e|, last period [rad]", lambda m: setup.fmt(m.err[i])),
+        Metric(name, "mean e, last period [rad]", lambda m: setup.fmt(m.mean[i], 2)),
+        Metric(name, "max |τ|, last period [N·m]", lambda m: setup.fmt(m.tau[i], 5)),
+    ]
+
+
+def figures(m, folder: Path) -> list[Path]:
+    """errors.png, torques.png (Fig. 4.4.9, 4.4.10): every ω_n."""
+    chosen = {label(w): m.runs[key(w)] for w in OMEGAS}
+    return [
+        comparison_figure(chosen, "error", folder / "errors.png",
+                          "Ex. 4.4-3: PD-gravity tracking errors (Fig. 4.4.9)", "e"),
+        comparison_figure(chosen, "torque", folder / "torques.png",
+                          "Ex. 4.4-3: PD-gravity torques (Fig. 4.4.10)", "τ"),
+    ]  # fmt: skip
+
+
+EXAMPLE = Example(
+    id="4.4-3",
+    title=TITLE,
+    runs=(
+        *(_run(w) for w in OMEGAS),
+        Run("printed_sign", simulate_printed_sign, "printed sign (4.88), ω_n = 10"),
+    ),
+    measure=measure,
+    claims=(
+        Claim(
+            "error_shrinks_with_gain",
             "tracking improves as ω_n increases; the error stays in a ball around 0 whose "
             "radius shrinks with the gain but is never exactly zero",
             "book",
-            bool(np.all(np.diff(err, axis=0) < 0) and np.all(err > 1e-5)),
-            f"steady max |e| (rad) per ω_n: {table}",
+            lambda m: (
+                np.all(np.diff(m.err, axis=0) < 0) and np.all(m.err > 1e-5),
+                f"steady max |e| (rad) per ω_n: {m.table}",
+            ),
         ),
-        Statement(
+        Claim(
+            "zero_dc_error",
             "the DC value of the error is zero (gravity is compensated)",
             "book",
-            dc_ratio < 0.01,
-            f"|mean e| over the last period ≤ {dc_ratio:.1e} × max |e| (largest over ω_n, joints)",
+            lambda m: (
+                m.dc_ratio < 0.01,
+                f"|mean e| over the last period ≤ {m.dc_ratio:.1e} × max |e| "
+                "(largest over ω_n, joints)",
+            ),
         ),
-        Statement(
+        Claim(
+            "smaller_torques",
             "the torques are smaller at higher gains (Fig. 4.4.10)",
             "book",
-            bool(np.all(np.diff(tau, axis=0) < 0)),
-            "steady max |τ| (N·m): "
-            + "; ".join(f"{w:g}: {setup.fmt(x, 5)}" for w, x in zip(OMEGAS, tau, strict=True)),
+            lambda m: (
+                np.all(np.diff(m.tau, axis=0) < 0),
+                "steady max |τ| (N·m): "
+                + "; ".join(
+                    f"{w:g}: {setup.fmt(x, 5)}" for w, x in zip(OMEGAS, m.tau, strict=True)
+                ),
+            ),
         ),
-        Statement(
+        Claim(
+            "links_differ",
             "the two links' errors differ in size (the inner link's is larger: give it more gain)",
             "book",
-            bool(np.all(err[:, 0] > 1.5 * err[:, 1])),
-            "steady max |e1| / max |e2| = " + ", ".join(f"{r:.2f}" for r in err[:, 0] / err[:, 1]),
+            lambda m: (
+                np.all(m.err[:, 0] > 1.5 * m.err[:, 1]),
+                "steady max |e1| / max |e2| = "
+                + ", ".join(f"{r:.2f}" for r in m.err[:, 0] / m.err[:, 1]),
+            ),
         ),
-        Statement(
+        Claim(
+            "printed_sign_diverges",
             "the law as printed, τ = −K_v ė − K_p e + G (4.88), diverges (notes §5 #16)",
             "derived",
-            diverged and printed_peak > 10 * setup.AMPLITUDE,
-            f"status {printed.info.get('status')!r} at t = {printed.t[-1]:.3f} s, "
-            f"max |e| = {printed_peak:.3g} rad",
+            lambda m: (
+                m.diverged and m.printed_peak > 10 * setup.AMPLITUDE,
+                f"status {m.printed.info.get('status')!r} at t = {m.printed.t[-1]:.3f} s, "
+                f"max |e| = {m.printed_peak:.3g} rad",
+            ),
         ),
-        Statement(
+        Claim(
+            "own_numbers",
             "steady max |e| ≈ (0.0702, 0.0285), (0.0146, 0.0060), (0.0022, 0.0009), "
             "(0.0005, 0.0002) rad and max |τ1| ≈ 37.28, 35.28, 34.66, 34.58 N·m for "
             "ω_n = 10, 20, 50, 100",
             "own",
-            bool(np.allclose(err, notes_err, rtol=0.05, atol=5e-5))
-            and bool(np.allclose(tau[:, 0], notes_tau, atol=0.05)),
-            f"max |e|: {table}; max |τ1|: " + ", ".join(f"{x:.2f}" for x in tau[:, 0]),
+            _own_numbers,
         ),
-    ]
-    metrics = []
-    for w, e, m, x in zip(OMEGAS, err, mean, tau, strict=True):
-        metrics += [
-            (label(w), "max |e|, last period [rad]", setup.fmt(e)),
-            (label(w), "mean e, last period [rad]", setup.fmt(m, 2)),
-            (label(w), "max |τ|, last period [N·m]", setup.fmt(x, 5)),
-        ]
-    metrics.append(("printed sign, ω_n = 10", "max |e| before stop [rad]", f"{printed_peak:.3g}"))
-    outcome = ExampleResult(
-        example="4.4-3",
-        title=TITLE,
-        results=runs,
-        metrics=metrics,
-        statements=statements,
-        notes=[
-            "ω_n = 10, 20, 50, 100 are documented defaults (the book names only ω_n = 50)",
-            "initial state q(0) = q̇(0) = 0 and the duration are documented defaults",
-        ],
-    )
-    if out_dir is not None:
-        folder = Path(out_dir)
-        chosen = {k: runs[label(w)] for k, w in zip(map(label, OMEGAS), OMEGAS, strict=True)}
-        outcome.files = [
-            comparison_figure(chosen, "error", folder / "errors.png",
-                              "Ex. 4.4-3: PD-gravity tracking errors (Fig. 4.4.9)", "e"),
-            comparison_figure(chosen, "torque", folder / "torques.png",
-                              "Ex. 4.4-3: PD-gravity torques (Fig. 4.4.10)", "τ"),
-        ]  # fmt: skip
-    return outcome
+    ),
+    metrics=(
+        *(row for i, w in enumerate(OMEGAS) for row in _metrics(i, w)),
+        Metric(
+            "printed sign, ω_n = 10", "max |e| before stop [rad]", lambda m: f"{m.printed_peak:.3g}"
+        ),
+    ),
+    notes=(
+        "ω_n = 10, 20, 50, 100 are documented defaults (the book names only ω_n = 50)",
+        "initial state q(0) = q̇(0) = 0 and the duration are documented defaults",
+    ),
+    figures=figures,
+)
 
 
 def comparison_figure(runs: dict, quantity: str, path: Path, title: str, symbol: str) -> Path:

@@ -14,7 +14,7 @@ Lost in the translation (notes §0.1): the derivative filter "(4.5.7)" itself; t
 of Fig. 4.5.5 b–c; the initial state and duration; every number.
 
 Documented defaults: rest at q = 0; 10 s (``quick`` changes nothing: the limit cycle needs the
-long run to settle, and the whole example takes about a second). The filter is the simulator's
+long run to settle, and the example is short). The filter is the simulator's
 filtered backward difference (:class:`~armcontrol.sim.sensors.Sensors`, velocity="difference"):
 v_k = [(q_k − q_k−1)/T + α v_k−1]/(1 + α), unit DC gain, pole ν = α/(1 + α); the book's ν = 0.1
 is therefore **α = ν/(1 − ν) = 1/9**. The filter on e_k is the sensors' ``error_filter``, which
@@ -36,7 +36,7 @@ import numpy as np
 from ..sim import RigidArm, Sensors, simulate
 from ..sim.metrics import max_error
 from . import chapter4_setup as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric, Run
 
 TITLE = "digital computed-torque control: sample period and position-only sensing"
 RK_PERIOD = 5e-3
@@ -75,152 +75,220 @@ def _alternation(deviation: np.ndarray) -> float:
     return float(np.mean(s[1:] * s[:-1] < 0))
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Simulate ex. 4.5-1 (a) and (b), check them, and (with ``out_dir``) write the figures."""
-    duration = 10.0
+DURATION = 10.0  # ``quick`` changes nothing: the limit cycle needs the long run to settle
+LATE = DURATION - 2.0
+
+
+def _alpha() -> float:
+    return filter_alpha(FILTER_POLE)
+
+
+def _continuous(quick: bool):
     robot = setup.arm()
-    plant = RigidArm(robot)
-    law = setup.controller(robot)
-    ref = setup.reference()
     q0, qd0 = setup.initial_state()
-    common = dict(q0=q0, qd0=qd0)
-    alpha = filter_alpha(FILTER_POLE)
-    sensors = Sensors(velocity="difference", filter_alpha=alpha)
-    two_filters = Sensors(velocity="difference", filter_alpha=alpha, error_filter=True)
+    return simulate(RigidArm(robot), setup.controller(robot), setup.reference(), DURATION,
+                    output_interval=RK_PERIOD, substeps=5, q0=q0, qd0=qd0)  # fmt: skip
 
-    def digital(T, reference=ref, **kw):
-        substeps = int(round(T / RK_PERIOD))
-        return simulate(
-            plant, law, reference, duration, period=T, substeps=substeps, **common, **kw
-        )
 
-    runs = {
-        "continuous": simulate(
-            plant, law, ref, duration, output_interval=RK_PERIOD, substeps=5, **common
-        ),
-        "T = 5 ms": digital(5e-3),
-        "T = 0.1 s": digital(0.1, log_substeps=True),
-        "position only, T = 5 ms": digital(5e-3, sensors=two_filters),
-        "position only (4.115), T = 5 ms": digital(5e-3, sensors=sensors),
-    }
-    cont, fast, slow = runs["continuous"], runs["T = 5 ms"], runs["T = 0.1 s"]
-    pos, pos115 = runs["position only, T = 5 ms"], runs["position only (4.115), T = 5 ms"]
-    late = duration - 2.0
+def _digital(T: float, sensors: str | None = None, **kw):
+    """The law at T (ZOH), RK4 with T_R = 5 ms; ``sensors``: None (q̇ measured), "two filters"
+    (filters on q_k and e_k) or "4.115" (the filter on q_k only)."""
 
-    # (a) T = 5 ms against the continuous run (same 5 ms instants)
-    gap = float(np.max(np.abs(fast.error - cont.error)))
-    peak_c, peak_f = np.max(np.abs(cont.error), axis=0), np.max(np.abs(fast.error), axis=0)
-    steady_f = max_error(fast, start=late)
+    def simulate_one(quick: bool):
+        robot = setup.arm()
+        q0, qd0 = setup.initial_state()
+        extra = dict(kw)
+        if sensors is not None:
+            extra["sensors"] = Sensors(velocity="difference", filter_alpha=_alpha(),
+                                       error_filter=sensors == "two filters")  # fmt: skip
+        return simulate(RigidArm(robot), setup.controller(robot), setup.reference(), DURATION,
+                        period=T, substeps=int(round(T / RK_PERIOD)), q0=q0, qd0=qd0,
+                        **extra)  # fmt: skip
 
+    return simulate_one
+
+
+RUNS = (
+    Run("continuous", _continuous),
+    Run("t_5_ms", _digital(5e-3), "T = 5 ms"),
+    Run("t_100_ms", _digital(0.1, log_substeps=True), "T = 0.1 s"),
+    Run("position_only", _digital(5e-3, "two filters"), "position only, T = 5 ms"),
+    Run("position_only_4_115", _digital(5e-3, "4.115"), "position only (4.115), T = 5 ms"),
+)
+
+
+def measure(m) -> dict:
+    cont, fast, slow = m.runs["continuous"], m.runs["t_5_ms"], m.runs["t_100_ms"]
+    pos, pos115 = m.runs["position_only"], m.runs["position_only_4_115"]
     # (a) T = 0.1 s: deviation from the T = 5 ms run at the 0.1 s instants
     every = int(round(0.1 / 5e-3))
     d_tau = slow.torque - fast.torque[::every]
-    w_late = slow.t >= late
-    w_mid = (slow.t >= late - 1.0) & (slow.t < late)
-    alt_tau = _alternation(d_tau[w_late, 1])
-    amp_late = float(np.max(np.abs(d_tau[w_late, 1])))
-    amp_mid = float(np.max(np.abs(d_tau[w_mid, 1])))
-    tau2_slow = (float(slow.torque[w_late, 1].min()), float(slow.torque[w_late, 1].max()))
-    fl = fast.t >= late
-    tau2_fast = (float(fast.torque[fl, 1].min()), float(fast.torque[fl, 1].max()))
-    poles = error_poles(0.1)
-    t_dense, e_dense = intersample_error(slow, ref)
-    inter = np.max(np.abs(e_dense[t_dense >= late]), axis=0)
+    w_late = slow.t >= LATE
+    w_mid = (slow.t >= LATE - 1.0) & (slow.t < LATE)
+    fl = fast.t >= LATE
+    t_dense, e_dense = intersample_error(slow, setup.reference())
     # e between samples minus the T = 5 ms error, averaged over each 0.1 s period
     d_e = (e_dense - fast.error[: len(t_dense)]).reshape(-1, every, 2).mean(axis=1)
-    e_late = slow.t[:-1] >= late
-    alt_e = min(_alternation(d_e[e_late, 0]), _alternation(d_e[e_late, 1]))
-
-    # (b) position-only: initial transient and steady error
+    e_late = slow.t[:-1] >= LATE
     first = fast.t <= 1.0
-    tr_a = float(np.max(np.abs(fast.error[first, 0])))
-    tr_b = float(np.max(np.abs(pos.error[first, 0])))
-    steady_b = max_error(pos, start=late)
-    steady_115 = max_error(pos115, start=late)
+    return {
+        # (a) T = 5 ms against the continuous run (same 5 ms instants)
+        "gap": float(np.max(np.abs(fast.error - cont.error))),
+        "peak_c": np.max(np.abs(cont.error), axis=0),
+        "peak_f": np.max(np.abs(fast.error), axis=0),
+        "steady_f": max_error(fast, start=LATE),
+        "alt_tau": _alternation(d_tau[w_late, 1]),
+        "amp_late": float(np.max(np.abs(d_tau[w_late, 1]))),
+        "amp_mid": float(np.max(np.abs(d_tau[w_mid, 1]))),
+        "tau2_slow": (float(slow.torque[w_late, 1].min()), float(slow.torque[w_late, 1].max())),
+        "tau2_fast": (float(fast.torque[fl, 1].min()), float(fast.torque[fl, 1].max())),
+        "poles": error_poles(0.1),
+        "inter": np.max(np.abs(e_dense[t_dense >= LATE]), axis=0),
+        "alt_e": min(_alternation(d_e[e_late, 0]), _alternation(d_e[e_late, 1])),
+        # (b) position-only: initial transient and steady error
+        "tr_a": float(np.max(np.abs(fast.error[first, 0]))),
+        "tr_b": float(np.max(np.abs(pos.error[first, 0]))),
+        "steady_b": max_error(pos, start=LATE),
+        "steady_115": max_error(pos115, start=LATE),
+    }
 
-    statements = [
-        Statement(
-            "(a) T = 5 ms: the error is very small, very similar to the continuous ex. 4.4-1",
-            "book",
-            gap < 0.1 * float(np.max(peak_c)) and float(np.max(steady_f)) < 1e-3,
-            f"max |e_T − e_cont| = {gap:.2e} rad (peaks {setup.fmt(peak_f)} vs "
-            f"{setup.fmt(peak_c)}); last-2-s max |e| = {setup.fmt(steady_f)} rad",
+
+def _limit_cycle(m):
+    holds = m.alt_tau > 0.95 and m.alt_e > 0.95 and 0.7 < m.amp_late / m.amp_mid < 1.4
+    return holds, (
+        f"share of samples (last 2 s) where the deviation from the T = 5 ms run changes "
+        f"sign (period 2T): Δτ2 {m.alt_tau:.0%}, per-period mean of inter-sample Δe "
+        f"{m.alt_e:.0%}; max |Δτ2| {m.amp_mid:.3g} → {m.amp_late:.3g} N·m one second later"
+    )
+
+
+def _own_torque_swing(m):
+    lo, hi = m.tau2_slow
+    return abs(lo + 15.4) < 0.5 and abs(hi - 34.2) < 0.5, (
+        f"τ2 over the last 2 s: {lo:.2f}…{hi:.2f} N·m at T = 0.1 s, "
+        f"{m.tau2_fast[0]:.2f}…{m.tau2_fast[1]:.2f} N·m at T = 5 ms"
+    )
+
+
+CLAIMS = (
+    Claim(
+        "t_5_ms_like_continuous",
+        "(a) T = 5 ms: the error is very small, very similar to the continuous ex. 4.4-1",
+        "book",
+        lambda m: (
+            m.gap < 0.1 * float(np.max(m.peak_c)) and float(np.max(m.steady_f)) < 1e-3,
+            f"max |e_T − e_cont| = {m.gap:.2e} rad (peaks {setup.fmt(m.peak_f)} vs "
+            f"{setup.fmt(m.peak_c)}); last-2-s max |e| = {setup.fmt(m.steady_f)} rad",
         ),
-        Statement(
-            "(a) T = 0.1 s: a sustained oscillation (limit cycle) in the torque and in e",
-            "book",
-            alt_tau > 0.95 and alt_e > 0.95 and 0.7 < amp_late / amp_mid < 1.4,
-            f"share of samples (last 2 s) where the deviation from the T = 5 ms run changes "
-            f"sign (period 2T): Δτ2 {alt_tau:.0%}, per-period mean of inter-sample Δe "
-            f"{alt_e:.0%}; max |Δτ2| {amp_mid:.3g} → {amp_late:.3g} N·m one second later",
+    ),
+    Claim(
+        "t_100_ms_limit_cycle",
+        "(a) T = 0.1 s: a sustained oscillation (limit cycle) in the torque and in e",
+        "book",
+        _limit_cycle,
+    ),
+    Claim(
+        "t_100_ms_pole",
+        "(a) the T = 0.1 s loop has a closed-loop pole at z = −1 (poles 0.5, −1)",
+        "derived",
+        lambda m: (
+            np.allclose(np.sort(m.poles), [-1.0, 0.5], atol=1e-12),
+            f"roots of z² + 0.5z − 0.5: {setup.fmt(np.sort(m.poles))}",
         ),
-        Statement(
-            "(a) the T = 0.1 s loop has a closed-loop pole at z = −1 (poles 0.5, −1)",
-            "derived",
-            bool(np.allclose(np.sort(poles), [-1.0, 0.5], atol=1e-12)),
-            f"roots of z² + 0.5z − 0.5: {setup.fmt(np.sort(poles))}",
+    ),
+    Claim(
+        "position_only_transient",
+        "(b) position-only sensing: a larger initial error transient than (a) at T = 5 ms",
+        "book",
+        lambda m: (
+            m.tr_b > m.tr_a,
+            f"first-second max |e1| = {m.tr_b:.4g} rad vs {m.tr_a:.4g} rad with measured q̇ "
+            f"(filter pole ν = {FILTER_POLE} ⇒ α = {_alpha():.4g})",
         ),
-        Statement(
-            "(b) position-only sensing: a larger initial error transient than (a) at T = 5 ms",
-            "book",
-            tr_b > tr_a,
-            f"first-second max |e1| = {tr_b:.4g} rad vs {tr_a:.4g} rad with measured q̇ "
-            f"(filter pole ν = {FILTER_POLE} ⇒ α = {alpha:.4g})",
+    ),
+    Claim(
+        "position_only_steady",
+        "(b) otherwise comparable to (a): steady error as small as with measured q̇",
+        "book",
+        lambda m: (
+            np.all(m.steady_b < 2.0 * m.steady_f),
+            f"last-2-s max |e| = {setup.fmt(m.steady_b)} vs {setup.fmt(m.steady_f)} rad",
         ),
-        Statement(
-            "(b) otherwise comparable to (a): steady error as small as with measured q̇",
-            "book",
-            bool(np.all(steady_b < 2.0 * steady_f)),
-            f"last-2-s max |e| = {setup.fmt(steady_b)} vs {setup.fmt(steady_f)} rad",
-        ),
-        Statement(
-            "T = 0.1 s torque τ2 swings about −15.4…34.2 N·m (7.5…11.9 N·m at T = 5 ms)",
-            "own",
-            abs(tau2_slow[0] + 15.4) < 0.5 and abs(tau2_slow[1] - 34.2) < 0.5,
-            f"τ2 over the last 2 s: {tau2_slow[0]:.2f}…{tau2_slow[1]:.2f} N·m at T = 0.1 s, "
-            f"{tau2_fast[0]:.2f}…{tau2_fast[1]:.2f} N·m at T = 5 ms",
-        ),
-        Statement(
-            "(4.115) ė_k = q̇_dk − v_k: a larger steady error than the two-filter method",
-            "own",
-            bool(np.all(steady_115 > 2.0 * steady_b)),
-            f"last-2-s max |e| = {setup.fmt(steady_115)} vs {setup.fmt(steady_b)} rad "
+    ),
+    Claim(
+        "t_100_ms_torque_swing",
+        "T = 0.1 s torque τ2 swings about −15.4…34.2 N·m (7.5…11.9 N·m at T = 5 ms)",
+        "own",
+        _own_torque_swing,
+    ),
+    Claim(
+        "filter_4_115_larger_error",
+        "(4.115) ė_k = q̇_dk − v_k: a larger steady error than the two-filter method",
+        "own",
+        lambda m: (
+            np.all(m.steady_115 > 2.0 * m.steady_b),
+            f"last-2-s max |e| = {setup.fmt(m.steady_115)} vs {setup.fmt(m.steady_b)} rad "
             "(larger, but not a failure: the book's 'does not work' is not reproduced)",
         ),
-    ]
-    metrics = []
-    for name, res in runs.items():
-        metrics.append((name, "max |e| [rad]", setup.fmt(max_error(res))))
-        metrics.append((name, "max |e|, last 2 s [rad]", setup.fmt(max_error(res, start=late))))
-        metrics.append(
-            (name, "max |e1|, first 1 s [rad]", f"{np.max(np.abs(res.error[res.t <= 1, 0])):.4g}")
-        )
-    metrics.append(("T = 0.1 s", "inter-sample max |e|, last 2 s [rad]", setup.fmt(inter)))
-    metrics.append(
-        ("T = 0.1 s", "τ2 range, last 2 s [N·m]", f"{tau2_slow[0]:.2f}…{tau2_slow[1]:.2f}")
-    )
-    outcome = ExampleResult(
-        example="4.5-1",
-        title=TITLE,
-        results=runs,
-        metrics=metrics,
-        statements=statements,
-        notes=[
-            f"filter pole ν = {FILTER_POLE} mapped to Sensors(filter_alpha = ν/(1 − ν) = "
-            f"{alpha:.4g})",
-            "at T = 0.1 s the error at the sample instants is small; between samples it is "
-            f"{setup.fmt(inter)} rad (logged at every T_R = 5 ms step): the oscillation is mostly "
-            "inter-sample, the book's loss of observability under sampling",
-            "initial state q(0) = q̇(0) = 0 and the duration are documented defaults",
-        ],
-    )
-    if out_dir is not None:
-        from ..sim.figures import save_all
+    ),
+)
 
-        folder = Path(out_dir)
-        for name, res in runs.items():
-            slug = "".join(c if c.isalnum() else "_" for c in name).strip("_")
-            while "__" in slug:
-                slug = slug.replace("__", "_")
-            outcome.files += save_all(res, folder / slug, robot)
-    return outcome
+
+def _metrics(run: Run) -> list[Metric]:
+    def res(m):
+        return m.runs[run.key]
+
+    return [
+        Metric(run.label, "max |e| [rad]", lambda m: setup.fmt(max_error(res(m)))),
+        Metric(run.label, "max |e|, last 2 s [rad]",
+               lambda m: setup.fmt(max_error(res(m), start=LATE))),
+        Metric(run.label, "max |e1|, first 1 s [rad]",
+               lambda m: f"{np.max(np.abs(res(m).error[res(m).t <= 1, 0])):.4g}"),
+    ]  # fmt: skip
+
+
+def _folder(label: str) -> str:
+    """The figure folder of a run: its label with every run of non-alphanumerics as one "_"."""
+    slug = "".join(c if c.isalnum() else "_" for c in label).strip("_")
+    while "__" in slug:
+        slug = slug.replace("__", "_")
+    return slug
+
+
+def figures(m, folder: Path) -> list[Path]:
+    from ..sim.figures import save_all
+
+    robot = setup.arm()
+    files = []
+    for key, res in m.runs.items():
+        files += save_all(res, folder / _folder(m.labels[key]), robot)
+    return files
+
+
+EXAMPLE = Example(
+    id="4.5-1",
+    title=TITLE,
+    runs=RUNS,
+    measure=measure,
+    claims=CLAIMS,
+    metrics=(
+        *(row for run in RUNS for row in _metrics(run)),
+        Metric("T = 0.1 s", "inter-sample max |e|, last 2 s [rad]", lambda m: setup.fmt(m.inter)),
+        Metric(
+            "T = 0.1 s",
+            "τ2 range, last 2 s [N·m]",
+            lambda m: f"{m.tau2_slow[0]:.2f}…{m.tau2_slow[1]:.2f}",
+        ),
+    ),  # fmt: skip
+    notes=(
+        f"filter pole ν = {FILTER_POLE} mapped to Sensors(filter_alpha = ν/(1 − ν) = "
+        f"{filter_alpha(FILTER_POLE):.4g})",
+        lambda m: (
+            "at T = 0.1 s the error at the sample instants is small; between samples it "
+            f"is {setup.fmt(m.inter)} rad (logged at every T_R = 5 ms step): the oscillation is "
+            "mostly inter-sample, the book's loss of observability under sampling"
+        ),
+        "initial state q(0) = q̇(0) = 0 and the duration are documented defaults",
+    ),
+    figures=figures,
+)
