@@ -80,10 +80,10 @@ def test_doubled_keys_and_unknown_sources_are_refused():
 
 def test_declared_examples_have_no_procedural_run():
     """A declared example is read by the runner only; the others keep their own run()."""
-    declared = [n for n in EXAMPLES if hasattr(get(n), "EXAMPLE")]
+    declared = [n for n in EXAMPLES if isinstance(getattr(get(n), "EXAMPLE", None), Example)]
+    assert "4.4-1" in declared
     for name in declared:
-        example = get(name).EXAMPLE
-        assert isinstance(example, Example) and example.id == name
+        assert get(name).EXAMPLE.id == name
         assert not hasattr(get(name), "run"), name
     for name in EXAMPLES:
         if name not in declared:

@@ -85,11 +85,11 @@ def get(example: str) -> ModuleType:
 def run(example: str, out_dir=None, quick: bool = False) -> ExampleResult:
     """Run ``example`` (see :func:`get`): its declaration through the runner, or its own
     ``run`` while it has no declaration yet."""
+    from .declaration import Example, run_example
+
     module = get(example)
     declared = getattr(module, "EXAMPLE", None)
-    if declared is not None:
-        from .declaration import run_example
-
+    if isinstance(declared, Example):
         return run_example(declared, out_dir=out_dir, quick=quick)
     return module.run(out_dir=out_dir, quick=quick)
 
