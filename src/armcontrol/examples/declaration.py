@@ -55,10 +55,14 @@ class Run:
 class Claim:
     """One statement of an example: ``text`` (what is claimed), ``source`` ("book": the text
     states it, "derived": it follows from the text's law and numbers, "own": the
-    implementation's own number, the text gives none) and ``predicate(m) -> (holds, measured)``."""
+    implementation's own number, the text gives none) and ``predicate(m) -> (holds, measured)``.
+
+    ``text`` may be a function of ``quick`` where the claim's expected value depends on the run
+    length (a shorter quick run reaches a smaller peak), never of a measurement.
+    """
 
     key: str
-    text: str
+    text: str | Callable[[bool], str]
     source: str
     predicate: Predicate
 
@@ -138,7 +142,8 @@ def run_example(example: Example, out_dir=None, quick: bool = False) -> ExampleR
     statements = []
     for claim in example.claims:
         holds, evidence = claim.predicate(m)
-        statements.append(Statement(claim.text, claim.source, bool(holds), evidence, claim.key))
+        text = claim.text(quick) if callable(claim.text) else claim.text
+        statements.append(Statement(text, claim.source, bool(holds), evidence, claim.key))
     outcome = ExampleResult(
         example=example.id,
         title=example.title,
@@ -155,15 +160,17 @@ def run_example(example: Example, out_dir=None, quick: bool = False) -> ExampleR
 
 def run_figures(m: SimpleNamespace, folder: Path, robot, nested: bool = True) -> list[Path]:
     """Every figure of :func:`armcontrol.sim.figures.save_all` for each run, into
-    ``folder/<run key>/`` (``nested=False``: an example of one run, into ``folder``)."""
+    ``folder/<slug of the run's label>/`` (:func:`~.run_figures.slug`; ``nested=False``: an
+    example of one run, into ``folder``)."""
     from ..sim.figures import save_all
+    from .run_figures import slug
 
     if not nested:
         (result,) = m.runs.values()
         return save_all(result, folder, robot)
     files: list[Path] = []
     for key, result in m.runs.items():
-        files += save_all(result, folder / key, robot)
+        files += save_all(result, folder / slug(m.labels[key]), robot)
     return files
 
 
