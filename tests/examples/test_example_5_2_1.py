@@ -15,28 +15,28 @@ numbers (q(0) = [0, 1], q̇(0) = [1, 0], 10 s) are regression values; the printe
 import numpy as np
 import pytest
 
-from armcontrol.examples import ex_5_2_1
+from armcontrol.examples import run as run_example
 
 pytestmark = pytest.mark.book
 
 
 @pytest.fixture(scope="module")
 def outcome():
-    return ex_5_2_1.run(quick=True)
+    return run_example("5.2-1", quick=True)
 
 
 def test_gain_effect(outcome):
     """Item 23: max|e| falls ~4× from (50, 25) to (225, 30); more torque initially."""
-    assert outcome.statement("with K_p = 225").reproduced
-    assert outcome.statement("the high-gain case").reproduced
-    low = np.abs(outcome.results["Kp=50, Kv=25"].error).max(axis=0)
-    high = np.abs(outcome.results["Kp=225, Kv=30"].error).max(axis=0)
+    assert outcome.statement("error_greatly_reduced").reproduced
+    assert outcome.statement("larger_initial_torque").reproduced
+    low = np.abs(outcome.results["low_gain"].error).max(axis=0)
+    high = np.abs(outcome.results["high_gain"].error).max(axis=0)
     assert low == pytest.approx([0.0924, 0.0446], abs=1e-3)
     assert high == pytest.approx([0.0218, 0.0111], abs=5e-4)
     assert np.all(low / high > 3.8)
     runs = outcome.results
     early = {k: np.abs(r.torque[r.t <= 1.0, 0]).max() for k, r in runs.items()}
-    assert early["Kp=225, Kv=30"] > early["Kp=50, Kv=25"]
+    assert early["high_gain"] > early["low_gain"]
 
 
 def test_printed_bounds_are_reported_wrong(outcome):
@@ -47,9 +47,9 @@ def test_printed_bounds_are_reported_wrong(outcome):
     mu1, mu2 = (1 / ((trace + disc) / 2)).min(), (1 / ((trace - disc) / 2)).max()
     assert mu1 == pytest.approx(3 - 2 * np.sqrt(2), abs=1e-6)
     assert mu2 == pytest.approx(3 + 2 * np.sqrt(2), abs=1e-6)
-    s = outcome.statement("(5.39)")
+    s = outcome.statement("printed_bounds")
     assert not s.reproduced and f"{mu1:.4f}" in s.measured and f"{mu2:.4f}" in s.measured
-    assert outcome.statement("M̂ = 6I satisfies").reproduced
+    assert outcome.statement("mhat_condition").reproduced
 
 
 def test_verdict(outcome):

@@ -15,16 +15,16 @@ The numbers are measured here from the runs and held against thresholds of this 
 import numpy as np
 import pytest
 
-from armcontrol.examples import ex_5_2_2
+from armcontrol.examples import run as run_example
 
 pytestmark = [pytest.mark.book, pytest.mark.slow]
 
-THIS, PD = "M̂=[[6,1],[1,2]], Kp=225, Kv=30", "ex 5.2-1: M̂=6I, Kp=50, Kv=25"
+THIS, PD = "input_output", "ex_5_2_1"
 
 
 @pytest.fixture(scope="module")
 def outcome():
-    return ex_5_2_2.run(quick=True)
+    return run_example("5.2-2", quick=True)
 
 
 def _max_error(result):
@@ -40,7 +40,7 @@ def test_error_smaller_than_example_5_2_1_at_comparable_effort(outcome):
     assert np.all(_max_error(pd) / _max_error(this) >= 2.0)
     assert _max_torque(this)[0] <= 1.25 * _max_torque(pd)[0]
     assert _max_error(this) == pytest.approx([0.0203, 0.0184], abs=1e-3)
-    assert outcome.statement("the error is much smaller").reproduced
+    assert outcome.statement("smaller_error_than_pd").reproduced
 
 
 def _uncertainty(order) -> float:
@@ -57,17 +57,20 @@ def _uncertainty(order) -> float:
 def test_printed_uncertainty_bound_not_reproduced(outcome):
     worst = _uncertainty(np.inf)
     assert worst == pytest.approx(14.0, abs=1e-3) and worst > 0.72
-    s = outcome.statement("(5.59)")
+    s = outcome.statement("printed_a")
     assert not s.reproduced and f"{worst:.3f}" in s.measured
 
 
 def test_derived_and_own(outcome):
     kp = 225.0
-    assert outcome.statement("K_v = 2√K_p").measured == f"K_v = ({2 * kp**0.5:g}, {2 * kp**0.5:g})"
-    assert outcome.statement("K_v = 2√K_p").reproduced
+    assert (
+        outcome.statement("critical_damping").measured
+        == f"K_v = ({2 * kp**0.5:g}, {2 * kp**0.5:g})"
+    )
+    assert outcome.statement("critical_damping").reproduced
     # (5.55) a/μ₁ < 1 fails with the true a = sup‖M⁻¹ΔM‖₂ and μ₁ = 3 − 2√2 (the smallest
     # eigenvalue of M⁻¹ of the closed form), yet the simulated loop stays bounded
     assert _uncertainty(2) / (3 - 2 * np.sqrt(2)) > 1.0
     assert np.all(_max_error(outcome.results[THIS]) < 0.1)
-    assert outcome.statement("the sufficient condition").reproduced
-    assert outcome.statement("max |e| = (0.020").reproduced
+    assert outcome.statement("sufficient_condition_fails").reproduced
+    assert outcome.statement("own_numbers").reproduced

@@ -17,7 +17,7 @@ Expected values and their sources:
 import numpy as np
 import pytest
 
-from armcontrol.examples import ex_5_2_3
+from armcontrol.examples import run as run_example
 
 pytestmark = pytest.mark.book
 
@@ -26,7 +26,7 @@ K = 225.0
 
 @pytest.fixture(scope="module")
 def outcome():
-    return ex_5_2_3.run(quick=True)
+    return run_example("5.2-3", quick=True)
 
 
 def _closed_loop_roots(num, den):
@@ -44,25 +44,25 @@ def test_printed_factorisation_fails(outcome):
         np.polyadd(np.polymul([1 + 2 * K], [1, 1]), [K * (2 + K)]), [1, 1]
     )
     assert np.max(printed_central.real) > 0 and np.max(realised.real) > 0
-    for prefix in ("(5.72)", "(5.75)", "the printed compensators"):
-        assert not outcome.statement(prefix).reproduced
+    for key in ("printed_bezout", "printed_youla_stable", "printed_compensators_stabilise"):
+        assert not outcome.statement(key).reproduced
 
 
 def test_corrected_family_passes(outcome):
     roots = np.sort(_closed_loop_roots([1 + 2 * K, K], [1, K + 2]).real)
     np.testing.assert_allclose(roots, [-K, -1.0, -1.0], atol=1e-6)
-    assert outcome.statement("corrected family").reproduced
+    assert outcome.statement("corrected_family").reproduced
 
 
 def test_performance_claims_as_measured(outcome):
     """k only adds a pole at −k: k = 25 and 225 give the same (large) error."""
-    e225 = _max_error(outcome, "corrected central, k=225")
-    e25 = _max_error(outcome, "corrected central, k=25")
+    e225 = _max_error(outcome, "central_k225")
+    e25 = _max_error(outcome, "central_k25")
     assert not np.all(e225 < 0.8 * e25)
     assert np.allclose(e225, e25, rtol=0.05) and e225[0] > 1.0
-    assert not outcome.statement("larger k gives").reproduced
-    own = _max_error(outcome, "own: p=10, k=50, integral Q")
+    assert not outcome.statement("larger_k_rejects_better").reproduced
+    own = _max_error(outcome, "own_p10")
     assert max(own[0], e225[0]) > 0.0218
-    assert not outcome.statement("the error is smaller than").reproduced
+    assert not outcome.statement("smallest_error").reproduced
     assert np.all(own < 0.3)
-    assert outcome.statement("the own design").reproduced
+    assert outcome.statement("own_design_tracks").reproduced

@@ -9,19 +9,19 @@ same torques).
 import numpy as np
 import pytest
 
-from armcontrol.examples import ex_5_2_4
+from armcontrol.examples import run as run_example
 
 pytestmark = [pytest.mark.book, pytest.mark.slow]
 
 PAIRS = {
-    "k = 150, p = 1": ("k=150, N̂ = V_m q̇", "k=150, N̂ = 0"),
-    "own p = 10": ("own p=10, k=50, N̂ = V_m q̇", "own p=10, k=50, N̂ = 0"),
+    "k150_no_difference": ("k150_compensated", "k150"),
+    "own_no_difference": ("own_compensated", "own"),
 }
 
 
 @pytest.fixture(scope="module")
 def outcome():
-    return ex_5_2_4.run(quick=True)
+    return run_example("5.2-4", quick=True)
 
 
 @pytest.mark.parametrize("label", list(PAIRS))

@@ -13,20 +13,23 @@ and their sources, all derived here from the book's data (ζ = 1, a1 = 2, b1 = b
   (t ≥ 7 s), this file's threshold.
 """
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
-from armcontrol.examples import chapter5_setup, ex_5_2_5
+from armcontrol.examples import ex_5_2_5
+from armcontrol.examples import run as run_example
 
 pytestmark = pytest.mark.book
 
 OMEGA1, ZETA, OMEGA2, A1, B1, B2 = 8.0, 1.0, 12.0, 2.0, 10.0, 10.0
-RUN = "2-DOF (corrected)"
+RUN = "corrected"
 
 
 @pytest.fixture(scope="module")
 def outcome():
-    return ex_5_2_5.run(quick=True)
+    return run_example("5.2-5", quick=True)
 
 
 def _one_minus_k1():
@@ -37,11 +40,11 @@ def _one_minus_k1():
 def test_printed_k2_unstable_inferred_pid_stable(outcome):
     printed = np.roots([1.0, B2, B1, A1, OMEGA2])
     assert np.max(printed.real) > 0
-    assert not outcome.statement("(5.89)").reproduced
+    assert not outcome.statement("printed_k2_stabilises").reproduced
     pid = np.sort(np.roots([1.0, B2 * OMEGA2, B1 * OMEGA2**2, OMEGA2**3]).real)
     np.testing.assert_allclose(pid, OMEGA2 * np.sort(np.roots([1.0, B2, B1, 1.0]).real))
     assert np.all(pid < 0)
-    assert outcome.statement("the inferred PID").reproduced
+    assert outcome.statement("inferred_pid").reproduced
 
 
 def test_initial_transient_and_steady_error(outcome):
@@ -53,17 +56,18 @@ def test_initial_transient_and_steady_error(outcome):
     assert steady == pytest.approx([amplitude, amplitude], abs=2e-4)
     z = _one_minus_k1() * np.exp(1j * res.t[late])
     np.testing.assert_allclose(res.error[late], np.column_stack([z.imag, z.real]), atol=1e-3)
-    assert outcome.statement("q = K1 q_d").reproduced
+    assert outcome.statement("steady_error_analytic").reproduced
     assert np.all(steady > 0.01)  # the error does not vanish
-    assert not outcome.statement("as t → ∞").reproduced
+    assert not outcome.statement("error_vanishes").reproduced
     early_e = np.abs(res.error[res.t <= 2.0]).max()
     early_tau = np.abs(res.torque[res.t <= 1.0, 0]).max()
     assert early_e > 1.5 * steady.max()
     assert early_tau > 1.5 * np.abs(res.torque[late, 0]).max()
-    assert outcome.statement("initially the torque").reproduced
+    assert outcome.statement("initially_too_large").reproduced
 
 
 @pytest.mark.slow
 def test_figures_are_written(outcome, tmp_path):
-    chapter5_setup.save_figures(outcome, tmp_path, chapter5_setup.arm())
-    assert outcome.files and all(p.exists() and p.stat().st_size > 0 for p in outcome.files)
+    m = SimpleNamespace(runs=outcome.results, labels=outcome.labels)
+    files = ex_5_2_5.EXAMPLE.figures(m, tmp_path)
+    assert files and all(p.exists() and p.stat().st_size > 0 for p in files)

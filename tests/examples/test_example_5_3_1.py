@@ -13,7 +13,7 @@ Expected values and their sources:
 import numpy as np
 import pytest
 
-from armcontrol.examples import ex_5_3_1
+from armcontrol.examples import run as run_example
 
 pytestmark = pytest.mark.book
 
@@ -22,7 +22,7 @@ LAMBDA, KV = 5.0, 20.0
 
 @pytest.fixture(scope="module")
 def outcome():
-    return ex_5_3_1.run(quick=True)
+    return run_example("5.3-1", quick=True)
 
 
 def _max_error(outcome, name):
@@ -30,14 +30,14 @@ def _max_error(outcome, name):
 
 
 def test_good_tracking_although_u2_not_in_l2(outcome):
-    e = _max_error(outcome, "u2 = q̇_d")
+    e = _max_error(outcome, "u2_desired_velocity")
     order = 1.0 / (LAMBDA * KV)
     assert np.all(e < 0.05) and np.all((0.3 * order < e) & (e < 3 * order))
-    assert outcome.statement("good tracking").reproduced
-    assert outcome.statement("the error stays of order").reproduced
+    assert outcome.statement("good_tracking").reproduced
+    assert outcome.statement("error_order").reproduced
 
 
 def test_exact_loop_keeps_zero_error_without_u2(outcome):
-    assert np.all(_max_error(outcome, "u2 = 0") < 1e-8)
-    assert outcome.statement("with u2 = 0").reproduced
+    assert np.all(_max_error(outcome, "u2_zero") < 1e-8)
+    assert outcome.statement("zero_error_without_u2").reproduced
     assert outcome.all_reproduced

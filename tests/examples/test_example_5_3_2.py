@@ -13,20 +13,22 @@ and the numbers behind them are measured here from the runs against this file's 
   K = 10 is below joint 1's gravity load; K = 75, φ = 0.001 tracks to < 2e-4 rad (own values).
 """
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
-from armcontrol.examples import ex_5_3_2
+from armcontrol.examples import run as run_example
 
 pytestmark = [pytest.mark.book, pytest.mark.slow]
 
 
 @pytest.fixture(scope="module")
 def outcome():
-    return ex_5_3_2.run(quick=True)
+    return run_example("5.3-2", quick=True)
 
 
-SIGN, LAYER, LAMBDA, PHI = "sgn K=10", "sat K=75 phi=0.001", 5.0, 1e-3
+SIGN, LAYER, LAMBDA, PHI = "sign", "layer", 5.0, 1e-3
 
 
 def _tv_per_second(result) -> np.ndarray:
@@ -36,11 +38,11 @@ def _tv_per_second(result) -> np.ndarray:
 def test_statements_reproduced(outcome):
     sign, layer = outcome.results[SIGN], outcome.results[LAYER]
     assert _tv_per_second(sign).sum() > 100 * _tv_per_second(layer).sum()
-    assert outcome.statement("K = 10I, Λ = 5I with sgn(s)").reproduced
+    assert outcome.statement("sign_chatters").reproduced
     assert np.all(np.abs(layer.error).max(axis=0) < 0.01 * np.abs(sign.error).max())
-    assert outcome.statement("sat(s/φ), K = 75I").reproduced
+    assert outcome.statement("layer_smaller_error").reproduced
     assert np.abs(layer.error_rate + LAMBDA * layer.error).max() <= PHI
-    assert outcome.statement("sat(s/φ) keeps s inside").reproduced
+    assert outcome.statement("layer_keeps_s").reproduced
     failed = [s.text for s in outcome.statements if not s.reproduced]
     assert not failed, outcome.verdict
 
@@ -59,11 +61,12 @@ def test_numbers(outcome):
 
 
 def test_figures(tmp_path):
-    """save_figures writes the errors and torques figures of every run."""
+    """The figures: errors and torques of every run, named after its label."""
     from armcontrol.control.robust.sliding_mode import SlotineSlidingMode
     from armcontrol.examples import chapter5_vss_setup as setup
 
     law = SlotineSlidingMode.create(setup.nominal(), 5.0, 75.0, "tanh", gain=3.0)
-    files = setup.save_figures({"tanh run": setup.run(law, 0.1, "rk4")}, tmp_path, setup.arm())
+    m = SimpleNamespace(runs={"tanh": setup.run(law, 0.1, "rk4")}, labels={"tanh": "tanh run"})
+    files = setup.figures(m, tmp_path)
     assert [f.name for f in files] == ["tanh_run_errors.png", "tanh_run_torques.png"]
     assert all(f.stat().st_size > 0 for f in files)

@@ -16,17 +16,17 @@ and the numbers behind them are measured here against this file's thresholds:
 import numpy as np
 import pytest
 
-from armcontrol.examples import ex_5_3_3
+from armcontrol.examples import run as run_example
 
 pytestmark = [pytest.mark.book, pytest.mark.slow]
 
-SIGN, LAYER, ONLINE = "sgn K=50", "sat K=50 phi=0.001", "bounds sat phi=0.01"
+SIGN, LAYER, ONLINE = "sign", "layer", "online"
 K, LAMBDA, PHI_ONLINE = 50.0, 5.0, 1e-2
 
 
 @pytest.fixture(scope="module")
 def outcome():
-    return ex_5_3_3.run(quick=True)
+    return run_example("5.3-3", quick=True)
 
 
 def _tv_per_second(result) -> np.ndarray:
@@ -40,15 +40,15 @@ def _max_error(result) -> np.ndarray:
 def test_statements_reproduced(outcome):
     sign, layer, online = (outcome.results[k] for k in (SIGN, LAYER, ONLINE))
     assert np.all(_tv_per_second(sign) > 100 * _tv_per_second(layer))
-    assert outcome.statement("K = 50I, Λ = 5I with sgn(s)").reproduced
+    assert outcome.statement("sign_chatters").reproduced
     assert np.all(_max_error(layer) < 1e-3)
-    assert outcome.statement("replacing sgn(s)").reproduced
+    assert outcome.statement("layer_removes_chattering").reproduced
     assert np.all(_max_error(sign) < 3e-3)
     assert abs(np.abs(sign.torque).max() - 55.0) < 8.0
-    assert outcome.statement("sgn, K = 50").reproduced
+    assert outcome.statement("sign_numbers").reproduced
     s = online.error_rate + LAMBDA * online.error
     assert np.abs(s).max() <= PHI_ONLINE and np.all(_max_error(online) <= PHI_ONLINE / LAMBDA)
-    assert outcome.statement("Chen's online gain").reproduced
+    assert outcome.statement("online_gain").reproduced
     failed = [s.text for s in outcome.statements if not s.reproduced]
     assert not failed, outcome.verdict
 

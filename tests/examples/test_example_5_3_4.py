@@ -20,14 +20,14 @@ and the numbers behind them are measured here against this file's thresholds:
 import numpy as np
 import pytest
 
-from armcontrol.examples import ex_5_3_4
+from armcontrol.examples import run as run_example
 
 pytestmark = [pytest.mark.book, pytest.mark.slow]
 
 
 @pytest.fixture(scope="module")
 def outcome():
-    return ex_5_3_4.run(quick=True)
+    return run_example("5.3-4", quick=True)
 
 
 def _max_error(outcome, name) -> np.ndarray:
@@ -42,21 +42,21 @@ def _tv_per_second(result, window=None) -> np.ndarray:
 
 def test_statements_reproduced(outcome):
     R = outcome.results
-    for name in ("tanh K=75 g=3", "tanh K=50 g=3"):
+    for name in ("tanh_k75_g3", "tanh_k50_g3"):
         assert np.abs(np.diff(R[name].torque, axis=0)).max() < 5.0
-    assert np.all(_tv_per_second(R["tanh K=75 g=3"]) < 50.0)
-    assert outcome.statement("tanh(g s) is continuous").reproduced
-    e75, e50 = _max_error(outcome, "tanh K=75 g=3"), _max_error(outcome, "tanh K=50 g=3")
+    assert np.all(_tv_per_second(R["tanh_k75_g3"]) < 50.0)
+    assert outcome.statement("tanh_no_chattering").reproduced
+    e75, e50 = _max_error(outcome, "tanh_k75_g3"), _max_error(outcome, "tanh_k50_g3")
     assert np.all(e75 < 0.05) and np.all(e50 < 0.06)
     assert np.all((1.2 < e50 / e75) & (e50 / e75 < 1.9))
-    assert outcome.statement("tanh(g s) gives a uniformly").reproduced
-    sat = _max_error(outcome, "sat K=75 phi=0.001")
-    assert np.all(_max_error(outcome, "tanh K=75 g=1000") < 3 * sat.max() + 1e-5)
-    assert outcome.statement("by tuning g").reproduced
-    tv = {n: _tv_per_second(R[n], 0.5).sum() for n in ("sgn K=75", "sat K=75 phi=0.001")}
-    tanh = _tv_per_second(R["tanh K=75 g=3"], 0.5).sum()
-    assert tv["sgn K=75"] > 1000 * tv["sat K=75 phi=0.001"] and tv["sat K=75 phi=0.001"] >= tanh
-    assert outcome.statement("on the same job").reproduced
+    assert outcome.statement("tanh_bounded").reproduced
+    sat = _max_error(outcome, "sat_k75")
+    assert np.all(_max_error(outcome, "tanh_k75_g1000") < 3 * sat.max() + 1e-5)
+    assert outcome.statement("tuning_g").reproduced
+    tv = {n: _tv_per_second(R[n], 0.5).sum() for n in ("sign_k75", "sat_k75")}
+    tanh = _tv_per_second(R["tanh_k75_g3"], 0.5).sum()
+    assert tv["sign_k75"] > 1000 * tv["sat_k75"] and tv["sat_k75"] >= tanh
+    assert outcome.statement("chattering_order").reproduced
     np.testing.assert_allclose(e75, [0.0186, 0.0066], atol=1.5e-3)
     np.testing.assert_allclose(e50, [0.0288, 0.0099], atol=1.5e-3)
     failed = [s.text for s in outcome.statements if not s.reproduced]

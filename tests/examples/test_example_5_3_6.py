@@ -18,16 +18,16 @@ import re
 import numpy as np
 import pytest
 
-from armcontrol.examples import ex_5_3_6
+from armcontrol.examples import run as run_example
 
 pytestmark = [pytest.mark.book, pytest.mark.slow]
 
-RUNS = ("no v_r", "eps=1", "eps=0.1")
+RUNS = ("no_vr", "eps_1", "eps_0_1")
 
 
 @pytest.fixture(scope="module")
 def outcome():
-    return ex_5_3_6.run(quick=True)
+    return run_example("5.3-6", quick=True)
 
 
 def _last_two_periods(result):
@@ -42,12 +42,12 @@ def test_statements_reproduced(outcome):
     periods = {name: _last_two_periods(outcome.results[name]) for name in RUNS}
     for previous, last in periods.values():
         assert np.all(last <= 1.02 * previous + 1e-4)
-    assert outcome.statement("the errors are ultimately bounded").reproduced
+    assert outcome.statement("ultimately_bounded").reproduced
     late = {name: p[1] for name, p in periods.items()}
-    assert np.all(late["no v_r"] > late["eps=1"]) and np.all(late["eps=1"] > late["eps=0.1"])
-    assert np.all(late["eps=0.1"] < 0.5 * late["eps=1"])
-    assert outcome.statement("the ultimate bound shrinks").reproduced
-    s = outcome.statement("ρ from the model-error bounds")
+    assert np.all(late["no_vr"] > late["eps_1"]) and np.all(late["eps_1"] > late["eps_0_1"])
+    assert np.all(late["eps_0_1"] < 0.5 * late["eps_1"])
+    assert outcome.statement("bound_shrinks_with_eps").reproduced
+    s = outcome.statement("rho")
     betas = [float(b) for b in re.findall(r"β\d = ([-\d.e+]+)", s.measured)]
     expected, tolerance = np.array([44.8, 182.0, 46.4]), np.array([0.5, 2.0, 0.5])
     assert np.all(np.abs(np.array(betas[: expected.size]) - expected) <= tolerance)

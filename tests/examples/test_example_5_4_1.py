@@ -14,16 +14,16 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from armcontrol.examples import ex_5_4_1
+from armcontrol.examples import run as run_example
 
 pytestmark = [pytest.mark.book, pytest.mark.slow]
 
-GAINS = {"ωn=10, ζ=1": (10.0, 1.0), "ωn=3, ζ=0.3": (3.0, 0.3)}
+GAINS = {"critical": (10.0, 1.0), "underdamped": (3.0, 0.3)}
 
 
 @pytest.fixture(scope="module")
 def outcome():
-    return ex_5_4_1.run(quick=True)
+    return run_example("5.4-1", quick=True)
 
 
 @pytest.mark.parametrize("name", list(GAINS))
@@ -34,13 +34,13 @@ def test_exact_linear_error_dynamics(outcome, name):
     for joint, x0 in enumerate(([0.0, 1.0], [1.0, 0.0])):
         exact = np.array([(expm(A * t) @ x0)[0] for t in res.t])
         assert np.abs(res.error[:, joint] - exact).max() < 1e-7
-    assert outcome.statement("with constant diagonal M").reproduced
+    assert outcome.statement("exact_error_dynamics").reproduced
 
 
 def test_two_link_arm_is_not_decoupled(outcome):
     c2 = np.cos(0.0)
     M = np.array([[3 + 2 * c2, 1 + c2], [1 + c2, 1.0]])
     assert M[0, 1] != 0.0
-    s = outcome.statement("the ch. 5 two-link arm is not decoupled")
+    s = outcome.statement("two_link_not_decoupled")
     assert s.reproduced and str(M.tolist()) in s.measured
     assert outcome.all_reproduced

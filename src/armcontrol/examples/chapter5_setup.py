@@ -6,7 +6,7 @@ g = 9.8 (parameter set "ex5.2-1", text lines 4050–4062). Reference (5.38): q_d
 The translation states only "e(0) = 0" / "e(0) = ė(0) = 0" and no duration or integrator; the
 documented defaults are q(0) = q_d(0) = [0, 1], q̇(0) = q̇_d(0) = [1, 0] (zero initial error),
 10 s, continuous law evaluated at every RK4 stage with 2 ms steps (1 ms without ``quick``), which
-is what the notes' own numbers (e.g. Ex 5.2-1 max|e| = (0.092, 0.045)) were computed with.
+is what the notes' own numbers were computed with.
 """
 
 from __future__ import annotations
@@ -20,9 +20,10 @@ from ..control.robust.nominal_model import NominalModel
 from ..model import Robot, coriolis
 from ..model.arms.two_link import two_link_planar
 from ..sim import RigidArm, simulate
+from ..sim.metrics import max_error
 from ..trajectory import Sinusoid
 from .chapter4_setup import fmt as fmt  # re-exported: examples call setup.fmt
-from .run_figures import write_run_figures
+from .declaration import Metric, Run, run_figures
 
 #: The examples' crude nominal inertia (5.140): M̂ = 6I, N̂ = 0.
 MHAT = 6.0
@@ -90,6 +91,24 @@ class VelocityCompensatedNominal(NominalModel):
         return np.zeros(self.n), np.zeros(self.n)
 
 
-def save_figures(outcome, out_dir, robot) -> None:
-    """tracking/error/torque figures of every run into ``out_dir/<run name>/``."""
-    outcome.files.extend(write_run_figures(outcome.results, out_dir, robot))
+def run_of(key: str, label: str, controller, robot=arm, **kw) -> Run:
+    """A declared run of ``controller()`` on ``robot()`` (both built when it runs), see
+    :func:`run`."""
+    return Run(key, lambda quick: run(controller(), robot(), quick, **kw), label)
+
+
+def error_torque_metrics(runs) -> tuple[Metric, ...]:
+    """max |e| of every run, then max |τ| of every run (the ch. 5 metrics table)."""
+    return tuple(
+        Metric(r.label, quantity, lambda m, key=r.key, f=f: fmt(f(m.runs[key])))
+        for quantity, f in (
+            ("max |e| [rad]", max_error),
+            ("max |τ| [N·m]", lambda res: np.abs(res.torque).max(0)),
+        )
+        for r in runs
+    )
+
+
+def figures(m, folder) -> list:
+    """tracking/error/torque figures of every run into ``folder/<run label's slug>/``."""
+    return run_figures(m, folder, arm())

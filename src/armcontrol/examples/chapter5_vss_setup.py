@@ -28,6 +28,7 @@ from ..sim import RigidArm, simulate
 from ..sim.metrics import control_total_variation, max_error
 from ..trajectory import Sinusoid
 from .chapter4_setup import fmt as fmt  # re-exported: examples call setup.fmt
+from .declaration import Claim, Metric, Run
 from .run_figures import slug
 
 LAMBDA = 5.0
@@ -90,16 +91,22 @@ def error_peak(result, start: float = 0.0) -> np.ndarray:
     return max_error(result, start=start)
 
 
-def save_figures(results: dict, out_dir, robot) -> list[Path]:
-    """errors and torques figures of every run, named after the run."""
+def vss_run(key: str, label: str, controller, duration, mode: str) -> Run:
+    """A declared run of ``controller()`` for ``duration(quick)`` s in ``mode`` (:func:`run`)."""
+    return Run(key, lambda quick: run(controller(), duration(quick), mode, quick=quick), label)
+
+
+def figures(m, out_dir) -> list[Path]:
+    """errors and torques figures of every run, named after the run's label."""
     from ..sim.figures import torques, tracking_errors
 
     folder = Path(out_dir)
     folder.mkdir(parents=True, exist_ok=True)
+    robot = arm()
     paths = []
-    for name, result in results.items():
+    for key, result in m.runs.items():
         for kind, draw in (("errors", tracking_errors), ("torques", torques)):
-            path = folder / f"{slug(name)}_{kind}.png"
+            path = folder / f"{slug(m.labels[key])}_{kind}.png"
             draw(result, robot, path=path)
             paths.append(path)
     return paths
@@ -114,45 +121,68 @@ def last_periods(result) -> tuple[np.ndarray, np.ndarray]:
     return previous, e[t >= end - period].max(axis=0)
 
 
-def ultimate_bound_statements(results: dict, layer: str):
-    """The saturation-type examples' two checks on runs "no v_r", "eps=1", "eps=0.1": the
-    error is ultimately bounded (the last period no worse than the one before, book), and
-    the bound shrinks as ε decreases (derived; ``layer`` names the robust term's layer).
-    Returns (statements, max |e| over the last period per run)."""
-    from .result import Statement
+#: The saturation-type examples' runs: without the robust term, ε = 1, ε = 0.1.
+SATURATION_KEYS = {"no_vr": "no v_r", "eps_1": "eps=1", "eps_0_1": "eps=0.1"}
 
-    halves = {name: last_periods(r) for name, r in results.items()}
-    late = {name: h[1] for name, h in halves.items()}
-    bounded = all(np.all(h[1] <= 1.02 * h[0] + 1e-4) for h in halves.values())
-    ordered = bool(
-        np.all(late["no v_r"] > late["eps=1"]) and np.all(late["eps=1"] > late["eps=0.1"])
-    )
-    statements = [
-        Statement(
+
+def ultimate_bound_claims(layer: str) -> tuple[Claim, Claim]:
+    """The saturation-type examples' two checks on the runs of :data:`SATURATION_KEYS`: the
+    error is ultimately bounded (the last period no worse than the one before, book), and
+    the bound shrinks as ε decreases (derived; ``layer`` names the robust term's layer). They
+    read ``m.halves`` (:func:`last_periods` per run key)."""
+
+    def bounded(m):
+        holds = all(np.all(h[1] <= 1.02 * h[0] + 1e-4) for h in m.halves.values())
+        return holds, "; ".join(
+            f"{m.labels[k]}: max |e| previous period {fmt(h[0])}, last period {fmt(h[1])} rad"
+            for k, h in m.halves.items()
+        )
+
+    def ordered(m):
+        late = {k: h[1] for k, h in m.halves.items()}
+        holds = np.all(late["no_vr"] > late["eps_1"]) and np.all(late["eps_1"] > late["eps_0_1"])
+        return holds, "max |e| over the last period: " + ", ".join(
+            f"{m.labels[k]} {fmt(v)}" for k, v in late.items()
+        )
+
+    return (
+        Claim(
+            "ultimately_bounded",
             "the errors are ultimately bounded (long runs): the last period is no worse than "
             "the one before",
             "book",
             bounded,
-            "; ".join(
-                f"{n}: max |e| previous period {fmt(h[0])}, last period {fmt(h[1])} rad"
-                for n, h in halves.items()
-            ),
         ),
-        Statement(
+        Claim(
+            "bound_shrinks_with_eps",
             f"the ultimate bound shrinks as ε decreases ({layer})",
             "derived",
             ordered,
-            "max |e| over the last period: " + ", ".join(f"{n} {fmt(v)}" for n, v in late.items()),
         ),
-    ]
-    return statements, late
+    )
 
 
-def vss_metrics(results: dict) -> list[tuple[str, str, str]]:
+def saturation_metrics() -> tuple[Metric, ...]:
+    """max |e|, max |e| over the last period and max |τ| of every saturation-type run."""
+    rows = []
+    for key, label in SATURATION_KEYS.items():
+        rows += [
+            Metric(label, "max |e| [rad]", lambda m, k=key: fmt(error_peak(m.runs[k]))),
+            Metric(label, "max |e|, last period [rad]", lambda m, k=key: fmt(m.halves[k][1])),
+            Metric(label, "max |τ| [N·m]",
+                   lambda m, k=key: fmt(np.abs(m.runs[k].torque).max(axis=0))),
+        ]  # fmt: skip
+    return tuple(rows)
+
+
+def vss_metrics(runs) -> tuple[Metric, ...]:
     """The variable-structure examples' table: max |e|, max |τ| and TV(τ)/s of every run."""
     rows = []
-    for name, res in results.items():
-        rows.append((name, "max |e| [rad]", fmt(error_peak(res))))
-        rows.append((name, "max |τ| [N·m]", fmt(np.abs(res.torque).max(axis=0))))
-        rows.append((name, "TV(τ)/s [N·m/s]", fmt(chattering(res))))
-    return rows
+    for r in runs:
+        rows += [
+            Metric(r.label, "max |e| [rad]", lambda m, k=r.key: fmt(error_peak(m.runs[k]))),
+            Metric(r.label, "max |τ| [N·m]",
+                   lambda m, k=r.key: fmt(np.abs(m.runs[k].torque).max(axis=0))),
+            Metric(r.label, "TV(τ)/s [N·m/s]", lambda m, k=r.key: fmt(chattering(m.runs[k]))),
+        ]  # fmt: skip
+    return tuple(rows)

@@ -25,10 +25,9 @@ from ..control.robust.feedback_linearisation import (
 )
 from ..sim.metrics import max_error
 from . import chapter5_setup as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric
 
 TITLE = "Static robust feedback linearisation, Lyapunov design (M̂ = 6I, N̂ = 0)"
-GAINS = {"Kp=50, Kv=25": (50.0, 25.0), "Kp=225, Kv=30": (225.0, 30.0)}
 
 
 def _lyapunov_form_note(kp: float, kv: float) -> str:
@@ -43,75 +42,106 @@ def _lyapunov_form_note(kp: float, kv: float) -> str:
     )
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Simulate both gain sets of ex. 5.2-1, check the claims, optionally write figures."""
-    robot = setup.arm()
-    results = {
-        name: setup.run(RobustFeedbackLinearisation.create(setup.MHAT, kp, kv, n=2), robot, quick)
-        for name, (kp, kv) in GAINS.items()
-    }
-    low, high = results["Kp=50, Kv=25"], results["Kp=225, Kv=30"]
-    e_low, e_high = max_error(low), max_error(high)
-    tau_low = np.abs(low.torque[low.t <= 1.0]).max(axis=0)
-    tau_high = np.abs(high.torque[high.t <= 1.0]).max(axis=0)
-    ratio = e_low / e_high
-    mu1, mu2 = inverse_inertia_bounds(robot, joint_grid(robot, 73, [[-math.pi, math.pi]] * 2))
+def _controller(kp: float, kv: float):
+    return lambda: RobustFeedbackLinearisation.create(setup.MHAT, kp, kv, n=2)
 
-    statements = [
-        Statement(
-            "with K_p = 225, K_v = 30 the tracking error is greatly reduced",
-            "book",
-            bool(np.all(ratio > 3.0)),
-            f"max |e| = {setup.fmt(e_low)} rad (50/25) vs {setup.fmt(e_high)} rad (225/30), "
-            f"ratio {setup.fmt(ratio, 3)}",
+
+RUNS = (
+    setup.run_of("low_gain", "Kp=50, Kv=25", _controller(50.0, 25.0)),
+    setup.run_of("high_gain", "Kp=225, Kv=30", _controller(225.0, 30.0)),
+)
+
+
+def _early_torque(result) -> np.ndarray:
+    return np.abs(result.torque[result.t <= 1.0]).max(axis=0)
+
+
+def measure(m) -> dict:
+    robot = setup.arm()
+    low, high = m.runs["low_gain"], m.runs["high_gain"]
+    e_low, e_high = max_error(low), max_error(high)
+    mu1, mu2 = inverse_inertia_bounds(robot, joint_grid(robot, 73, [[-math.pi, math.pi]] * 2))
+    return {
+        "e_low": e_low,
+        "e_high": e_high,
+        "tau_low": _early_torque(low),
+        "tau_high": _early_torque(high),
+        "ratio": e_low / e_high,
+        "mu1": mu1,
+        "mu2": mu2,
+    }
+
+
+CLAIMS = (
+    Claim(
+        "error_greatly_reduced",
+        "with K_p = 225, K_v = 30 the tracking error is greatly reduced",
+        "book",
+        lambda m: (
+            np.all(m.ratio > 3.0),
+            f"max |e| = {setup.fmt(m.e_low)} rad (50/25) vs {setup.fmt(m.e_high)} rad (225/30), "
+            f"ratio {setup.fmt(m.ratio, 3)}",
         ),
-        Statement(
-            "the high-gain case needs a larger torque, at least initially",
-            "book",
-            bool(tau_high[0] > tau_low[0]),
-            f"max |τ| for t ≤ 1 s = {setup.fmt(tau_low)} (50/25) vs {setup.fmt(tau_high)} N·m",
+    ),
+    Claim(
+        "larger_initial_torque",
+        "the high-gain case needs a larger torque, at least initially",
+        "book",
+        lambda m: (
+            m.tau_high[0] > m.tau_low[0],
+            f"max |τ| for t ≤ 1 s = {setup.fmt(m.tau_low)} (50/25) vs {setup.fmt(m.tau_high)} N·m",
         ),
-        Statement(
-            "(5.39) μ1 = 0.5, μ2 = 3.5 bound M⁻¹(q)",
-            "book",
-            bool(abs(mu1 - 0.5) < 1e-3 and abs(mu2 - 3.5) < 1e-3),
-            f"eigenvalues of M⁻¹ over q span [{mu1:.4f}, {mu2:.4f}] = [3 − 2√2, 3 + 2√2]",
+    ),
+    Claim(
+        "printed_bounds",
+        "(5.39) μ1 = 0.5, μ2 = 3.5 bound M⁻¹(q)",
+        "book",
+        lambda m: (
+            abs(m.mu1 - 0.5) < 1e-3 and abs(m.mu2 - 3.5) < 1e-3,
+            f"eigenvalues of M⁻¹ over q span [{m.mu1:.4f}, {m.mu2:.4f}] = [3 − 2√2, 3 + 2√2]",
         ),
-        Statement(
-            "M̂ = 6I satisfies M̂ ≥ μ2 I (5.28) with the true μ2 = 3 + 2√2",
-            "derived",
-            bool(setup.MHAT >= mu2),
-            f"6 ≥ μ2 = {mu2:.4f}",
+    ),
+    Claim(
+        "mhat_condition",
+        "M̂ = 6I satisfies M̂ ≥ μ2 I (5.28) with the true μ2 = 3 + 2√2",
+        "derived",
+        lambda m: (setup.MHAT >= m.mu2, f"6 ≥ μ2 = {m.mu2:.4f}"),
+    ),
+    Claim(
+        "own_errors",
+        "max |e| = (0.092, 0.045) rad for 50/25 and (0.022, 0.011) rad for 225/30",
+        "own",
+        lambda m: (
+            np.allclose(m.e_low, [0.0924, 0.0446], atol=2e-3)
+            and np.allclose(m.e_high, [0.0218, 0.0111], atol=1e-3),
+            f"{setup.fmt(m.e_low)} and {setup.fmt(m.e_high)} rad",
         ),
-        Statement(
-            "max |e| = (0.092, 0.045) rad for 50/25 and (0.022, 0.011) rad for 225/30",
-            "own",
-            bool(
-                np.allclose(e_low, [0.0924, 0.0446], atol=2e-3)
-                and np.allclose(e_high, [0.0218, 0.0111], atol=1e-3)
-            ),
-            f"{setup.fmt(e_low)} and {setup.fmt(e_high)} rad",
-        ),
-    ]
-    metrics = []
-    for name, res in results.items():
-        metrics.append((name, "max |e| [rad]", setup.fmt(max_error(res))))
-        metrics.append(
-            (name, "max |τ|, t ≤ 1 s [N·m]", setup.fmt(np.abs(res.torque[res.t <= 1]).max(0)))
-        )
-    metrics.append(("bounds", "μ1, μ2 of M⁻¹ (printed 0.5, 3.5)", setup.fmt([mu1, mu2])))
-    outcome = ExampleResult(
-        example="5.2-1",
-        title=TITLE,
-        results=results,
-        metrics=metrics,
-        statements=statements,
-        notes=[
-            "no numeric result is printed; q(0) = [0, 1], q̇(0) = [1, 0], 10 s are defaults",
-            "'a = 172' cannot be checked: the printed bounds it rests on are wrong",
-            _lyapunov_form_note(*GAINS["Kp=50, Kv=25"]),
-        ],
-    )
-    if out_dir is not None:
-        setup.save_figures(outcome, out_dir, robot)
-    return outcome
+    ),
+)
+
+
+def _metrics(run) -> list[Metric]:
+    return [
+        Metric(run.label, "max |e| [rad]", lambda m: setup.fmt(max_error(m.runs[run.key]))),
+        Metric(run.label, "max |τ|, t ≤ 1 s [N·m]",
+               lambda m: setup.fmt(_early_torque(m.runs[run.key]))),
+    ]  # fmt: skip
+
+
+EXAMPLE = Example(
+    id="5.2-1",
+    title=TITLE,
+    runs=RUNS,
+    measure=measure,
+    claims=CLAIMS,
+    metrics=(
+        *(row for run in RUNS for row in _metrics(run)),
+        Metric("bounds", "μ1, μ2 of M⁻¹ (printed 0.5, 3.5)", lambda m: setup.fmt([m.mu1, m.mu2])),
+    ),
+    notes=(
+        "no numeric result is printed; q(0) = [0, 1], q̇(0) = [1, 0], 10 s are defaults",
+        "'a = 172' cannot be checked: the printed bounds it rests on are wrong",
+        _lyapunov_form_note(50.0, 25.0),
+    ),
+    figures=setup.figures,
+)

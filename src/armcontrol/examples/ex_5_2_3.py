@@ -32,7 +32,7 @@ from ..control.robust.dynamic_compensator import (
 )
 from ..sim.metrics import max_error
 from . import chapter5_setup as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Run
 
 TITLE = "Dynamic compensator by coprime factorisation (Youla), corrected"
 K = 225.0
@@ -55,94 +55,129 @@ def simulate_compensator(compensator, robot, quick: bool, nominal=1.0):
     )  # fmt: skip
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Check the printed factorisation, simulate the corrected compensators."""
-    robot = setup.arm()
-    printed = printed_example_5_2_3(K)
-    fam, fam25 = bezout_family(K), bezout_family(25.0)
+def _own_controller():
     own = bezout_family(50.0, pole=10.0)
-    own_c = own.controller(integral_action_parameter(own))
-    results = {
-        "corrected central, k=225": simulate_compensator(fam.controller(), robot, quick),
-        "corrected central, k=25": simulate_compensator(fam25.controller(), robot, quick),
-        "own: p=10, k=50, integral Q": simulate_compensator(own_c, robot, quick),
-    }
-    e = {name: max_error(r) for name, r in results.items()}
-    tau = {name: np.abs(r.torque).max(axis=0) for name, r in results.items()}
-    chars = {
-        "(5.74)": closed_loop_characteristic(printed.central),
-        "(5.76)": closed_loop_characteristic(printed.parametrised),
-        "(5.78)–(5.79)": closed_loop_characteristic(printed.realised),
-    }
-    central_char = closed_loop_characteristic(fam.controller())
-    expected = np.sort(np.array([-1.0, -1.0, -K]))
-    e_best_static = 0.0218  # ex. 5.2-1, K_p = 225, K_v = 30 (its "own" statement)
+    return own.controller(integral_action_parameter(own))
 
-    statements = [
-        Statement(
-            "(5.72) X = (2s+1)/(s+1)², Y = (s+1)²/(s+1)² satisfy the Bezout identity (5.71)",
-            "book",
-            satisfies_bezout(printed.y, printed.x, printed.n, printed.d),
+
+def _run(key: str, label: str, compensator) -> Run:
+    return Run(key, lambda quick: simulate_compensator(compensator(), setup.arm(), quick), label)
+
+
+RUNS = (
+    _run("central_k225", "corrected central, k=225", lambda: bezout_family(K).controller()),
+    _run("central_k25", "corrected central, k=25", lambda: bezout_family(25.0).controller()),
+    _run("own_p10", "own: p=10, k=50, integral Q", _own_controller),
+)
+E_BEST_STATIC = 0.0218  # ex. 5.2-1, K_p = 225, K_v = 30 (its "own" statement)
+
+
+def measure(m) -> dict:
+    printed = printed_example_5_2_3(K)
+    return {
+        "printed": printed,
+        "fam": bezout_family(K),
+        "e": {key: max_error(r) for key, r in m.runs.items()},
+        "tau": {key: np.abs(r.torque).max(axis=0) for key, r in m.runs.items()},
+        "chars": {
+            "(5.74)": closed_loop_characteristic(printed.central),
+            "(5.76)": closed_loop_characteristic(printed.parametrised),
+            "(5.78)–(5.79)": closed_loop_characteristic(printed.realised),
+        },
+        "central_char": closed_loop_characteristic(bezout_family(K).controller()),
+    }
+
+
+def _corrected_family(m):
+    expected = np.sort(np.array([-1.0, -1.0, -K]))
+    fam = m.fam
+    holds = satisfies_bezout(fam.y, fam.x, fam.n, fam.d) and np.allclose(
+        np.sort(m.central_char.roots().real), expected, atol=1e-3
+    )
+    return holds, f"closed-loop roots {_roots(m.central_char)}"
+
+
+def _smallest_error(m):
+    e = m.e
+    holds = max(e["own_p10"][0], e["central_k225"][0]) < E_BEST_STATIC
+    return holds, (
+        f"max |e1| = {e['central_k225'][0]:.3g} (corrected, k = 225), "
+        f"{e['own_p10'][0]:.3g} (own p = 10) vs {E_BEST_STATIC} rad (ex. 5.2-1, 225/30)"
+    )
+
+
+CLAIMS = (
+    Claim(
+        "printed_bezout",
+        "(5.72) X = (2s+1)/(s+1)², Y = (s+1)²/(s+1)² satisfy the Bezout identity (5.71)",
+        "book",
+        lambda m: (
+            satisfies_bezout(m.printed.y, m.printed.x, m.printed.n, m.printed.d),
             "Y D + X N − 1 ≠ 0: (s²(s+1)² + 2s + 1)/(s+1)⁴ ≠ 1",
         ),
-        Statement(
-            "(5.75) Q = k/(s(s+1)) is a stable Youla parameter",
-            "book",
-            printed.q.is_stable(),
-            f"poles of Q: {np.round(printed.q.poles(), 6).tolist()} (one at s = 0)",
+    ),
+    Claim(
+        "printed_youla_stable",
+        "(5.75) Q = k/(s(s+1)) is a stable Youla parameter",
+        "book",
+        lambda m: (
+            m.printed.q.is_stable(),
+            f"poles of Q: {np.round(m.printed.q.poles(), 6).tolist()} (one at s = 0)",
         ),
-        Statement(
-            "the printed compensators (5.74), (5.76), (5.78)–(5.79) stabilise 1/s²",
-            "book",
-            all(is_hurwitz(c) for c in chars.values()),
-            "; ".join(f"{k_}: roots {_roots(c)}" for k_, c in chars.items()),
+    ),
+    Claim(
+        "printed_compensators_stabilise",
+        "the printed compensators (5.74), (5.76), (5.78)–(5.79) stabilise 1/s²",
+        "book",
+        lambda m: (
+            all(is_hurwitz(c) for c in m.chars.values()),
+            "; ".join(f"{k_}: roots {_roots(c)}" for k_, c in m.chars.items()),
         ),
-        Statement(
-            "corrected family: Y D + X N = 1 and the central closed loop is (s+1)²(s+k)",
-            "derived",
-            satisfies_bezout(fam.y, fam.x, fam.n, fam.d)
-            and np.allclose(np.sort(central_char.roots().real), expected, atol=1e-3),
-            f"closed-loop roots {_roots(central_char)}",
+    ),
+    Claim(
+        "corrected_family",
+        "corrected family: Y D + X N = 1 and the central closed loop is (s+1)²(s+k)",
+        "derived",
+        _corrected_family,
+    ),
+    Claim(
+        "larger_k_rejects_better",
+        "larger k gives better disturbance rejection",
+        "book",
+        lambda m: (
+            np.all(m.e["central_k225"] < 0.8 * m.e["central_k25"]),
+            f"max |e| = {setup.fmt(m.e['central_k225'])} (k = 225) vs "
+            f"{setup.fmt(m.e['central_k25'])} rad (k = 25): k adds only the pole −k",
         ),
-        Statement(
-            "larger k gives better disturbance rejection",
-            "book",
-            bool(np.all(e["corrected central, k=225"] < 0.8 * e["corrected central, k=25"])),
-            f"max |e| = {setup.fmt(e['corrected central, k=225'])} (k = 225) vs "
-            f"{setup.fmt(e['corrected central, k=25'])} rad (k = 25): k adds only the pole −k",
+    ),
+    Claim(
+        "smallest_error",
+        "the error is smaller than with any previous controller at comparable torque",
+        "book",
+        _smallest_error,
+    ),
+    Claim(
+        "own_design_tracks",
+        "the own design (p = 10, k = 50, integral action) tracks to within 0.3 rad",
+        "own",
+        lambda m: (
+            np.all(m.e["own_p10"] < 0.3),
+            f"max |e| = {setup.fmt(m.e['own_p10'])} rad, max |τ| = "
+            f"{setup.fmt(m.tau['own_p10'])} N·m",
         ),
-        Statement(
-            "the error is smaller than with any previous controller at comparable torque",
-            "book",
-            bool(
-                max(e["own: p=10, k=50, integral Q"][0], e["corrected central, k=225"][0])
-                < e_best_static
-            ),
-            f"max |e1| = {e['corrected central, k=225'][0]:.3g} (corrected, k = 225), "
-            f"{e['own: p=10, k=50, integral Q'][0]:.3g} (own p = 10) vs "
-            f"{e_best_static} rad (ex. 5.2-1, 225/30)",
-        ),  # fmt: skip
-        Statement(
-            "the own design (p = 10, k = 50, integral action) tracks to within 0.3 rad",
-            "own",
-            bool(np.all(e["own: p=10, k=50, integral Q"] < 0.3)),
-            f"max |e| = {setup.fmt(e['own: p=10, k=50, integral Q'])} rad, max |τ| = "
-            f"{setup.fmt(tau['own: p=10, k=50, integral Q'])} N·m",
-        ),
-    ]
-    metrics = [(name, "max |e| [rad]", setup.fmt(v)) for name, v in e.items()]
-    metrics += [(name, "max |τ| [N·m]", setup.fmt(v)) for name, v in tau.items()]
-    outcome = ExampleResult(
-        example="5.2-3",
-        title=TITLE,
-        results=results,
-        metrics=metrics,
-        statements=statements,
-        notes=[
-            "the printed X, Y, Q and compensators are wrong (see statements); the corrected "
-            "family is the notes' inferred candidate, M̂ = I, N̂ = 0 is a documented default",
-        ],
-    )
-    if out_dir is not None:
-        setup.save_figures(outcome, out_dir, robot)
-    return outcome
+    ),
+)
+
+EXAMPLE = Example(
+    id="5.2-3",
+    title=TITLE,
+    runs=RUNS,
+    measure=measure,
+    claims=CLAIMS,
+    metrics=setup.error_torque_metrics(RUNS),
+    notes=(
+        "the printed X, Y, Q and compensators are wrong (see statements); the corrected "
+        "family is the notes' inferred candidate, M̂ = I, N̂ = 0 is a documented default",
+    ),
+    figures=setup.figures,
+)

@@ -19,54 +19,67 @@ import numpy as np
 from ..control.robust.dynamic_compensator import bezout_family, integral_action_parameter
 from ..sim.metrics import max_error
 from . import chapter5_setup as setup
+from .declaration import Claim, Example, Run
 from .ex_5_2_3 import simulate_compensator
-from .result import ExampleResult, Statement
 
 TITLE = "Dynamic compensator, quadratic velocity terms compensated (α2 = 0)"
 K = 150.0
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Simulate ex. 5.2-4 with and without the velocity compensation."""
-    robot = setup.arm()
-    book = bezout_family(K).controller()
+def _book():
+    return bezout_family(K).controller()
+
+
+def _own():
     own = bezout_family(50.0, pole=10.0)
-    own_c = own.controller(integral_action_parameter(own))
-    compensated = setup.VelocityCompensatedNominal(np.eye(2), robot)
-    results = {
-        "k=150, N̂ = V_m q̇": simulate_compensator(book, robot, quick, nominal=compensated),
-        "k=150, N̂ = 0": simulate_compensator(book, robot, quick),
-        "own p=10, k=50, N̂ = V_m q̇": simulate_compensator(own_c, robot, quick, compensated),
-        "own p=10, k=50, N̂ = 0": simulate_compensator(own_c, robot, quick),
-    }
-    e = [max_error(r) for r in results.values()]
-    statements = []
-    for label, with_v, without in (("k = 150, p = 1", e[0], e[1]), ("own p = 10", e[2], e[3])):
+    return own.controller(integral_action_parameter(own))
+
+
+def _run(key: str, label: str, compensator, compensated: bool) -> Run:
+    def simulate_one(quick: bool):
+        robot = setup.arm()
+        if compensated:
+            nominal = setup.VelocityCompensatedNominal(np.eye(2), robot)
+            return simulate_compensator(compensator(), robot, quick, nominal=nominal)
+        return simulate_compensator(compensator(), robot, quick)
+
+    return Run(key, simulate_one, label)
+
+
+RUNS = (
+    _run("k150_compensated", "k=150, N̂ = V_m q̇", _book, True),
+    _run("k150", "k=150, N̂ = 0", _book, False),
+    _run("own_compensated", "own p=10, k=50, N̂ = V_m q̇", _own, True),
+    _run("own", "own p=10, k=50, N̂ = 0", _own, False),
+)
+
+
+def _no_difference(key: str, label: str) -> Claim:
+    def predicate(m):
+        with_v, without = max_error(m.runs[f"{key}_compensated"]), max_error(m.runs[key])
         rel = np.abs(with_v - without) / without
-        statements.append(
-            Statement(
-                f"{label}: compensating the velocity terms makes no significant difference",
-                "book",
-                bool(np.all(rel < 0.2)),
-                f"max |e| = {setup.fmt(with_v)} (compensated) vs {setup.fmt(without)} rad, "
-                f"relative change {setup.fmt(rel, 2)}",
-            )
+        return np.all(rel < 0.2), (
+            f"max |e| = {setup.fmt(with_v)} (compensated) vs {setup.fmt(without)} rad, "
+            f"relative change {setup.fmt(rel, 2)}"
         )
-    metrics = [(n, "max |e| [rad]", setup.fmt(max_error(r))) for n, r in results.items()]
-    metrics += [
-        (n, "max |τ| [N·m]", setup.fmt(np.abs(r.torque).max(0))) for n, r in results.items()
-    ]
-    outcome = ExampleResult(
-        example="5.2-4",
-        title=TITLE,
-        results=results,
-        metrics=metrics,
-        statements=statements,
-        notes=[
-            "compensators: corrected factorisation family of ex. 5.2-3 (k = 150, p = 1) and "
-            "the own design of ex. 5.2-3 (p = 10, k = 50, integral action)"
-        ],
+
+    return Claim(
+        f"{key}_no_difference",
+        f"{label}: compensating the velocity terms makes no significant difference",
+        "book",
+        predicate,
     )
-    if out_dir is not None:
-        setup.save_figures(outcome, out_dir, robot)
-    return outcome
+
+
+EXAMPLE = Example(
+    id="5.2-4",
+    title=TITLE,
+    runs=RUNS,
+    claims=(_no_difference("k150", "k = 150, p = 1"), _no_difference("own", "own p = 10")),
+    metrics=setup.error_torque_metrics(RUNS),
+    notes=(
+        "compensators: corrected factorisation family of ex. 5.2-3 (k = 150, p = 1) and "
+        "the own design of ex. 5.2-3 (p = 10, k = 50, integral action)",
+    ),
+    figures=setup.figures,
+)

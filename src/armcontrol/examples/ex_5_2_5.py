@@ -29,7 +29,7 @@ from ..control.robust.dynamic_compensator import (
 )
 from ..sim.metrics import max_error
 from . import chapter5_setup as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric
 
 TITLE = "Two-degree-of-freedom design (Sugie): prefilter K1 and PID K2, exact model"
 OMEGA1, ZETA, OMEGA2, A1, B1, B2 = 8.0, 1.0, 12.0, 2.0, 10.0, 10.0
@@ -42,72 +42,96 @@ def steady_error(t) -> np.ndarray:
     return np.column_stack([z.imag, z.real])
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Simulate ex. 5.2-5 with the corrected law, check the printed K2."""
-    robot = setup.arm()
-    k2 = sugie_pid(OMEGA2, B1, B2)
-    ctrl = TwoDegreeOfFreedom.create(robot, OMEGA1, ZETA, k2)
-    res = setup.run(ctrl, robot, quick)
+def _controller():
+    return TwoDegreeOfFreedom.create(setup.arm(), OMEGA1, ZETA, sugie_pid(OMEGA2, B1, B2))
+
+
+def measure(m) -> dict:
+    res = m.runs["corrected"]
     t, e, tau = res.t, res.error, res.torque
     late, early = t >= 7.0, t <= 1.0
-    printed_char = closed_loop_characteristic(sugie_printed_k2(A1, OMEGA2, B1, B2))
-    pid_char = closed_loop_characteristic(k2)
-    p_roots = np.sort(np.roots([1.0, B2, B1, 1.0]).real) * OMEGA2
-    amp = abs(1.0 - sugie_prefilter(OMEGA1, ZETA)(1j))
-    dev = float(np.abs(e[late] - steady_error(t[late])).max())
-    e_early, e_late = np.abs(e[t <= 2.0]).max(axis=0), np.abs(e[late]).max(axis=0)
-    tau_early, tau_late = np.abs(tau[early]).max(axis=0), np.abs(tau[late]).max(axis=0)
+    return {
+        "printed_char": closed_loop_characteristic(sugie_printed_k2(A1, OMEGA2, B1, B2)),
+        "pid_char": closed_loop_characteristic(sugie_pid(OMEGA2, B1, B2)),
+        "p_roots": np.sort(np.roots([1.0, B2, B1, 1.0]).real) * OMEGA2,
+        "amp": abs(1.0 - sugie_prefilter(OMEGA1, ZETA)(1j)),
+        "dev": float(np.abs(e[late] - steady_error(t[late])).max()),
+        "e_early": np.abs(e[t <= 2.0]).max(axis=0),
+        "e_late": np.abs(e[late]).max(axis=0),
+        "tau_early": np.abs(tau[early]).max(axis=0),
+        "tau_late": np.abs(tau[late]).max(axis=0),
+    }
 
-    statements = [
-        Statement(
-            "(5.89) K2 = (a1 s + ω2)/(s(s+b2) + b1) stabilises the double integrator",
-            "book",
-            is_hurwitz(printed_char),
-            f"closed loop {np.round(printed_char.coef[::-1], 6).tolist()} (s⁴ … 1), roots "
-            f"{np.round(printed_char.roots(), 3).tolist()}",
-        ),
-        Statement(
-            "the inferred PID K2 gives the closed loop ω2³p(s/ω2), p = s³ + b2s² + b1s + 1",
-            "derived",
-            is_hurwitz(pid_char)
-            and np.allclose(np.sort(pid_char.roots().real), p_roots, rtol=1e-6),
-            f"roots {np.round(np.sort(pid_char.roots().real), 4).tolist()} = 12·(−8.887, −1, "
-            f"−0.1125)",
-        ),
-        Statement(
-            "initially the torque and the error are too large (largest joint error vs steady)",
-            "book",
-            bool(e_early.max() > 1.5 * e_late.max() and tau_early[0] > 1.5 * tau_late[0]),
-            f"max |e| t ≤ 2 s = {setup.fmt(e_early)} vs t ≥ 7 s = {setup.fmt(e_late)} rad; "
-            f"max |τ| t ≤ 1 s = {setup.fmt(tau_early)} vs {setup.fmt(tau_late)} N·m",
-        ),
-        Statement(
-            "as t → ∞, K1 q_d → q_d (the error vanishes)",
-            "book",
-            bool(np.all(e_late < 0.01)),
-            f"steady max |e| = {setup.fmt(e_late)} rad: |1 − K1(j1)| = {amp:.4f} for this q_d",
-        ),
-        Statement(
-            "q = K1 q_d (5.87): the steady error equals (1 − K1(jω))q_d",
-            "derived",
-            dev < 1e-3,
-            f"max deviation from the analytic steady error for t ≥ 7 s = {dev:.2e} rad",
-        ),
-    ]
-    metrics = [
-        ("2-DOF", "max |e| [rad]", setup.fmt(max_error(res))),
-        ("2-DOF", "max |e|, t ≥ 7 s [rad]", setup.fmt(e_late)),
-        ("2-DOF", "max |τ|, t ≤ 1 s [N·m]", setup.fmt(tau_early)),
-        ("2-DOF", "|1 − K1(j1)|", f"{amp:.4f}"),
-    ]
-    outcome = ExampleResult(
-        example="5.2-5",
-        title=TITLE,
-        results={"2-DOF (corrected)": res},
-        metrics=metrics,
-        statements=statements,
-        notes=["K2 and the s²K1q_d feed-forward are corrected (notes §5 #12); a1 is unused"],
+
+def _inferred_pid(m):
+    roots = np.sort(m.pid_char.roots().real)
+    holds = is_hurwitz(m.pid_char) and np.allclose(roots, m.p_roots, rtol=1e-6)
+    return holds, f"roots {np.round(roots, 4).tolist()} = 12·(−8.887, −1, −0.1125)"
+
+
+def _initially_too_large(m):
+    holds = m.e_early.max() > 1.5 * m.e_late.max() and m.tau_early[0] > 1.5 * m.tau_late[0]
+    return holds, (
+        f"max |e| t ≤ 2 s = {setup.fmt(m.e_early)} vs t ≥ 7 s = {setup.fmt(m.e_late)} rad; "
+        f"max |τ| t ≤ 1 s = {setup.fmt(m.tau_early)} vs {setup.fmt(m.tau_late)} N·m"
     )
-    if out_dir is not None:
-        setup.save_figures(outcome, out_dir, robot)
-    return outcome
+
+
+CLAIMS = (
+    Claim(
+        "printed_k2_stabilises",
+        "(5.89) K2 = (a1 s + ω2)/(s(s+b2) + b1) stabilises the double integrator",
+        "book",
+        lambda m: (
+            is_hurwitz(m.printed_char),
+            f"closed loop {np.round(m.printed_char.coef[::-1], 6).tolist()} (s⁴ … 1), roots "
+            f"{np.round(m.printed_char.roots(), 3).tolist()}",
+        ),
+    ),
+    Claim(
+        "inferred_pid",
+        "the inferred PID K2 gives the closed loop ω2³p(s/ω2), p = s³ + b2s² + b1s + 1",
+        "derived",
+        _inferred_pid,
+    ),
+    Claim(
+        "initially_too_large",
+        "initially the torque and the error are too large (largest joint error vs steady)",
+        "book",
+        _initially_too_large,
+    ),
+    Claim(
+        "error_vanishes",
+        "as t → ∞, K1 q_d → q_d (the error vanishes)",
+        "book",
+        lambda m: (
+            np.all(m.e_late < 0.01),
+            f"steady max |e| = {setup.fmt(m.e_late)} rad: |1 − K1(j1)| = {m.amp:.4f} for this q_d",
+        ),
+    ),
+    Claim(
+        "steady_error_analytic",
+        "q = K1 q_d (5.87): the steady error equals (1 − K1(jω))q_d",
+        "derived",
+        lambda m: (
+            m.dev < 1e-3,
+            f"max deviation from the analytic steady error for t ≥ 7 s = {m.dev:.2e} rad",
+        ),
+    ),
+)
+
+EXAMPLE = Example(
+    id="5.2-5",
+    title=TITLE,
+    runs=(setup.run_of("corrected", "2-DOF (corrected)", _controller),),
+    measure=measure,
+    claims=CLAIMS,
+    metrics=(
+        Metric("2-DOF", "max |e| [rad]", lambda m: setup.fmt(max_error(m.runs["corrected"]))),
+        Metric("2-DOF", "max |e|, t ≥ 7 s [rad]", lambda m: setup.fmt(m.e_late)),
+        Metric("2-DOF", "max |τ|, t ≤ 1 s [N·m]", lambda m: setup.fmt(m.tau_early)),
+        Metric("2-DOF", "|1 − K1(j1)|", lambda m: f"{m.amp:.4f}"),
+    ),
+    notes=("K2 and the s²K1q_d feed-forward are corrected (notes §5 #12); a1 is unused",),
+    figures=setup.figures,
+)

@@ -18,56 +18,65 @@ import numpy as np
 from ..control.robust.passive import PassiveController, desired_velocity_term
 from ..sim.metrics import max_error
 from . import chapter5_setup as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example
 
 TITLE = "Direct passive controller (exact model, u2 = q̇_d)"
 LAMBDA, KV = 5.0, 20.0
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Simulate ex. 5.3-1 (u2 = q̇_d) and the u2 = 0 reference run."""
-    robot = setup.arm()
-    results = {
-        "u2 = q̇_d": setup.run(
-            PassiveController.from_filter(robot, LAMBDA, KV, desired_velocity_term), robot, quick
-        ),
-        "u2 = 0": setup.run(PassiveController.from_filter(robot, LAMBDA, KV), robot, quick),
+RUNS = (
+    setup.run_of("u2_desired_velocity", "u2 = q̇_d",
+                 lambda: PassiveController.from_filter(setup.arm(), LAMBDA, KV,
+                                                       desired_velocity_term)),
+    setup.run_of("u2_zero", "u2 = 0",
+                 lambda: PassiveController.from_filter(setup.arm(), LAMBDA, KV)),
+)  # fmt: skip
+
+
+def measure(m) -> dict:
+    with_u2 = m.runs["u2_desired_velocity"]
+    late = with_u2.t >= setup.DURATION - 3.0
+    return {
+        "with_u2": max_error(with_u2),
+        "without": max_error(m.runs["u2_zero"]),
+        "e_late": np.abs(with_u2.error[late]).max(axis=0),
     }
-    with_u2, without = (max_error(r) for r in results.values())
-    late = results["u2 = q̇_d"].t >= setup.DURATION - 3.0
-    e_late = np.abs(results["u2 = q̇_d"].error[late]).max(axis=0)
-    statements = [
-        Statement(
-            "good tracking of the sinusoid although u2 = q̇_d is not in L2",
-            "book",
-            bool(np.all(with_u2 < 0.05)),
-            f"max |e| = {setup.fmt(with_u2)} rad (|q_d| = 1 rad), last 3 s {setup.fmt(e_late)}",
+
+
+CLAIMS = (
+    Claim(
+        "good_tracking",
+        "good tracking of the sinusoid although u2 = q̇_d is not in L2",
+        "book",
+        lambda m: (
+            np.all(m.with_u2 < 0.05),
+            f"max |e| = {setup.fmt(m.with_u2)} rad (|q_d| = 1 rad), last 3 s {setup.fmt(m.e_late)}",
         ),
-        Statement(
-            "with u2 = 0 and e(0) = ė(0) = 0 the exact closed loop keeps e ≡ 0",
-            "derived",
-            bool(np.all(without < 1e-8)),
-            f"max |e| = {setup.fmt(without)} rad",
+    ),
+    Claim(
+        "zero_error_without_u2",
+        "with u2 = 0 and e(0) = ė(0) = 0 the exact closed loop keeps e ≡ 0",
+        "derived",
+        lambda m: (np.all(m.without < 1e-8), f"max |e| = {setup.fmt(m.without)} rad"),
+    ),
+    Claim(
+        "error_order",
+        "the error stays of order ‖u2‖/K_p = 0.01 rad (λ = 5, K_v = 20, K_p = 100)",
+        "own",
+        lambda m: (
+            np.all(m.with_u2 < 3.0 / (LAMBDA * KV)),
+            f"max |e| = {setup.fmt(m.with_u2)} rad",
         ),
-        Statement(
-            "the error stays of order ‖u2‖/K_p = 0.01 rad (λ = 5, K_v = 20, K_p = 100)",
-            "own",
-            bool(np.all(with_u2 < 3.0 / (LAMBDA * KV))),
-            f"max |e| = {setup.fmt(with_u2)} rad",
-        ),
-    ]
-    metrics = [(n, "max |e| [rad]", setup.fmt(max_error(r))) for n, r in results.items()]
-    metrics += [
-        (n, "max |τ| [N·m]", setup.fmt(np.abs(r.torque).max(0))) for n, r in results.items()
-    ]
-    outcome = ExampleResult(
-        example="5.3-1",
-        title=TITLE,
-        results=results,
-        metrics=metrics,
-        statements=statements,
-        notes=["λ = 5, K_v = 20, K_p = λK_v = 100 are documented defaults (not printed)"],
-    )
-    if out_dir is not None:
-        setup.save_figures(outcome, out_dir, robot)
-    return outcome
+    ),
+)
+
+EXAMPLE = Example(
+    id="5.3-1",
+    title=TITLE,
+    runs=RUNS,
+    measure=measure,
+    claims=CLAIMS,
+    metrics=setup.error_torque_metrics(RUNS),
+    notes=("λ = 5, K_v = 20, K_p = λK_v = 100 are documented defaults (not printed)",),
+    figures=setup.figures,
+)

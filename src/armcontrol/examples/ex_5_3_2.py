@@ -20,74 +20,106 @@ import numpy as np
 
 from ..control.robust.sliding_mode import SlotineSlidingMode
 from . import chapter5_vss_setup as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example
 
 TITLE = "Slotine sliding-mode control: sgn (K = 10) and boundary layer sat(s/φ) (K = 75, φ = 0.001)"
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Simulate ex. 5.3-2, check it, and (with ``out_dir``) write its figures."""
-    robot = setup.arm()
-    nominal = setup.nominal()
-    sign = SlotineSlidingMode.create(nominal, setup.LAMBDA, 10.0, "sign")
-    layer = SlotineSlidingMode.create(nominal, setup.LAMBDA, 75.0, "saturation", width=1e-3)
-    sign_duration = 3.0 if quick else 10.0
-    r_sign = setup.run(sign, sign_duration, "digital", quick=quick)
-    r_layer = setup.run(layer, 0.5 if quick else setup.DURATION, "stiff")
-    e_sign, e_layer = setup.error_peak(r_sign), setup.error_peak(r_layer)
-    expected_peak = 1.32 if quick else 1.80  # notes-ch5-6.md §2 (10 s); 1.32 at t = 2.96 s
-    tv_sign, tv_layer = setup.chattering(r_sign), setup.chattering(r_layer)
-    s_layer = r_layer.error_rate + setup.LAMBDA * r_layer.error
-    statements = [
-        Statement(
-            "K = 10I, Λ = 5I with sgn(s): chattering is evident",
-            "book",
-            bool(tv_sign.sum() > 100.0 * tv_layer.sum()),
-            f"control total variation per second {setup.fmt(tv_sign)} N·m/s (sgn, K = 10) vs "
-            f"{setup.fmt(tv_layer)} (sat, K = 75); joint 1 barely switches: K = 10 is below "
+def _sign():
+    return SlotineSlidingMode.create(setup.nominal(), setup.LAMBDA, 10.0, "sign")
+
+
+def _layer():
+    return SlotineSlidingMode.create(setup.nominal(), setup.LAMBDA, 75.0, "saturation", width=1e-3)
+
+
+def _sign_duration(quick: bool) -> float:
+    return 3.0 if quick else 10.0
+
+
+def _expected_peak(quick: bool) -> float:
+    return 1.32 if quick else 1.80  # notes-ch5-6.md §2 (10 s); 1.32 at t = 2.96 s
+
+
+RUNS = (
+    setup.vss_run("sign", "sgn K=10", _sign, _sign_duration, "digital"),
+    setup.vss_run("layer", "sat K=75 phi=0.001", _layer,
+                  lambda quick: 0.5 if quick else setup.DURATION, "stiff"),
+)  # fmt: skip
+
+
+def measure(m) -> dict:
+    r_sign, r_layer = m.runs["sign"], m.runs["layer"]
+    return {
+        "e_sign": setup.error_peak(r_sign),
+        "e_layer": setup.error_peak(r_layer),
+        "tv_sign": setup.chattering(r_sign),
+        "tv_layer": setup.chattering(r_layer),
+        "s_layer": r_layer.error_rate + setup.LAMBDA * r_layer.error,
+    }
+
+
+CLAIMS = (
+    Claim(
+        "sign_chatters",
+        "K = 10I, Λ = 5I with sgn(s): chattering is evident",
+        "book",
+        lambda m: (
+            m.tv_sign.sum() > 100.0 * m.tv_layer.sum(),
+            f"control total variation per second {setup.fmt(m.tv_sign)} N·m/s (sgn, K = 10) vs "
+            f"{setup.fmt(m.tv_layer)} (sat, K = 75); joint 1 barely switches: K = 10 is below "
             "its gravity load, s1 rarely changes sign",
         ),
-        Statement(
-            "sat(s/φ), K = 75I, φ = 0.001: the gain can be raised a lot, giving a much smaller "
-            "error",
-            "book",
-            bool(np.all(e_layer < 0.01 * e_sign.max())),
-            f"max |e| = {setup.fmt(e_layer)} rad (sat, K = 75) vs "
-            f"{setup.fmt(e_sign)} (sgn, K = 10)",
+    ),
+    Claim(
+        "layer_smaller_error",
+        "sat(s/φ), K = 75I, φ = 0.001: the gain can be raised a lot, giving a much smaller error",
+        "book",
+        lambda m: (
+            np.all(m.e_layer < 0.01 * m.e_sign.max()),
+            f"max |e| = {setup.fmt(m.e_layer)} rad (sat, K = 75) vs "
+            f"{setup.fmt(m.e_sign)} (sgn, K = 10)",
         ),
-        Statement(
-            "sat(s/φ) keeps s inside the boundary layer |s_i| ≤ φ (started on it, s(0) = 0)",
-            "derived",
-            bool(np.max(np.abs(s_layer)) <= 1e-3),
-            f"max |s_i| = {setup.fmt(np.abs(s_layer).max(axis=0))} (φ = 0.001)",
+    ),
+    Claim(
+        "layer_keeps_s",
+        "sat(s/φ) keeps s inside the boundary layer |s_i| ≤ φ (started on it, s(0) = 0)",
+        "derived",
+        lambda m: (
+            np.max(np.abs(m.s_layer)) <= 1e-3,
+            f"max |s_i| = {setup.fmt(np.abs(m.s_layer).max(axis=0))} (φ = 0.001)",
         ),
-        Statement(
+    ),
+    Claim(
+        "sign_gravity_peak",
+        lambda quick: (
             "with M̂ = 6I, V̂_m = Ĝ = 0, K = 10 cannot dominate gravity (~29 N·m): "
-            f"max |e1| = {expected_peak:.2f} rad within {sign_duration:g} s",
-            "own",
-            bool(abs(e_sign[0] - expected_peak) < 0.03),
-            f"max |e| = {setup.fmt(e_sign)} rad",
+            f"max |e1| = {_expected_peak(quick):.2f} rad within {_sign_duration(quick):g} s"
         ),
-        Statement(
-            "K = 75, φ = 0.001: max |e| ≈ 1e-4 rad",
-            "own",
-            bool(np.all(e_layer < 2e-4)),
-            f"max |e| = {setup.fmt(e_layer)} rad",
+        "own",
+        lambda m: (
+            abs(m.e_sign[0] - _expected_peak(m.quick)) < 0.03,
+            f"max |e| = {setup.fmt(m.e_sign)} rad",
         ),
-    ]
-    results = {"sgn K=10": r_sign, "sat K=75 phi=0.001": r_layer}
-    metrics = setup.vss_metrics(results)
-    outcome = ExampleResult(
-        example="5.3-2",
-        title=TITLE,
-        results=results,
-        metrics=metrics,
-        statements=statements,
-        notes=[
-            "M̂, V̂_m, Ĝ are not stated for this example; M̂ = 6I, V̂_m = Ĝ = 0 of ex. 5.3-5 used",
-            "sign law simulated digitally (zero-order hold, T = 1e-4 s; quick 2e-4 s)",
-        ],
-    )
-    if out_dir is not None:
-        outcome.files = setup.save_figures(results, out_dir, robot)
-    return outcome
+    ),
+    Claim(
+        "layer_error",
+        "K = 75, φ = 0.001: max |e| ≈ 1e-4 rad",
+        "own",
+        lambda m: (np.all(m.e_layer < 2e-4), f"max |e| = {setup.fmt(m.e_layer)} rad"),
+    ),
+)
+
+EXAMPLE = Example(
+    id="5.3-2",
+    title=TITLE,
+    runs=RUNS,
+    measure=measure,
+    claims=CLAIMS,
+    metrics=setup.vss_metrics(RUNS),
+    notes=(
+        "M̂, V̂_m, Ĝ are not stated for this example; M̂ = 6I, V̂_m = Ĝ = 0 of ex. 5.3-5 used",
+        "sign law simulated digitally (zero-order hold, T = 1e-4 s; quick 2e-4 s)",
+    ),
+    figures=setup.figures,
+)

@@ -20,70 +20,97 @@ import numpy as np
 from ..control.robust.bounds import elementwise_bounds
 from ..control.robust.sliding_mode import ChenSlidingMode
 from . import chapter5_vss_setup as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example
 
 TITLE = "Chen sliding-mode control: sgn and sat(s/φ) with K = 50, Λ = 5"
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Simulate ex. 5.3-3, check it, and (with ``out_dir``) write its figures."""
-    robot = setup.arm()
+def _online():
     nominal = setup.nominal()
-    sign = ChenSlidingMode.create(nominal, setup.LAMBDA, 50.0, "sign")
-    layer = ChenSlidingMode.create(nominal, setup.LAMBDA, 50.0, "saturation", width=1e-3)
-    bounds = elementwise_bounds(robot, nominal, samples=1024)
-    online = ChenSlidingMode.create(
+    bounds = elementwise_bounds(setup.arm(), nominal, samples=1024)
+    return ChenSlidingMode.create(
         nominal, setup.LAMBDA, 1.0, "saturation", width=1e-2, bounds=bounds
     )
-    r_sign = setup.run(sign, 2.0 if quick else setup.DURATION, "digital", quick=quick)
-    r_layer = setup.run(layer, 0.5 if quick else setup.DURATION, "stiff")
-    r_online = setup.run(online, 1.0 if quick else setup.DURATION, "digital", quick=quick)
-    e_sign, e_layer, e_online = (setup.error_peak(r) for r in (r_sign, r_layer, r_online))
-    tv_sign, tv_layer = setup.chattering(r_sign), setup.chattering(r_layer)
-    tau_sign = np.abs(r_sign.torque).max(axis=0)
-    s_online = r_online.error_rate + setup.LAMBDA * r_online.error
-    statements = [
-        Statement(
-            "K = 50I, Λ = 5I with sgn(s): the same chattering problem as ex. 5.3-2",
-            "book",
-            bool(np.all(tv_sign > 100.0 * tv_layer)),
-            f"control total variation per second {setup.fmt(tv_sign)} N·m/s (sgn) vs "
-            f"{setup.fmt(tv_layer)} (sat)",
+
+
+RUNS = (
+    setup.vss_run("sign", "sgn K=50",
+                  lambda: ChenSlidingMode.create(setup.nominal(), setup.LAMBDA, 50.0, "sign"),
+                  lambda quick: 2.0 if quick else setup.DURATION, "digital"),
+    setup.vss_run("layer", "sat K=50 phi=0.001",
+                  lambda: ChenSlidingMode.create(setup.nominal(), setup.LAMBDA, 50.0,
+                                                 "saturation", width=1e-3),
+                  lambda quick: 0.5 if quick else setup.DURATION, "stiff"),
+    setup.vss_run("online", "bounds sat phi=0.01", _online,
+                  lambda quick: 1.0 if quick else setup.DURATION, "digital"),
+)  # fmt: skip
+
+
+def measure(m) -> dict:
+    r_sign, r_layer, r_online = (m.runs[k] for k in ("sign", "layer", "online"))
+    return {
+        "e_sign": setup.error_peak(r_sign),
+        "e_layer": setup.error_peak(r_layer),
+        "e_online": setup.error_peak(r_online),
+        "tv_sign": setup.chattering(r_sign),
+        "tv_layer": setup.chattering(r_layer),
+        "tau_sign": np.abs(r_sign.torque).max(axis=0),
+        "s_online": r_online.error_rate + setup.LAMBDA * r_online.error,
+    }
+
+
+CLAIMS = (
+    Claim(
+        "sign_chatters",
+        "K = 50I, Λ = 5I with sgn(s): the same chattering problem as ex. 5.3-2",
+        "book",
+        lambda m: (
+            np.all(m.tv_sign > 100.0 * m.tv_layer),
+            f"control total variation per second {setup.fmt(m.tv_sign)} N·m/s (sgn) vs "
+            f"{setup.fmt(m.tv_layer)} (sat)",
         ),
-        Statement(
-            "replacing sgn(s) by sat(s/φ) removes the chattering and keeps a small error",
-            "book",
-            bool(np.all(e_layer < 1e-3)),
-            f"max |e| = {setup.fmt(e_layer)} rad (sat) vs {setup.fmt(e_sign)} (sgn)",
+    ),
+    Claim(
+        "layer_removes_chattering",
+        "replacing sgn(s) by sat(s/φ) removes the chattering and keeps a small error",
+        "book",
+        lambda m: (
+            np.all(m.e_layer < 1e-3),
+            f"max |e| = {setup.fmt(m.e_layer)} rad (sat) vs {setup.fmt(m.e_sign)} (sgn)",
         ),
-        Statement(
-            "sgn, K = 50: max |e| ≈ 1e-3 rad but torque peaks ≈ 55 N·m (chatter amplitude K)",
-            "own",
-            bool(np.all(e_sign < 3e-3) and abs(tau_sign.max() - 55.0) < 8.0),
-            f"max |e| = {setup.fmt(e_sign)} rad, max |τ| = {setup.fmt(tau_sign)} N·m",
+    ),
+    Claim(
+        "sign_numbers",
+        "sgn, K = 50: max |e| ≈ 1e-3 rad but torque peaks ≈ 55 N·m (chatter amplitude K)",
+        "own",
+        lambda m: (
+            np.all(m.e_sign < 3e-3) and abs(m.tau_sign.max() - 55.0) < 8.0,
+            f"max |e| = {setup.fmt(m.e_sign)} rad, max |τ| = {setup.fmt(m.tau_sign)} N·m",
         ),
-        Statement(
-            "Chen's online gain from the element-wise bounds (5.118), β = 1, sat φ = 0.01: "
-            "|s_i| stays ≤ φ, so |e_i| ≤ φ/λ_i = 0.002 rad",
-            "derived",
-            bool(np.max(np.abs(s_online)) <= 1e-2 and np.all(e_online <= 2e-3)),
-            f"max |s_i| = {setup.fmt(np.abs(s_online).max(axis=0))}, "
-            f"max |e| = {setup.fmt(e_online)} rad",
+    ),
+    Claim(
+        "online_gain",
+        "Chen's online gain from the element-wise bounds (5.118), β = 1, sat φ = 0.01: "
+        "|s_i| stays ≤ φ, so |e_i| ≤ φ/λ_i = 0.002 rad",
+        "derived",
+        lambda m: (
+            np.max(np.abs(m.s_online)) <= 1e-2 and np.all(m.e_online <= 2e-3),
+            f"max |s_i| = {setup.fmt(np.abs(m.s_online).max(axis=0))}, "
+            f"max |e| = {setup.fmt(m.e_online)} rad",
         ),
-    ]
-    results = {"sgn K=50": r_sign, "sat K=50 phi=0.001": r_layer, "bounds sat phi=0.01": r_online}
-    metrics = setup.vss_metrics(results)
-    outcome = ExampleResult(
-        example="5.3-3",
-        title=TITLE,
-        results=results,
-        metrics=metrics,
-        statements=statements,
-        notes=[
-            "M̂, V̂_m, Ĝ are not stated for this example; M̂ = 6I, V̂_m = Ĝ = 0 of ex. 5.3-5 used",
-            '"same parameters as ex. 5.3-2" for the saturation run read as φ = 0.001, K = 50',
-        ],
-    )
-    if out_dir is not None:
-        outcome.files = setup.save_figures(results, out_dir, robot)
-    return outcome
+    ),
+)
+
+EXAMPLE = Example(
+    id="5.3-3",
+    title=TITLE,
+    runs=RUNS,
+    measure=measure,
+    claims=CLAIMS,
+    metrics=setup.vss_metrics(RUNS),
+    notes=(
+        "M̂, V̂_m, Ĝ are not stated for this example; M̂ = 6I, V̂_m = Ĝ = 0 of ex. 5.3-5 used",
+        '"same parameters as ex. 5.3-2" for the saturation run read as φ = 0.001, K = 50',
+    ),
+    figures=setup.figures,
+)

@@ -7,8 +7,8 @@ as long simulation runs show".
 
 Lost in the translation: the figure, the β_i of ρ, a, Q, ε, the duration and solver. Defaults:
 ρ(‖x‖) = β0 + β1‖x‖ computed from the arm and M̂ by :func:`spong_bounding_function` (reference
-bounds |q̇_d,i|, |q̈_d,i| ≤ 1; β0 = 44.8, β1 = 2.57; without the printed 1/(1 − a) factor, which
-a = 0.97 would make 35× larger and which the torque-level law does not need), v_r = ρ w/‖w‖
+bounds |q̇_d,i|, |q̈_d,i| ≤ 1; without the printed 1/(1 − a) factor, which a = 0.97 would
+make much larger and which the torque-level law does not need), v_r = ρ w/‖w‖
 continuous inside ‖w‖ ≤ ε, w = BᵀPx = ė + ½e (P of the Lyapunov equation with
 Q = diag(K_p, 2K_v − I), notes §5 items 18, 20); ε = 1 and 0.1 plus the law without v_r;
 digital, T = 0.5 ms; 20 s (``quick``: 18.9 s, three periods of q_d; the slow growth of the
@@ -17,54 +17,62 @@ error, "seems to diverge", needs that long to settle). Statements are generated 
 
 from __future__ import annotations
 
-import numpy as np
+from functools import cache
 
 from ..control.robust.bounds import ReferenceBounds, spong_bounding_function
 from ..control.robust.saturation_type import SpongSaturation
 from . import chapter5_vss_setup as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example
 
 TITLE = "Spong saturation-type control, M̂ = 6I, K_p = 50, K_v = 25"
 KP, KV = 50.0, 25.0
 EPSILONS = (1.0, 0.1)
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Simulate ex. 5.3-5, check it, and (with ``out_dir``) write its figures."""
-    robot = setup.arm()
-    nominal = setup.nominal()
-    duration = 18.9 if quick else 20.0
-    rho = spong_bounding_function(robot, nominal, ReferenceBounds.create(1.0, 1.0, 2), samples=1024)
-    runs = {"no v_r": SpongSaturation.create(nominal, KP, KV, 0.0, 1.0)}
-    for eps in EPSILONS:
-        runs[f"eps={eps:g}"] = SpongSaturation.create(nominal, KP, KV, rho, eps)
-    results = {name: setup.run(c, duration, "digital-coarse") for name, c in runs.items()}
-    statements, late = setup.ultimate_bound_statements(results, "v_r = ρ w/ε inside ‖w‖ ≤ ε")
-    statements += [
-        Statement(
-            f"ρ from the model-error bounds: β0 = {rho.beta0:.3g}, β1 = {rho.beta1:.3g}",
-            "own",
-            bool(abs(rho.beta0 - 44.8) < 0.5 and abs(rho.beta1 - 2.57) < 0.05),
-            f"β0 = {rho.beta0:.4g}, β1 = {rho.beta1:.4g}, β2 = {rho.beta2:.3g}",
-        ),
-    ]
-    metrics = []
-    for name, res in results.items():
-        metrics.append((name, "max |e| [rad]", setup.fmt(setup.error_peak(res))))
-        metrics.append((name, "max |e|, last period [rad]", setup.fmt(late[name])))
-        metrics.append((name, "max |τ| [N·m]", setup.fmt(np.abs(res.torque).max(axis=0))))
-    outcome = ExampleResult(
-        example="5.3-5",
-        title=TITLE,
-        results=results,
-        metrics=metrics,
-        statements=statements,
-        notes=[
-            "β_i, a, Q and ε are not given: ρ from bounds.spong_bounding_function, "
-            "Q = diag(K_p, 2K_v − I), ε ∈ {1, 0.1}",
-            "v_r = ρ BᵀPx/‖BᵀPx‖ replaces the printed ρ sgn(e) (5.132) (notes §5 item 18)",
-        ],
-    )
-    if out_dir is not None:
-        outcome.files = setup.save_figures(results, out_dir, robot)
-    return outcome
+@cache
+def bounding_function():
+    """ρ of thm 5.3-4 from the arm, M̂ and the reference bounds |q̇_d,i|, |q̈_d,i| ≤ 1."""
+    bounds = ReferenceBounds.create(1.0, 1.0, 2)
+    return spong_bounding_function(setup.arm(), setup.nominal(), bounds, samples=1024)
+
+
+def _law(eps: float | None):
+    """The law without v_r (``eps`` None) or with v_r = ρ w/‖w‖, continuous inside ‖w‖ ≤ ε."""
+    if eps is None:
+        return lambda: SpongSaturation.create(setup.nominal(), KP, KV, 0.0, 1.0)
+    return lambda: SpongSaturation.create(setup.nominal(), KP, KV, bounding_function(), eps)
+
+
+def _duration(quick: bool) -> float:
+    return 18.9 if quick else 20.0
+
+
+RUNS = tuple(
+    setup.vss_run(key, label, _law(eps), _duration, "digital-coarse")
+    for (key, label), eps in zip(setup.SATURATION_KEYS.items(), (None, *EPSILONS), strict=True)
+)
+
+
+def _rho(m):
+    rho = bounding_function()
+    holds = abs(rho.beta0 - 44.8) < 0.5 and abs(rho.beta1 - 2.57) < 0.05
+    return holds, f"β0 = {rho.beta0:.4g}, β1 = {rho.beta1:.4g}, β2 = {rho.beta2:.3g}"
+
+
+EXAMPLE = Example(
+    id="5.3-5",
+    title=TITLE,
+    runs=RUNS,
+    measure=lambda m: {"halves": {k: setup.last_periods(r) for k, r in m.runs.items()}},
+    claims=(
+        *setup.ultimate_bound_claims("v_r = ρ w/ε inside ‖w‖ ≤ ε"),
+        Claim("rho", "ρ from the model-error bounds: β0 = 44.8, β1 = 2.57", "own", _rho),
+    ),
+    metrics=setup.saturation_metrics(),
+    notes=(
+        "β_i, a, Q and ε are not given: ρ from bounds.spong_bounding_function, "
+        "Q = diag(K_p, 2K_v − I), ε ∈ {1, 0.1}",
+        "v_r = ρ BᵀPx/‖BᵀPx‖ replaces the printed ρ sgn(e) (5.132) (notes §5 item 18)",
+    ),
+    figures=setup.figures,
+)

@@ -23,60 +23,85 @@ from ..model.arms.cartesian_pp import cartesian_pp
 from ..sim import RigidArm, simulate
 from ..sim.metrics import max_error
 from . import chapter5_setup as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric, Run, run_figures
 
 TITLE = "Decoupled design, constant diagonal inertia (Cartesian PP arm in place of the five-bar)"
-GAINS = {"ωn=10, ζ=1": (10.0, 1.0), "ωn=3, ζ=0.3": (3.0, 0.3)}
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Simulate the decoupled law for two gain sets, compare with the exact error solution."""
-    robot = cartesian_pp(m1=2.0, m2=1.0)
-    ref = setup.reference()
-    duration, step = (2.0, 2e-3) if quick else (5.0, 1e-3)
-    q0, qd0 = np.zeros(2), np.zeros(2)
-    results, deviation = {}, {}
-    for name, (wn, zeta) in GAINS.items():
+def arm():
+    """The Cartesian PP arm standing in for the five-bar: M = diag(2, 1)."""
+    return cartesian_pp(m1=2.0, m2=1.0)
+
+
+def _run(key: str, label: str, wn: float, zeta: float) -> Run:
+    def simulate_one(quick: bool):
+        robot = arm()
+        duration, step = (2.0, 2e-3) if quick else (5.0, 1e-3)
         ctrl = DecoupledPD.natural_frequency(robot, wn, zeta)
-        res = simulate(RigidArm(robot), ctrl, ref, duration, q0=q0, qd0=qd0,
-                       output_interval=step, substeps=1)  # fmt: skip
-        r0 = ref(0.0)
-        x0 = np.concatenate([r0.q - q0, r0.qd - qd0])
-        a = ctrl.error_system_matrix()
+        return simulate(RigidArm(robot), ctrl, setup.reference(), duration, q0=np.zeros(2),
+                        qd0=np.zeros(2), output_interval=step, substeps=1)  # fmt: skip
+
+    return Run(key, simulate_one, label)
+
+
+RUNS = (_run("critical", "ωn=10, ζ=1", 10.0, 1.0), _run("underdamped", "ωn=3, ζ=0.3", 3.0, 0.3))
+GAINS = {"critical": (10.0, 1.0), "underdamped": (3.0, 0.3)}
+
+
+def measure(m) -> dict:
+    r0 = setup.reference()(0.0)
+    x0 = np.concatenate([r0.q, r0.qd])  # q(0) = q̇(0) = 0
+    deviation = {}
+    for key, (wn, zeta) in GAINS.items():
+        res = m.runs[key]
+        a = DecoupledPD.natural_frequency(arm(), wn, zeta).error_system_matrix()
         exact = np.array([expm(a * t) @ x0 for t in res.t])[:, :2]
-        results[name] = res
-        deviation[name] = float(np.abs(res.error - exact).max())
+        deviation[key] = float(np.abs(res.error - exact).max())
     try:
         require_decoupled(setup.arm(), [[0.0, 0.0], [0.0, 1.0]])
         two_link_decoupled, why = True, "M(q) constant diagonal"
     except ValueError as err:
         two_link_decoupled, why = False, str(err)
+    return {"deviation": deviation, "two_link_decoupled": two_link_decoupled, "why": why}
 
-    statements = [
-        Statement(
-            "with constant diagonal M and exact G the error obeys ë + K_v ė + K_p e = 0 "
-            "exactly, for any PD gains",
-            "book",
-            all(d < 1e-7 for d in deviation.values()),
-            "; ".join(f"{n}: max |e − e_exact| = {d:.1e} m" for n, d in deviation.items()),
+
+CLAIMS = (
+    Claim(
+        "exact_error_dynamics",
+        "with constant diagonal M and exact G the error obeys ë + K_v ė + K_p e = 0 "
+        "exactly, for any PD gains",
+        "book",
+        lambda m: (
+            all(d < 1e-7 for d in m.deviation.values()),
+            "; ".join(
+                f"{m.labels[k]}: max |e − e_exact| = {d:.1e} m" for k, d in m.deviation.items()
+            ),
         ),
-        Statement(
-            "the ch. 5 two-link arm is not decoupled (the law needs the five-bar's structure)",
-            "derived",
-            not two_link_decoupled,
-            why,
+    ),
+    Claim(
+        "two_link_not_decoupled",
+        "the ch. 5 two-link arm is not decoupled (the law needs the five-bar's structure)",
+        "derived",
+        lambda m: (not m.two_link_decoupled, m.why),
+    ),
+)
+
+EXAMPLE = Example(
+    id="5.4-1",
+    title=TITLE,
+    runs=RUNS,
+    measure=measure,
+    claims=CLAIMS,
+    metrics=(
+        *(
+            Metric(r.label, "max |e| [m]", lambda m, k=r.key: setup.fmt(max_error(m.runs[k])))
+            for r in RUNS
         ),
-    ]
-    metrics = [(n, "max |e| [m]", setup.fmt(max_error(r))) for n, r in results.items()]
-    metrics += [(n, "max |e − e_exact| [m]", f"{d:.2e}") for n, d in deviation.items()]
-    outcome = ExampleResult(
-        example="5.4-1",
-        title=TITLE,
-        results=results,
-        metrics=metrics,
-        statements=statements,
-        notes=["no five-bar model in the library: the Cartesian PP arm has the same structure"],
-    )
-    if out_dir is not None:
-        setup.save_figures(outcome, out_dir, robot)
-    return outcome
+        *(
+            Metric(r.label, "max |e − e_exact| [m]", lambda m, k=r.key: f"{m.deviation[k]:.2e}")
+            for r in RUNS
+        ),
+    ),  # fmt: skip
+    notes=("no five-bar model in the library: the Cartesian PP arm has the same structure",),
+    figures=lambda m, folder: run_figures(m, folder, arm()),
+)
