@@ -11,21 +11,21 @@ the notes' authors or of this implementation (see the example's docstring). Meas
 import numpy as np
 import pytest
 
-from armcontrol.examples import ex_6_2_1 as example
+from armcontrol.examples import run as run_example
 
 pytestmark = pytest.mark.book
 
 
 @pytest.fixture(scope="module")
 def outcome():
-    return example.run(quick=True)
+    return run_example("6.2-1", quick=True)
 
 
 def test_every_statement_reproduced(outcome):
-    res = outcome.results["fixed estimate"]
+    res = outcome.results["fixed_estimate"]
     last = res.t >= res.t[-1] - 2 * np.pi
     assert np.abs(res.error).max() < 0.2 and np.abs(res.error[last]).max() > 1e-2
-    assert outcome.statement("the tracking error remains bounded").reproduced
+    assert outcome.statement("bounded_not_zero").reproduced
     failed = [s.text for s in outcome.statements if not s.reproduced]
     assert not failed, outcome.verdict
     assert any(s.source == "book" for s in outcome.statements)
@@ -33,6 +33,6 @@ def test_every_statement_reproduced(outcome):
 
 
 def test_steady_error_matches_the_notes(outcome):
-    res = outcome.results["fixed estimate"]
+    res = outcome.results["fixed_estimate"]
     steady = np.abs(res.error[res.t >= 5]).max(axis=0)
     assert steady == pytest.approx([0.0138, 0.0450], abs=5e-4)

@@ -16,14 +16,14 @@ the notes' authors or of this implementation (see the example's docstring). Meas
 import numpy as np
 import pytest
 
-from armcontrol.examples import ex_6_2_2 as example
+from armcontrol.examples import run as run_example
 
 pytestmark = [pytest.mark.book, pytest.mark.slow]
 
 
 @pytest.fixture(scope="module")
 def outcome(tmp_path_factory):
-    return example.run(out_dir=tmp_path_factory.mktemp("ex_6_2_2"), quick=True)
+    return run_example("6.2-2", out_dir=tmp_path_factory.mktemp("ex_6_2_2"), quick=True)
 
 
 def _early_late(result):
@@ -32,19 +32,19 @@ def _early_late(result):
 
 
 def test_error_goes_to_zero_and_estimates_stay_bounded(outcome):
-    for name in ("adaptive CT", "adaptive CT, q̈ filtered"):
+    for name in ("measured", "filtered"):
         early, late = _early_late(outcome.results[name])
         assert late.max() < 1e-3 < early.max()
-    assert outcome.statement("the tracking error goes to zero").reproduced
-    assert outcome.statement("with q̈ from a 200 rad/s").reproduced
-    res = outcome.results["adaptive CT"]
+    assert outcome.statement("error_to_zero").reproduced
+    assert outcome.statement("filtered_acceleration").reproduced
+    res = outcome.results["measured"]
     theta = res.controller_state[:, :2]
     assert np.abs(theta).max() < 50
     final = np.clip(theta[-1], [0.75, 2.2], [0.85, 2.4])
     assert np.all(np.abs(final - [0.8, 2.3]) <= [0.05, 0.1])
-    assert outcome.statement("the estimates stay bounded").reproduced
+    assert outcome.statement("estimates_bounded").reproduced
     np.testing.assert_allclose(_early_late(res)[0], [0.019, 0.014], rtol=0.1)
-    assert outcome.statement("with the true q̈").reproduced
+    assert outcome.statement("true_acceleration_transient").reproduced
 
 
 def test_lyapunov_q_of_the_corrected_p():
@@ -56,7 +56,7 @@ def test_lyapunov_q_of_the_corrected_p():
 
 
 def test_every_statement_reproduced(outcome):
-    assert outcome.statement("Q = −(AᵀP + PA)").measured == "diag Q = (125, 125, 99, 99)"
+    assert outcome.statement("q_matrix").measured == "diag Q = (125, 125, 99, 99)"
     failed = [s.text for s in outcome.statements if not s.reproduced]
     assert not failed, outcome.verdict
     assert any(s.source == "book" for s in outcome.statements)

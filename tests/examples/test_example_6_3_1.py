@@ -16,7 +16,7 @@ the notes' authors or of this implementation (see the example's docstring). Meas
 import numpy as np
 import pytest
 
-from armcontrol.examples import ex_6_3_1 as example
+from armcontrol.examples import run as run_example
 
 pytestmark = pytest.mark.book
 
@@ -25,7 +25,7 @@ M1, M2, LAMBDA, GAMMA, THETA = 0.8, 2.3, 2.5, 20.0, np.array([0.8, 2.3])
 
 @pytest.fixture(scope="module")
 def outcome():
-    return example.run(quick=True)
+    return run_example("6.3-1", quick=True)
 
 
 def test_every_statement_reproduced(outcome):
@@ -45,21 +45,21 @@ def _lyapunov(res) -> np.ndarray:
 
 
 def test_lyapunov_function_is_non_increasing(outcome):
-    V = _lyapunov(outcome.results["Slotine–Li"])
+    V = _lyapunov(outcome.results["slotine_li"])
     assert V[0] == pytest.approx(10.898, abs=1e-3)
     assert np.diff(V).max() <= 1e-9 * V[0]
-    assert outcome.statement("V = ½rᵀMr").reproduced
+    assert outcome.statement("lyapunov_non_increasing").reproduced
 
 
 def test_stable_error_and_bounded_estimates(outcome):
-    res = outcome.results["Slotine–Li"]
+    res = outcome.results["slotine_li"]
     assert np.abs(res.error[res.t >= 5]).max() < 1e-4
-    assert outcome.statement("the tracking error is asymptotically stable").reproduced
+    assert outcome.statement("asymptotically_stable").reproduced
     assert np.abs(res.controller_state[:, :2]).max() < 50
-    assert outcome.statement("the parameter estimates stay bounded").reproduced
+    assert outcome.statement("estimates_bounded").reproduced
 
 
 def test_numbers(outcome):
-    res = outcome.results["Slotine–Li"]
+    res = outcome.results["slotine_li"]
     assert res.controller_state[-1] == pytest.approx([0.8, 2.3], abs=1e-3)
     assert np.abs(res.error[res.t <= 2]).max(axis=0) == pytest.approx([0.038, 0.248], abs=2e-3)

@@ -14,7 +14,7 @@ import re
 import numpy as np
 import pytest
 
-from armcontrol.examples import ex_6_4_1 as example
+from armcontrol.examples import run as run_example
 
 pytestmark = pytest.mark.book
 
@@ -23,7 +23,7 @@ THETA, GAMMA = np.array([0.8, 2.3]), 20.0
 
 @pytest.fixture(scope="module")
 def outcome():
-    return example.run(quick=True)
+    return run_example("6.4-1", quick=True)
 
 
 def test_every_statement_reproduced(outcome):
@@ -33,13 +33,13 @@ def test_every_statement_reproduced(outcome):
     assert "NOT REPRODUCED" not in outcome.verdict
 
 
-@pytest.mark.parametrize("name", ["K(s) = Λ", "K(s) = Λ + Ψ/s"])
+@pytest.mark.parametrize("name", ["static", "pid_filter"])
 def test_passivity_integral_is_the_parameter_energy(outcome, name):
     beta = 0.5 * THETA @ THETA / GAMMA
     assert beta == pytest.approx(0.14825, abs=1e-6)
     theta_error = THETA - outcome.results[name].controller_state[:, :2]
     identity = 0.5 * (theta_error**2).sum(axis=1) / GAMMA - beta
-    s = outcome.statement(f"{name}: ∫₀ᵗ")
+    s = outcome.statement(f"passivity_{name}")
     measured_min, measured_beta = (float(v) for v in re.findall(r"= (-?[\d.]+)", s.measured))
     assert measured_beta == pytest.approx(-beta, abs=1e-4)
     assert measured_min == pytest.approx(identity.min(), abs=1e-3)
@@ -50,5 +50,5 @@ def test_pid_filter_is_strictly_proper_and_stable(outcome):
     """ex. 6.4-3 with λ = 2.5, ψ = 1: H(s) = s/(s² + 2.5s + 1), poles −2 and −0.5 (derived)."""
     poles = np.sort(np.roots([1.0, 2.5, 1.0]).real)
     np.testing.assert_allclose(poles, [-2.0, -0.5])
-    s = outcome.statement("ex. 6.4-3")
+    s = outcome.statement("pid_filter_transfer")
     assert s.reproduced and f"poles ({poles[0]:g}, {poles[1]:g})" in s.measured

@@ -13,14 +13,14 @@ the run (Slotine–Li, λ = 2.5, K_v = 10, T_d = (2, 1) N m):
 import numpy as np
 import pytest
 
-from armcontrol.examples import ex_6_7_1 as example
+from armcontrol.examples import run as run_example
 
 pytestmark = pytest.mark.book
 
 
 @pytest.fixture(scope="module")
 def outcome():
-    return example.run(quick=True)
+    return run_example("6.7-1", quick=True)
 
 
 def test_every_statement_reproduced(outcome):
@@ -31,19 +31,19 @@ def test_every_statement_reproduced(outcome):
 
 
 def test_residual_set(outcome):
-    res = outcome.results["T_d = (2, 1)"]
+    res = outcome.results["disturbed"]
     late = res.t > 10
     r = res.error_rate + 2.5 * res.error
     bound = np.linalg.norm([2.0, 1.0]) / 10.0
     assert bound == pytest.approx(0.2236, abs=1e-4)
     assert np.linalg.norm(r[late], axis=1).max() < bound
     assert np.linalg.norm(r[late], axis=1).max() == pytest.approx(0.155, abs=5e-3)
-    assert outcome.statement("‖r‖ stays inside").reproduced
+    assert outcome.statement("residual_set").reproduced
 
 
 def test_bounded_estimates_and_persistent_error(outcome):
-    res = outcome.results["T_d = (2, 1)"]
+    res = outcome.results["disturbed"]
     assert np.abs(res.controller_state).max() < 50
-    assert outcome.statement("the estimates do not become unbounded").reproduced
+    assert outcome.statement("estimates_bounded").reproduced
     assert np.abs(res.error[res.t > 10]).max() > 5e-3
-    assert outcome.statement("the tracking error is no longer").reproduced
+    assert outcome.statement("not_asymptotically_stable").reproduced

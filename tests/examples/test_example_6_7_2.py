@@ -13,7 +13,7 @@ the runs (Slotine–Li + K_d sgn(r), k_d = 3 > the disturbance, λ = 2.5):
 import numpy as np
 import pytest
 
-from armcontrol.examples import ex_6_7_2 as example
+from armcontrol.examples import run as run_example
 
 pytestmark = pytest.mark.book
 
@@ -22,7 +22,7 @@ PHI = 0.01
 
 @pytest.fixture(scope="module")
 def outcome():
-    return example.run(quick=True)
+    return run_example("6.7-2", quick=True)
 
 
 def test_every_statement_reproduced(outcome):
@@ -33,7 +33,7 @@ def test_every_statement_reproduced(outcome):
 
 
 def test_numbers(outcome):
-    sgn, sat = outcome.results["sgn"], outcome.results["sat, φ = 0.01"]
+    sgn, sat = outcome.results["sign"], outcome.results["saturation"]
     assert np.abs(sgn.error[sgn.t >= 5]).max() < 2e-3
     assert np.abs(sgn.controller_state).max() < 50
     r = sat.error_rate + 2.5 * sat.error

@@ -18,6 +18,7 @@ from ..model.arms.two_link import two_link_planar
 from ..sim import RigidArm, simulate
 from ..trajectory import Sinusoid
 from .chapter4_setup import fmt
+from .declaration import Run, run_figures
 from .run_figures import write_run_figures
 
 __all__ = ["fmt"]
@@ -54,3 +55,13 @@ def run(controller, duration: float, disturbance=None):
 def figures(results: dict, out_dir) -> list[Path]:
     """Every figure of each run into ``out_dir/<run name>/``."""
     return write_run_figures(results, out_dir, arm())
+
+
+def run_of(key: str, label: str, controller, duration, disturbance=None) -> Run:
+    """A declared run of ``controller()`` for ``duration(quick)`` s (see :func:`run`)."""
+    return Run(key, lambda quick: run(controller(), duration(quick), disturbance), label)
+
+
+def declared_figures(m, folder) -> list[Path]:
+    """Every figure of each declared run into ``folder/<slug of its label>/``."""
+    return run_figures(m, folder, arm())

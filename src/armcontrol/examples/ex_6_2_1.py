@@ -18,39 +18,64 @@ import numpy as np
 from ..control.computed_torque import ComputedTorquePD
 from ..model.arms.two_link import two_link_planar
 from . import chapter6_setup as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric
 
 TITLE = "Approximate computed torque with fixed mass estimates (two-link arm)"
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    duration = 12.0 if quick else 30.0
-    controller = ComputedTorquePD.create(two_link_planar("ex6.2-1-estimate"), 15, 15)
-    result = setup.run(controller, duration)
+def _duration(quick: bool) -> float:
+    return 12.0 if quick else 30.0
+
+
+def measure(m) -> dict:
+    result = m.runs["fixed_estimate"]
     t, e = result.t, result.error
-    steady = np.abs(e[t >= 5]).max(axis=0)
-    late = np.abs(e[t >= duration - 2 * np.pi]).max(axis=0)
-    statements = [
-        Statement(
+    return {
+        "e": e,
+        "early": np.abs(e[t <= 2]).max(axis=0),
+        "steady": np.abs(e[t >= 5]).max(axis=0),
+        "late": np.abs(e[t >= _duration(m.quick) - 2 * np.pi]).max(axis=0),
+        "tau": np.abs(result.torque).max(axis=0),
+    }
+
+
+EXAMPLE = Example(
+    id="6.2-1",
+    title=TITLE,
+    runs=(
+        setup.run_of(
+            "fixed_estimate",
+            "fixed estimate",
+            lambda: ComputedTorquePD.create(two_link_planar("ex6.2-1-estimate"), 15, 15),
+            _duration,
+        ),
+    ),
+    measure=measure,
+    claims=(
+        Claim(
+            "bounded_not_zero",
             "the tracking error remains bounded but does not go to zero",
             "book",
-            bool(np.abs(e).max() < 0.2 and late.max() > 1e-2),
-            f"max |e| = {setup.fmt(np.abs(e).max(axis=0))} rad; over the last period "
-            f"{setup.fmt(late)} rad",
+            lambda m: (
+                np.abs(m.e).max() < 0.2 and m.late.max() > 1e-2,
+                f"max |e| = {setup.fmt(np.abs(m.e).max(axis=0))} rad; over the last period "
+                f"{setup.fmt(m.late)} rad",
+            ),
         ),
-        Statement(
+        Claim(
+            "steady_error",
             "steady max |e| for t ≥ 5 s ≈ (0.0138, 0.0450) rad (notes' computed value)",
             "derived",
-            bool(np.allclose(steady, [0.0138, 0.0450], atol=1e-3)),
-            f"{setup.fmt(steady)} rad",
+            lambda m: (
+                np.allclose(m.steady, [0.0138, 0.0450], atol=1e-3),
+                f"{setup.fmt(m.steady)} rad",
+            ),
         ),
-    ]
-    metrics = [
-        ("fixed estimate", "max |e|, t ≤ 2 s [rad]", setup.fmt(np.abs(e[t <= 2]).max(axis=0))),
-        ("fixed estimate", "max |e|, t ≥ 5 s [rad]", setup.fmt(steady)),
-        ("fixed estimate", "max |τ| [N·m]", setup.fmt(np.abs(result.torque).max(axis=0))),
-    ]
-    out = ExampleResult("6.2-1", TITLE, {"fixed estimate": result}, metrics, statements)
-    if out_dir is not None:
-        out.files = setup.figures(out.results, out_dir)
-    return out
+    ),
+    metrics=(
+        Metric("fixed estimate", "max |e|, t ≤ 2 s [rad]", lambda m: setup.fmt(m.early)),
+        Metric("fixed estimate", "max |e|, t ≥ 5 s [rad]", lambda m: setup.fmt(m.steady)),
+        Metric("fixed estimate", "max |τ| [N·m]", lambda m: setup.fmt(m.tau)),
+    ),
+    figures=setup.declared_figures,
+)

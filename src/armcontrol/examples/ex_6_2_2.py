@@ -20,7 +20,7 @@ import numpy as np
 from ..control.adaptive.adaptive_computed_torque import AdaptiveComputedTorque
 from ..control.adaptive.projection import BoxProjection
 from . import chapter6_setup as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric
 
 TITLE = "Craig's adaptive computed torque with a priori parameter bounds"
 
@@ -34,58 +34,96 @@ def controller(acceleration: str = "measured") -> AdaptiveComputedTorque:
     )  # fmt: skip
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    duration = 6.0 if quick else 10.0
-    c = controller()
-    result = setup.run(c, duration)
-    filtered = setup.run(controller("filtered"), duration)
-    early_f = np.abs(filtered.error[filtered.t <= 2]).max(axis=0)
-    late_f = np.abs(filtered.error[filtered.t >= duration - 1]).max(axis=0)
-    t, e = result.t, result.error
-    theta = BOX.clip(result.controller_state[-1, :2])
-    late = np.abs(e[t >= duration - 1]).max(axis=0)
-    early = np.abs(e[t <= 2]).max(axis=0)
-    statements = [
-        Statement(
-            "the tracking error goes to zero",
-            "book",
-            bool(late.max() < 1e-3 < early.max()),
-            f"max |e|: t ≤ 2 s {setup.fmt(early)}, last second {setup.fmt(late)} rad",
+def _duration(quick: bool) -> float:
+    return 6.0 if quick else 10.0
+
+
+def _early_late(result, duration: float) -> tuple[np.ndarray, np.ndarray]:
+    e, t = result.error, result.t
+    return np.abs(e[t <= 2]).max(axis=0), np.abs(e[t >= duration - 1]).max(axis=0)
+
+
+def measure(m) -> dict:
+    duration = _duration(m.quick)
+    result = m.runs["measured"]
+    early, late = _early_late(result, duration)
+    early_f, late_f = _early_late(m.runs["filtered"], duration)
+    return {
+        "duration": duration,
+        "early": early,
+        "late": late,
+        "early_f": early_f,
+        "late_f": late_f,
+        "theta": BOX.clip(result.controller_state[-1, :2]),
+        "theta_max": float(np.abs(result.controller_state[:, :2]).max()),
+        "q": controller().q,
+    }
+
+
+CLAIMS = (
+    Claim(
+        "error_to_zero",
+        "the tracking error goes to zero",
+        "book",
+        lambda m: (
+            m.late.max() < 1e-3 < m.early.max(),
+            f"max |e|: t ≤ 2 s {setup.fmt(m.early)}, last second {setup.fmt(m.late)} rad",
         ),
-        Statement(
-            "the estimates stay bounded",
-            "book",
-            bool(np.abs(result.controller_state[:, :2]).max() < 50 and BOX.contains(theta)),
-            f"max |θ̂| (stored, before clipping) = "
-            f"{np.abs(result.controller_state[:, :2]).max():.3g} kg; "
-            f"θ̂({duration:g} s) = {setup.fmt(theta, 5)} kg",
+    ),
+    Claim(
+        "estimates_bounded",
+        "the estimates stay bounded",
+        "book",
+        lambda m: (
+            m.theta_max < 50 and BOX.contains(m.theta),
+            f"max |θ̂| (stored, before clipping) = {m.theta_max:.3g} kg; "
+            f"θ̂({m.duration:g} s) = {setup.fmt(m.theta, 5)} kg",
         ),
-        Statement(
-            "with the true q̈ the transient is the notes' max |e|(t ≤ 2 s) = (0.019, 0.014) rad",
-            "own",
-            bool(np.allclose(early, [0.019, 0.014], rtol=0.1)),
-            f"max |e|, t ≤ 2 s = {setup.fmt(early)} rad",
+    ),
+    Claim(
+        "true_acceleration_transient",
+        "with the true q̈ the transient is the notes' max |e|(t ≤ 2 s) = (0.019, 0.014) rad",
+        "own",
+        lambda m: (
+            np.allclose(m.early, [0.019, 0.014], rtol=0.1),
+            f"max |e|, t ≤ 2 s = {setup.fmt(m.early)} rad",
         ),
-        Statement(
-            "with q̈ from a 200 rad/s dirty-derivative filter the error still goes to zero",
-            "own",
-            bool(late_f.max() < 1e-3 < early_f.max()),
-            f"max |e|: t ≤ 2 s {setup.fmt(early_f)}, last second {setup.fmt(late_f)} rad",
+    ),
+    Claim(
+        "filtered_acceleration",
+        "with q̈ from a 200 rad/s dirty-derivative filter the error still goes to zero",
+        "own",
+        lambda m: (
+            m.late_f.max() < 1e-3 < m.early_f.max(),
+            f"max |e|: t ≤ 2 s {setup.fmt(m.early_f)}, last second {setup.fmt(m.late_f)} rad",
         ),
-        Statement(
-            "Q = −(AᵀP + PA) = diag(125, 125, 99, 99) for the P of (6.40)",
-            "derived",
-            bool(np.allclose(c.q, np.diag([125, 125, 99, 99]))),
-            f"diag Q = {setup.fmt(np.diag(c.q))}",
+    ),
+    Claim(
+        "q_matrix",
+        "Q = −(AᵀP + PA) = diag(125, 125, 99, 99) for the P of (6.40)",
+        "derived",
+        lambda m: (
+            np.allclose(m.q, np.diag([125, 125, 99, 99])),
+            f"diag Q = {setup.fmt(np.diag(m.q))}",
         ),
-    ]
-    metrics = [
-        ("adaptive CT", "max |e|, t ≤ 2 s [rad]", setup.fmt(early)),
-        ("adaptive CT", "max |e|, last second [rad]", setup.fmt(late)),
-        ("adaptive CT", "θ̂ final [kg]", setup.fmt(theta, 5)),
-    ]
-    results = {"adaptive CT": result, "adaptive CT, q̈ filtered": filtered}
-    out = ExampleResult("6.2-2", TITLE, results, metrics, statements)
-    if out_dir is not None:
-        out.files = setup.figures(out.results, out_dir)
-    return out
+    ),
+)
+
+EXAMPLE = Example(
+    id="6.2-2",
+    title=TITLE,
+    runs=(
+        setup.run_of("measured", "adaptive CT", controller, _duration),
+        setup.run_of(
+            "filtered", "adaptive CT, q̈ filtered", lambda: controller("filtered"), _duration
+        ),
+    ),  # fmt: skip
+    measure=measure,
+    claims=CLAIMS,
+    metrics=(
+        Metric("adaptive CT", "max |e|, t ≤ 2 s [rad]", lambda m: setup.fmt(m.early)),
+        Metric("adaptive CT", "max |e|, last second [rad]", lambda m: setup.fmt(m.late)),
+        Metric("adaptive CT", "θ̂ final [kg]", lambda m: setup.fmt(m.theta, 5)),
+    ),
+    figures=setup.declared_figures,
+)

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..control.adaptive.slotine_li import SlotineLi, lyapunov_history
 from . import chapter6_setup as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric
 
 TITLE = "Slotine–Li adaptive control of the two-link arm"
 
@@ -25,47 +25,69 @@ def controller() -> SlotineLi:
     return SlotineLi.create(setup.masses(), 2.5, 10, 20, theta0=[0.0, 0.0])
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    duration = 8.0 if quick else 15.0
-    c = controller()
-    result = setup.run(c, duration)
-    t, e, theta = result.t, result.error, result.controller_state
-    V = lyapunov_history(c, setup.arm(), result)
-    late = np.abs(e[t >= 5]).max(axis=0)
-    statements = [
-        Statement(
-            "the tracking error is asymptotically stable",
-            "book",
-            bool(late.max() < 1e-4),
-            f"max |e| for t ≥ 5 s = {setup.fmt(late)} rad",
+def _duration(quick: bool) -> float:
+    return 8.0 if quick else 15.0
+
+
+def measure(m) -> dict:
+    result = m.runs["slotine_li"]
+    t, e = result.t, result.error
+    return {
+        "duration": _duration(m.quick),
+        "theta": result.controller_state,
+        "V": lyapunov_history(controller(), setup.arm(), result),
+        "early": np.abs(e[t <= 2]).max(axis=0),
+        "late": np.abs(e[t >= 5]).max(axis=0),
+    }
+
+
+def _bounded(m):
+    theta = m.theta
+    return np.abs(theta).max() < 50, (
+        f"m̂1 ∈ [{theta[:, 0].min():.3g}, {theta[:, 0].max():.3g}], "
+        f"m̂2 ∈ [{theta[:, 1].min():.3g}, {theta[:, 1].max():.3g}] kg"
+    )
+
+
+CLAIMS = (
+    Claim(
+        "asymptotically_stable",
+        "the tracking error is asymptotically stable",
+        "book",
+        lambda m: (m.late.max() < 1e-4, f"max |e| for t ≥ 5 s = {setup.fmt(m.late)} rad"),
+    ),
+    Claim("estimates_bounded", "the parameter estimates stay bounded", "book", _bounded),
+    Claim(
+        "lyapunov_non_increasing",
+        "V = ½rᵀMr + ½θ̃ᵀΓ⁻¹θ̃ is non-increasing, V(0) = 10.898",
+        "derived",
+        lambda m: (
+            abs(m.V[0] - 10.898) < 1e-3 and np.diff(m.V).max() <= 1e-9 * m.V[0],
+            f"V(0) = {m.V[0]:.5g}, largest step increase {np.diff(m.V).max():.2g}",
         ),
-        Statement(
-            "the parameter estimates stay bounded",
-            "book",
-            bool(np.abs(theta).max() < 50),
-            f"m̂1 ∈ [{theta[:, 0].min():.3g}, {theta[:, 0].max():.3g}], "
-            f"m̂2 ∈ [{theta[:, 1].min():.3g}, {theta[:, 1].max():.3g}] kg",
+    ),
+    Claim(
+        "estimates_converge",
+        "with this persistently exciting q_d the estimates converge to (0.8, 2.3) kg",
+        "derived",
+        lambda m: (
+            np.allclose(m.theta[-1], setup.THETA_TRUE, atol=1e-3),
+            f"θ̂({m.duration:g} s) = {setup.fmt(m.theta[-1], 6)} kg",
         ),
-        Statement(
-            "V = ½rᵀMr + ½θ̃ᵀΓ⁻¹θ̃ is non-increasing, V(0) = 10.898",
-            "derived",
-            bool(abs(V[0] - 10.898) < 1e-3 and np.diff(V).max() <= 1e-9 * V[0]),
-            f"V(0) = {V[0]:.5g}, largest step increase {np.diff(V).max():.2g}",
-        ),
-        Statement(
-            "with this persistently exciting q_d the estimates converge to (0.8, 2.3) kg",
-            "derived",
-            bool(np.allclose(theta[-1], setup.THETA_TRUE, atol=1e-3)),
-            f"θ̂({duration:g} s) = {setup.fmt(theta[-1], 6)} kg",
-        ),
-    ]
-    metrics = [
-        ("Slotine–Li", "max |e|, t ≤ 2 s [rad]", setup.fmt(np.abs(e[t <= 2]).max(axis=0))),
-        ("Slotine–Li", "max |e|, t ≥ 5 s [rad]", setup.fmt(late)),
-        ("Slotine–Li", "θ̂ final [kg]", setup.fmt(theta[-1], 6)),
-        ("Slotine–Li", "V(0)", f"{V[0]:.5g}"),
-    ]
-    out = ExampleResult("6.3-1", TITLE, {"Slotine–Li": result}, metrics, statements)
-    if out_dir is not None:
-        out.files = setup.figures(out.results, out_dir)
-    return out
+    ),
+)
+
+EXAMPLE = Example(
+    id="6.3-1",
+    title=TITLE,
+    runs=(setup.run_of("slotine_li", "Slotine–Li", controller, _duration),),
+    measure=measure,
+    claims=CLAIMS,
+    metrics=(
+        Metric("Slotine–Li", "max |e|, t ≤ 2 s [rad]", lambda m: setup.fmt(m.early)),
+        Metric("Slotine–Li", "max |e|, t ≥ 5 s [rad]", lambda m: setup.fmt(m.late)),
+        Metric("Slotine–Li", "θ̂ final [kg]", lambda m: setup.fmt(m.theta[-1], 6)),
+        Metric("Slotine–Li", "V(0)", lambda m: f"{m.V[0]:.5g}"),
+    ),
+    figures=setup.declared_figures,
+)

@@ -19,7 +19,7 @@ from ..control.adaptive.slotine_li import SlotineLi
 from ..control.base import Measurement
 from ..sim import RigidArm, simulate
 from . import chapter6_setup as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric, Run
 
 TITLE = "Passivity-based adaptive control: the passivity integral, K(s) = Λ and PID filters"
 
@@ -39,77 +39,108 @@ def _passivity(c: PassivityBasedAdaptive, result) -> tuple[np.ndarray, float]:
     return cumulative_simpson(integrand, x=result.t, initial=0.0), beta
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    duration = 4.0 if quick else 8.0
-    laws = {
-        "K(s) = Λ": PassivityBasedAdaptive.create(setup.masses(), 2.5, 10, 20, [0.0, 0.0]),
-        "K(s) = Λ + Ψ/s": PassivityBasedAdaptive.create(
+def _laws() -> dict:
+    return {
+        "static": lambda: PassivityBasedAdaptive.create(setup.masses(), 2.5, 10, 20, [0.0, 0.0]),
+        "pid_filter": lambda: PassivityBasedAdaptive.create(
             setup.masses(), 2.5, 10, 20, [0.0, 0.0], psi=1.0
         ),
     }
-    results = {
-        name: simulate(
-            RigidArm(setup.arm()),
-            c,
-            setup.reference(),
-            duration,
-            q0=[0, 0],
-            qd0=[0, 0],
-            output_interval=2e-3,
-            substeps=2,
-        )  # fmt: skip
-        for name, c in laws.items()
-    }
-    statements, metrics = [], []
-    for name, c in laws.items():
-        integral, beta = _passivity(c, results[name])
-        statements.append(
-            Statement(
-                f"{name}: ∫₀ᵗ −rᵀZθ̃ dσ ≥ −β, β = ½θ̃(0)ᵀΓ⁻¹θ̃(0) (6.79), (6.85)",
-                "book",
-                bool(integral.min() >= -beta * (1 + 1e-2)),
-                f"min of the integral = {integral.min():.4g}, −β = {-beta:.4g}",
-            )
-        )
-        metrics.append((name, "max |e|, last second [rad]",
-                        setup.fmt(np.abs(results[name].error[results[name].t >= duration - 1])
-                                  .max(axis=0))))  # fmt: skip
+
+
+LABELS = {"static": "K(s) = Λ", "pid_filter": "K(s) = Λ + Ψ/s"}
+
+
+def _run(key: str) -> Run:
+    def simulate_one(quick: bool):
+        return simulate(RigidArm(setup.arm()), _laws()[key](), setup.reference(), _duration(quick),
+                        q0=[0, 0], qd0=[0, 0], output_interval=2e-3, substeps=2)  # fmt: skip
+
+    return Run(key, simulate_one, LABELS[key])
+
+
+def _duration(quick: bool) -> float:
+    return 4.0 if quick else 8.0
+
+
+def measure(m) -> dict:
+    passivity = {key: _passivity(_laws()[key](), m.runs[key]) for key in LABELS}
     sl = SlotineLi.create(setup.masses(), 2.5, 10, 20, [0.0, 0.0])
-    static = laws["K(s) = Λ"]
+    static = _laws()["static"]()
     rng = np.random.default_rng(0)
     gap = 0.0
     for _ in range(20):
         q, qd = rng.normal(size=(2, 2))
-        m, ref, th = (
+        meas, ref, th = (
             Measurement(q=q, qd=qd),
             setup.reference()(rng.uniform(0, 6)),
             rng.normal(size=2),
         )
-        gap = max(gap, float(np.abs(static.torque(0, m, ref, th) - sl.torque(0, m, ref, th)).max()))
-    statements.append(
-        Statement(
-            "ex. 6.4-2: K(s) = Λ gives the Slotine–Li law of 表 6.2",
-            "book",
-            gap < 1e-10,
-            f"max torque difference on 20 random states = {gap:.2g} N·m",
-        )
-    )
-    pid = laws["K(s) = Λ + Ψ/s"]
+        gap = max(gap, float(np.abs(static.torque(0, meas, ref, th) - sl.torque(0, meas, ref, th))
+                             .max()))  # fmt: skip
+    pid = _laws()["pid_filter"]()
     freqs = [0.1j, 1.0j, 10.0j, 2.0 + 1.0j]
     err = max(
         float(np.abs(pid.filter_transfer(s) - s / (s**2 + 2.5 * s + 1.0) * np.eye(2)).max())
         for s in freqs
     )
-    poles = np.roots([1.0, 2.5, 1.0])
-    statements.append(
-        Statement(
-            "ex. 6.4-3: H(s) = diag[s/(s² + λs + ψ)] is strictly proper and stable (6.109)",
-            "book",
-            bool(err < 1e-12 and np.all(poles.real < 0)),
-            f"|H − s/(s² + 2.5s + 1)| ≤ {err:.1g}; poles {setup.fmt(poles.real)}",
+    return {"passivity": passivity, "gap": gap, "err": err, "poles": np.roots([1.0, 2.5, 1.0])}
+
+
+def _passivity_claim(key: str) -> Claim:
+    def predicate(m):
+        integral, beta = m.passivity[key]
+        return integral.min() >= -beta * (1 + 1e-2), (
+            f"min of the integral = {integral.min():.4g}, −β = {-beta:.4g}"
         )
+
+    return Claim(
+        f"passivity_{key}",
+        f"{LABELS[key]}: ∫₀ᵗ −rᵀZθ̃ dσ ≥ −β, β = ½θ̃(0)ᵀΓ⁻¹θ̃(0) (6.79), (6.85)",
+        "book",
+        predicate,
     )
-    out = ExampleResult("6.4-1", TITLE, results, metrics, statements)
-    if out_dir is not None:
-        out.files = setup.figures(out.results, out_dir)
-    return out
+
+
+CLAIMS = (
+    *(_passivity_claim(key) for key in LABELS),
+    Claim(
+        "static_is_slotine_li",
+        "ex. 6.4-2: K(s) = Λ gives the Slotine–Li law of 表 6.2",
+        "book",
+        lambda m: (
+            m.gap < 1e-10,
+            f"max torque difference on 20 random states = {m.gap:.2g} N·m",
+        ),
+    ),
+    Claim(
+        "pid_filter_transfer",
+        "ex. 6.4-3: H(s) = diag[s/(s² + λs + ψ)] is strictly proper and stable (6.109)",
+        "book",
+        lambda m: (
+            m.err < 1e-12 and np.all(m.poles.real < 0),
+            f"|H − s/(s² + 2.5s + 1)| ≤ {m.err:.1g}; poles {setup.fmt(m.poles.real)}",
+        ),
+    ),
+)
+
+RUNS = tuple(_run(key) for key in LABELS)
+
+EXAMPLE = Example(
+    id="6.4-1",
+    title=TITLE,
+    runs=RUNS,
+    measure=measure,
+    claims=CLAIMS,
+    metrics=tuple(
+        Metric(
+            r.label,
+            "max |e|, last second [rad]",
+            lambda m, k=r.key: setup.fmt(
+                np.abs(m.runs[k].error[m.runs[k].t >= _duration(m.quick) - 1]).max(axis=0)
+            ),
+        )
+        for r in RUNS
+    ),  # fmt: skip
+    figures=setup.declared_figures,
+)
