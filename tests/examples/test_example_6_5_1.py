@@ -15,37 +15,37 @@ Expected values and their sources:
 import numpy as np
 import pytest
 
-from armcontrol.examples import ex_6_5_1
+from armcontrol.examples import run as run_example
 
 pytestmark = [pytest.mark.book, pytest.mark.slow]
 
 
 @pytest.fixture(scope="module")
 def outcome(tmp_path_factory):
-    return ex_6_5_1.run(out_dir=tmp_path_factory.mktemp("ex_6_5_1"), quick=True)
+    return run_example("6.5-1", out_dir=tmp_path_factory.mktemp("ex_6_5_1"), quick=True)
 
 
 def test_book_claims_reproduced(outcome):
-    res = outcome.results["1 - exp(-2t)"]
+    res = outcome.results["no_excitation"]
     assert np.abs(res.error[res.t >= res.t[-1] - 2]).max() < 1e-4
     assert np.abs(res.controller_state).max() < 10
     assert np.all(np.abs(res.controller_state[-1] - 1.0) > 0.1)
-    assert outcome.statement("q_d = 1 − e^{−2t} is not persistently exciting").reproduced
-    assert outcome.statement("the tracking error still converges").reproduced
-    assert outcome.statement("the estimates do not converge").reproduced
+    assert outcome.statement("not_persistently_exciting").reproduced
+    assert outcome.statement("error_converges").reproduced
+    assert outcome.statement("estimates_not_true").reproduced
 
 
 def test_corrected_regressor_and_eigenvalues(outcome):
-    s = outcome.statement("the PE regressor is Y_d = [q̈_d, q̇_d]")
+    s = outcome.statement("regressor")
     assert s.reproduced
     window = {t: 5 * np.exp(-4 * t) * (1 - np.exp(-8 * np.pi)) for t in (0.0, 2.0)}
     assert window[0.0] == pytest.approx(5.0, abs=1e-9)
-    measured = outcome.statement("q_d = 1").measured
+    measured = outcome.statement("not_persistently_exciting").measured
     assert f"(0, {window[0.0]:.4f})" in measured and f"{window[2.0]:.3e}" in measured
 
 
 def test_estimates_freeze_at_the_notes_values(outcome):
-    theta = outcome.results["1 - exp(-2t)"].controller_state[-1]
+    theta = outcome.results["no_excitation"].controller_state[-1]
     assert theta == pytest.approx([1.3383, 1.5382], abs=2e-4)
     assert outcome.all_reproduced
 

@@ -29,113 +29,167 @@ from ..control.adaptive.persistency_of_excitation import (
     reference_excitation,
 )
 from . import chapter6_single_link as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric, Run
 
 TITLE = "Single link, Slotine–Li adaptation on q_d = 1 − e^(−2t): no persistent excitation"
 REFERENCE = "1 - exp(-2t)"
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Simulate ex. 6.5-1, check the book's claims, and (with ``out_dir``) write figures."""
-    duration = 6.0 if quick else 10.0
-    robot = setup.arm()
-    par = setup.mass_and_viscous(robot)
-    reference = setup.references()[REFERENCE]
-    controller = setup.slotine_li(par)
-    result = setup.run(controller, reference, duration, robot)
-    t, e = result.t, result.error
-    theta_end = result.controller_state[-1]
-    late = t >= duration - 2.0
+def _duration(quick: bool) -> float:
+    return 6.0 if quick else 10.0
 
+
+def _controller():
+    return setup.slotine_li(setup.mass_and_viscous(setup.arm()))
+
+
+def simulate_one(quick: bool):
+    reference = setup.references()[REFERENCE]
+    return setup.run(_controller(), reference, _duration(quick), setup.arm())
+
+
+def measure(m) -> dict:
+    duration = _duration(m.quick)
+    par = setup.mass_and_viscous(setup.arm())
+    reference = setup.references()[REFERENCE]
+    result = m.runs["no_excitation"]
+    late = result.t >= duration - 2.0
     rho = 2.0 * math.pi
     report = reference_excitation(par, reference, rho, duration + rho)
     window2 = np.linspace(2.0, 2.0 + rho, 2001)
-    lam2 = np.linalg.eigvalsh(
-        excitation_integral(window2, desired_regressor(par, reference, window2))
-    )
-    predicted = 5.0 * np.exp(-4.0 * report.starts) * (1.0 - np.exp(-8.0 * math.pi))
     samples = np.linspace(0.0, 3.0, 31)
-    Yd = desired_regressor(par, reference, samples)[:, 0, :]
-    Yd_book = np.column_stack([-4.0 * np.exp(-2 * samples), 2.0 * np.exp(-2 * samples)])
-    printed = np.column_stack([2.0 * np.exp(-2 * samples), 1.0 - np.exp(-2 * samples)])
+    return {
+        "duration": duration,
+        "result": result,
+        "e": result.error,
+        "late": late,
+        "theta_end": result.controller_state[-1],
+        "report": report,
+        "lam2": np.linalg.eigvalsh(
+            excitation_integral(window2, desired_regressor(par, reference, window2))
+        ),
+        "predicted": 5.0 * np.exp(-4.0 * report.starts) * (1.0 - np.exp(-8.0 * math.pi)),
+        "Yd": desired_regressor(par, reference, samples)[:, 0, :],
+        "Yd_book": np.column_stack([-4.0 * np.exp(-2 * samples), 2.0 * np.exp(-2 * samples)]),
+        "printed": np.column_stack([2.0 * np.exp(-2 * samples), 1.0 - np.exp(-2 * samples)]),
+    }
 
-    statements = [
-        Statement(
-            "q_d = 1 − e^{−2t} is not persistently exciting (6.122)–(6.124)",
-            "book",
-            bool(
-                not report.persistent
-                and abs(lam2[1] - 5 * math.exp(-8) * (1 - math.exp(-8 * math.pi))) < 1e-6
-            ),
-            f"eigenvalues of ∫_t^(t+2π) Y_dᵀY_d: t = 0: ({report.lambda_min[0]:.2g}, "
-            f"{report.lambda_max[0]:.4f}); t = 2: ({lam2[0]:.2g}, "
-            f"{lam2[1]:.3e}); {report.describe()}",
+
+def _not_exciting(m):
+    report, lam2 = m.report, m.lam2
+    holds = (
+        not report.persistent
+        and abs(lam2[1] - 5 * math.exp(-8) * (1 - math.exp(-8 * math.pi))) < 1e-6
+    )
+    return holds, (
+        f"eigenvalues of ∫_t^(t+2π) Y_dᵀY_d: t = 0: ({report.lambda_min[0]:.2g}, "
+        f"{report.lambda_max[0]:.4f}); t = 2: ({lam2[0]:.2g}, "
+        f"{lam2[1]:.3e}); {report.describe()}"
+    )
+
+
+def _regressor(m):
+    report = m.report
+    holds = (
+        np.allclose(m.Yd, m.Yd_book, atol=1e-12)
+        and not np.allclose(m.Yd, m.printed, atol=1e-2)
+        and np.allclose(report.lambda_max, m.predicted, rtol=1e-6, atol=1e-12)
+        and np.all(np.abs(report.lambda_min) <= 1e-9 * report.beta)
+    )
+    return holds, (
+        f"max |Y_d − [−4e^(−2t), 2e^(−2t)]| = {np.abs(m.Yd - m.Yd_book).max():.1e}; "
+        f"max |λmax − 5e^(−4t)(1−e^(−8π))| = {np.abs(report.lambda_max - m.predicted).max():.1e}"
+    )
+
+
+def _converges(m):
+    state = m.result.controller_state
+    holds = np.abs(m.e[m.late]).max() < 1e-4 and np.all(np.isfinite(state))
+    return holds, (
+        f"max |e| over the last 2 s = {np.abs(m.e[m.late]).max():.2e} rad; "
+        f"max |θ̂| = {np.abs(state).max():.4f}"
+    )
+
+
+def _frozen(m):
+    state = m.result.controller_state
+    return np.allclose(m.theta_end, [1.3383, 1.5382], atol=2e-4), (
+        f"θ̂({m.duration:g} s) = {setup.fmt(m.theta_end)}; change over the last 2 s = "
+        f"{np.abs(np.ptp(state[m.late], axis=0)).max():.1e}"
+    )
+
+
+CLAIMS = (
+    Claim(
+        "not_persistently_exciting",
+        "q_d = 1 − e^{−2t} is not persistently exciting (6.122)–(6.124)",
+        "book",
+        _not_exciting,
+    ),
+    Claim(
+        "regressor",
+        "the PE regressor is Y_d = [q̈_d, q̇_d] = [−4e^{−2t}, 2e^{−2t}], not the printed "
+        "(6.123) [2e^{−2t}, 1 − e^{−2t}]; its window integral has eigenvalues "
+        "{0, 5e^{−4t}(1 − e^{−8π})}",
+        "derived",
+        _regressor,
+    ),
+    Claim(
+        "error_converges",
+        "the tracking error still converges to zero and the estimates stay bounded",
+        "book",
+        _converges,
+    ),
+    Claim(
+        "estimates_not_true",
+        "the estimates do not converge to the true (m, b) = (1, 1)",
+        "book",
+        lambda m: (
+            np.abs(m.theta_end - setup.TRUE_THETA).min() > 0.2,
+            f"θ̂({m.duration:g} s) = {setup.fmt(m.theta_end)}",
         ),
-        Statement(
-            "the PE regressor is Y_d = [q̈_d, q̇_d] = [−4e^{−2t}, 2e^{−2t}], not the printed "
-            "(6.123) [2e^{−2t}, 1 − e^{−2t}]; its window integral has eigenvalues "
-            "{0, 5e^{−4t}(1 − e^{−8π})}",
-            "derived",
-            bool(
-                np.allclose(Yd, Yd_book, atol=1e-12)
-                and not np.allclose(Yd, printed, atol=1e-2)
-                and np.allclose(report.lambda_max, predicted, rtol=1e-6, atol=1e-12)
-                and np.all(np.abs(report.lambda_min) <= 1e-9 * report.beta)
-            ),
-            f"max |Y_d − [−4e^(−2t), 2e^(−2t)]| = {np.abs(Yd - Yd_book).max():.1e}; "
-            f"max |λmax − 5e^(−4t)(1−e^(−8π))| = {np.abs(report.lambda_max - predicted).max():.1e}",
-        ),
-        Statement(
-            "the tracking error still converges to zero and the estimates stay bounded",
-            "book",
-            bool(np.abs(e[late]).max() < 1e-4 and np.all(np.isfinite(result.controller_state))),
-            f"max |e| over the last 2 s = {np.abs(e[late]).max():.2e} rad; "
-            f"max |θ̂| = {np.abs(result.controller_state).max():.4f}",
-        ),
-        Statement(
-            "the estimates do not converge to the true (m, b) = (1, 1)",
-            "book",
-            bool(np.abs(theta_end - setup.TRUE_THETA).min() > 0.2),
-            f"θ̂({duration:g} s) = {setup.fmt(theta_end)}",
-        ),
-        Statement(
-            "the estimates freeze at (m̂, b̂) = (1.3383, 1.5382)",
-            "own",
-            bool(np.allclose(theta_end, [1.3383, 1.5382], atol=2e-4)),
-            f"θ̂({duration:g} s) = {setup.fmt(theta_end)}; change over the last 2 s = "
-            f"{np.abs(np.ptp(result.controller_state[late], axis=0)).max():.1e}",
-        ),
-    ]
-    metrics = [
-        (REFERENCE, "max |e| [rad]", f"{np.abs(e).max():.4f}"),
-        (REFERENCE, "max |e|, last 2 s [rad]", f"{np.abs(e[late]).max():.2e}"),
-        (REFERENCE, "θ̂ at the end (m, b)", setup.fmt(theta_end)),
-        (
+    ),
+    Claim(
+        "estimates_freeze",
+        "the estimates freeze at (m̂, b̂) = (1.3383, 1.5382)",
+        "own",
+        _frozen,
+    ),
+)
+
+
+def figures(m, folder: Path) -> list[Path]:
+    files = setup.figures(m.result, folder, setup.arm(), _controller().state_names())
+    files.append(
+        setup.excitation_figure(
+            {REFERENCE: m.report}, folder / "excitation.png", "ex. 6.5-1: window excitation"
+        )
+    )
+    return files
+
+
+EXAMPLE = Example(
+    id="6.5-1",
+    title=TITLE,
+    runs=(Run("no_excitation", simulate_one, REFERENCE),),
+    measure=measure,
+    claims=CLAIMS,
+    metrics=(
+        Metric(REFERENCE, "max |e| [rad]", lambda m: f"{np.abs(m.e).max():.4f}"),
+        Metric(REFERENCE, "max |e|, last 2 s [rad]", lambda m: f"{np.abs(m.e[m.late]).max():.2e}"),
+        Metric(REFERENCE, "θ̂ at the end (m, b)", lambda m: setup.fmt(m.theta_end)),
+        Metric(
             REFERENCE,
             "λmax window from t = 0 / 2",
-            f"{report.lambda_max[0]:.4f} / {lam2[1]:.3e}",
-        ),  # fmt: skip
-        (REFERENCE, "max |τ| [N·m]", f"{np.abs(result.torque).max():.4f}"),
-    ]
-    outcome = ExampleResult(
-        example="6.5-1",
-        title=TITLE,
-        results={REFERENCE: result},
-        metrics=metrics,
-        statements=statements,
-        notes=[
-            "gains, m̂(0), b̂(0) and the plant values are those of ex. 6.5-2 (6.125)–(6.126); "
-            "q(0) = q̇(0) = 0 and the duration are documented defaults",
-            "the printed regressors (6.122)–(6.123) are wrong (notes §5 item 41); the verdict "
-            "uses Y_d = [q̈_d, q̇_d]",
-        ],
-    )
-    if out_dir is not None:
-        folder = Path(out_dir)
-        outcome.files = setup.figures(result, folder, robot, controller.state_names())
-        outcome.files.append(
-            setup.excitation_figure(
-                {REFERENCE: report}, folder / "excitation.png", "ex. 6.5-1: window excitation"
-            )
-        )
-    return outcome
+            lambda m: f"{m.report.lambda_max[0]:.4f} / {m.lam2[1]:.3e}",
+        ),
+        Metric(REFERENCE, "max |τ| [N·m]", lambda m: f"{np.abs(m.result.torque).max():.4f}"),
+    ),  # fmt: skip
+    notes=(
+        "gains, m̂(0), b̂(0) and the plant values are those of ex. 6.5-2 (6.125)–(6.126); "
+        "q(0) = q̇(0) = 0 and the duration are documented defaults",
+        "the printed regressors (6.122)–(6.123) are wrong (notes §5 item 41); the verdict "
+        "uses Y_d = [q̈_d, q̇_d]",
+    ),
+    figures=figures,
+)
