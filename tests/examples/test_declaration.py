@@ -88,3 +88,24 @@ def test_declared_examples_have_no_procedural_run():
     for name in EXAMPLES:
         if name not in declared:
             assert callable(getattr(get(name), "run", None)), name
+
+
+def test_claims_and_metrics_may_depend_on_quick():
+    """A claim about the long run only (e.g. the final value of a 20 s run) is left out of the
+    quick run, and doubled keys are refused at run time."""
+    base = _example()
+    extra = Claim("long_only", "long run only", "own", lambda m: (True, ""))
+    example = Example(
+        base.id, base.title, base.runs, measure=base.measure,
+        claims=lambda quick: base.claims if quick else (*base.claims, extra),
+        metrics=lambda quick: base.metrics if quick else (),
+    )  # fmt: skip
+    assert [s.key for s in run_example(example, quick=True).statements] == [
+        "peak_below",
+        "quick_seen",
+    ]
+    full = run_example(example, quick=False)
+    assert full.statement("long_only").reproduced and full.metrics == []
+    doubled = Example("x", "t", runs=(), claims=lambda quick: (extra, extra))
+    with pytest.raises(ValueError, match="claim keys used twice"):
+        run_example(doubled)

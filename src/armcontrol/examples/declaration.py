@@ -84,24 +84,32 @@ class Metric:
 
 @dataclass(frozen=True)
 class Example:
-    """A worked example (see the module docstring). ``runs`` may be a function of ``quick``
-    when the set of runs itself depends on it."""
+    """A worked example (see the module docstring). ``runs``, ``claims`` and ``metrics`` may be
+    functions of ``quick`` where the set itself depends on it (a claim about the end of the long
+    run only, a row for its final value)."""
 
     id: str
     title: str
     runs: Sequence[Run] | Callable[[bool], Sequence[Run]]
-    claims: Sequence[Claim]
+    claims: Sequence[Claim] | Callable[[bool], Sequence[Claim]]
     measure: Callable[[SimpleNamespace], Mapping[str, Any]] | None = None
-    metrics: Sequence[Metric] = ()
+    metrics: Sequence[Metric] | Callable[[bool], Sequence[Metric]] = ()
     notes: Sequence[str | Callable[[SimpleNamespace], str]] = ()
     figures: Callable[[SimpleNamespace, Path], list[Path]] | None = None
     progress: bool = field(default=True, compare=False)
 
     def __post_init__(self):
-        keys = [c.key for c in self.claims]
-        doubled = sorted({k for k in keys if keys.count(k) > 1})
-        if doubled:
-            raise ValueError(f"example {self.id}: claim keys used twice: {doubled}")
+        if not callable(self.claims):
+            _claims_of(self, False)
+
+
+def _claims_of(example: Example, quick: bool) -> list[Claim]:
+    claims = list(example.claims(quick) if callable(example.claims) else example.claims)
+    keys = [c.key for c in claims]
+    doubled = sorted({k for k in keys if keys.count(k) > 1})
+    if doubled:
+        raise ValueError(f"example {example.id}: claim keys used twice: {doubled}")
+    return claims
 
 
 def _check_key(what: str, key: str) -> None:
@@ -140,15 +148,16 @@ def run_example(example: Example, out_dir=None, quick: bool = False) -> ExampleR
             raise ValueError(f"example {example.id}: measure() returns reserved names {clash}")
         vars(m).update(measured)
     statements = []
-    for claim in example.claims:
+    for claim in _claims_of(example, quick):
         holds, evidence = claim.predicate(m)
         text = claim.text(quick) if callable(claim.text) else claim.text
         statements.append(Statement(text, claim.source, bool(holds), evidence, claim.key))
+    rows = example.metrics(quick) if callable(example.metrics) else example.metrics
     outcome = ExampleResult(
         example=example.id,
         title=example.title,
         results=results,
-        metrics=[(r.row, r.quantity, r.value(m)) for r in example.metrics],
+        metrics=[(r.row, r.quantity, r.value(m)) for r in rows],
         statements=statements,
         notes=[n(m) if callable(n) else n for n in example.notes],
         labels=dict(m.labels),
