@@ -13,14 +13,14 @@ read as max |e| over the last 2 s below 2e-4 rad.
 import numpy as np
 import pytest
 
-from armcontrol.examples import ex_6_5_2
+from armcontrol.examples import run as run_example
 
 pytestmark = [pytest.mark.book, pytest.mark.slow]
 
 
 @pytest.fixture(scope="module")
 def outcome():
-    return ex_6_5_2.run(quick=True)
+    return run_example("6.5-2", quick=True)
 
 
 def _window_integral(qd, qdd) -> np.ndarray:
@@ -32,36 +32,34 @@ def _window_integral(qd, qdd) -> np.ndarray:
 def test_claim_a_sin_t_not_pe_is_false(outcome):
     W = _window_integral(np.cos, lambda t: -np.sin(t))
     np.testing.assert_allclose(W, np.pi * np.eye(2), atol=1e-6)
-    s = outcome.statement("(a) q_d = sin t is not persistently exciting")
+    s = outcome.statement("a_not_exciting")
     assert not s.reproduced and "[3.14159, 3.14159]" in s.measured
-    s = outcome.statement("(a) m̂ and b̂ do not converge")
+    s = outcome.statement("a_estimates_not_true")
     assert not s.reproduced and "DO converge" in s.measured
 
 
 def test_the_estimates_converge_on_sin_t(outcome):
-    res = outcome.results["sin t"]
+    res = outcome.results["sin"]
     k = abs(res.t - 10.0).argmin()
     assert res.controller_state[k] == pytest.approx([1.0007, 1.0012], abs=1e-4)
-    assert outcome.statement("(a) the tracking error converges").reproduced
+    assert outcome.statement("a_converges").reproduced
 
 
 def test_claim_b_reproduced(outcome):
-    assert outcome.statement("(b) q_d = sin t + cos 3t is persistently exciting").reproduced
+    assert outcome.statement("b_exciting").reproduced
     W = _window_integral(
         lambda t: np.cos(t) - 3 * np.sin(3 * t), lambda t: -np.sin(t) - 9 * np.cos(3 * t)
     )
     np.testing.assert_allclose(W, np.diag([82 * np.pi, 10 * np.pi]), atol=1e-5)
-    assert f"diag({W[0, 0]:.2f}, {W[1, 1]:.2f})" in outcome.statement("(b) q_d").measured
-    for name in ("sin t", "sin t + cos 3t"):
+    assert f"diag({W[0, 0]:.2f}, {W[1, 1]:.2f})" in outcome.statement("b_exciting").measured
+    for name in ("sin", "sin_cos3"):
         res = outcome.results[name]
         assert np.abs(res.error[res.t >= res.t[-1] - 2]).max() < 2e-4
-    assert outcome.statement("(b) e → 0").reproduced
-    assert outcome.results["sin t + cos 3t"].controller_state[-1] == pytest.approx(
-        [1.0, 1.0], abs=1e-4
-    )
+    assert outcome.statement("b_converges").reproduced
+    assert outcome.results["sin_cos3"].controller_state[-1] == pytest.approx([1.0, 1.0], abs=1e-4)
 
 
 def test_derived_and_own_numbers(outcome):
-    assert outcome.statement("the PE integral of sin t is πI").reproduced
-    assert outcome.statement("(a) θ̂(10 s)").reproduced
+    assert outcome.statement("sin_integral").reproduced
+    assert outcome.statement("estimates_at_10_s").reproduced
     assert "NOT REPRODUCED" in outcome.verdict

@@ -26,130 +26,183 @@ import numpy as np
 
 from ..control.adaptive.persistency_of_excitation import reference_excitation
 from . import chapter6_single_link as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric, Run
 from .run_figures import slug
 
 TITLE = "Single link, Slotine–Li adaptation: (a) q_d = sin t, (b) q_d = sin t + cos 3t"
-RUNS = {"a": "sin t", "b": "sin t + cos 3t"}
+RUNS_OF = {"sin": "sin t", "sin_cos3": "sin t + cos 3t"}
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Simulate ex. 6.5-2 (a) and (b), check the book's claims, and write figures."""
-    duration = 10.0 if quick else 20.0
-    robot = setup.arm()
-    par = setup.mass_and_viscous(robot)
-    refs = setup.references()
-    rho = 2.0 * math.pi
-    results, reports = {}, {}
-    for name in RUNS.values():
-        results[name] = setup.run(setup.slotine_li(par), refs[name], duration, robot)
-        reports[name] = reference_excitation(par, refs[name], rho, 3.0 * rho)
-    ra, rb = reports["sin t"], reports["sin t + cos 3t"]
-    sa, sb = results["sin t"], results["sin t + cos 3t"]
-    a10, b10 = setup.value_at(sa, 10.0), setup.value_at(sb, 10.0)
-    a_end, b_end = sa.controller_state[-1], sb.controller_state[-1]
+def _duration(quick: bool) -> float:
+    return 10.0 if quick else 20.0
 
-    def late_error(res):
-        return float(np.abs(res.error[res.t >= duration - 2.0]).max())
 
-    statements = [
-        Statement(
-            "(a) q_d = sin t is not persistently exciting",
-            "book",
-            not ra.persistent,
-            f"∫_t^(t+2π) Y_dᵀY_d has eigenvalues in [{ra.lambda_min.min():.5f}, "
-            f"{ra.lambda_max.max():.5f}] for every t (= πI): {ra.describe()} — the claim is FALSE",
+def _parametrisation():
+    return setup.mass_and_viscous(setup.arm())
+
+
+def _run(key: str) -> Run:
+    def simulate_one(quick: bool):
+        reference = setup.references()[RUNS_OF[key]]
+        return setup.run(setup.slotine_li(_parametrisation()), reference, _duration(quick),
+                         setup.arm())  # fmt: skip
+
+    return Run(key, simulate_one, RUNS_OF[key])
+
+
+RUNS = tuple(_run(key) for key in RUNS_OF)
+
+
+def measure(m) -> dict:
+    duration = _duration(m.quick)
+    refs, rho = setup.references(), 2.0 * math.pi
+    reports = {
+        key: reference_excitation(_parametrisation(), refs[label], rho, 3.0 * rho)
+        for key, label in RUNS_OF.items()
+    }
+    return {
+        "duration": duration,
+        "reports": reports,
+        "late_error": {
+            key: float(np.abs(r.error[r.t >= duration - 2.0]).max()) for key, r in m.runs.items()
+        },
+        "at_10": {key: setup.value_at(r, 10.0) for key, r in m.runs.items()},
+        "end": {key: r.controller_state[-1] for key, r in m.runs.items()},
+    }
+
+
+def _a_not_exciting(m):
+    ra = m.reports["sin"]
+    return not ra.persistent, (
+        f"∫_t^(t+2π) Y_dᵀY_d has eigenvalues in [{ra.lambda_min.min():.5f}, "
+        f"{ra.lambda_max.max():.5f}] for every t (= πI): {ra.describe()} — the claim is FALSE"
+    )
+
+
+def _a_converges(m):
+    state = m.runs["sin"].controller_state
+    late = m.late_error["sin"]
+    return late < 1e-3 and np.all(np.isfinite(state)), (
+        f"max |e| over the last 2 s = {late:.2e} rad; max |θ̂| = {np.abs(state).max():.4f}"
+    )
+
+
+def _b_exciting(m):
+    rb = m.reports["sin_cos3"]
+    return rb.persistent, (
+        f"{rb.describe()}; window integral from t = 0 = diag("
+        f"{rb.lambda_max[0]:.2f}, {rb.lambda_min[0]:.2f}) (82π = {82 * math.pi:.2f}, "
+        f"10π = {10 * math.pi:.2f})"
+    )
+
+
+def _sin_integral(m):
+    ra = m.reports["sin"]
+    holds = abs(ra.lambda_min[0] - math.pi) < 1e-6 and abs(ra.lambda_max[0] - math.pi) < 1e-6
+    return holds, f"eigenvalues ({ra.lambda_min[0]:.6f}, {ra.lambda_max[0]:.6f}), π = {math.pi:.6f}"
+
+
+def claims(quick: bool) -> tuple[Claim, ...]:
+    """The claims; the 20 s value of (a) only on the full run."""
+    full = () if quick else (
+        Claim(
+            "a_estimates_at_20_s",
+            "(a) θ̂(20 s) = (1.0000, 1.0000)",
+            "own",
+            lambda m: (
+                np.allclose(m.end["sin"], [1.0, 1.0], atol=5e-5),
+                f"(a) θ̂(20 s) = {setup.fmt(m.end['sin'], 6)}",
+            ),
         ),
-        Statement(
-            "(a) the tracking error converges to zero and the estimates are bounded",
-            "book",
-            bool(late_error(sa) < 1e-3 and np.all(np.isfinite(sa.controller_state))),
-            f"max |e| over the last 2 s = {late_error(sa):.2e} rad; "
-            f"max |θ̂| = {np.abs(sa.controller_state).max():.4f}",
-        ),
-        Statement(
+    )  # fmt: skip
+    return (
+        Claim("a_not_exciting", "(a) q_d = sin t is not persistently exciting", "book",
+              _a_not_exciting),
+        Claim("a_converges",
+              "(a) the tracking error converges to zero and the estimates are bounded", "book",
+              _a_converges),
+        Claim(
+            "a_estimates_not_true",
             "(a) m̂ and b̂ do not converge to the true values m = b = 1",
             "book",
-            bool(np.abs(a_end - setup.TRUE_THETA).max() > 1e-2),
-            f"θ̂(10 s) = {setup.fmt(a10)}, θ̂({duration:g} s) = {setup.fmt(a_end)}: they DO "
-            "converge (the claim is FALSE)",
+            lambda m: (
+                np.abs(m.end["sin"] - setup.TRUE_THETA).max() > 1e-2,
+                f"θ̂(10 s) = {setup.fmt(m.at_10['sin'])}, θ̂({m.duration:g} s) = "
+                f"{setup.fmt(m.end['sin'])}: they DO converge (the claim is FALSE)",
+            ),
         ),
-        Statement(
-            "(b) q_d = sin t + cos 3t is persistently exciting",
-            "book",
-            rb.persistent,
-            f"{rb.describe()}; window integral from t = 0 = diag("
-            f"{rb.lambda_max[0]:.2f}, {rb.lambda_min[0]:.2f}) (82π = {82 * math.pi:.2f}, "
-            f"10π = {10 * math.pi:.2f})",
-        ),
-        Statement(
+        Claim("b_exciting", "(b) q_d = sin t + cos 3t is persistently exciting", "book",
+              _b_exciting),
+        Claim(
+            "b_converges",
             "(b) e → 0 and m̂ → m, b̂ → b",
             "book",
-            bool(late_error(sb) < 1e-3 and np.abs(b_end - setup.TRUE_THETA).max() < 1e-3),
-            f"max |e| over the last 2 s = {late_error(sb):.2e} rad; "
-            f"θ̂({duration:g} s) = {setup.fmt(b_end)}",
+            lambda m: (
+                m.late_error["sin_cos3"] < 1e-3
+                and np.abs(m.end["sin_cos3"] - setup.TRUE_THETA).max() < 1e-3,
+                f"max |e| over the last 2 s = {m.late_error['sin_cos3']:.2e} rad; "
+                f"θ̂({m.duration:g} s) = {setup.fmt(m.end['sin_cos3'])}",
+            ),
         ),
-        Statement(
-            "the PE integral of sin t is πI: ∫_0^{2π} Y_dᵀY_d = diag(π, π)",
-            "derived",
-            bool(abs(ra.lambda_min[0] - math.pi) < 1e-6 and abs(ra.lambda_max[0] - math.pi) < 1e-6),
-            f"eigenvalues ({ra.lambda_min[0]:.6f}, {ra.lambda_max[0]:.6f}), π = {math.pi:.6f}",
-        ),
-        Statement(
+        Claim("sin_integral", "the PE integral of sin t is πI: ∫_0^{2π} Y_dᵀY_d = diag(π, π)",
+              "derived", _sin_integral),
+        Claim(
+            "estimates_at_10_s",
             "(a) θ̂(10 s) = (1.0007, 1.0012); (b) θ̂(10 s) = (1.0000, 1.0000)",
             "own",
-            bool(
-                np.allclose(a10, [1.0007, 1.0012], atol=1e-4)
-                and np.allclose(b10, [1.0, 1.0], atol=1e-4)
+            lambda m: (
+                np.allclose(m.at_10["sin"], [1.0007, 1.0012], atol=1e-4)
+                and np.allclose(m.at_10["sin_cos3"], [1.0, 1.0], atol=1e-4),
+                f"(a) {setup.fmt(m.at_10['sin'])}, (b) {setup.fmt(m.at_10['sin_cos3'])}",
             ),
-            f"(a) {setup.fmt(a10)}, (b) {setup.fmt(b10)}",
         ),
-    ]
-    if not quick:
-        statements.append(
-            Statement(
-                "(a) θ̂(20 s) = (1.0000, 1.0000)",
-                "own",
-                bool(np.allclose(a_end, [1.0, 1.0], atol=5e-5)),
-                f"(a) θ̂(20 s) = {setup.fmt(a_end, 6)}",
-            )
-        )
-    metrics = []
-    for name, res in results.items():
-        metrics += [
-            (name, "max |e| [rad]", f"{np.abs(res.error).max():.4f}"),
-            (name, "max |e|, last 2 s [rad]", f"{late_error(res):.2e}"),
-            (name, "θ̂(10 s) (m, b)", setup.fmt(setup.value_at(res, 10.0))),
-            (
-                name,
-                "α, β of ∫Y_dᵀY_d, ρ = 2π",
-                f"{reports[name].alpha:.4f}, {reports[name].beta:.4f}",
-            ),
-            (name, "max |τ| [N·m]", f"{np.abs(res.torque).max():.4f}"),
-        ]
-        if duration != 10.0:
-            metrics.append((name, f"θ̂({duration:g} s) (m, b)", setup.fmt(res.controller_state[-1])))
-    outcome = ExampleResult(
-        example="6.5-2",
-        title=TITLE,
-        results=results,
-        metrics=metrics,
-        statements=statements,
-        notes=[
-            "claim (a) of the book (sin t is not PE, the estimates do not converge) is FALSE for "
-            "τ = m q̈ + b q̇: ∫_t^{t+2π} Y_dᵀY_d = πI and the estimates converge to (1, 1) "
-            "(notes §5 item 42); problem 6.5-1 cannot be proven",
-            "q(0) = q̇(0) = 0 and the duration are documented defaults",
-        ],
+        *full,
+    )  # fmt: skip
+
+
+def metrics(quick: bool) -> list[Metric]:
+    """Per run: errors, θ̂(10 s), the excitation bounds, the torque (and θ̂ at the end)."""
+    rows = []
+    for key, label in RUNS_OF.items():
+        rows += [
+            Metric(label, "max |e| [rad]", lambda m, k=key: f"{np.abs(m.runs[k].error).max():.4f}"),
+            Metric(label, "max |e|, last 2 s [rad]", lambda m, k=key: f"{m.late_error[k]:.2e}"),
+            Metric(label, "θ̂(10 s) (m, b)", lambda m, k=key: setup.fmt(m.at_10[k])),
+            Metric(label, "α, β of ∫Y_dᵀY_d, ρ = 2π",
+                   lambda m, k=key: f"{m.reports[k].alpha:.4f}, {m.reports[k].beta:.4f}"),
+            Metric(label, "max |τ| [N·m]",
+                   lambda m, k=key: f"{np.abs(m.runs[k].torque).max():.4f}"),
+        ]  # fmt: skip
+        if _duration(quick) != 10.0:
+            rows.append(Metric(label, f"θ̂({_duration(quick):g} s) (m, b)",
+                               lambda m, k=key: setup.fmt(m.end[k])))  # fmt: skip
+    return rows
+
+
+def figures(m, folder: Path) -> list[Path]:
+    robot, names = setup.arm(), setup.slotine_li(_parametrisation()).state_names()
+    files = []
+    for key, res in m.runs.items():
+        files += setup.figures(res, folder / slug(m.labels[key]), robot, names)
+    reports = {RUNS_OF[k]: r for k, r in m.reports.items()}
+    files.append(
+        setup.excitation_figure(reports, folder / "excitation.png", "ex. 6.5-2: excitation")
     )
-    if out_dir is not None:
-        folder = Path(out_dir)
-        files = []
-        for name, res in results.items():
-            names = setup.slotine_li(par).state_names()
-            files += setup.figures(res, folder / slug(name), robot, names)
-        files.append(
-            setup.excitation_figure(reports, folder / "excitation.png", "ex. 6.5-2: excitation")
-        )
-        outcome.files = files
-    return outcome
+    return files
+
+
+EXAMPLE = Example(
+    id="6.5-2",
+    title=TITLE,
+    runs=RUNS,
+    measure=measure,
+    claims=claims,
+    metrics=metrics,
+    notes=(
+        "claim (a) of the book (sin t is not PE, the estimates do not converge) is FALSE for "
+        "τ = m q̈ + b q̇: ∫_t^{t+2π} Y_dᵀY_d = πI and the estimates converge to (1, 1) "
+        "(notes §5 item 42); problem 6.5-1 cannot be proven",
+        "q(0) = q̇(0) = 0 and the duration are documented defaults",
+    ),
+    figures=figures,
+)
