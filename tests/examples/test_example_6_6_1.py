@@ -15,14 +15,14 @@ import numpy as np
 import pytest
 from scipy.signal import lsim
 
-from armcontrol.examples import ex_6_6_1
+from armcontrol.examples import run as run_example
 
 pytestmark = [pytest.mark.book, pytest.mark.slow]
 
 
 @pytest.fixture(scope="module")
 def outcome(tmp_path_factory):
-    return ex_6_6_1.run(out_dir=tmp_path_factory.mktemp("ex_6_6_1"), quick=True)
+    return run_example("6.6-1", out_dir=tmp_path_factory.mktemp("ex_6_6_1"), quick=True)
 
 
 M, B = 1.0, 1.0  # the single link's m and b (ex. 6.5-2's (6.125))
@@ -33,20 +33,20 @@ def _filtered(t, x):
 
 
 def test_filtered_torque_identity(outcome):
-    res = outcome.results["single link"]
+    res = outcome.results["single_link"]
     t, qd, tau = res.t, res.qd[:, 0], res.torque[:, 0]
     tau_f, f_qd = _filtered(t, tau), _filtered(t, qd)
     corrected = M * (qd - f_qd) + B * f_qd
     assert np.abs(corrected - M * qd[0] * np.exp(-t) - tau_f).max() < 1e-4
     printed = M * f_qd + B * f_qd
     assert np.abs(printed - tau_f).max() > 0.1
-    assert outcome.statement("τ_f = f*τ = W_f φ").reproduced
+    assert outcome.statement("filtered_torque").reproduced
 
 
 def test_misprints_and_initial_condition_term(outcome):
-    assert outcome.statement("(6.143) W_f = [f*q̇, f*q̇] is a misprint").reproduced
-    assert outcome.statement("from q̇(0) ≠ 0").reproduced
-    assert outcome.statement("two-link arm").reproduced
+    assert outcome.statement("printed_6_143").reproduced
+    assert outcome.statement("initial_condition_term").reproduced
+    assert outcome.statement("two_link").reproduced
     assert outcome.all_reproduced
 
 

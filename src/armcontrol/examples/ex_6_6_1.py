@@ -33,21 +33,29 @@ from ..model.arms.two_link import two_link_planar
 from ..sim import RigidArm, simulate
 from ..trajectory import Sinusoid
 from . import chapter6_single_link as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric, Run
 
 TITLE = "Torque filtering: τ_f = f*τ = W_f φ for the single link (and the two-link arm)"
 Q0, QD0 = 0.2, 0.5
 
 
-def _two_link_check(duration: float):
+def _two_link_parametrisation():
+    return LinearParametrisation.link_masses(two_link_planar("ex6.2-1"))
+
+
+def simulate_two_link(quick: bool):
+    """Slotine–Li on the two-link arm (ex. 6.3-1's gains), q_d = sin t, from rest."""
+    robot = two_link_planar("ex6.2-1")
+    law = SlotineLi.create(_two_link_parametrisation(), 2.5, 10.0, 20.0, np.zeros(2))
+    ref = Sinusoid.create([0.0, 0.0], amplitude=1.0, period=2.0 * np.pi)
+    return simulate(RigidArm(robot), law, ref, 2.0 if quick else 4.0, q0=[0.0, 0.0],
+                    qd0=[0.0, 0.0], output_interval=1e-3)  # fmt: skip
+
+
+def _two_link_check(res):
     """(max |W_f θ − τ_f| corrected, printed (6.133), max |τ_f|) on the two-link arm."""
     robot = two_link_planar("ex6.2-1")
-    par = LinearParametrisation.link_masses(robot)
-    law = SlotineLi.create(par, 2.5, 10.0, 20.0, np.zeros(2))
-    ref = Sinusoid.create([0.0, 0.0], amplitude=1.0, period=2.0 * np.pi)
-    res = simulate(
-        RigidArm(robot), law, ref, duration, q0=[0.0, 0.0], qd0=[0.0, 0.0], output_interval=1e-3
-    )
+    par = _two_link_parametrisation()
     filt = TorqueFilter.create(par, 1.0)
     theta = par.theta_of(robot)
     W, w0, tf = filt.filter_samples(res.t, res.q, res.qd, res.torque)
@@ -65,81 +73,109 @@ def _two_link_check(duration: float):
     return corrected, float(np.abs(printed - tf).max()), float(np.abs(tf).max())
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Filter a logged single-link run, compare W_f φ with f*τ, and write figures."""
-    duration = 3.0 if quick else 6.0
+def simulate_single_link(quick: bool):
+    """Slotine–Li on the single link, q_d = sin t, from q(0) = Q0, q̇(0) = QD0."""
     robot = setup.arm()
-    par = setup.mass_and_viscous(robot)
-    law = setup.slotine_li(par)
-    result = setup.run(law, setup.references()["sin t"], duration, robot, q0=Q0, qd0=QD0)
+    law = setup.slotine_li(setup.mass_and_viscous(robot))
+    return setup.run(law, setup.references()["sin t"], 3.0 if quick else 6.0, robot,
+                     q0=Q0, qd0=QD0)  # fmt: skip
+
+
+def measure(m) -> dict:
+    result = m.runs["single_link"]
     t, qd, tau = result.t, result.qd[:, 0], result.torque
-    filt = TorqueFilter.create(par, 1.0)
+    filt = TorqueFilter.create(setup.mass_and_viscous(setup.arm()), 1.0)
     W, w0, tf = filt.filter_samples(t, result.q, result.qd, tau)
     W, w0, tf = W[:, 0, :], w0[:, 0], tf[:, 0]
     phi = setup.TRUE_THETA
-    scale = float(np.abs(tf).max())
-    deviation = float(np.abs(W @ phi + w0 - tf).max())
     f_qd = first_order_hold_filter(t, qd, 1.0, 0.0)  # f*q̇, zero initial state
     book_w = np.column_stack([qd - f_qd, f_qd])  # [ḟ*q̇, f*q̇] (6.151), no IC term
     printed_w = np.column_stack([f_qd, f_qd])  # (6.143) as printed
-    ic_term = np.exp(-t) * 1.0 * QD0  # f(t) m q̇(0)
-    dev_book = book_w @ phi - tf
-    dev_printed = float(np.abs(printed_w @ phi - tf).max())
-    corrected2, printed2, scale2 = _two_link_check(2.0 if quick else 4.0)
+    corrected2, printed2, scale2 = _two_link_check(m.runs["two_link"])
+    return {
+        "duration": 3.0 if m.quick else 6.0,
+        "t": t,
+        "tau": tau[:, 0],
+        "tf": tf,
+        "model": W @ phi + w0,
+        "printed": printed_w @ phi,
+        "scale": float(np.abs(tf).max()),
+        "deviation": float(np.abs(W @ phi + w0 - tf).max()),
+        "dev_printed": float(np.abs(printed_w @ phi - tf).max()),
+        "ic_gap": float(np.abs(book_w @ phi - tf - np.exp(-t) * 1.0 * QD0).max()),
+        "corrected2": corrected2,
+        "printed2": printed2,
+        "scale2": scale2,
+    }
 
-    statements = [
-        Statement(
-            "τ_f = f*τ = W_f φ with W_f = [ḟ*q̇, f*q̇], f = 1/(s+1) (6.140)–(6.142), (6.151)",
-            "book",
-            bool(deviation < 1e-5 * scale),
-            f"max |W_f φ − f*τ| = {deviation:.2e} N·m (max |τ_f| = {scale:.3f}) "
-            f"over {duration:g} s",
+
+CLAIMS = (
+    Claim(
+        "filtered_torque",
+        "τ_f = f*τ = W_f φ with W_f = [ḟ*q̇, f*q̇], f = 1/(s+1) (6.140)–(6.142), (6.151)",
+        "book",
+        lambda m: (
+            m.deviation < 1e-5 * m.scale,
+            f"max |W_f φ − f*τ| = {m.deviation:.2e} N·m (max |τ_f| = {m.scale:.3f}) "
+            f"over {m.duration:g} s",
         ),
-        Statement(
-            "(6.143) W_f = [f*q̇, f*q̇] is a misprint: its first entry must be ḟ*q̇ = q̇ − f*q̇",
-            "derived",
-            bool(dev_printed > 1e-2 * scale),
-            f"max |[f*q̇, f*q̇] φ − τ_f| = {dev_printed:.3f} N·m",
+    ),
+    Claim(
+        "printed_6_143",
+        "(6.143) W_f = [f*q̇, f*q̇] is a misprint: its first entry must be ḟ*q̇ = q̇ − f*q̇",
+        "derived",
+        lambda m: (
+            m.dev_printed > 1e-2 * m.scale,
+            f"max |[f*q̇, f*q̇] φ − τ_f| = {m.dev_printed:.3f} N·m",
         ),
-        Statement(
-            "from q̇(0) ≠ 0 the book's form misses the initial-condition term f(t) m q̇(0): "
-            "[ḟ*q̇, f*q̇] φ − τ_f = f(t) m q̇(0)",
-            "derived",
-            bool(np.abs(dev_book - ic_term).max() < 1e-5 * scale),
-            f"max |[ḟ*q̇, f*q̇]φ − τ_f − e^(−t)·{QD0}| = {np.abs(dev_book - ic_term).max():.2e}; "
+    ),
+    Claim(
+        "initial_condition_term",
+        "from q̇(0) ≠ 0 the book's form misses the initial-condition term f(t) m q̇(0): "
+        "[ḟ*q̇, f*q̇] φ − τ_f = f(t) m q̇(0)",
+        "derived",
+        lambda m: (
+            m.ic_gap < 1e-5 * m.scale,
+            f"max |[ḟ*q̇, f*q̇]φ − τ_f − e^(−t)·{QD0}| = {m.ic_gap:.2e}; "
             f"the term itself is {QD0} at t = 0",
         ),
-        Statement(
-            "two-link arm: the corrected W_f (with −Ṁq̇) gives f*τ; the printed (6.133) does not",
-            "derived",
-            bool(corrected2 < 1e-3 * scale2 and printed2 > 2e-2 * scale2),
-            f"max |W_f θ − τ_f| = {corrected2:.2e}, printed form {printed2:.3f} "
-            f"(max |τ_f| = {scale2:.3f}) N·m; the corrected residual is the O(h²) error of "
+    ),
+    Claim(
+        "two_link",
+        "two-link arm: the corrected W_f (with −Ṁq̇) gives f*τ; the printed (6.133) does not",
+        "derived",
+        lambda m: (
+            m.corrected2 < 1e-3 * m.scale2 and m.printed2 > 2e-2 * m.scale2,
+            f"max |W_f θ − τ_f| = {m.corrected2:.2e}, printed form {m.printed2:.3f} "
+            f"(max |τ_f| = {m.scale2:.3f}) N·m; the corrected residual is the O(h²) error of "
             "the offline filter (it falls 4× when h is halved)",
         ),
-    ]
-    metrics = [
-        ("single link", "max |W_f φ − τ_f| [N·m]", f"{deviation:.2e}"),
-        ("single link", "max |(6.143) φ − τ_f| [N·m]", f"{dev_printed:.4f}"),
-        ("single link", "max |τ_f| [N·m]", f"{scale:.4f}"),
-        ("two-link", "max |W_f θ − τ_f| [N·m]", f"{corrected2:.2e}"),
-        ("two-link", "max |(6.133) printed − τ_f| [N·m]", f"{printed2:.4f}"),
-    ]
-    outcome = ExampleResult(
-        example="6.6-1",
-        title=TITLE,
-        results={"single link": result},
-        metrics=metrics,
-        statements=statements,
-        notes=[
-            "the book gives no simulation; the torque record (Slotine–Li on sin t from "
-            f"q(0) = {Q0}, q̇(0) = {QD0}) is a documented default",
-            "filtering is offline with a first-order hold: deviations are O(h²), h = 1 ms",
-        ],
-    )
-    if out_dir is not None:
-        outcome.files = _figure(t, tau[:, 0], tf, W @ phi + w0, printed_w @ phi, Path(out_dir))
-    return outcome
+    ),
+)
+
+EXAMPLE = Example(
+    id="6.6-1",
+    title=TITLE,
+    runs=(
+        Run("single_link", simulate_single_link, "single link"),
+        Run("two_link", simulate_two_link, "two-link"),
+    ),
+    measure=measure,
+    claims=CLAIMS,
+    metrics=(
+        Metric("single link", "max |W_f φ − τ_f| [N·m]", lambda m: f"{m.deviation:.2e}"),
+        Metric("single link", "max |(6.143) φ − τ_f| [N·m]", lambda m: f"{m.dev_printed:.4f}"),
+        Metric("single link", "max |τ_f| [N·m]", lambda m: f"{m.scale:.4f}"),
+        Metric("two-link", "max |W_f θ − τ_f| [N·m]", lambda m: f"{m.corrected2:.2e}"),
+        Metric("two-link", "max |(6.133) printed − τ_f| [N·m]", lambda m: f"{m.printed2:.4f}"),
+    ),
+    notes=(
+        "the book gives no simulation; the torque record (Slotine–Li on sin t from "
+        f"q(0) = {Q0}, q̇(0) = {QD0}) is a documented default",
+        "filtering is offline with a first-order hold: deviations are O(h²), h = 1 ms",
+    ),
+    figures=lambda m, folder: _figure(m.t, m.tau, m.tf, m.model, m.printed, folder),
+)
 
 
 def _figure(t, tau, tf, model, printed, folder: Path) -> list[Path]:
