@@ -14,14 +14,14 @@ import pytest
 from scipy.integrate import cumulative_trapezoid
 from scipy.signal import lsim
 
-from armcontrol.examples import ex_6_6_2
+from armcontrol.examples import run as run_example
 
 pytestmark = [pytest.mark.book, pytest.mark.slow]
 
 
 @pytest.fixture(scope="module")
 def outcome():
-    return ex_6_6_2.run(quick=True)
+    return run_example("6.6-2", quick=True)
 
 
 def _information_and_estimate(res):
@@ -36,21 +36,21 @@ def _information_and_estimate(res):
 
 
 def test_convergence_under_infinite_information(outcome):
-    for name in ("sin t", "sin t + cos 3t"):
+    for name in ("sin", "sin_cos3"):
         (half, end), theta = _information_and_estimate(outcome.results[name])
         assert end > 1.5 * half
         np.testing.assert_allclose(theta, [1.0, 1.0], atol=1e-3)
-    (half, end), _ = _information_and_estimate(outcome.results["1 - exp(-2t)"])
+    (half, end), _ = _information_and_estimate(outcome.results["exp"])
     assert end < 1.05 * half
-    assert outcome.statement("when λ_min(∫W_fᵀW_f) → ∞").reproduced
+    assert outcome.statement("estimates_converge").reproduced
 
 
 def test_information_identities(outcome):
-    assert outcome.statement("P⁻¹(t) = P⁻¹(0)").reproduced
-    assert outcome.statement("noise-free data").reproduced
+    assert outcome.statement("information_form").reproduced
+    assert outcome.statement("noise_free_identity").reproduced
 
 
 def test_decaying_trajectory_and_printed_law(outcome):
-    assert outcome.statement("q_d = 1 − e^{−2t}").reproduced
-    assert outcome.statement("the printed (6.145)").reproduced
+    assert outcome.statement("no_excitation_no_convergence").reproduced
+    assert outcome.statement("printed_6_145").reproduced
     assert outcome.all_reproduced

@@ -28,7 +28,7 @@ from scipy.integrate import cumulative_trapezoid, solve_ivp
 
 from ..control.adaptive.least_squares import LeastSquares, identify
 from . import chapter6_single_link as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric, Run
 
 TITLE = "Least-squares estimation of (m, b) from the filtered torque (single link)"
 P0 = 1000.0
@@ -58,18 +58,34 @@ def riccati_form(ident, P0_matrix) -> tuple[np.ndarray, np.ndarray]:
     return x[:p], x[p:].reshape(p, p)
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Identify (m, b) along three records, check the LS identities, write figures."""
-    duration = 5.0 if quick else 10.0
-    robot = setup.arm()
-    par = setup.mass_and_viscous(robot)
+KEYS = {"sin t": "sin", "sin t + cos 3t": "sin_cos3", "1 - exp(-2t)": "exp"}
+EXCITING = ("sin t", "sin t + cos 3t")
+
+
+def _duration(quick: bool) -> float:
+    return 5.0 if quick else 10.0
+
+
+def _run(label: str) -> Run:
+    def simulate_one(quick: bool):
+        robot = setup.arm()
+        law = setup.slotine_li(setup.mass_and_viscous(robot))
+        return setup.run(law, setup.references()[label], _duration(quick), robot)
+
+    return Run(KEYS[label], simulate_one, label)
+
+
+def measure(m) -> dict:
+    """Identify (m, b) along the three records; the LS identities' residuals (by record name)."""
+    duration = _duration(m.quick)
+    par = setup.mass_and_viscous(setup.arm())
     theta = setup.TRUE_THETA
     P0m = P0 * np.eye(2)
-    runs, idents, info = {}, {}, {}
-    for name, ref in setup.references().items():
-        res = setup.run(setup.slotine_li(par), ref, duration, robot)
-        ident = identify(par, res.t, res.q, res.qd, res.torque, bandwidth=1.0, P0=P0)
-        runs[name], idents[name] = res, ident
+    idents, info = {}, {}
+    for key, res in m.runs.items():
+        name = m.labels[key]
+        idents[name] = identify(par, res.t, res.q, res.qd, res.torque, bandwidth=1.0, P0=P0)
+        ident = idents[name]
         gram = np.einsum("kij,kil->kjl", ident.W_f, ident.W_f)
         info[name] = cumulative_trapezoid(gram, ident.t, axis=0, initial=0.0)
 
@@ -93,83 +109,122 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
     err_end = {n: float(np.abs(i.theta[-1] - theta).max()) for n, i in idents.items()}
     err_half = {n: float(np.abs(i.theta[i.t.size // 2] - theta).max()) for n, i in idents.items()}
 
-    def end(name):
-        return idents[name].theta[-1]
+    return {
+        "duration": duration,
+        "idents": idents,
+        "theta_ric": theta_ric,
+        "ib": ib,
+        "inv_err": inv_err,
+        "identity_err": identity_err,
+        "printed": printed,
+        "lam": lam,
+        "half": half,
+        "err_end": err_end,
+        "err_half": err_half,
+    }
 
-    statements = [
-        Statement(
-            "when λ_min(∫W_fᵀW_f) → ∞ the estimates converge to the true (m, b) (6.147)–(6.148)",
-            "book",
-            bool(
-                all(lam[n] > 1.5 * half[n] for n in ("sin t", "sin t + cos 3t"))
-                and all(np.abs(end(n) - theta).max() < 1e-2 for n in ("sin t", "sin t + cos 3t"))
-            ),
-            "; ".join(
-                f"{n}: λ_min {half[n]:.3f} → {lam[n]:.3f}, θ̂ = {setup.fmt(end(n))}"
-                for n in ("sin t", "sin t + cos 3t")
-            ),
-        ),
-        Statement(
-            "P⁻¹(t) = P⁻¹(0) + ∫₀ᵗ W_fᵀW_f dσ under Ṗ = −PW_fᵀW_fP (6.146)",
-            "derived",
-            inv_err < 1e-3,
-            f"relative max deviation {inv_err:.1e} (RK45 P-form vs trapezoid integral, O(h²), "
-            f"sin t + cos 3t, {duration:g} s); θ̂ P-form {setup.fmt(theta_ric)} vs information "
-            f"form {setup.fmt(ib.theta[-1])}",
-        ),
-        Statement(
-            "noise-free data: θ̂(t) − θ = P(t) P⁻¹(0) (θ̂(0) − θ) on every record",
-            "derived",
-            identity_err < 1e-3,
-            f"max deviation {identity_err:.1e} (the O(h²) residual of the offline filter)",
-        ),
-        Statement(
-            "q_d = 1 − e^{−2t}: ∫W_fᵀW_f stays bounded and the estimation error stops "
-            "decreasing (no convergence to θ), while it keeps falling on the exciting records",
-            "derived",
-            bool(
-                lam["1 - exp(-2t)"] < 1.05 * half["1 - exp(-2t)"]
-                and err_end["1 - exp(-2t)"] > 0.9 * err_half["1 - exp(-2t)"]
-                and err_end["1 - exp(-2t)"] > 1e-3
-                and all(err_end[n] < 0.6 * err_half[n] for n in ("sin t", "sin t + cos 3t"))
-            ),
-            "; ".join(
-                f"{n}: λ_min {half[n]:.3g} → {lam[n]:.3g}, |θ̃| {err_half[n]:.2e} → {err_end[n]:.2e}"
-                for n in idents
-            ),
-        ),
-        Statement(
-            "the printed (6.145) θ̂̇ = −P W_fᵀ τ_f (measured τ_f, not the prediction error) does "
-            "not estimate θ",
-            "derived",
-            bool(np.abs(printed - theta).max() > 0.5),
-            f"sin t + cos 3t record: printed law θ̂({duration:g} s) = {setup.fmt(printed)}, "
-            f"corrected {setup.fmt(ib.theta[-1])}",
-        ),
-    ]
-    metrics = []
-    for name, ident in idents.items():
-        metrics += [
-            (name, "θ̂ at the end (m, b)", setup.fmt(ident.theta[-1])),
-            (name, "λ_min ∫W_fᵀW_f at the end", f"{lam[name]:.4g}"),
-            (name, "λ_max P at the end", f"{np.linalg.eigvalsh(ident.P[-1])[-1]:.4g}"),
-        ]
-    outcome = ExampleResult(
-        example="6.6-2",
-        title=TITLE,
-        results=runs,
-        metrics=metrics,
-        statements=statements,
-        notes=[
-            "the book gives no numbers; records, P(0) = 1000 I, a = 1 and θ̂(0) = 0 are "
-            "documented defaults",
-            "(6.145)/(6.155)–(6.156) corrected: the estimator is driven by the prediction error "
-            "W_f θ̂ − τ_f (notes §5 item 45)",
-        ],
+
+def _end(m, name):
+    return m.idents[name].theta[-1]
+
+
+def _converge(m):
+    lam, half, theta = m.lam, m.half, setup.TRUE_THETA
+    holds = all(lam[n] > 1.5 * half[n] for n in EXCITING) and all(
+        np.abs(_end(m, n) - theta).max() < 1e-2 for n in EXCITING
     )
-    if out_dir is not None:
-        outcome.files = _figure(idents, Path(out_dir))
-    return outcome
+    return holds, "; ".join(
+        f"{n}: λ_min {half[n]:.3f} → {lam[n]:.3f}, θ̂ = {setup.fmt(_end(m, n))}" for n in EXCITING
+    )
+
+
+def _no_excitation(m):
+    lam, half, err_end, err_half = m.lam, m.half, m.err_end, m.err_half
+    n0 = "1 - exp(-2t)"
+    holds = (
+        lam[n0] < 1.05 * half[n0]
+        and err_end[n0] > 0.9 * err_half[n0]
+        and err_end[n0] > 1e-3
+        and all(err_end[n] < 0.6 * err_half[n] for n in EXCITING)
+    )
+    return holds, "; ".join(
+        f"{n}: λ_min {half[n]:.3g} → {lam[n]:.3g}, |θ̃| {err_half[n]:.2e} → {err_end[n]:.2e}"
+        for n in m.idents
+    )
+
+
+CLAIMS = (
+    Claim(
+        "estimates_converge",
+        "when λ_min(∫W_fᵀW_f) → ∞ the estimates converge to the true (m, b) (6.147)–(6.148)",
+        "book",
+        _converge,
+    ),
+    Claim(
+        "information_form",
+        "P⁻¹(t) = P⁻¹(0) + ∫₀ᵗ W_fᵀW_f dσ under Ṗ = −PW_fᵀW_fP (6.146)",
+        "derived",
+        lambda m: (
+            m.inv_err < 1e-3,
+            f"relative max deviation {m.inv_err:.1e} (RK45 P-form vs trapezoid integral, O(h²), "
+            f"sin t + cos 3t, {m.duration:g} s); θ̂ P-form {setup.fmt(m.theta_ric)} vs "
+            f"information form {setup.fmt(m.ib.theta[-1])}",
+        ),
+    ),
+    Claim(
+        "noise_free_identity",
+        "noise-free data: θ̂(t) − θ = P(t) P⁻¹(0) (θ̂(0) − θ) on every record",
+        "derived",
+        lambda m: (
+            m.identity_err < 1e-3,
+            f"max deviation {m.identity_err:.1e} (the O(h²) residual of the offline filter)",
+        ),
+    ),
+    Claim(
+        "no_excitation_no_convergence",
+        "q_d = 1 − e^{−2t}: ∫W_fᵀW_f stays bounded and the estimation error stops "
+        "decreasing (no convergence to θ), while it keeps falling on the exciting records",
+        "derived",
+        _no_excitation,
+    ),
+    Claim(
+        "printed_6_145",
+        "the printed (6.145) θ̂̇ = −P W_fᵀ τ_f (measured τ_f, not the prediction error) does "
+        "not estimate θ",
+        "derived",
+        lambda m: (
+            np.abs(m.printed - setup.TRUE_THETA).max() > 0.5,
+            f"sin t + cos 3t record: printed law θ̂({m.duration:g} s) = {setup.fmt(m.printed)}, "
+            f"corrected {setup.fmt(m.ib.theta[-1])}",
+        ),
+    ),
+)
+
+
+def _metrics(label: str) -> list[Metric]:
+    return [
+        Metric(label, "θ̂ at the end (m, b)", lambda m: setup.fmt(m.idents[label].theta[-1])),
+        Metric(label, "λ_min ∫W_fᵀW_f at the end", lambda m: f"{m.lam[label]:.4g}"),
+        Metric(label, "λ_max P at the end",
+               lambda m: f"{np.linalg.eigvalsh(m.idents[label].P[-1])[-1]:.4g}"),
+    ]  # fmt: skip
+
+
+EXAMPLE = Example(
+    id="6.6-2",
+    title=TITLE,
+    runs=tuple(_run(label) for label in setup.references()),
+    measure=measure,
+    claims=CLAIMS,
+    metrics=tuple(row for label in setup.references() for row in _metrics(label)),
+    notes=(
+        "the book gives no numbers; records, P(0) = 1000 I, a = 1 and θ̂(0) = 0 are "
+        "documented defaults",
+        "(6.145)/(6.155)–(6.156) corrected: the estimator is driven by the prediction error "
+        "W_f θ̂ − τ_f (notes §5 item 45)",
+    ),
+    figures=lambda m, folder: _figure(m.idents, folder),
+)
 
 
 def _figure(idents, folder: Path) -> list[Path]:
