@@ -16,42 +16,42 @@ Measured here from the runs (θ̂ is the first two entries of the controller sta
 import numpy as np
 import pytest
 
-from armcontrol.examples import ex_6_6_3
+from armcontrol.examples import run as run_example
 
 pytestmark = [pytest.mark.book, pytest.mark.slow]
 
 
 @pytest.fixture(scope="module")
 def outcome(tmp_path_factory):
-    return ex_6_6_3.run(out_dir=tmp_path_factory.mktemp("ex_6_6_3"), quick=True)
+    return run_example("6.6-3", out_dir=tmp_path_factory.mktemp("ex_6_6_3"), quick=True)
 
 
 def test_book_claims(outcome):
     for res in outcome.results.values():
         assert np.abs(res.error[res.t >= res.t[-1] - 1]).max() < 1e-3
-    theta = outcome.results["consistent: sin t + cos 3t"].controller_state[-1, :2]
+    theta = outcome.results["consistent_sin_cos3"].controller_state[-1, :2]
     np.testing.assert_allclose(theta, [1.0, 1.0], atol=5e-3)
-    assert outcome.statement("the tracking error converges to zero").reproduced
-    assert outcome.statement("the parameter error converges to zero").reproduced
+    assert outcome.statement("tracking_converges").reproduced
+    assert outcome.statement("parameters_converge").reproduced
 
 
 def test_no_convergence_without_infinite_information(outcome):
     for name, stop in (
-        ("consistent: 1 - exp(-2t)", [1.041, 1.113]),
-        ("printed: 1 - exp(-2t)", [1.259, 1.180]),
+        ("consistent_exp", [1.041, 1.113]),
+        ("printed_exp", [1.259, 1.180]),
     ):
         theta = outcome.results[name].controller_state[-1, :2]
         assert np.abs(theta - 1.0).max() > 0.03
         np.testing.assert_allclose(theta, stop, atol=1e-3)
-    assert outcome.statement("on q_d = 1 − e^{−2t} θ̃ does NOT converge").reproduced
-    assert outcome.statement("1 − e^{−2t}: θ̂ stops at (1.041, 1.113)").reproduced
+    assert outcome.statement("no_excitation_no_convergence").reproduced
+    assert outcome.statement("estimates_stop").reproduced
 
 
 def test_lyapunov_and_filter_identities(outcome):
-    assert outcome.statement("consistent law: V").reproduced
-    assert outcome.statement("printed law (constant Γ").reproduced
-    assert outcome.statement("in-loop filtering is exact").reproduced
-    assert outcome.statement("P⁻¹(t) = P⁻¹(0)").reproduced
+    assert outcome.statement("consistent_lyapunov").reproduced
+    assert outcome.statement("printed_lyapunov").reproduced
+    assert outcome.statement("filtering_exact").reproduced
+    assert outcome.statement("information_form").reproduced
     assert outcome.all_reproduced
 
 

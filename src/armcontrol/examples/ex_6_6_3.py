@@ -30,7 +30,7 @@ from ..control.base import Measurement
 from ..sim import RigidArm, simulate
 from ..trajectory.reference import Reference
 from . import chapter6_single_link as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric, Run
 from .run_figures import slug
 
 TITLE = "Composite adaptive control of the single link (consistent and printed updates)"
@@ -71,40 +71,41 @@ def history(ctrl: CompositeAdaptive, result, theta_true):
     return np.array(V), float(np.max(resid)), info, np.array(Pinv)
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Simulate the composite law on the §6.5 trajectories, check table 6.4, write figures."""
-    duration = 4.0 if quick else 20.0
-    robot = setup.arm()
-    par = setup.mass_and_viscous(robot)
-    refs = setup.references()
+REF_KEYS = {EXP: "exp", SIN: "sin", SIN3: "sin_cos3"}
+
+
+def _duration(quick: bool) -> float:
+    return 4.0 if quick else 20.0
+
+
+def _run(form: str, name: str) -> Run:
+    def simulate_one(quick: bool):
+        ctrl = controller(setup.mass_and_viscous(setup.arm()), form)
+        return simulate(RigidArm(setup.arm()), ctrl, setup.references()[name], _duration(quick),
+                        q0=[0.0], qd0=[0.0], output_interval=2e-3, substeps=2)  # fmt: skip
+
+    return Run(f"{form}_{REF_KEYS[name]}", simulate_one, f"{form}: {name}")
+
+
+def runs(quick: bool) -> tuple[Run, ...]:
+    """Both update forms on the three §6.5 trajectories (quick: three of the six runs)."""
     if quick:
         plan = [("consistent", EXP), ("printed", EXP), ("consistent", SIN3)]
     else:
         plan = [(f, name) for f in ("consistent", "printed") for name in (EXP, SIN, SIN3)]
+    return tuple(_run(form, name) for form, name in plan)
+
+
+def measure(m) -> dict:
+    """Per run (by label): the Lyapunov history, final estimates, errors, excitation."""
+    duration = _duration(m.quick)
     theta = setup.TRUE_THETA
-    results, hist, ctrls = {}, {}, {}
-    for form, name in plan:
-        ctrl = controller(par, form)
-        key = f"{form}: {name}"
-        results[key] = simulate(
-            RigidArm(robot),
-            ctrl,
-            refs[name],
-            duration,
-            q0=[0.0],
-            qd0=[0.0],
-            output_interval=2e-3,
-            substeps=2,
-        )
-        ctrls[key] = ctrl
-        hist[key] = history(ctrl, results[key], theta)
-
-    def theta_end(key):
-        return results[key].controller_state[-1, :2]
-
-    def late_error(key):
-        res = results[key]
-        return float(np.abs(res.error[res.t >= duration - 1.0]).max())
+    par = setup.mass_and_viscous(setup.arm())
+    results = {m.labels[k]: r for k, r in m.runs.items()}
+    hist = {
+        label: history(controller(par, label.split(":")[0]), res, theta)
+        for label, res in results.items()
+    }
 
     def lam_min(key, k):
         return float(np.linalg.eigvalsh(hist[key][3][k])[0])
@@ -122,115 +123,173 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
         )
 
     consistent = [k for k in results if k.startswith("consistent")]
-    exciting = [k for k in consistent if not k.endswith(EXP)]
-    rises = [np.max(np.diff(hist[k][0])) / hist[k][0][0] for k in consistent]
-    printed_rises = {
-        k: float(np.max(np.diff(hist[k][0])) / hist[k][0][0])
-        for k in results
-        if k.startswith("printed")
+    return {
+        "results": results,
+        "hist": hist,
+        "theta_end": {k: r.controller_state[-1, :2] for k, r in results.items()},
+        "late_error": {
+            k: float(np.abs(r.error[r.t >= duration - 1.0]).max()) for k, r in results.items()
+        },
+        "lam_half": {k: lam_min(k, hist[k][3].shape[0] // 2) for k in results},
+        "lam_end": {k: lam_min(k, -1) for k in results},
+        "converging": {k: converging(k) for k in results},
+        "consistent": consistent,
+        "exciting": [k for k in consistent if not k.endswith(EXP)],
+        "rises": [np.max(np.diff(hist[k][0])) / hist[k][0][0] for k in consistent],
+        "printed_rises": {
+            k: float(np.max(np.diff(hist[k][0])) / hist[k][0][0])
+            for k in results
+            if k.startswith("printed")
+        },
+        "residual": max(h[1] for h in hist.values()),
+        "info_err": max(
+            float(np.abs(h[3] - h[2]).max() / np.abs(h[2]).max()) for h in hist.values()
+        ),
     }
-    residual = max(h[1] for h in hist.values())
-    info_err = max(float(np.abs(h[3] - h[2]).max() / np.abs(h[2]).max()) for h in hist.values())
-    statements = [
-        Statement(
-            "the tracking error converges to zero (table 6.4: e asymptotically stable)",
-            "book",
-            all(late_error(k) < 1e-3 for k in results),
-            "; ".join(f"{k}: max |e| last 1 s = {late_error(k):.1e}" for k in results),
-        ),
-        Statement(
-            "the parameter error converges to zero (table 6.4: θ̃ asymptotically stable) on the "
-            "exciting trajectories",
-            "book",
-            all(converging(k) for k in exciting),
-            "; ".join(
-                f"{k}: θ̂ = {setup.fmt(theta_end(k))}, λ_min(P⁻¹) "
-                f"{lam_min(k, hist[k][3].shape[0] // 2):.3g} → {lam_min(k, -1):.3g}"
-                for k in exciting
-            )
-            + "; |θ̃(t)| ≤ √(2V(0)/λ_min(P⁻¹(t))) at every sample",
-        ),
-        Statement(
-            "on q_d = 1 − e^{−2t} θ̃ does NOT converge (∫W_fᵀW_f stays bounded): table 6.4's "
-            "unconditional 'θ̃ asymptotically stable' needs (6.168)",
-            "derived",
-            all(np.abs(theta_end(k) - theta).max() > 0.02 for k in results if k.endswith(EXP)),
-            "; ".join(
-                f"{k}: θ̂ = {setup.fmt(theta_end(k))}, λ_min(P⁻¹) = "
-                f"{np.linalg.eigvalsh(hist[k][3][-1])[0]:.3f}"
-                for k in results
-                if k.endswith(EXP)
-            ),
-        ),
-        Statement(
-            "consistent law: V = ½rᵀMr + ½θ̃ᵀP⁻¹θ̃ is non-increasing (6.163)",
-            "derived",
-            bool(max(rises) < 1e-9),
-            f"largest step increase of V relative to V(0): {max(rises):.1e}; V(0) = "
-            f"{hist[consistent[0]][0][0]:.4f}, V(end) = {hist[consistent[0]][0][-1]:.3e}",
-        ),
-        Statement(
-            "printed law (constant Γ on the tracking term): the same V is not monotone (it rises "
-            "on at least one run), so (6.163) does not hold for it",
-            "derived",
-            any(r > 1e-6 for r in printed_rises.values()),
-            "; ".join(
-                f"{k}: largest step rise of V / V(0) = {r:.1e}" for k, r in printed_rises.items()
-            ),
-        ),
-        Statement(
-            "in-loop filtering is exact: τ_f − w_f0 − W_f θ* = 0 along every run",
-            "derived",
-            bool(residual < 1e-8),
-            f"max |τ_f − W_f θ*| = {residual:.1e} N·m",
-        ),
-        Statement(
-            "P⁻¹(t) = P⁻¹(0) + ∫₀ᵗ W_fᵀW_f dσ along every run",
-            "derived",
-            bool(info_err < 1e-4),
-            f"relative max deviation {info_err:.1e} (trapezoid on 2 ms samples)",
-        ),
-        Statement(
-            "1 − e^{−2t}: θ̂ stops at (1.041, 1.113) (consistent) and (1.259, 1.180) (printed)",
-            "own",
-            bool(
-                np.allclose(theta_end(f"consistent: {EXP}"), [1.041, 1.113], atol=1e-3)
-                and np.allclose(theta_end(f"printed: {EXP}"), [1.259, 1.180], atol=1e-3)
-            ),
-            f"consistent {setup.fmt(theta_end(f'consistent: {EXP}'))}, printed "
-            f"{setup.fmt(theta_end(f'printed: {EXP}'))}",
-        ),
-    ]
-    metrics = []
-    for key, res in results.items():
-        metrics += [
-            (key, "max |e| [rad]", f"{np.abs(res.error).max():.4f}"),
-            (key, "max |e|, last 1 s [rad]", f"{late_error(key):.2e}"),
-            (key, "θ̂ at the end (m, b)", setup.fmt(theta_end(key))),
-            (key, "λ_min(P⁻¹) at the end", f"{np.linalg.eigvalsh(hist[key][3][-1])[0]:.4g}"),
-            (key, "max |τ| [N·m]", f"{np.abs(res.torque).max():.4f}"),
-        ]
-    outcome = ExampleResult(
-        example="6.6-3",
-        title=TITLE,
-        results=results,
-        metrics=metrics,
-        statements=statements,
-        notes=[
-            "update corrected: prediction error W_f θ̂ − τ_f (notes §5 item 45) and gain P on the "
-            "tracking term (item 46); form='printed' keeps the constant Γ = 10 I",
-            "P(0) = 10 I, a = 1, q(0) = q̇(0) = 0 and the duration are documented defaults",
-        ],
+
+
+def _parameters_converge(m):
+    return all(m.converging[k] for k in m.exciting), (
+        "; ".join(
+            f"{k}: θ̂ = {setup.fmt(m.theta_end[k])}, λ_min(P⁻¹) "
+            f"{m.lam_half[k]:.3g} → {m.lam_end[k]:.3g}"
+            for k in m.exciting
+        )
+        + "; |θ̃(t)| ≤ √(2V(0)/λ_min(P⁻¹(t))) at every sample"
     )
-    if out_dir is not None:
-        folder = Path(out_dir)
-        files = []
-        for key, res in results.items():
-            sub = folder / slug(key)
-            files += setup.figures(res, sub, robot, ctrls[key].state_names()[:2])
-            files.append(_excitation(res.t, hist[key][3], sub / "excitation.png", key))
-        outcome.files = files
-    return outcome
+
+
+def _no_excitation(m):
+    chosen = [k for k in m.results if k.endswith(EXP)]
+    holds = all(np.abs(m.theta_end[k] - setup.TRUE_THETA).max() > 0.02 for k in chosen)
+    return holds, "; ".join(
+        f"{k}: θ̂ = {setup.fmt(m.theta_end[k])}, λ_min(P⁻¹) = {m.lam_end[k]:.3f}" for k in chosen
+    )
+
+
+def _consistent_monotone(m):
+    first = m.hist[m.consistent[0]][0]
+    return max(m.rises) < 1e-9, (
+        f"largest step increase of V relative to V(0): {max(m.rises):.1e}; V(0) = "
+        f"{first[0]:.4f}, V(end) = {first[-1]:.3e}"
+    )
+
+
+def _own_stops(m):
+    cons, prin = m.theta_end[f"consistent: {EXP}"], m.theta_end[f"printed: {EXP}"]
+    holds = np.allclose(cons, [1.041, 1.113], atol=1e-3) and np.allclose(
+        prin, [1.259, 1.180], atol=1e-3
+    )
+    return holds, f"consistent {setup.fmt(cons)}, printed {setup.fmt(prin)}"
+
+
+CLAIMS = (
+    Claim(
+        "tracking_converges",
+        "the tracking error converges to zero (table 6.4: e asymptotically stable)",
+        "book",
+        lambda m: (
+            all(v < 1e-3 for v in m.late_error.values()),
+            "; ".join(f"{k}: max |e| last 1 s = {v:.1e}" for k, v in m.late_error.items()),
+        ),
+    ),
+    Claim(
+        "parameters_converge",
+        "the parameter error converges to zero (table 6.4: θ̃ asymptotically stable) on the "
+        "exciting trajectories",
+        "book",
+        _parameters_converge,
+    ),
+    Claim(
+        "no_excitation_no_convergence",
+        "on q_d = 1 − e^{−2t} θ̃ does NOT converge (∫W_fᵀW_f stays bounded): table 6.4's "
+        "unconditional 'θ̃ asymptotically stable' needs (6.168)",
+        "derived",
+        _no_excitation,
+    ),
+    Claim(
+        "consistent_lyapunov",
+        "consistent law: V = ½rᵀMr + ½θ̃ᵀP⁻¹θ̃ is non-increasing (6.163)",
+        "derived",
+        _consistent_monotone,
+    ),
+    Claim(
+        "printed_lyapunov",
+        "printed law (constant Γ on the tracking term): the same V is not monotone (it rises "
+        "on at least one run), so (6.163) does not hold for it",
+        "derived",
+        lambda m: (
+            any(r > 1e-6 for r in m.printed_rises.values()),
+            "; ".join(
+                f"{k}: largest step rise of V / V(0) = {r:.1e}" for k, r in m.printed_rises.items()
+            ),
+        ),
+    ),
+    Claim(
+        "filtering_exact",
+        "in-loop filtering is exact: τ_f − w_f0 − W_f θ* = 0 along every run",
+        "derived",
+        lambda m: (m.residual < 1e-8, f"max |τ_f − W_f θ*| = {m.residual:.1e} N·m"),
+    ),
+    Claim(
+        "information_form",
+        "P⁻¹(t) = P⁻¹(0) + ∫₀ᵗ W_fᵀW_f dσ along every run",
+        "derived",
+        lambda m: (
+            m.info_err < 1e-4,
+            f"relative max deviation {m.info_err:.1e} (trapezoid on 2 ms samples)",
+        ),
+    ),
+    Claim(
+        "estimates_stop",
+        "1 − e^{−2t}: θ̂ stops at (1.041, 1.113) (consistent) and (1.259, 1.180) (printed)",
+        "own",
+        _own_stops,
+    ),
+)
+
+
+def metrics(quick: bool) -> list[Metric]:
+    rows = []
+    for run in runs(quick):
+        label = run.label
+        rows += [
+            Metric(label, "max |e| [rad]",
+                   lambda m, k=label: f"{np.abs(m.results[k].error).max():.4f}"),
+            Metric(label, "max |e|, last 1 s [rad]", lambda m, k=label: f"{m.late_error[k]:.2e}"),
+            Metric(label, "θ̂ at the end (m, b)", lambda m, k=label: setup.fmt(m.theta_end[k])),
+            Metric(label, "λ_min(P⁻¹) at the end", lambda m, k=label: f"{m.lam_end[k]:.4g}"),
+            Metric(label, "max |τ| [N·m]",
+                   lambda m, k=label: f"{np.abs(m.results[k].torque).max():.4f}"),
+        ]  # fmt: skip
+    return rows
+
+
+def figures(m, folder: Path) -> list[Path]:
+    robot, par = setup.arm(), setup.mass_and_viscous(setup.arm())
+    files = []
+    for key, res in m.results.items():
+        sub = folder / slug(key)
+        names = controller(par, key.split(":")[0]).state_names()[:2]
+        files += setup.figures(res, sub, robot, names)
+        files.append(_excitation(res.t, m.hist[key][3], sub / "excitation.png", key))
+    return files
+
+
+EXAMPLE = Example(
+    id="6.6-3",
+    title=TITLE,
+    runs=runs,
+    measure=measure,
+    claims=CLAIMS,
+    metrics=metrics,
+    notes=(
+        "update corrected: prediction error W_f θ̂ − τ_f (notes §5 item 45) and gain P on the "
+        "tracking term (item 46); form='printed' keeps the constant Γ = 10 I",
+        "P(0) = 10 I, a = 1, q(0) = q̇(0) = 0 and the duration are documented defaults",
+    ),
+    figures=figures,
+)
 
 
 def _excitation(t, Pinv, path: Path, title: str) -> Path:
