@@ -27,6 +27,17 @@ the cycle is compiled once, cached on disk, for every law. A plain-Python contro
 compiled law) is called through its Python methods, ``controller.torque`` and
 ``discrete_update``, and its torque goes through the same compiled checks.
 
+**Many cycles in one compiled call** (backend a). For a stepped
+:class:`~armcontrol.platform.hardware.simulated.SimulatedRobot` under compiled laws, the loop
+hands the cycles to :mod:`~armcontrol.platform.stepped_run`: the wait (clock_nanosleep and a
+spin on CLOCK_MONOTONIC), the plant's outputs, :func:`cycle`, the plant's period and the
+deadline monitor run in machine code without the GIL, for up to 50 ms at a time; it returns
+to this Python loop for a request from another thread (the ``shared`` mailbox that
+:meth:`ServoLoop.stop`, ``estop``, ``swap`` and ``run_in_loop`` set), a fault or an overrun (the
+Python path then redoes that very cycle, so every fault takes the path it always took), a
+reference underrun or the end of a swap's blend. Measured on the PUMA 560: read → write 100+ µs
+from Python, ~20 µs compiled (``benchmarks/bench_platform.py``).
+
 **Never waiting for the slow.** The references come from a ring the trajectory generator fills
 ahead (:class:`RefRing`); the cycle writes its log row into a ring (:class:`LogRing`) that the
 log writer, the control socket and the plots read from their own threads; the loop never
@@ -496,11 +507,21 @@ class RefRing:
     q_d, q̇_d, q̈_d and three higher derivatives. ``filled`` = rows written so far (absolute);
     the trajectory generator writes, the servo loop reads."""
 
-    def __init__(self, capacity: int, n: int):
+    def __init__(self, capacity: int, n: int, counter: np.ndarray | None = None):
         self.capacity = int(capacity)
         self.n = n
         self.data = np.zeros((self.capacity, REF_ROWS, n))
-        self.filled = 0
+        # ``filled`` lives in an int64 array the compiled loop reads (stepped_run.py)
+        self._filled = np.zeros(1, dtype=np.int64) if counter is None else counter
+        self._filled[0] = 0
+
+    @property
+    def filled(self) -> int:
+        return int(self._filled[0])
+
+    @filled.setter
+    def filled(self, value: int) -> None:
+        self._filled[0] = value
 
     def write(self, k0: int, block: np.ndarray) -> None:
         """Rows k0 … k0 + len(block) − 1 (block (m, REF_ROWS, n)); ``filled`` advances."""
@@ -518,13 +539,23 @@ class LogRing:
     Readers copy rows [since, count) and check they were not overwritten meanwhile
     (:meth:`read`)."""
 
-    def __init__(self, capacity: int, n: int, p_cap: int):
+    def __init__(self, capacity: int, n: int, p_cap: int, counter: np.ndarray | None = None):
         self.capacity = int(capacity)
         self.n = n
         self.p_cap = int(p_cap)
         self.fields = log_fields(n, self.p_cap)
         self.data = np.full((self.capacity, row_width(n, self.p_cap)), np.nan)
-        self.count = 0
+        # ``count`` lives in an int64 array the compiled loop writes (stepped_run.py)
+        self._count = np.zeros(1, dtype=np.int64) if counter is None else counter
+        self._count[0] = 0
+
+    @property
+    def count(self) -> int:
+        return int(self._count[0])
+
+    @count.setter
+    def count(self, value: int) -> None:
+        self._count[0] = value
 
     def read(self, since: int, limit: int | None = None) -> tuple[int, np.ndarray]:
         """(first row index, rows) of the rows from ``since`` on (at most ``limit``); rows
@@ -558,10 +589,28 @@ LATENESS_BINS = np.array(
 )
 
 
+@kernel
+def record_lateness(stat, values, busy, lateness, busy_time, period, late_threshold):
+    """One cycle into the deadline monitor's arrays: ``stat`` = (cycles, late, missed, max);
+    late: lateness > ``late_threshold``; missed: ⌊lateness / T⌋ deadlines when lateness > T."""
+    cap = values.shape[0]
+    k = int(stat[0]) % cap
+    values[k] = lateness
+    busy[k] = busy_time
+    stat[0] += 1.0
+    if lateness > late_threshold:
+        stat[1] += 1.0
+        if lateness > period:
+            stat[2] += math.floor(lateness / period)
+    if lateness > stat[3]:
+        stat[3] = lateness
+
+
 class DeadlineMonitor:
     """Every cycle's lateness (start − deadline), late cycles (lateness > ``late`` · T),
     missed deadlines (cycles skipped, or started after the next deadline) and a histogram.
-    The last ``capacity`` values are kept for percentiles."""
+    The last ``capacity`` values are kept for percentiles; the counts live in ``stat``, which
+    the compiled loop updates too (:func:`record_lateness`)."""
 
     def __init__(self, period: float, capacity: int = 1 << 20, late: float = 0.1):
         self.period = period
@@ -569,22 +618,17 @@ class DeadlineMonitor:
         self.values = np.zeros(capacity)
         self.busy = np.zeros(capacity)
         self.capacity = capacity
-        self.cycles = 0
-        self.late = 0
-        self.missed = 0
-        self.max = 0.0
+        self.stat = np.zeros(4)  # cycles, late, missed, max
+
+    cycles = property(lambda self: int(self.stat[0]))
+    late = property(lambda self: int(self.stat[1]))
+    missed = property(lambda self: int(self.stat[2]))
+    max = property(lambda self: float(self.stat[3]))
 
     def record(self, lateness: float, busy: float) -> None:
-        k = self.cycles % self.capacity
-        self.values[k] = lateness
-        self.busy[k] = busy
-        self.cycles += 1
-        if lateness > self.late_threshold:
-            self.late += 1
-            if lateness > self.period:
-                self.missed += int(lateness // self.period)
-        if lateness > self.max:
-            self.max = lateness
+        record_lateness(
+            self.stat, self.values, self.busy, lateness, busy, self.period, self.late_threshold
+        )
 
     def recent(self) -> np.ndarray:
         m = min(self.cycles, self.capacity)
@@ -777,6 +821,7 @@ class ServoLoop:
         ref_capacity: int = 1 << 13,
         state_capacity: int | None = None,
         read_timeout: float | None = None,
+        batch: bool = True,
         on_event=None,
         on_end=None,
         name: str = "servo",
@@ -805,12 +850,27 @@ class ServoLoop:
         n = self.n
         with compile_notice("the servo loop's compiled cycle"):
             self._cycle = cycle()
+        # next cycle, wake-up mailbox, reference rows written, log rows written: what the
+        # compiled run of stepped_run.py shares with the Python side
+        self.shared = np.zeros(4, dtype=np.int64)
+        self._run_batch_k = None
+        if batch and self.stepped and hasattr(hw, "compiled_stepper"):
+            from . import rtclock
+
+            if rtclock.AVAILABLE:
+                from .stepped_run import run_stepped
+
+                with compile_notice("the servo loop's compiled run"):
+                    self._run_batch_k = run_stepped()
+        self.batch_cycles = max(1, int(round(0.05 * self.rate)))  # a return to Python ≥ 20 Hz
+        self._batching = False
+        self.batched_cycles = 0  # cycles the compiled run served
         self.slot = Slot(controller, n)
         self.slot_b: Slot | None = None
         p = self.slot.state_size
         self.p_cap = int(state_capacity if state_capacity is not None else max(p, 8))
-        self.refs = RefRing(ref_capacity, n)
-        self.log = LogRing(log_capacity, n, self.p_cap)
+        self.refs = RefRing(ref_capacity, n, self.shared[2:3])
+        self.log = LogRing(log_capacity, n, self.p_cap, self.shared[3:4])
         self.monitor = DeadlineMonitor(self.T)
         self.lim = safety.limits_array()
         self.lim_safe = self.lim.copy()
@@ -829,7 +889,7 @@ class ServoLoop:
         self.cycle_index = 0  # the deadline index of the next cycle
         self.fault: Fault | None = None
         self.stop_reason = ""
-        self.last: Sample | None = None
+        self._last: Sample | None = None
         self.last_seq = None
         self.dropped = 0
         self.underruns = 0
@@ -846,6 +906,36 @@ class ServoLoop:
         self.t0_wall = math.nan
         self.robot_t0 = math.nan
 
+    @property
+    def cycle_index(self) -> int:
+        """The deadline index of the next cycle."""
+        return int(self.shared[0])
+
+    @cycle_index.setter
+    def cycle_index(self, value: int) -> None:
+        self.shared[0] = value
+
+    @property
+    def last(self) -> Sample | None:
+        """The latest sample (during a compiled run: the newest log row's)."""
+        if self._batching:
+            log = self.log
+            k = log.count - 1
+            if k >= 0:
+                row = log.data[k % log.capacity]
+                n = self.n
+                return Sample(float(row[0]), row[HEAD : HEAD + n].copy(),
+                              row[HEAD + n : HEAD + 2 * n].copy())  # fmt: skip
+        return self._last
+
+    @last.setter
+    def last(self, value: Sample | None) -> None:
+        self._last = value
+
+    def _wake(self) -> None:
+        """Tell a compiled run a request waits (it returns to Python before its next cycle)."""
+        self.shared[1] = 1
+
     # --- control from other threads -----------------------------------------------------------
     def start(self) -> None:
         """Start the loop thread (the robot must be connected; the loop enables it)."""
@@ -856,11 +946,13 @@ class ServoLoop:
         """An ordered stop: damped stop to rest, then brakes and power off."""
         if self._stop_request is None:
             self._stop_request = reason
+        self._wake()
 
     def estop(self, reason: str = "e-stop") -> None:
         """The e-stop: the configured ``estop_action`` at the next sample."""
         if self._estop is None:
             self._estop = reason
+        self._wake()
 
     def join(self, timeout: float | None = None) -> bool:
         return self.done.wait(timeout)
@@ -907,6 +999,7 @@ class ServoLoop:
             raise ValueError(f"max_step must be > 0 and blend_time >= 0, got {step}, {tb}")
         ev = threading.Event()
         self._pending = (slot, step, tb, ev)
+        self._wake()
         if not ev.wait(timeout):
             self._pending = None
             raise RuntimeError("the servo loop did not take the new controller in time")
@@ -924,6 +1017,7 @@ class ServoLoop:
         box: dict = {}
         ev = threading.Event()
         self._calls.append((fn, box, ev))
+        self._wake()
         if not ev.wait(timeout):
             raise RuntimeError("the servo loop did not run the call in time")
         if "error" in box:
@@ -939,6 +1033,7 @@ class ServoLoop:
             cycle=self.cycle_index,
             controller=self.slot.name,
             loop="python" if self.slot.python else "compiled",
+            compiled_run=self.batched_cycles,
             swapping=self.slot_b is not None,
             blend=self.blend,
             dropped=self.dropped,
@@ -1108,10 +1203,29 @@ class ServoLoop:
         safe_until = math.inf
         stop_deadline = math.inf
         o_z = self.log.fields[-1][1]
+        stepper = None
+        if self._run_batch_k is not None:
+            from .stepped_run import END as _END
+            from .stepped_run import SWAPPED as _SWAPPED
+
+            stepper = hw.compiled_stepper()
         while True:
+            if stepper is not None and brakes_released and self._batchable():
+                reason = self._run_batch(stepper, t0, i)
+                if self.cycle_index > i:  # cycles ran: the link is as fresh as its last one
+                    i = self.cycle_index
+                    self.last_seq = hw.seq - 1
+                    last_fresh = time.perf_counter()
+                    stale = 0
+                if reason == _SWAPPED:
+                    self._swap_done((i - 1) * T)
+                if reason in (_END, _SWAPPED):
+                    continue
+                # any other reason: cycle i on the Python path below
             deadline = t0 + i * T
             now = self._wait_until(deadline)
             lateness = now - deadline
+            self.shared[1] = 0  # the requests below are served now
             if not self.stepped and lateness > T:
                 skip = int(lateness // T)
                 i += skip
@@ -1375,9 +1489,7 @@ class ServoLoop:
                     self._python_update(b, t, s, ring[ri])
                 self.blend = float(mon[s3 + MON_BLEND])
                 if self.blend >= 1.0:
-                    self._event("swap.done", f"controller is now {b.name}", t)
-                    self.slot, self.slot_b, self.blend = b, None, 0.0
-                    self.mode = RUN
+                    self._swap_done(t)
             self.last = Sample(t, q, qd)
             end = time.perf_counter()
             log.data[li, 4] = end - now
@@ -1405,6 +1517,91 @@ class ServoLoop:
             if mode == DAMP and stop_deadline == math.inf:
                 stop_deadline = now + safety.stop_timeout
         return self.fault
+
+    def _swap_done(self, t: float) -> None:
+        b = self.slot_b
+        self._event("swap.done", f"controller is now {b.name}", t)
+        self.slot, self.slot_b, self.blend = b, None, 0.0
+        self.mode = RUN
+
+    def _batchable(self) -> bool:
+        """Whether the next cycles can run compiled (:mod:`~armcontrol.platform.stepped_run`):
+        running or swapping between compiled laws, no fault, no request waiting, the robot
+        powered with its brakes released."""
+        b = self.slot_b
+        hw = self.hw
+        return (
+            self.mode in (RUN, BLEND)
+            and self.fault is None
+            and self.shared[1] == 0
+            and not self._calls
+            and self._pending is None
+            and self._stop_request is None
+            and self._estop is None
+            and not self.slot.python
+            and (b is None or not b.python)
+            and hw.powered
+            and not hw.braked
+        )
+
+    def _run_batch(self, st: dict, t0: float, i: int) -> int:
+        """Cycles i, i + 1, … in one compiled call without the GIL; returns its reason
+        (:data:`~armcontrol.platform.stepped_run.REASONS`)."""
+        a, b = self.slot, self.slot_b
+        bb = b if b is not None else a
+        laws = np.array([a.c_addr, a.j_addr, bb.c_addr, bb.j_addr], dtype=np.int64)
+        m = self.monitor
+        self._batching = True
+        try:
+            reason = self._run_batch_k(
+                laws,
+                a.buf,
+                a.layout,
+                bb.buf,
+                bb.layout,
+                self.blend if b is not None else -1.0,
+                self._blend_rate,
+                self._blend_step,
+                st["plant"],
+                st["params"],
+                st["work"],
+                st["x"],
+                st["trace"],
+                st["dist"],
+                st["clock"],
+                st["h"],
+                st["substeps"],
+                st["period"],
+                t0,
+                self.T,
+                i + self.batch_cycles,
+                self.spin,
+                self.safety.deadline_tolerance,
+                self.mode,
+                self.refs.data,
+                self.shared,
+                self.lim,
+                self.mon,
+                self.chain,
+                self.log.data,
+                self.robot_t0,
+                float(self.dropped),
+                self.nan_fill,
+                self.tau,
+                m.values,
+                m.busy,
+                m.stat,
+                m.late_threshold,
+            )
+        finally:
+            last = self.last
+            self._batching = False
+        if self.cycle_index > i:
+            self.batched_cycles += self.cycle_index - i
+            self._last = last
+            if b is not None:
+                self.blend = float(self.mon[3 * self.n + MON_BLEND])
+        return int(reason)
 
     def _set_safe_gains(self, q) -> None:
         """The safe laws' gains for the arm's inertia at q (:meth:`SafetyConfig.safe_gains`)."""

@@ -15,6 +15,7 @@ import numpy as np
 
 from ...sim.plants.base import Plant, stage_disturbance
 from .interface import StateSample, SteppedRobot
+from .plant_step import advance_plant, plant_addresses, read_joints
 
 
 class SimulatedRobot(SteppedRobot):
@@ -49,8 +50,26 @@ class SimulatedRobot(SteppedRobot):
             raise ValueError(f"q0 must be {self.n} finite joint positions, got {q0!r}")
         self.q0 = q0
         self._kernels = None
+        self._plant_addr = None
+        self._clock = np.zeros(2)  # (seq, t): an array the compiled loop advances too
         self._powered = False
         self._braked = True
+
+    @property
+    def seq(self) -> int:  # type: ignore[override]
+        return int(self._clock[0])
+
+    @seq.setter
+    def seq(self, value: int) -> None:
+        self._clock[0] = value
+
+    @property
+    def t(self) -> float:  # type: ignore[override]
+        return float(self._clock[1])
+
+    @t.setter
+    def t(self, value: float) -> None:
+        self._clock[1] = value
 
     @property
     def state_interfaces(self) -> tuple[str, ...]:  # type: ignore[override]
@@ -62,6 +81,7 @@ class SimulatedRobot(SteppedRobot):
         k = self.plant._kernels()
         k.compile()
         self._kernels = k
+        self._plant_addr = plant_addresses(k)
         self._work = k.work()
         self.x = np.array(self.plant.initial_state(self.q0), dtype=float)
         self.seq = 0
@@ -71,6 +91,35 @@ class SimulatedRobot(SteppedRobot):
         out = k.outputs(0.0, self.x, k.params, self._work)
         self._present = {"current": out.current.size > 0, "force": out.force.size > 0,
                          "extra": out.extra.size > 0}  # fmt: skip
+        self._qqd = np.zeros(2 * self.n)
+        if self._plant_addr is not None:  # compiled (or loaded) now, not in the first period
+            u0 = np.zeros(k.input_size)
+            advance_plant(self._plant_addr, 0.0, self.x.copy(), u0, self._no_disturbance, 1.0, 0,
+                          k.params, self._work, self._trace)  # fmt: skip
+            read_joints(self._plant_addr, 0.0, self.x, k.params, self._work, self._qqd)
+
+    def compiled_stepper(self) -> dict | None:
+        """What :mod:`~armcontrol.platform.stepped_run` needs to read and step this robot in
+        machine code: the plant kernels' addresses (outputs, advance, derivative: cfunc
+        wrapper and numba entry each) and the arrays they work on; ``x`` and ``_clock`` are
+        this robot's own, advanced in place. None when a step needs Python (a disturbance
+        function) or the robot is not connected."""
+        k = self._kernels
+        if k is None or self.plant.disturbance is not None or self._plant_addr is None:
+            return None
+        return dict(
+            plant=self._plant_addr,
+            params=k.params,
+            work=self._work,
+            x=self.x,
+            trace=self._trace,
+            dist=self._no_disturbance,
+            clock=self._clock,
+            h=self.period / self.substeps,
+            substeps=self.substeps,
+            period=self.period,
+            keep=k,  # the addresses live as long as the dispatchers
+        )
 
     def _connected(self) -> bool:
         return self._kernels is not None
@@ -81,6 +130,10 @@ class SimulatedRobot(SteppedRobot):
     def read(self, timeout: float = 0.0) -> StateSample:
         self._require_connected()
         k = self._kernels
+        if self._plant_addr is not None and not any(self._present.values()):
+            read_joints(self._plant_addr, self.t, self.x, k.params, self._work, self._qqd)
+            n = self.n
+            return StateSample(self.t, self.seq, self._qqd[:n].copy(), self._qqd[n:].copy())
         out = k.outputs(self.t, self.x, k.params, self._work)
         opt = lambda a: np.array(a) if a.size else None
         return StateSample(
@@ -96,7 +149,11 @@ class SimulatedRobot(SteppedRobot):
             self._no_disturbance if d is None
             else stage_disturbance(d, self.t, h, self.substeps, self.n)
         )  # fmt: skip
-        k.step(self.t, self.x, u, dist, h, self.substeps, self._work, self._trace)
+        if self._plant_addr is None:
+            k.step(self.t, self.x, u, dist, h, self.substeps, self._work, self._trace)
+            return
+        advance_plant(self._plant_addr, self.t, self.x, u, dist, h, self.substeps, k.params,
+                      self._work, self._trace)  # fmt: skip
 
     def _hold(self) -> None:
         """Brakes: every velocity of the state set to zero (the state's q̇ block)."""
