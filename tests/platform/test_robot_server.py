@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import textwrap
 
 import pytest
@@ -42,6 +43,8 @@ def test_other_hosts_need_allow_remote(host):
         (["--arm-option", "friction"], "must read KEY=VALUE"),
         (["--plant", "armcontrol"], "MODULE:FUNCTION"),
         (["--plant", "armcontrol.model.arms:get", "--arm-option", "name='two_link'"], "not an"),
+        (["--priority", "-1"], "--priority must be a whole number from 0 to 99, got -1"),
+        (["--priority", "100"], "--priority must be a whole number from 0 to 99, got 100"),
     ],
 )
 def test_bad_options_are_refused_before_anything_runs(argv, message, capsys):
@@ -100,3 +103,32 @@ def test_duration_ends_the_server_cleanly(start_server):
     assert server.process.wait(30) == 0
     assert "listening on 127.0.0.1:" in server.output
     assert "robot server:" in server.output and "ticks" in server.output
+
+
+def test_a_bad_priority_is_refused_before_the_server_starts():
+    with pytest.raises(ValueError, match="--priority must be a whole number from 0 to 99"):
+        start_robot_server("two_link", priority=2.5)
+
+
+def _fifo_permitted() -> bool:
+    """Whether this process may take SCHED_FIFO (root, or CAP_SYS_NICE / an rtprio limit)."""
+    if not hasattr(os, "sched_setscheduler"):
+        return False
+    old = (os.sched_getscheduler(0), os.sched_getparam(0))
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(1))
+    except OSError:
+        return False
+    os.sched_setscheduler(0, *old)
+    return True
+
+
+def test_priority_asks_sched_fifo_for_the_server(start_server):
+    server = start_server(arm="two_link", rate=500.0, priority=7)
+    if _fifo_permitted():
+        assert os.sched_getscheduler(server.pid) == os.SCHED_FIFO
+        assert os.sched_getparam(server.pid).sched_priority == 7
+        assert "SCHED_FIFO 7)" in server.output
+    else:  # refused: said so, and the server runs on the ordinary scheduler
+        assert "SCHED_FIFO 7 refused" in server.output
+        assert os.sched_getscheduler(server.pid) != os.SCHED_FIFO

@@ -89,6 +89,32 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
         "--allow-remote", action="store_true", help="accept a --host that is not loopback"
     )
     p.add_argument("--duration", type=float, help="stop after this many seconds")
+    p.add_argument(
+        "--priority", type=int, default=0,
+        help="SCHED_FIFO priority 1-99 of the server's thread where permitted (Linux; "
+        "default 0: the ordinary scheduler)",
+    )  # fmt: skip
+
+
+def check_priority(priority) -> int:
+    """A SCHED_FIFO priority: a whole number 0 (none) … 99 (ValueError naming the value)."""
+    if isinstance(priority, bool) or int(priority) != priority or not 0 <= priority <= 99:
+        raise ValueError(f"--priority must be a whole number from 0 to 99, got {priority!r}")
+    return int(priority)
+
+
+def set_priority(priority: int) -> str:
+    """Ask SCHED_FIFO ``priority`` for the calling thread, as the servo loop does; what was
+    granted ("SCHED_OTHER …" when refused or not asked for)."""
+    import os
+
+    if priority <= 0 or not hasattr(os, "sched_setscheduler"):
+        return "SCHED_OTHER"
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+        return f"SCHED_FIFO {priority}"
+    except OSError as exc:
+        return f"SCHED_OTHER (SCHED_FIFO {priority} refused: {exc.strerror or exc})"
 
 
 def run(args: argparse.Namespace) -> int:
@@ -101,6 +127,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         if not (np.isfinite(args.rate) and args.rate > 0):
             raise ValueError(f"--rate must be a positive number of Hz, got {args.rate!r}")
+        priority = check_priority(getattr(args, "priority", 0))
         plant, info = build_plant(args.arm, parse_options(args.arm_option), args.plant)
         name = info["arm"]
         q0 = default_q0(plant) if args.q0 is None else _vector(args.q0, plant.n, "q0")
@@ -115,9 +142,11 @@ def run(args: argparse.Namespace) -> int:
         return 2
     for sig in (signal.SIGTERM, signal.SIGINT):
         signal.signal(sig, lambda *_: server.stop())
+    scheduler = set_priority(priority)
     print(
         f"armcontrol robot server ({name}, {robot.n} joints, {robot.command_interface}, "
-        f"{args.rate:g} Hz, watchdog {args.watchdog:g} s): listening on {host}:{port}",
+        f"{args.rate:g} Hz, watchdog {args.watchdog:g} s, {scheduler}): listening on "
+        f"{host}:{port}",
         flush=True,
     )
     try:
@@ -217,8 +246,9 @@ def start_robot_server(
     """Start ``python -m armcontrol.platform.robot_server`` and wait (at most
     ``startup_timeout`` s: the first start compiles the plant) for its listening line.
 
-    ``options``: watchdog, substeps, spin, host, allow_remote, duration (as the command line),
-    arm_options (a dict for the arm's constructor) and plant ("module:function").
+    ``options``: watchdog, substeps, spin, host, allow_remote, duration, priority (as the
+    command line), arm_options (a dict for the arm's constructor) and plant
+    ("module:function").
     Raises RuntimeError with the server's output if it ends or does not listen in time.
     """
     import numpy as np
@@ -229,7 +259,9 @@ def start_robot_server(
         argv += ["--q0", " ".join(repr(float(x)) for x in np.ravel(q0))]
     for key, value in (options.pop("arm_options", None) or {}).items():
         argv += ["--arm-option", f"{key}={value!r}"]
-    for key in ("watchdog", "substeps", "spin", "host", "duration", "plant"):
+    if "priority" in options:
+        options["priority"] = check_priority(options["priority"])
+    for key in ("watchdog", "substeps", "spin", "host", "duration", "plant", "priority"):
         if key in options:
             argv += [f"--{key}", str(options.pop(key))]
     if options.pop("allow_remote", False):
