@@ -368,3 +368,83 @@ def test_measure_round_trip(start_server):
     assert 0 < rt.wire.median <= rt.response.median  # the server's hold is taken out
     assert rt.states >= rt.wire.count
     assert 0 < rt.on_time + rt.stale <= rt.states
+
+
+@pytest.mark.slow
+def test_concurrent_use_from_several_threads(start_server):
+    """The servo thread reads and writes while a status thread reads the round trips and flags
+    and a third thread sends requests (CONTROL, answered by ACK): every packet the client
+    sends has its own sequence number (two threads that both incremented the counter before
+    either sent would share one, and the server would drop the second as old), every request
+    is answered, the states the servo thread sees never go back, and nothing raises."""
+    import sys
+    import threading
+
+    server = start_server(**SERVER)
+    ctl = pd_gravity()  # compiled before the power is on
+    robot = connected(server)
+    robot.enable_power()
+    robot.set_brakes(False)
+    ref = Reference(Q0, np.zeros(6), np.zeros(6))
+    sent: list[int] = []
+    real_send = robot._send
+
+    def send(kind, body=None):
+        out = real_send(kind, body)
+        sent.append(out[0])
+        return out
+
+    robot._send = send
+    errors: list[BaseException] = []
+    stop = threading.Event()
+    seqs: list[int] = []
+    answered = []
+
+    def servo():
+        try:
+            end = time.monotonic() + 1.5
+            while time.monotonic() < end:
+                s = robot.read(timeout=2e-3)
+                seqs.append(s.seq)
+                meas = Measurement(np.array(s.q), np.array(s.qd))
+                robot.write(ctl.torque(0.0, meas, ref, EMPTY))
+        except BaseException as exc:  # noqa: BLE001 - reported below
+            errors.append(exc)
+        finally:
+            stop.set()
+
+    def status():
+        try:
+            while not stop.is_set():
+                rt = robot.round_trip()
+                assert rt.wire.count == 0 or np.isfinite(rt.wire.median)
+                assert isinstance(robot.robot_flags, dict) and not robot.robot_fault
+                time.sleep(2e-4)
+        except BaseException as exc:  # noqa: BLE001
+            errors.append(exc)
+
+    def requests():
+        try:
+            while not stop.is_set():
+                robot.inject("clear")
+                answered.append(True)
+                time.sleep(2e-3)
+        except BaseException as exc:  # noqa: BLE001
+            errors.append(exc)
+
+    old = sys.getswitchinterval()
+    sys.setswitchinterval(1e-5)  # the threads interleave often
+    try:
+        threads = [threading.Thread(target=f) for f in (servo, status, requests)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join(30)
+    finally:
+        sys.setswitchinterval(old)
+        robot._send = real_send
+        robot.disconnect()
+    assert not errors, errors
+    assert len(answered) >= 3 and len(seqs) > 100
+    assert np.all(np.diff(seqs) >= 0)
+    assert len(sent) == len(set(sent)), "two packets shared a sequence number"

@@ -24,8 +24,10 @@ against a server and returns the statistics (the benchmark's helper).
 
 from __future__ import annotations
 
+import functools
 import select
 import socket
+import threading
 import time
 from dataclasses import dataclass
 
@@ -33,6 +35,17 @@ import numpy as np
 
 from . import protocol as pr
 from .interface import CommandRejected, HardwareFault, HardwareInterface, LinkLost, StateSample
+
+
+def _locked(method):
+    """The method under the robot's lock (:class:`RemoteRobot`: one thread at a time)."""
+
+    @functools.wraps(method)
+    def locked(self, *args, **kwargs):
+        with self._lock:
+            return method(self, *args, **kwargs)
+
+    return locked
 
 
 @dataclass(frozen=True)
@@ -95,6 +108,13 @@ class RemoteRobot(HardwareInterface):
     command_interface : "torque" or "voltage" if the program needs one (None: the robot's).
     state_interfaces : state interfaces the program needs (connect refuses a robot without).
     history : how many round trips :meth:`round_trip` keeps (the newest).
+
+    Thread-safe: every public method takes the robot's lock (re-entrant), so the servo
+    thread's read/write, a status thread's :meth:`round_trip` or :attr:`robot_flags` and a
+    request from another thread (power, brakes, :meth:`inject`) never interleave on the socket
+    or on the state they share (sequence counter, newest sample, acknowledgements). A request
+    holds the lock until its ACK (one round trip), so the servo loop sends its own
+    (``ServoLoop.run_in_loop``) rather than be held up by another thread's.
     """
 
     def __init__(
@@ -127,6 +147,7 @@ class RemoteRobot(HardwareInterface):
         if command_interface:
             self.command_interface = command_interface
         self._history = int(history)
+        self._lock = threading.RLock()
         self._sock: socket.socket | None = None
         self._powered = False
         self._braked = True
@@ -159,6 +180,7 @@ class RemoteRobot(HardwareInterface):
         self.last_command_seq = 0
         self.last_echo_seq = 0
 
+    @_locked
     def connect(self) -> None:
         """HELLO, check the DESCRIBE (n, command and state interfaces), wait for a state."""
         if self._sock is not None:
@@ -213,6 +235,7 @@ class RemoteRobot(HardwareInterface):
         if not self._wait(deadline, lambda: self._sample is not None):
             raise LinkLost(f"the robot at {where} sent no state within {self.timeout} s")
 
+    @_locked
     def disconnect(self) -> None:
         """Power off (brakes on) if the link still works, BYE, close. Idempotent."""
         if self._sock is None:
@@ -354,6 +377,7 @@ class RemoteRobot(HardwareInterface):
             self._trips += 1
 
     # --- the hardware interface --------------------------------------------------------------
+    @_locked
     def read(self, timeout: float = 0.0) -> StateSample:
         """The newest state; the previous one again (same seq) if none came within
         ``timeout`` s. LinkLost when the link is gone (module docstring)."""
@@ -366,6 +390,7 @@ class RemoteRobot(HardwareInterface):
         self._check_link(time.perf_counter())
         return self._sample
 
+    @_locked
     def write(self, command) -> None:
         """Send the command (n,); the robot holds it until the next one."""
         self._require_connected()
@@ -378,6 +403,7 @@ class RemoteRobot(HardwareInterface):
         u = self._check_command(command)
         self.last_command_seq = self._send(pr.PacketType.COMMAND, u)[0]
 
+    @_locked
     def _request(self, op: pr.Op, args=(0.0, 0.0, 0.0)) -> None:
         """Send CONTROL ``op`` and wait for its ACK, resending it every 50 ms (same seq)."""
         self._require_connected()
@@ -401,12 +427,14 @@ class RemoteRobot(HardwareInterface):
             raise CommandRejected(f"the robot refused {op.name.lower()}: {ack.message}")
         self._sync_seq = seq
 
+    @_locked
     def enable_power(self) -> None:
         """Amplifiers on (the robot's watchdog fault is cleared; the brakes stay as they are)."""
         self._request(pr.Op.POWER_ON)
         self._powered = True
         self._fault = False
 
+    @_locked
     def disable_power(self) -> None:
         """Amplifiers off, brakes on. On a lost link only the client's view changes (the
         robot's own watchdog switches it off)."""
@@ -419,6 +447,7 @@ class RemoteRobot(HardwareInterface):
             self._powered = False
             self._braked = True
 
+    @_locked
     def set_brakes(self, engaged: bool) -> None:
         """Engage (True) or release (False) the brakes."""
         if engaged:
@@ -441,11 +470,13 @@ class RemoteRobot(HardwareInterface):
         self._request(c.op, c.args)
 
     @property
+    @_locked
     def robot_fault(self) -> bool:
         """Whether the robot's own watchdog has switched its power off (until enable_power)."""
         return self._fault
 
     @property
+    @_locked
     def robot_flags(self) -> dict:
         """The newest state's flags: powered, braked, watchdog fault, injecting."""
         f = getattr(self, "_flags", 0)
@@ -456,11 +487,13 @@ class RemoteRobot(HardwareInterface):
             "injecting": bool(f & pr.INJECTING),
         }
 
+    @_locked
     def reset_round_trip(self) -> None:
         """Forget the round trips (and the counts) so far, to measure one phase of a run."""
         self._trips = 0
         self._on_time = self._stale = self._states = self._lost_packets = 0
 
+    @_locked
     def round_trip(self) -> RoundTrip:
         """Statistics of the round trips measured so far (the newest ``history``)."""
         k = min(self._trips, self._history)
