@@ -136,3 +136,51 @@ def test_deadline_monitor_accounts_for_every_cycle():
     assert summary["max"] >= np.max(lat[: summary["cycles"]]) - 1e-12
     names = [f for f, _, _ in log_fields(2, arm.loop.p_cap)]
     assert names[:4] == ["t", "t_robot", "seq", "lateness"] and "state" in names
+
+
+@kernel
+def _pd_remembering_acceleration(t, period, measured, reference, state, params, work):
+    """PD + constant feedforward; its next state is the q̈ the loop measured (update "next")."""
+    n = measured.q.shape[0]
+    tau = work[:n]
+    out = work[n : 2 * n]
+    for i in range(n):
+        e = reference[0, i] - measured.q[i]
+        tau[i] = params[0] * e + params[1] * (reference[1, i] - measured.qd[i]) + params[2 + i]
+        out[i] = measured.qdd[i] if np.isfinite(measured.qdd[i]) else state[i]
+    return tau, out
+
+
+@pytest.mark.slow
+def test_the_loops_acceleration_is_the_backward_difference_of_the_exact_one():
+    """A law with ``needs_acceleration`` gets q̈_j = (q̇_j − q̇_{j−1})/T in the servo loop (no
+    accelerometer), while the simulator gives it the plant's exact q̈(t_j⁺). The backward
+    difference is the mean of the exact q̈ over period j − 1, where the torque u_{j−1} is held
+    and q̈ runs smoothly from a = q̈(t_{j−1}⁺) (the simulator's) to b = q̈(t_j⁻) = f(x_j, u_{j−1})
+    (the plant's derivative): by the trapezoid rule it is (a + b)/2 up to T²/12·max|q⁗|, an
+    O(T²) term; bounded here by T·max|b − a| (|b − a| = O(T)), and so within |b − a|/2 + that
+    of the exact a."""
+    controller = LawController.create(
+        _pd_remembering_acceleration, pack(400.0, 40.0, [30.0, 10.0]), n=2, state_size=2,
+        update="next", work_size=4, needs_acceleration=True,
+    )  # fmt: skip
+    duration = 0.5
+    arm, rows = platform_run(controller, duration)
+    T = arm.loop.T
+    N = int(round(duration / T))
+    sim = simulate(RigidArm(ROBOT), controller, TRAJ, duration, period=T)
+    q, qd = field(arm, rows, "q")[: N + 1], field(arm, rows, "qd")[: N + 1]
+    u = field(arm, rows, "torque")[:N]
+    z = field(arm, rows, "state")[: N + 1, :2]
+    assert np.max(np.abs(q - sim.q)) <= TOL  # the same run (the torque does not read z)
+    j = np.arange(2, N)
+    backward = (qd[j - 1] - qd[j - 2]) / T  # what cycle j − 1 computed
+    assert np.max(np.abs(z[j] - backward)) <= 1e-9  # the loop logged z_j = q̈_{j−1}
+    a = sim.controller_state[j - 1]  # the simulator's exact q̈(t_{j−2}⁺)
+    plant = RigidArm(ROBOT)
+    b = np.array([plant.derivative(0.0, np.r_[q[k - 1], qd[k - 1]], u[k - 2])[2:] for k in j])
+    spread = np.abs(b - a)
+    o_t2 = T * np.max(spread)
+    assert np.max(np.abs(z[j] - 0.5 * (a + b)) - o_t2) <= 0.0
+    assert np.all(np.abs(z[j] - a) <= 0.5 * spread + o_t2)
+    assert np.max(spread) > 0.0  # the test can tell the two apart
