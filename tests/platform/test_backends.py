@@ -15,6 +15,8 @@ tells the same model from a near one.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 
@@ -152,3 +154,53 @@ def test_mujoco_wall_force_at_the_tool():
     f = s.force
     assert f[0] > 10.0 and abs(f[0]) > 10 * abs(f[1])
     np.testing.assert_allclose(jacobian(arm, s.q)[:3].T @ f, u - gravity(arm, s.q), rtol=1e-2)
+
+
+@pytest.mark.slow
+def test_a_toml_job_on_backend_mujoco_matches_backend_a(tmp_path):
+    """``backend = "mujoco"`` in a job file: the platform runs computed torque on MuJoCo's
+    two-link arm and gives backend (a)'s trajectory. Both robots are stepped (time = writes),
+    so the reference samples, the controller and the servo schedule are the same; what
+    differs is the ODE's arithmetic, to the tolerance of this module's docstring (1e-12 rad)."""
+    import tomli_w
+
+    from armcontrol.platform.config import load_platform
+    from armcontrol.trajectory import QuinticViaPoints
+
+    traj = QuinticViaPoints.create([0.0, 0.3, 0.6], [[0.1, 0.2], [0.5, -0.3], [0.8, -0.5]])
+    duration = 0.6
+    q = {}
+    for backend in ("simulated", "mujoco"):
+        job = {
+            "arm": {
+                "class": "TwoLink",
+                "backend": backend,
+                "q0": [0.1, 0.2],
+                "controller": {"type": "computed_torque", "kp": 100.0, "kv": 20.0},
+                "safety": {"deadline_tolerance": 2.0, "watchdog": 0.5, "max_dropped": 200},
+            }
+        }
+        path = tmp_path / f"{backend}.toml"
+        path.write_text(tomli_w.dumps(job))
+        plat = load_platform(path)
+        arm = plat.manager.get("arm")
+        arm.tragen.follow(traj)
+        with plat:
+            end = time.monotonic() + 120
+            while arm.loop.cycle_index * arm.loop.T < duration + 0.01 and time.monotonic() < end:
+                if arm.loop.done.is_set():
+                    break
+                time.sleep(0.01)
+            status = arm.loop.status()
+            robot = type(arm.hw).__name__
+        assert plat.fault is None, plat.fault
+        assert robot == ("MuJoCoRobot" if backend == "mujoco" else "SimulatedRobot")
+        assert status["loop"] == "compiled"
+        first, rows = arm.loop.log.read(0)
+        assert first == 0
+        q[backend] = arm.loop.log.field(rows, "q")[: int(round(duration / arm.loop.T)) + 1]
+        if backend == "mujoco":  # MuJoCo is stepped from Python: no compiled run
+            assert status["compiled_run"] == 0
+    a, b = q["simulated"], q["mujoco"]
+    assert a.shape == b.shape and np.max(np.abs(a[-1] - a[0])) > 0.5  # the arm moved
+    assert np.max(np.abs(a - b)) <= TOLERANCE
