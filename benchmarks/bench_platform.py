@@ -36,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 
-def job(backend: str, rate: float, log: str | None) -> dict:
+def job(backend: str, rate: float, log: str | None, realtime: dict | None = None) -> dict:
     from armcontrol.model.arms.puma560 import nominal_configuration
 
     return {
@@ -56,17 +56,20 @@ def job(backend: str, rate: float, log: str | None) -> dict:
                 "late_tolerance": 5.0,
             },
             "robot_watchdog": 5.0,
+            **({"realtime": realtime} if realtime else {}),
         },
     }
 
 
-def run_row(backend: str, rate: float, seconds: float, log: str | None) -> dict:
+def run_row(
+    backend: str, rate: float, seconds: float, log: str | None, realtime: dict | None = None
+) -> dict:
     from armcontrol.model.arms.puma560 import nominal_configuration
     from armcontrol.platform.config import build_platform
     from armcontrol.trajectory import Sinusoid
 
     load = os.getloadavg()[0]
-    plat = build_platform(job(backend, rate, log))
+    plat = build_platform(job(backend, rate, log, realtime))
     arm = plat.manager.get("puma")
     # q_d = q_n + 0.2 − 0.2 cos(2πt/4): starts at q_n at rest
     arm.tragen.follow(Sinusoid.create(nominal_configuration() + 0.2, 0.2, 4.0, -np.pi / 2))
@@ -88,6 +91,7 @@ def run_row(backend: str, rate: float, seconds: float, log: str | None) -> dict:
         summary = loop.monitor.summary(window=None)
         rt = arm.hw.round_trip() if hasattr(arm.hw, "round_trip") else None
         realtime = dict(loop.realtime)
+        status = loop.status()
         logger = plat.manager.objects.get("log")
         encode = logger.extra_status()["rows_written"] if logger is not None else None
     values = loop.monitor.recent()[-cycles:] if cycles else np.zeros(0)
@@ -117,6 +121,8 @@ def run_row(backend: str, rate: float, seconds: float, log: str | None) -> dict:
         dropped=loop.dropped,
         underruns=loop.underruns,
         summary_cycles=summary["cycles"],
+        compiled_run=status["compiled_run"],
+        rephases=status["rephases"],
     )
 
 
@@ -142,6 +148,10 @@ def print_row(name: str, r: dict) -> None:
         f"   busy read→write [µs]: median {us(r['busy_median'])}  max {us(r['busy_max'])};"
         f" CPU per cycle (process, spin included) {us(r['cpu_per_cycle'])} µs"
     )
+    print(
+        f"   cycles served by the compiled run: {r['compiled_run']} of {r['summary_cycles']}"
+        + (f"; phase re-locks to the robot: {r['rephases']}" if r["round_trip"] else "")
+    )
     if r["encode_us"] is not None:
         print(f"   log: {r['encode_us']} rows sent to the writer process")
     if r["round_trip"] is not None:
@@ -164,10 +174,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rates", default="1000,2000,4000,8000", help="rates of (c) [Hz]")
     ap.add_argument("--no-log", action="store_true", help="run without the MCAP writer")
     ap.add_argument("--skip", default="", help="rows to skip, e.g. b,c")
+    ap.add_argument(
+        "--switch-interval", type=float, help="the servo loop's switch interval [s] (realtime)"
+    )
     args = ap.parse_args(argv)
     skip = set(args.skip.split(",")) - {""}
     tmp = Path(tempfile.mkdtemp(prefix="bench-platform-"))
     log = lambda name: None if args.no_log else str(tmp / f"{name}.mcap")  # noqa: E731
+    rt = {} if args.switch_interval is None else {"switch_interval": args.switch_interval}
     import numba
 
     print(
@@ -176,15 +190,15 @@ def main(argv: list[str] | None = None) -> int:
     )
     rows = {}
     if "a" not in skip:
-        rows["a"] = run_row("simulated", 1000.0, args.seconds, log("a"))
+        rows["a"] = run_row("simulated", 1000.0, args.seconds, log("a"), rt)
         print_row("(a) backend (a), 1 kHz", rows["a"])
     if "b" not in skip:
-        rows["b"] = run_row("remote", 1000.0, args.seconds, log("b"))
+        rows["b"] = run_row("remote", 1000.0, args.seconds, log("b"), rt)
         print_row("(b) backend (c), robot process, 1 kHz", rows["b"])
     best = None
     if "c" not in skip:
         for rate in (float(r) for r in args.rates.split(",")):
-            r = run_row("simulated", rate, args.sweep_seconds, log(f"c{int(rate)}"))
+            r = run_row("simulated", rate, args.sweep_seconds, log(f"c{int(rate)}"), rt)
             print_row(f"(c) backend (a), {rate / 1e3:g} kHz", r)
             ok = r["p99"] <= 0.1 / rate and not r["fault"]
             print(f"   p99 ≤ 10 % of T = {0.1 / rate * 1e6:.0f} µs: {'yes' if ok else 'NO'}")

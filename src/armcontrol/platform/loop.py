@@ -822,6 +822,7 @@ class ServoLoop:
         state_capacity: int | None = None,
         read_timeout: float | None = None,
         batch: bool = True,
+        nogil_wait: bool = True,
         on_event=None,
         on_end=None,
         name: str = "servo",
@@ -865,6 +866,15 @@ class ServoLoop:
         self.batch_cycles = max(1, int(round(0.05 * self.rate)))  # a return to Python ≥ 20 Hz
         self._batching = False
         self.batched_cycles = 0  # cycles the compiled run served
+        self._cwait = None
+        self._guard = 2.0 * self.switch_interval + 2e-5
+        if nogil_wait:
+            from . import rtclock
+
+            if rtclock.AVAILABLE:
+                self._cwait = rtclock.wait
+                self._cwait(0.0, 0.0)  # compiled (or loaded) now
+        self.rephases = 0  # times the loop locked its phase to the robot's samples again
         self.slot = Slot(controller, n)
         self.slot_b: Slot | None = None
         p = self.slot.state_size
@@ -1034,6 +1044,7 @@ class ServoLoop:
             controller=self.slot.name,
             loop="python" if self.slot.python else "compiled",
             compiled_run=self.batched_cycles,
+            rephases=self.rephases,
             swapping=self.slot_b is not None,
             blend=self.blend,
             dropped=self.dropped,
@@ -1085,10 +1096,16 @@ class ServoLoop:
         self.realtime = info
 
     def _wait_until(self, deadline: float) -> float:
+        """The Python path's wait: without the GIL (rtclock.wait) to ``guard`` before the
+        deadline, then a spin in Python. A thread that holds the GIL when the wait ends keeps
+        it for up to a switch interval, so the loop asks for it back that long (twice, and
+        20 µs) before the deadline, and spins the rest holding it."""
         now = time.perf_counter()
-        ahead = deadline - now - self.spin
-        if ahead > 0:
-            time.sleep(ahead)
+        guard = self._guard
+        if self._cwait is not None and deadline - guard > now:
+            self._cwait(deadline - guard, self.spin)
+        elif deadline - now - self.spin > 0:
+            time.sleep(deadline - now - self.spin)
         now = time.perf_counter()
         while now < deadline:
             now = time.perf_counter()
@@ -1185,9 +1202,15 @@ class ServoLoop:
                 0.0,
                 0,
             )
+        if not self.stepped:  # phase-lock on a state that arrives now (power-on took a while)
+            try:
+                self._fresh_state(hw, first.seq)
+            except HardwareFault as exc:
+                return self._raise_fault(LINK, f"no sample after power on: {exc}", 0.0, 0)
         self.started.set()
         self.t0_wall = time.time()
         t0 = time.perf_counter() + (0.1 * T if not self.stepped else 0.0)
+        blocked = 0  # cycles in a row whose new sample came well after the cycle started
         cyc = self._cycle
         log = self.log
         refs = self.refs
@@ -1291,6 +1314,15 @@ class ServoLoop:
                 self._brake()
                 break
             fresh = s.seq != self.last_seq
+            if fresh and not self.stepped:
+                # the robot's samples come later in our cycle than the 0.1 T we locked to (its
+                # schedule restarted, or the clocks drift): after 5 such cycles, lock again
+                waited = time.perf_counter() - now
+                blocked = blocked + 1 if waited > 0.3 * T else 0
+                if blocked >= 5:
+                    t0 += waited - 0.1 * T
+                    blocked = 0
+                    self.rephases += 1
             if fresh:
                 self.last_seq = s.seq
                 last_fresh = now
@@ -1517,6 +1549,16 @@ class ServoLoop:
             if mode == DAMP and stop_deadline == math.inf:
                 stop_deadline = now + safety.stop_timeout
         return self.fault
+
+    def _fresh_state(self, hw, seq: int) -> None:
+        """Read until a sample newer than ``seq`` arrives (at most 1 s)."""
+        end = time.perf_counter() + 1.0
+        while time.perf_counter() < end:
+            s = hw.read(timeout=min(0.1, max(self.T, 1e-3)))
+            if s.seq != seq:
+                self.last_seq = None
+                return
+        raise HardwareFault("the robot sent no new sample within 1 s")
 
     def _swap_done(self, t: float) -> None:
         b = self.slot_b
