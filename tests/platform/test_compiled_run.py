@@ -55,7 +55,7 @@ def run(duration: float = 0.6):
 @pytest.mark.slow
 def test_the_compiled_run_is_the_python_paths_run(monkeypatch):
     status, q, tau = run()
-    # all but the Python cycles (the first, the returns every 50 ms, the trajectory's ends)
+    # all but the Python cycles (the first, the returns every 0.25 s, the trajectory's ends)
     assert status["compiled_run"] >= 0.8 * status["cycle"], status
     monkeypatch.setattr(ServoLoop, "_batchable", lambda self: False)
     status_py, q_py, tau_py = run()

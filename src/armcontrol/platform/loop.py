@@ -31,7 +31,7 @@ compiled law) is called through its Python methods, ``controller.torque`` and
 :class:`~armcontrol.platform.hardware.simulated.SimulatedRobot` under compiled laws, the loop
 hands the cycles to :mod:`~armcontrol.platform.stepped_run`: the wait (clock_nanosleep and a
 spin on CLOCK_MONOTONIC), the plant's outputs, :func:`cycle`, the plant's period and the
-deadline monitor run in machine code without the GIL, for up to 50 ms at a time; it returns
+deadline monitor run in machine code without the GIL, for up to 0.25 s at a time; it returns
 to this Python loop for a request from another thread (the ``shared`` mailbox that
 :meth:`ServoLoop.stop`, ``estop``, ``swap`` and ``run_in_loop`` set), a fault or an overrun (the
 Python path then redoes that very cycle, so every fault takes the path it always took), a
@@ -863,7 +863,7 @@ class ServoLoop:
 
                 with compile_notice("the servo loop's compiled run"):
                     self._run_batch_k = run_stepped()
-        self.batch_cycles = max(1, int(round(0.05 * self.rate)))  # a return to Python ≥ 20 Hz
+        self.batch_cycles = max(1, int(round(0.25 * self.rate)))  # a return to Python ≥ 4 Hz
         self._batching = False
         self.batched_cycles = 0  # cycles the compiled run served
         self._cwait = None
