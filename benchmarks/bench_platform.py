@@ -19,7 +19,11 @@ Reported: lateness (cycle start − its deadline) median, p99, p99.9, max; late 
 time of a cycle (read → write, wall clock) median and max; CPU per cycle (this process's CPU
 time over the run / cycles: every thread, the loop's spin included). Targets (issue 13): at
 1 kHz p99 lateness ≤ 100 µs and ≤ 1 missed deadline per 10 000 cycles; 4 kHz sustained on (a).
-The machine is shared: the load average at the start of each row is printed beside it.
+The machine is shared: the load average at the start of each row is printed beside it. Also
+printed: how many cycles the compiled run served (backend (a): the loop's cycles run in machine
+code without the GIL, ``armcontrol.platform.stepped_run``; the rest took the Python path) and,
+against the robot process, how often the loop locked its phase to the robot's samples again.
+``--switch-interval`` sets the servo loop's ``realtime.switch_interval`` (default 100 µs).
 
     python benchmarks/bench_platform.py --seconds 10
 """
