@@ -822,7 +822,7 @@ class ServoLoop:
         state_capacity: int | None = None,
         read_timeout: float | None = None,
         batch: bool = True,
-        nogil_wait: bool = True,
+        nogil_wait: bool = False,
         on_event=None,
         on_end=None,
         name: str = "servo",
@@ -1096,10 +1096,12 @@ class ServoLoop:
         self.realtime = info
 
     def _wait_until(self, deadline: float) -> float:
-        """The Python path's wait: without the GIL (rtclock.wait) to ``guard`` before the
-        deadline, then a spin in Python. A thread that holds the GIL when the wait ends keeps
-        it for up to a switch interval, so the loop asks for it back that long (twice, and
-        20 µs) before the deadline, and spins the rest holding it."""
+        """The Python path's wait: a sleep, then a spin on ``time.perf_counter``. With
+        ``nogil_wait`` the wait runs without the GIL (rtclock.wait) to ``guard`` (two switch
+        intervals and 20 µs, the time to get the GIL back) before the deadline, then spins in
+        Python; measured against the robot process (load 8, 2 × 10 s each) it was worse —
+        missed deadlines 54 and 84 per 10 000 against 22 and 15, CPU per cycle 650 µs against
+        420 µs: the other threads take the GIL whenever the loop waits — so it is off."""
         now = time.perf_counter()
         guard = self._guard
         if self._cwait is not None and deadline - guard > now:
