@@ -7,11 +7,14 @@ scheduling), a spin alone burns a core. On Linux the thread asks, where permitte
 ``SCHED_FIFO`` (``priority``), a CPU of its own (``cpu``) and 1 ns timer slack; none is needed.
 While the loop runs the interpreter's switch interval is lowered (``switch_interval``, 100 µs)
 so that no other Python thread holds the GIL for long when the loop wakes. A robot with its own
-clock (backend c) is served phase-locked: t₀ is set just after a state arrives, so every cycle
-reads a sample made shortly before it. A cycle that starts after its successor's deadline has
-missed deadlines: a robot with its own clock skips them (the next cycle is on the grid again);
-a stepped robot (backends a and b: the plant advances one period per write, whatever the wall
-clock does) never skips, so its run is the simulator's however late the cycles were.
+clock (backend c) is served phase-locked: t₀ is set just after a state arrives (after the
+power-on, whose acknowledgement comes at any phase), so every cycle reads a sample made shortly
+before it; when five samples in a row arrive later than 0.3 T into the cycle (the robot's
+schedule restarted, the clocks drift), t₀ moves to lock again (``rephases`` in the status). A
+cycle that starts after its successor's deadline has missed deadlines: a robot with its own
+clock skips them (the next cycle is on the grid again); a stepped robot (backends a and b: the
+plant advances one period per write, whatever the wall clock does) never skips, so its run is
+the simulator's however late the cycles were.
 
 **One compiled call per cycle.** The measured Python call costs (``SimulatedRobot.read``
 12 µs, ``Trajectory.__call__`` 22 µs, ``law.measured`` 8 µs) leave no room for a chain of
