@@ -25,11 +25,11 @@ from armcontrol.control.base import Controller, Measurement
 from armcontrol.control.reduced_computation import (
     DesiredCompensation,
     RepetitiveControl,
-    rcl_lyapunov_history,
     repeatable_torque,
     sample_period_for,
     samples_per_period,
 )
+from armcontrol.control.reduced_computation.repetitive import rcl_lyapunov_history
 from armcontrol.examples import chapter7_setup
 from armcontrol.model import coriolis, friction, gravity, inertia, inverse_dynamics
 from armcontrol.model.arms import get
