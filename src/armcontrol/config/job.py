@@ -410,12 +410,16 @@ def _check_timing(sim: dict, issues: Issues) -> None:
     period = sim.get("period")
     if period is not None:
         if "output_interval" in sim:
-            issues.add(
-                "simulation.output_interval",
-                sim["output_interval"],
-                "applies to continuous mode only (without simulation.period); a digital run "
-                "logs every period",
-            )
+            from ..sim.simulate import logged_every
+
+            try:
+                logged_every(period, sim["output_interval"])
+            except ValueError as exc:  # the message simulate() gives, less its key
+                issues.add(
+                    "simulation.output_interval",
+                    sim["output_interval"],
+                    str(exc).split(", got ")[0].removeprefix("output_interval "),
+                )
         if duration is not None:
             if period > duration:
                 issues.add("simulation.period", period, f"must be <= the duration ({duration:g} s)")
@@ -499,12 +503,16 @@ def _build_settings(sim: dict, n: int, issues: Issues) -> dict | None:
 def _check_budget(sim: dict, settings: dict, n: int, m: int, p: int, source) -> None:
     """Refuse a run whose log would not fit in this machine's memory (what ``simulate``
     checks before it allocates), naming the setting to change."""
-    from ..sim.budget import BudgetError, check_budget
+    from ..sim.budget import BudgetError, check_budget, streams
+    from ..sim.simulate import logged_every
 
     digital = settings["period"] is not None
     step = settings["period"] if digital else (settings["output_interval"] or 1e-3)
+    every = logged_every(step, settings["output_interval"]) if digital else 1
+    duration = settings["duration"]
+    streamed = streams(duration, step, n, m, p, digital=digital, every=every)
     try:
-        check_budget(settings["duration"], step, n, m, p, digital=digital)
+        check_budget(duration, step, n, m, p, digital=digital, every=every, streamed=streamed)
     except BudgetError as exc:
         key = "output_interval" if exc.key == "output_interval" else "duration"
         value = sim.get(key, step)

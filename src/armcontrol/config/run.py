@@ -148,13 +148,34 @@ def planned_files(job: Job) -> list[str]:
 
 def result_bytes(job: Job) -> int:
     """An upper bound of the result file's size (the uncompressed log)."""
-    from ..sim.budget import log_bytes, samples
+    from ..sim.budget import kept_samples, log_bytes
+
+    step, every = _steps(job)
+    n = job.robot.n
+    return log_bytes(kept_samples(job.settings["duration"], step, every), n,
+                     job.plant.state_size(), job.controller.state_size())  # fmt: skip
+
+
+def _steps(job: Job) -> tuple[float, int]:
+    """(step, every): the period and the samples per kept one (digital), or the output
+    interval and 1 (continuous)."""
+    from ..sim.simulate import logged_every
 
     s = job.settings
-    step = s["period"] if s["period"] is not None else (s["output_interval"] or 1e-3)
-    n = job.robot.n
-    return log_bytes(samples(s["duration"], step), n, job.plant.state_size(),
-                     job.controller.state_size())  # fmt: skip
+    if s["period"] is None:
+        return s["output_interval"] or 1e-3, 1
+    return s["period"], logged_every(s["period"], s["output_interval"])
+
+
+def streamed(job: Job) -> bool:
+    """Whether a run of ``job`` writes its result file as it goes (a digital run whose log
+    exceeds :data:`~armcontrol.sim.budget.STREAM_BYTES`): one chunk of samples in memory."""
+    from ..sim.budget import streams
+
+    step, every = _steps(job)
+    return streams(job.settings["duration"], step, job.robot.n, job.plant.state_size(),
+                   job.controller.state_size(), digital=job.settings["period"] is not None,
+                   every=every)  # fmt: skip
 
 
 def run_job(job: Job, folder=None, *, progress: bool = True, stream=None) -> RunOutcome:
@@ -205,8 +226,11 @@ def _simulate_and_write(job: Job, out: OutputFolder, bar, workers, stream, progr
     from ..sim.simulate import SimulationError, simulate
 
     status = "completed"
+    settings = dict(job.settings)
+    if streamed(job):  # written while it runs, committed below with the others
+        settings["stream_to"] = out.part(job.outputs.result)
     try:
-        result = simulate(job.plant, job.controller, job.reference, progress=bar, **job.settings)
+        result = simulate(job.plant, job.controller, job.reference, progress=bar, **settings)
         reason = ""
     except SimulationInterrupted as exc:
         result, reason, status = exc.result, str(exc), "interrupted"
@@ -227,18 +251,22 @@ def _simulate_and_write(job: Job, out: OutputFolder, bar, workers, stream, progr
     errors: list[str] = []
     files: list[Path] = []
 
-    def attempt(name: str, write) -> None:
+    def attempt(name: str, write) -> Path | None:
         try:
             write(out.part(name))
             files.append(out.commit(name))
+            return files[-1]
         except OSError as exc:  # no room, no permission: the other files are still written
             out.discard(name)
             errors.append(f"{name}: {exc.strerror or exc}")
+            return None
 
     out.clear_previous()
     attempt(CONFIG_NAME, lambda p: p.write_text(config_text, encoding="utf-8"))  # lists the rest
     with _Phase("writing the result file", stream, progress):
-        attempt(job.outputs.result, result.save)
+        saved = attempt(job.outputs.result, result.save)  # (streamed: its info, then renamed)
+    if saved is not None and hasattr(result, "moved"):
+        result.moved(saved)  # a streamed result reads its arrays from the file
     summary = _summary(job, result)
     attempt(job.outputs.summary, lambda p: p.write_text(summary + "\n", encoding="utf-8"))
     names = [n[: -len(".png")] for n in planned_files(job) if n.endswith(".png")]

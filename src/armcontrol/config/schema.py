@@ -92,7 +92,11 @@ SIMULATION = {
     "period": Real(doc="sample period T of the digital controller [s]", gt=0),
     "substeps": Integer(5, "RK4 steps per period", ge=1),
     "method": Choice(_methods, "rk4", "integrator"),
-    "output_interval": Real(doc="logging interval in continuous mode [s]", gt=0),
+    "output_interval": Real(
+        doc="logging interval [s]: continuous mode (default 1 ms), or a whole number of "
+        "periods in digital mode (default: every period)",
+        gt=0,
+    ),
     "state_bound": Real(1e6, "largest |state| before the run counts as diverged", gt=0),
     "rtol": Real(1e-8, "relative tolerance of scipy's solvers", gt=0),
     "atol": Real(1e-10, "absolute tolerance of scipy's solvers", gt=0),

@@ -1,11 +1,16 @@
 """What a run will need before it starts: memory for its log, disk for its result file.
 
-A run keeps every logged sample in memory (:func:`~armcontrol.sim.loop_parts.new_log`: one
-float64 row of t, the plant state, nine per-joint arrays and the controller state per sample)
-and writes them to one HDF5 file (:meth:`~armcontrol.sim.result.Result.save`, compressed, so
-the file is at most the log's size). :func:`check_budget` refuses a run whose log would not fit
-in the memory this machine has available, before anything is allocated, and says how to make
-it fit. ``armcontrol validate`` runs the same check.
+A run logs one float64 row per kept sample (t, the plant state, nine per-joint arrays and the
+controller state): every sample, or every k-th of a digital run with ``output_interval`` =
+k·T (:mod:`~armcontrol.sim.sample_log`). It keeps them in memory and writes one HDF5 file
+(:meth:`~armcontrol.sim.result.Result.save`, compressed, so the file is at most the log's
+size) — or, streamed (``simulate(stream_to=…)``; ``armcontrol run`` streams a digital log
+beyond :data:`STREAM_BYTES`), writes them to the file a chunk at a time, holding one chunk.
+:func:`check_budget` refuses a run whose memory would not fit in what this machine has
+available, before anything is allocated, and says how to make it fit (a digital run: the
+``output_interval`` to set, or a shorter duration, a longer period). ``armcontrol validate``
+runs the same check; the output folder's disk is checked when a run starts
+(:mod:`armcontrol.config.output`).
 """
 
 from __future__ import annotations
@@ -18,6 +23,12 @@ import os
 OVERHEAD = 1.0
 #: Share of the available memory a run may plan to use.
 SHARE = 0.8
+#: ``armcontrol run`` streams a digital run's result to its file when the log would exceed
+#: this many bytes (256 MiB: a 2000 s run of a six-joint arm at T = 1 ms logs about 1.2 GiB).
+STREAM_BYTES = 256 * 2**20
+#: A streamed run's results are used one array at a time (a metric reads e = q_d − q: q, q_d
+#: and e): it needs this many per-joint arrays of all its kept samples in memory at once.
+STREAMED_ARRAYS = 4
 
 
 class BudgetError(ValueError):
@@ -96,27 +107,35 @@ def check_budget(
     digital: bool,
     trace_rows: int = 0,
     available: int | None = None,
+    every: int = 1,
+    streamed: bool = False,
 ) -> int:
     """The memory a run needs [bytes]; :class:`BudgetError` when it exceeds
     :data:`SHARE` of ``available`` (default :func:`available_memory`).
 
-    ``step`` is the sample period T (digital) or the output interval (continuous). The
+    ``step`` is the sample period T (digital) or the output interval (continuous); a digital
+    run keeps every ``every``-th sample (``output_interval`` = every·T). A ``streamed`` run
+    holds one chunk of its log, and later :data:`STREAMED_ARRAYS` per-joint arrays. The
     message gives the size, what is available and the settings that would make it fit.
     """
-    rows = samples(duration, step)
-    need = int(log_bytes(rows, n, m, p, trace_rows) * (1.0 + OVERHEAD))
+    rows = kept_samples(duration, step, every)
+    per_row = _row_bytes(rows, n, m, p, trace_rows, streamed)
+    need = int(per_row * rows)
     available = available_memory() if available is None else available
     if available is None or need <= SHARE * available:
         return need
-    fit = max(2, int(SHARE * available / (need / rows)))  # samples that would fit
+    fit = max(2, int(SHARE * available / per_row))  # samples that would fit
     shortest = duration / max(1, fit - 1)  # the shortest step that fits
     fitting = _fitting_step(duration, shortest)
     if digital:
+        N = samples(duration, step) - 1
+        k = _round_count(max(every + 1, math.ceil(N / (fit - 1))))
         advice = (
-            f"at most {fit:,} samples fit: shorten duration to {step * (fit - 1):.4g} s or "
-            f"lengthen period to {fitting} s (a digital run logs every period)"
+            f"at most {fit:,} samples fit: set output_interval = {_text(k * step)} s or longer "
+            f"(a whole number of periods: one sample in {k:,} kept, all computed), or shorten "
+            f"duration to {step * every * (fit - 1):.4g} s, or lengthen period to {fitting} s"
         )
-        key = "duration"
+        key = "output_interval" if every > 1 else "duration"
     else:
         advice = f"set output_interval = {fitting} s or longer (at most {fit:,} samples)"
         key = "output_interval"
@@ -126,6 +145,41 @@ def check_budget(
         f"available on this machine; {advice}",
         key,
     )
+
+
+def streams(duration: float, step: float, n: int, m: int, p: int, *, digital: bool,
+            every: int = 1) -> bool:  # fmt: skip
+    """Whether ``armcontrol run`` streams this run's result to its file (a digital run whose
+    log exceeds :data:`STREAM_BYTES`)."""
+    return digital and log_bytes(kept_samples(duration, step, every), n, m, p) > STREAM_BYTES
+
+
+def kept_samples(duration: float, step: float, every: int = 1) -> int:
+    """Rows a run logs: N + 1 (N = duration / step), or ⌈N/every⌉ + 1 when it keeps every
+    ``every``-th sample (and the last)."""
+    rows = samples(duration, step)
+    return -(-(rows - 1) // max(1, int(every))) + 1
+
+
+def _row_bytes(rows, n, m, p, trace_rows, streamed) -> float:
+    """Bytes of memory per kept sample."""
+    if streamed:  # one chunk of the log (fixed), then STREAMED_ARRAYS arrays of n columns
+        return 8.0 * STREAMED_ARRAYS * n + 8.0 * 2000 * log_columns(n, m, p) / max(1, rows)
+    return log_bytes(rows, n, m, p, trace_rows) * (1.0 + OVERHEAD) / rows
+
+
+def _round_count(k: int) -> int:
+    """The smallest round count (1, 2 or 5 × 10^j) ≥ k."""
+    e = math.floor(math.log10(k)) if k > 1 else 0
+    for power in range(e, e + 2):
+        for mantissa in (1, 2, 5):
+            if mantissa * 10**power >= k:
+                return mantissa * 10**power
+    return k
+
+
+def _text(value: float) -> str:
+    return f"{value:.10g}"
 
 
 def _fitting_step(duration: float, shortest: float) -> str:

@@ -44,16 +44,22 @@ _I = types.int64
 SIGNATURE = types.UniTuple(_I, 2)(
     LAW_TYPE, DATA_TYPE, DERIVATIVE_TYPE, ADVANCE_TYPE, OUTPUTS_TYPE, DATA_TYPE,
     LOOP_SETTINGS_TYPE, SENSOR_ARGS_TYPE, _A1, ACTUATION_ARGS_TYPE, _I, _I, INPUTS_TYPE,
-    _A1, _A1, _A1, _A1, LOG_TYPE,
+    _A1, _A1, _A1, _A1, LOG_TYPE, _I,
 )  # fmt: skip
 
 
 def _run_samples(
     law, law_data, derivative, advance, outputs, plant_data, settings, sensor_args,
-    sensor_state, actuation, k0, k1, inputs, x, x_new, z, z_new, log,
+    sensor_state, actuation, k0, k1, inputs, x, x_new, z, z_new, log, row0,
 ):  # fmt: skip
     """Samples k0 … k1−1 of the digital loop; x (plant) and z (law) hold the state at t_k0 and
     are advanced in place.
+
+    Sample k is logged in row k − row0 of ``log`` (its integration steps in rows
+    (k − row0)·substeps … of ``log.trace``): row0 = 0 for a log of the whole run; a log of one
+    chunk (:func:`~.loop_parts.chunk_log`) has row0 = k0 − H, its first H rows holding the
+    torques of the H samples before k0 (zeros before the run starts), which the delay and the
+    rate limit read.
 
     Returns (status, k): (OK, k1) when all ran; (TORQUE_NOT_FINITE, k) when the torque at
     sample k is not finite; (DIVERGED, k) when the plant state after sample k (left in
@@ -78,6 +84,7 @@ def _run_samples(
     no_trace = log.trace[0:0]
     for k in range(k0, k1):
         r = k - k0
+        row = k - row0
         t = k * T
         ref = inputs.reference[r]
         # 1. sensors
@@ -99,7 +106,7 @@ def _run_samples(
         if z_out.shape[0] != p:
             return BAD_STATE_SHAPE, k
         for i in range(n):
-            log.torque_commanded[k, i] = tau[i]
+            log.torque_commanded[row, i] = tau[i]
         if settings.update == 1:
             for i in range(p):
                 z_new[i] = z[i] + T * z_out[i]
@@ -107,21 +114,21 @@ def _run_samples(
             for i in range(p):
                 z_new[i] = z_out[i]
         # 3. delay, rate limit, saturation; log the sample
-        actuate(k, actuation, log.torque_commanded, log.torque, u)
-        log.t[k] = t
+        actuate(row, actuation, log.torque_commanded, log.torque, u)
+        log.t[row] = t
         for i in range(m):
-            log.state[k, i] = x[i]
+            log.state[row, i] = x[i]
         for i in range(n):
-            log.q[k, i] = plant_out.q[i]
-            log.qd[k, i] = plant_out.qd[i]
-            log.q_measured[k, i] = pos[i]
-            log.qd_measured[k, i] = vel[i]
-            log.q_ref[k, i] = ref[0, i]
-            log.qd_ref[k, i] = ref[1, i]
-            log.qdd_ref[k, i] = ref[2, i]
-            log.torque[k, i] = u[i]
+            log.q[row, i] = plant_out.q[i]
+            log.qd[row, i] = plant_out.qd[i]
+            log.q_measured[row, i] = pos[i]
+            log.qd_measured[row, i] = vel[i]
+            log.q_ref[row, i] = ref[0, i]
+            log.qd_ref[row, i] = ref[1, i]
+            log.qdd_ref[row, i] = ref[2, i]
+            log.torque[row, i] = u[i]
         for i in range(p):
-            log.controller_state[k, i] = z[i]
+            log.controller_state[row, i] = z[i]
         for i in range(n):
             if not np.isfinite(u[i]):
                 return TORQUE_NOT_FINITE, k
@@ -144,7 +151,7 @@ def _run_samples(
         for i in range(m):
             x_new[i] = x[i]
         s = settings.substeps
-        trace = log.trace[k * s : (k + 1) * s] if trace_on else no_trace
+        trace = log.trace[row * s : (row + 1) * s] if trace_on else no_trace
         advance(
             derivative, t, x_new, u, dist, settings.h, s, plant_data.params, plant_data.work,
             trace,
@@ -180,10 +187,13 @@ CHUNK = 1000  # samples per compiled call when progress is shown or a disturbanc
 
 def run_digital(
     plant, controller, law, reference, duration, x0, T, substeps, sensors, actuation, bound,
-    progress=None, log_substeps=False,
+    progress=None, log_substeps=False, every=1, writer=None,
 ):  # fmt: skip
     """The digital run of :func:`~armcontrol.sim.simulate` with ``law`` (the controller's
     compiled law) on ``plant``'s kernels, all in compiled code.
+
+    Every sample is computed; every ``every``-th (and the last) is kept, in memory or appended
+    to ``writer``'s file (:class:`~.sample_log.SampleLog`).
 
     Raises :class:`~.loop_parts.SimulationError` with the partial result when the torque is
     not finite or the state diverges, and :class:`~armcontrol.control.law.LawError` when the
@@ -197,12 +207,11 @@ def run_digital(
         LoopSettings,
         SimulationError,
         diverged,
-        log_result,
-        new_log,
         sample_disturbance,
         sample_reference,
     )
     from .result import digital_run_info
+    from .sample_log import SampleLog
     from .sensors import draw_noise
 
     N = periods(duration, T)
@@ -222,9 +231,16 @@ def run_digital(
     z0 = _initial_state(controller, plant, x0, ref0, law.state_size)
     info = digital_run_info(
         period=T, substeps=substeps, method="rk4", duration=duration, controller=controller,
-        actuation=actuation, sensors=sensors, loop="compiled", plant=plant,
+        actuation=actuation, sensors=sensors, loop="compiled", plant=plant, every=every,
     )  # fmt: skip
-    log = new_log(N + 1, n, m, law.state_size, N * substeps if log_substeps else 0)
+    rows = N + 1
+    store = SampleLog(
+        rows, n, m, law.state_size, every=every, delay=actuation.delay, writer=writer,
+        trace_rows=N * substeps if log_substeps else 0, chunk=CHUNK, period=T,
+    )  # fmt: skip
+    log = store.log
+    if writer is not None:
+        writer.start(n, m, law.state_size, controller.state_names(), plant, info)
     h = T / substeps
     settings = LoopSettings(
         float(T), float(h), int(substeps), int(N), float(bound), UPDATE_CODES[law.update],
@@ -239,9 +255,13 @@ def run_digital(
     x_new = np.empty(m)
     z = z0.copy()
     z_new = z0.copy()
-    rows = N + 1
     one_chunk = progress is None and plant.disturbance is None and not armed()
-    chunk = rows if one_chunk else CHUNK
+    chunk = store.chunk_size(one_chunk)
+
+    def result(count):
+        store.finish(count, info)
+        return store.result(count, controller.state_names(), info, plant)
+
     for k0 in range(0, rows, chunk):
         k1 = min(rows, k0 + chunk)
         times = np.arange(k0, k1) * T
@@ -253,25 +273,29 @@ def run_digital(
         status, k = loop(
             law.kernel, law_data, pk.derivative, pk.advance, pk.outputs, plant_data, settings,
             sensors.args(), sensor_state, act, k0, k1, inputs, x, x_new, z, z_new, log,
+            store.row0(k0),
         )  # fmt: skip
         done = k + 1 if status in (TORQUE_NOT_FINITE, DIVERGED) else k1
         if status in (BAD_TORQUE_SHAPE, BAD_STATE_SHAPE):
             done = k
+        if status == TORQUE_NOT_FINITE:
+            bad_torque = log.torque_commanded[k - store.row0(k0)].copy()
+        store.keep(k0, min(done, rows))
         if progress is not None:
             for j in range(k0, min(done, rows)):
                 progress(j, N)
         if status == OK:
             if k1 < rows and stop_requested():  # Ctrl-C: stop at this chunk's end
-                raise interrupted(info, (k1 - 1) * T, k1, log_result(
-                    log, k1, controller.state_names(), info, plant))  # fmt: skip
+                stop = interrupted(info, (k1 - 1) * T, k1, None)
+                stop.result = result(k1)
+                raise stop
             continue
         t = k * T
-        result = lambda count: log_result(log, count, controller.state_names(), info, plant)
         if status == TORQUE_NOT_FINITE:
             info["status"] = f"stopped at t = {t:.6g} s: the controller's torque is not finite"
             raise SimulationError(
                 f"simulation stopped at t = {t:.6g} s (sample {k}): the controller returned a "
-                f"torque that is NaN or infinite: {log.torque_commanded[k]}",
+                f"torque that is NaN or infinite: {bad_torque}",
                 result(k + 1),
             )
         if status == DIVERGED:
@@ -288,7 +312,7 @@ def run_digital(
             f"law {law.label} returned a {what} of the wrong length at t = {t:.6g} s "
             f"(it must have {size} entries)"
         )
-    return log_result(log, rows, controller.state_names(), info, plant)
+    return result(rows)
 
 
 def periods(duration: float, T: float) -> int:

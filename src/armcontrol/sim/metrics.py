@@ -4,6 +4,14 @@ Every metric is a function of the logged samples k = 0 … N (uniformly spaced i
 simulator logs them) and returns one number per joint, an array of shape (n,). The tracking
 error is the book's e = q_d − q (4.29). :func:`summary` collects them all and
 :func:`format_summary` prints them as the table ``armcontrol run`` shows.
+
+A digital run with an ``output_interval`` of k periods logs every k-th sample only; the metric
+functions then see the logged samples (a peak between them is missed, and the total variation
+of a chattering torque is lost). Such a run computes, from every sample as it goes, the max
+and RMS error, the settling time at :data:`DEFAULT_TOLERANCE`, the peak torque and the total
+variation (``result.info["every_sample"]``, :mod:`~armcontrol.sim.sample_log`):
+:func:`summary` takes those, the steady-state error from the logged samples, and says so
+(:attr:`Summary.basis`).
 """
 
 from __future__ import annotations
@@ -186,6 +194,7 @@ class Summary:
     status: str
     end_effector_max: float | None = None
     end_effector_rms: float | None = None
+    basis: str = ""
 
     @property
     def n(self) -> int:
@@ -204,6 +213,7 @@ class Summary:
             "status",
             "end_effector_max",
             "end_effector_rms",
+            "basis",
         ):
             out[name] = getattr(self, name)
         return out
@@ -248,13 +258,28 @@ def summary(
     if robot is not None:
         ee = end_effector_error(result, robot)
         ee_max, ee_rms = ee.max_position, ee.rms_position
+    every = result.info.get("every_sample")
+    if every is not None and float(every["tolerance"]) == float(tolerance):
+        per_joint = {name: np.asarray(every[name], dtype=float) for name in _EVERY_SAMPLE}
+        k = int(result.info.get("logged_every", 1))
+        basis = (
+            f"rms, max error, settling, peak torque and TV from all {every['samples']:,} "
+            f"samples (computed during the run); steady-state and end-effector error from the "
+            f"{len(result):,} logged (one in {k:,})"
+        )
+    else:
+        per_joint = dict(
+            rms_error=rms_error(result),
+            max_error=max_error(result),
+            settling_time=settling_time(result, tolerance),
+            peak_torque=peak_torque(result),
+            control_total_variation=control_total_variation(result),
+        )
+        k = int(result.info.get("logged_every", 1))
+        basis = "" if k == 1 else f"from the {len(result):,} logged samples (one in {k:,})"
     return Summary(
-        rms_error=rms_error(result),
-        max_error=max_error(result),
+        **per_joint,
         steady_state_error=steady_state_error(result, window),
-        settling_time=settling_time(result, tolerance),
-        peak_torque=peak_torque(result),
-        control_total_variation=control_total_variation(result),
         window=float(window),
         tolerance=float(tolerance),
         duration=duration,
@@ -262,7 +287,13 @@ def summary(
         status=str(result.info.get("status", "unknown")),
         end_effector_max=ee_max,
         end_effector_rms=ee_rms,
+        basis=basis,
     )
+
+
+#: The metrics a decimated run computes from every sample (``info["every_sample"]``).
+_EVERY_SAMPLE = ("rms_error", "max_error", "settling_time", "peak_torque",
+                 "control_total_variation")  # fmt: skip
 
 
 def format_summary(summary_or_result: Summary | Result, robot=None, **options) -> str:
@@ -310,6 +341,8 @@ def format_summary(summary_or_result: Summary | Result, robot=None, **options) -
         *(line(r) for r in rows),
         "errors in rad (revolute) or m (prismatic); torques in N m or N",
     ]
+    if s.basis:
+        out.append(f"metrics: {s.basis}")
     if s.end_effector_max is not None:
         out.append(
             f"end-effector position error: max {s.end_effector_max:.4g} m, "

@@ -21,8 +21,6 @@ from .interrupt import interrupted, stop_requested
 from .loop_parts import (
     SimulationError,
     diverged,
-    log_result,
-    new_log,
     sample_disturbance,
     sample_reference,
 )
@@ -52,9 +50,13 @@ def finite(rate):
 
 def run_python(
     plant, controller, reference, order, duration, x0, T, substeps, method, sensors, actuation,
-    bound, rtol, atol, progress=None, log_substeps=False,
+    bound, rtol, atol, progress=None, log_substeps=False, every=1, writer=None,
 ) -> object:  # fmt: skip
-    """The digital run of :func:`~armcontrol.sim.simulate` with the controller's Python methods."""
+    """The digital run of :func:`~armcontrol.sim.simulate` with the controller's Python methods
+    (every ``every``-th sample kept, in memory or in ``writer``'s file:
+    :class:`~.sample_log.SampleLog`)."""
+    from .sample_log import SampleLog
+
     N = periods(duration, T)
     n = plant.n
     m = x0.size
@@ -64,12 +66,24 @@ def run_python(
     p = z.size
     if log_substeps and (method != "rk4" or not plant.compiled):
         raise ValueError("log_substeps needs the fixed-step RK4 and a compiled plant")
-    log = new_log(N + 1, n, m, p, N * substeps if log_substeps else 0)
     info = digital_run_info(
         period=T, substeps=substeps, method=method, duration=duration, controller=controller,
-        actuation=actuation, sensors=sensors, loop="python", plant=plant,
+        actuation=actuation, sensors=sensors, loop="python", plant=plant, every=every,
     )  # fmt: skip
-    result = lambda count: log_result(log, count, controller.state_names(), info, plant)
+    store = SampleLog(
+        N + 1, n, m, p, every=every, delay=actuation.delay, writer=writer,
+        trace_rows=N * substeps if log_substeps else 0, chunk=CHUNK, period=T,
+    )  # fmt: skip
+    log = store.log
+    if writer is not None:
+        writer.start(n, m, p, controller.state_names(), plant, info)
+    k0 = 0
+
+    def result(count):
+        store.keep(k0, count)
+        store.finish(count, info)
+        return store.result(count, controller.state_names(), info, plant)
+
     rng = np.random.default_rng(sensors.seed)
     args = sensors.args()
     sensor_state = np.zeros(4 * n)
@@ -78,14 +92,16 @@ def run_python(
     pos, vel, qd_seen = np.empty(n), np.empty(n), np.empty(n)
     u = np.empty(n)
     h = T / substeps
-    for k0 in range(0, N + 1, CHUNK):
-        k1 = min(N + 1, k0 + CHUNK)
+    for k0 in range(0, N + 1, store.chunk):
+        k1 = min(N + 1, k0 + store.chunk)
+        row0 = store.row0(k0)
         times = np.arange(k0, k1) * T
         pos_noise, vel_noise = draw_noise(rng, sensors, k1 - k0, n)
         refs = sample_reference(reference, times, n, order)
         dists = sample_disturbance(plant, times[: min(k1, N) - k0], h, substeps)
         for k in range(k0, k1):
             r = k - k0
+            row = k - row0
             t = k * T
             ref = refs[r]
             out = plant.measure(x)
@@ -105,15 +121,15 @@ def run_python(
                     f"{type(controller).__name__}.torque returned shape {u_cmd.shape}; the arm "
                     f"has {n} joints"
                 )
-            log.torque_commanded[k] = u_cmd
-            actuate(k, act, log.torque_commanded, log.torque, u)
-            log.t[k] = t
-            log.state[k] = x
-            log.q[k], log.qd[k] = out.q, out.qd
-            log.q_measured[k], log.qd_measured[k] = pos, vel
-            log.q_ref[k], log.qd_ref[k], log.qdd_ref[k] = ref[0], ref[1], ref[2]
-            log.torque[k] = u
-            log.controller_state[k] = z
+            log.torque_commanded[row] = u_cmd
+            actuate(row, act, log.torque_commanded, log.torque, u)
+            log.t[row] = t
+            log.state[row] = x
+            log.q[row], log.qd[row] = out.q, out.qd
+            log.q_measured[row], log.qd_measured[row] = pos, vel
+            log.q_ref[row], log.qd_ref[row], log.qdd_ref[row] = ref[0], ref[1], ref[2]
+            log.torque[row] = u
+            log.controller_state[row] = z
             if not np.all(np.isfinite(u)):
                 info["status"] = f"stopped at t = {t:.6g} s: the controller's torque is not finite"
                 raise SimulationError(
@@ -126,7 +142,9 @@ def run_python(
             if k == N:
                 break
             if stop_requested():  # Ctrl-C: stop after this sample
-                raise interrupted(info, t, k + 1, result(k + 1))
+                stop = interrupted(info, t, k + 1, None)  # (the status first: it is saved)
+                stop.result = result(k + 1)
+                raise stop
             dist = dists[r if dists.shape[0] > 1 else 0]
             if needs_qdd and p:  # an ideal accelerometer: q̈ of the plant under u
                 dx = plant.derivative(t, x, u)
@@ -136,7 +154,7 @@ def run_python(
                 )  # fmt: skip
             z_new = np.asarray(controller.discrete_update(t, meas, law_ref, z, T), dtype=float)
             if method == "rk4":
-                trace = log.trace[k * substeps : (k + 1) * substeps] if log_substeps else None
+                trace = log.trace[row * substeps : (row + 1) * substeps] if log_substeps else None
                 x_new = _advance(plant, t, x, u, dist, h, substeps, trace)
             else:
                 x_new = _solve(plant, t, x, u, T, method, rtol, atol, info, k, result)
@@ -149,6 +167,8 @@ def run_python(
                     result(k + 1),
                 )
             x, z = x_new, z_new
+        if k1 <= N:
+            store.keep(k0, k1)
     return result(N + 1)
 
 
@@ -166,6 +186,7 @@ def _advance(plant, t, x, u, dist, h, substeps, trace):
 def _solve(plant, t, x, u, T, method, rtol, atol, info, k, result):
     """The plant over one period by a scipy solver (u held)."""
     from scipy.integrate import solve_ivp  # here: scipy.integrate is slow to import
+
     try:
         sol = solve_ivp(
             finite(lambda s, y: plant.derivative(s, y, u)), (t, t + T), x, method=method,

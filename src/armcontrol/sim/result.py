@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import dataclass, field, fields
+from pathlib import Path
 
 import numpy as np
 
@@ -147,32 +149,13 @@ class Result:
         import h5py
 
         with h5py.File(path, "w", libver=("v110", "v110")) as f:  # checksummed; HDF5 >= 1.10
-            f.attrs["format"] = FORMAT
-            f.attrs["version"] = FORMAT_VERSION
-            texts = [
-                json.dumps(self.info, default=_jsonable),
-                json.dumps(list(self.state_names)),
-                json.dumps(list(self.plant_state_names)),
-            ]
-            for key, text in zip(TEXT_ATTRS, texts, strict=True):
-                f.attrs[key] = text
-            # strings live in HDF5's global heap, which has no checksum of its own
-            f.attrs["text_crc32"] = np.uint32(_crc(texts))
+            _write_attrs(f, self.info, self.state_names, self.plant_state_names)
             for name in ARRAYS + SUBSTEP_ARRAYS:
                 value = getattr(self, name)
                 if value is None:
                     continue
                 value = np.asarray(value)
-                filters = {}
-                if value.size:  # HDF5 cannot chunk an empty array (nothing to check there)
-                    rows = max(1, min(value.shape[0], CHUNK_BYTES // max(1, value[:1].nbytes)))
-                    filters = dict(
-                        chunks=(rows, *value.shape[1:]),
-                        compression="gzip",
-                        compression_opts=4,
-                        shuffle=True,
-                        fletcher32=True,
-                    )
+                filters = _filters(value.shape) if value.size else {}  # (none if empty)
                 d = f.create_dataset(name, data=value, **filters)
                 d.attrs["description"] = _DESCRIPTIONS[name]
 
@@ -258,10 +241,52 @@ class Result:
         return Result(**kw)
 
 
+def _filters(shape, rows_hint: int | None = None) -> dict:
+    """Chunked, shuffled, gzip-compressed and Fletcher-32-checksummed: how every dataset of a
+    result file is stored (chunks of about :data:`CHUNK_BYTES`)."""
+    row_bytes = 8 * max(1, int(np.prod(shape[1:], dtype=np.int64)))
+    total = shape[0] if rows_hint is None else rows_hint
+    rows = max(1, min(max(1, total), CHUNK_BYTES // row_bytes))
+    return dict(
+        chunks=(rows, *shape[1:]),
+        compression="gzip",
+        compression_opts=4,
+        shuffle=True,
+        fletcher32=True,
+    )
+
+
+def _write_attrs(f, info, state_names, plant_state_names) -> None:
+    """The format, version, info and names of a result file, with their checksum."""
+    f.attrs["format"] = FORMAT
+    f.attrs["version"] = FORMAT_VERSION
+    texts = [
+        json.dumps(info, default=_jsonable),
+        json.dumps(list(state_names)),
+        json.dumps(list(plant_state_names)),
+    ]
+    for key, text in zip(TEXT_ATTRS, texts, strict=True):
+        f.attrs[key] = text
+    # strings live in HDF5's global heap, which has no checksum of its own
+    f.attrs["text_crc32"] = np.uint32(_crc(texts))
+
+
 def digital_run_info(
-    *, period, substeps, method, duration, controller, actuation, sensors, loop, plant=None
+    *,
+    period,
+    substeps,
+    method,
+    duration,
+    controller,
+    actuation,
+    sensors,
+    loop,
+    plant=None,
+    every=1,
 ) -> dict:
-    """The ``info`` of a digital run (the same keys whichever loop ran it)."""
+    """The ``info`` of a digital run (the same keys whichever loop ran it); a run that keeps
+    every ``every``-th sample (``every`` > 1) also has ``output_interval`` = every·T."""
+    extra = {} if every == 1 else dict(output_interval=every * period)
     return dict(
         plant=type(plant).__name__ if plant is not None else None,
         input=getattr(plant, "input_name", "torque"),
@@ -276,6 +301,7 @@ def digital_run_info(
         rate_limit=actuation.rate_limit,
         sensors=repr(sensors),
         loop=loop,
+        **extra,
         status="completed",
     )
 
@@ -304,3 +330,166 @@ def _jsonable(value):
     if isinstance(value, np.generic):
         return value.item()
     return str(value)
+
+
+# --- streaming: a result file written while the run goes on ----------------------------------
+#: Rows a :class:`ResultWriter` gathers before it appends them to the file.
+WRITE_ROWS = 8192
+
+
+def temporary_name(path) -> Path:
+    """The hidden name a file is written under until it is complete: ``.STEM.part-PID.SUFFIX``
+    beside it (the pattern :mod:`armcontrol.config.output` removes when a run was killed)."""
+    path = Path(path)
+    return path.with_name(f".{path.stem}.part-{os.getpid()}{path.suffix}")
+
+
+class ResultWriter:
+    """Writes a run's result file while it runs, in the layout of :meth:`Result.save`.
+
+    The datasets grow by appended rows (chunked, gzip, Fletcher-32, as :meth:`Result.save`
+    writes them); the file is written under :func:`temporary_name` and renamed to ``path`` by
+    :meth:`close`, with the run's final ``info`` (a diverged or interrupted run included); an
+    abandoned run (:meth:`abandon`: an error, an abort) leaves no file. Memory: the rows of one
+    append (at most :data:`WRITE_ROWS` plus a chunk of samples).
+    """
+
+    def __init__(self, path):
+        self.path = Path(path)
+        self.part = temporary_name(self.path)
+        self.file = None
+        self.pending: list[dict] = []
+        self.pending_rows = 0
+        self.rows = 0
+
+    def start(self, n: int, m: int, p: int, state_names, plant, info: dict) -> None:
+        """Create the file and its empty datasets (``info`` with status "running")."""
+        import h5py
+
+        self.state_names = list(state_names)
+        self.plant_state_names = list(plant.state_names()) if plant is not None else []
+        widths = dict(t=(), state=(m,), controller_state=(p,))
+        f = h5py.File(self.part, "w", libver=("v110", "v110"))
+        self.file = f
+        _write_attrs(f, {**info, "status": "running"}, self.state_names, self.plant_state_names)
+        for name in ARRAYS:
+            shape = widths.get(name, (n,))
+            if 0 in shape:  # HDF5 cannot chunk an empty row; such a dataset stays (rows, 0)
+                continue
+            d = f.create_dataset(
+                name, shape=(0, *shape), maxshape=(None, *shape), dtype="f8",
+                **_filters((0, *shape), rows_hint=1 << 30),
+            )  # fmt: skip
+            d.attrs["description"] = _DESCRIPTIONS[name]
+        self.empty = {name: widths.get(name, (n,)) for name in ARRAYS if name not in f}
+
+    def append(self, rows: dict) -> None:
+        """Rows (one array per name of :data:`ARRAYS`, equal lengths) at the end."""
+        self.pending.append(rows)
+        self.pending_rows += rows["t"].shape[0]
+        if self.pending_rows >= WRITE_ROWS:
+            self._flush()
+
+    def _flush(self) -> None:
+        if not self.pending_rows:
+            return
+        f, count = self.file, self.pending_rows
+        for name in ARRAYS:
+            if name in f:
+                d = f[name]
+                d.resize(self.rows + count, axis=0)
+                d[self.rows :] = np.concatenate([part[name] for part in self.pending])
+        self.rows += count
+        self.pending, self.pending_rows = [], 0
+
+    def close(self, info: dict) -> StoredResult:
+        """Write what is pending and the final ``info``, close, rename to ``path``; the result,
+        read from the file as needed."""
+        self._flush()
+        f = self.file
+        for name, shape in self.empty.items():
+            d = f.create_dataset(name, shape=(self.rows, *shape), dtype="f8")
+            d.attrs["description"] = _DESCRIPTIONS[name]
+        _write_attrs(f, info, self.state_names, self.plant_state_names)
+        f.close()
+        self.file = None
+        os.replace(self.part, self.path)
+        return StoredResult(self.path, info, self.state_names, self.plant_state_names, self.rows)
+
+    def abandon(self) -> None:
+        """Close and remove the unfinished file."""
+        if self.file is not None:
+            try:
+                self.file.close()
+            except Exception:  # closing what failed must not hide why it failed
+                pass
+            self.file = None
+        try:
+            self.part.unlink()
+        except FileNotFoundError:
+            pass
+
+
+class StoredResult(Result):
+    """A :class:`Result` whose arrays stay in its file until one is used (a streamed run's).
+
+    Each array is read (and kept) on first use, so a figure or a metric loads only the arrays
+    it needs; :meth:`forget` drops them again. ``path`` is the file; pickling keeps only the
+    path and the small attributes (figure workers read what they draw).
+    """
+
+    def __init__(self, path, info, state_names, plant_state_names, rows):
+        d = self.__dict__
+        d.update(path=Path(path), info=info, state_names=list(state_names))
+        d.update(plant_state_names=list(plant_state_names), rows=int(rows))
+        d.update(t_substeps=None, state_substeps=None)
+
+    def __getattr__(self, name):
+        if name in ARRAYS:
+            value = self.read(name)
+            self.__dict__[name] = value
+            return value
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    def read(self, name: str, rows=slice(None)) -> np.ndarray:
+        """Dataset ``name`` (rows ``rows``) from the file, not kept."""
+        import h5py
+
+        try:
+            with h5py.File(self.path, "r") as f:
+                return np.array(f[name][rows])
+        except (OSError, KeyError) as exc:
+            raise ResultFileError(self.path, f"dataset {name!r} cannot be read ({exc})") from None
+
+    def forget(self) -> None:
+        """Drop the arrays read so far."""
+        for name in ARRAYS:
+            self.__dict__.pop(name, None)
+
+    def __len__(self) -> int:
+        return self.rows
+
+    def __repr__(self) -> str:
+        return f"StoredResult({str(self.path)!r}, {self.rows} samples, {self.info.get('status')})"
+
+    def __getstate__(self):
+        return {k: v for k, v in self.__dict__.items() if k not in ARRAYS}
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+
+    def save(self, path) -> None:
+        """Its own file: rewrite the info and names in place; another: copy it there."""
+        import shutil
+
+        import h5py
+
+        path = Path(path)
+        if not (path.exists() and os.path.samefile(path, self.path)):
+            shutil.copyfile(self.path, path)
+        with h5py.File(path, "r+") as f:
+            _write_attrs(f, self.info, self.state_names, self.plant_state_names)
+
+    def moved(self, path) -> None:
+        """The file was renamed to ``path``."""
+        self.__dict__["path"] = Path(path)

@@ -68,6 +68,7 @@ def simulate(
     progress=None,
     compiled: bool | None = None,
     log_substeps: bool = False,
+    stream_to=None,
 ) -> Result:
     """Simulate ``controller`` driving ``plant`` along ``reference`` for ``duration`` seconds.
 
@@ -87,7 +88,10 @@ def simulate(
     method : {"rk4", "RK45", "DOP853", "LSODA", ...}
         Fixed-step RK4, or a scipy ``solve_ivp`` method (tolerances ``rtol``, ``atol``).
     output_interval : float, optional
-        Logging interval in continuous mode (default 1 ms).
+        Logging interval: in continuous mode (default 1 ms); in digital mode a whole number k
+        of periods (default T): every sample is computed, every k-th (and the last) is kept,
+        ⌈N/k⌉ + 1 rows. Metrics that need every sample are computed as the run goes
+        (``info["every_sample"]``, used by :func:`~armcontrol.sim.metrics.summary`).
     sensors, actuation
         Sensor and actuator models (digital mode; continuous mode takes saturation only).
     state_bound : float
@@ -102,6 +106,12 @@ def simulate(
     log_substeps : bool
         Digital mode, RK4: also keep the plant state at every integration step
         (``result.t_substeps``, ``result.state_substeps``), as app. B's TRESP shows x(t).
+    stream_to : path, optional
+        Digital mode: write the result file (HDF5, :meth:`Result.save`'s layout) while the
+        run goes on, a chunk of samples at a time, instead of holding the log in memory (it
+        is written under a temporary name and renamed when the run ends, however it ends);
+        the returned result reads its arrays from that file as they are used
+        (:class:`~armcontrol.sim.result.StoredResult`).
     """
     _check_settings(duration, period, substeps, method, output_interval, state_bound)
     plant = as_plant(plant)
@@ -116,10 +126,21 @@ def simulate(
         raise ValueError(f"x0 must have {plant.state_size()} entries, got shape {x0.shape}")
     if log_substeps and (period is None or method != "rk4"):
         raise ValueError("log_substeps needs a digital run (a period T) with method 'rk4'")
+    every = 1
+    if period is not None:
+        every = logged_every(period, output_interval)
+        if log_substeps and every > 1:
+            raise ValueError(
+                "log_substeps keeps every integration step; it cannot be combined with an "
+                "output_interval longer than the period"
+            )
+    if stream_to is not None and (period is None or log_substeps):
+        raise ValueError("stream_to needs a digital run (a period T) without log_substeps")
     step = period if period is not None else (output_interval or 1e-3)
     check_budget(  # before anything is allocated: a run too large for this machine's memory
         duration, step, plant.n, x0.size, controller.state_size(), digital=period is not None,
-        trace_rows=int(round(duration / step)) * substeps if log_substeps else 0,
+        trace_rows=int(round(duration / step)) * substeps if log_substeps else 0, every=every,
+        streamed=stream_to is not None,
     )  # fmt: skip
     law = None
     if compiled is not False:
@@ -128,19 +149,30 @@ def simulate(
             raise ValueError(f"compiled=True, but the compiled loop cannot run this: {why}")
         law = None if why else controller.compiled()
     if period is not None:
-        if law is not None and method == "rk4":
-            from .digital_loop import run_digital
+        from .result import ResultWriter
 
-            return run_digital(
-                plant, controller, law, reference, duration, x0, period, substeps, sensors,
-                actuation, state_bound, progress, log_substeps,
+        writer = None if stream_to is None else ResultWriter(stream_to)
+        try:
+            if law is not None and method == "rk4":
+                from .digital_loop import run_digital
+
+                return run_digital(
+                    plant, controller, law, reference, duration, x0, period, substeps, sensors,
+                    actuation, state_bound, progress, log_substeps, every, writer,
+                )  # fmt: skip
+            from .python_loop import run_python
+
+            return run_python(
+                plant, controller, reference, order, duration, x0, period, substeps, method,
+                sensors, actuation, state_bound, rtol, atol, progress, log_substeps, every,
+                writer,
             )  # fmt: skip
-        from .python_loop import run_python
-
-        return run_python(
-            plant, controller, reference, order, duration, x0, period, substeps, method,
-            sensors, actuation, state_bound, rtol, atol, progress, log_substeps,
-        )  # fmt: skip
+        except SimulationError:
+            raise  # (its partial result file is complete)
+        except BaseException:
+            if writer is not None:
+                writer.abandon()
+            raise
     from .continuous_loop import check_continuous, run_continuous, run_continuous_python
 
     check_continuous(controller, sensors, actuation)
@@ -154,6 +186,20 @@ def simulate(
         plant, controller, reference, order, duration, x0, dt_out, substeps, method, actuation,
         state_bound, rtol, atol, progress,
     )  # fmt: skip
+
+
+def logged_every(period: float, output_interval: float | None) -> int:
+    """k = output_interval / T of a digital run (1 without an output_interval); a ValueError
+    unless it is a whole number of periods ≥ 1."""
+    if output_interval is None:
+        return 1
+    k = round(output_interval / period)
+    if k < 1 or abs(k * period - output_interval) > 1e-9 * output_interval:
+        raise ValueError(
+            f"output_interval must be a whole number of periods (period = {period:g} s) in "
+            f"digital mode, got {output_interval!r}"
+        )
+    return int(k)
 
 
 def why_not_compiled(plant, controller, method: str, period) -> str:
