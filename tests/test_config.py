@@ -143,7 +143,11 @@ REFUSALS = [
     ({"simulation.substeps": True}, "simulation.substeps", "must be an integer"),
     ({"simulation.method": "euler"}, "simulation.method", "one of: rk4, RK45"),
     ({"simulation.state_bound": 0}, "simulation.state_bound", "must be > 0"),
-    ({"simulation.output_interval": 0.002}, "simulation.output_interval", "continuous mode only"),
+    (
+        {"simulation.output_interval": 0.0025},
+        "simulation.output_interval",
+        "must be a whole number of periods (period = 0.001 s) in digital mode",
+    ),
     (
         {**CONTINUOUS, "simulation.output_interval": 0.003},
         "simulation.duration",
