@@ -10,8 +10,15 @@ import pytest
 
 from armcontrol.control import PD, ComputedTorquePD
 from armcontrol.model.arms import get
-from armcontrol.sim import Actuation, RigidArm, Sensors, SimulationError, simulate
-from armcontrol.sim import digital_loop, python_loop
+from armcontrol.sim import (
+    Actuation,
+    RigidArm,
+    Sensors,
+    SimulationError,
+    digital_loop,
+    python_loop,
+    simulate,
+)
 from armcontrol.sim.metrics import (
     control_total_variation,
     max_error,

@@ -14,7 +14,7 @@ run keeps:
   (:class:`~.result.ResultWriter`, streaming) — and the run's last sample is kept too, so a
   run of N samples keeps ⌈N/every⌉ + 1 rows.
 
-From every sample of each chunk (before decimation) it also accumulates the metrics that need
+From every sample of each chunk of a decimated run it also accumulates the metrics that need
 every sample (:class:`EverySample`): the largest |e|, the RMS error, the settling time at
 :data:`~.metrics.DEFAULT_TOLERANCE`, the peak torque and the torque's total variation, saved in
 ``info["every_sample"]`` and used by :func:`~.metrics.summary` for a decimated run.
@@ -167,8 +167,9 @@ class SampleLog:
         H, c = self.history, done - k0
         rows = slice(H, H + c)
         log = self.log
-        self.stats.add(k0, log.q[rows], log.q_ref[rows], log.torque[rows],
-                       log.torque_commanded[rows])  # fmt: skip
+        if self.every > 1:  # (all samples are kept otherwise: the metrics see them)
+            self.stats.add(k0, log.q[rows], log.q_ref[rows], log.torque[rows],
+                           log.torque_commanded[rows])  # fmt: skip
         first = -(-k0 // self.every) * self.every  # the first kept sample ≥ k0
         pick = np.arange(first, done, self.every) - k0 + H
         if pick.size:
