@@ -200,3 +200,18 @@ def test_armcontrol_run_streams_a_large_log_into_the_same_files(tmp_path, monkey
     assert rb.info["config"] == ra.info["config"] and rb.info["status"] == "completed"
     summary = lambda folder: (folder / "summary.txt").read_text()
     assert summary(a) == summary(b)
+
+
+def test_figures_of_a_streamed_result_read_only_what_they_draw(tmp_path, monkeypatch):
+    from armcontrol.sim import figures
+
+    monkeypatch.setattr(figures, "PATH_POINTS", 100)  # the path is drawn through a stride
+    streamed = run(1.0, stream_to=tmp_path / "r.h5")
+    figures.end_effector_path(streamed, ROBOT, path=tmp_path / "ee.png")
+    assert [name for name in ARRAYS if name in vars(streamed)] == []  # only its rows were read
+    figures.joint_tracking(streamed, ROBOT, path=tmp_path / "q.png")
+    assert [name for name in ARRAYS if name in vars(streamed)] == ["t", "q", "q_ref"]
+    memory = run(1.0)
+    stride = figures._rows(memory, 11)
+    for name in ARRAYS:  # the rows read from the file are those of the in-memory result
+        assert np.array_equal(getattr(figures._rows(streamed, 11), name), getattr(stride, name))

@@ -11,7 +11,9 @@ status is in the title (wrapped to the figure's width).
 A long run is decimated for plotting: each line keeps, of every one of :data:`PLOT_POINTS`
 equal slices of the run, its first sample and the samples where it is smallest and largest
 (so no peak is lost, and a figure of 2·10⁶ samples draws as fast as one of 10⁴). The data are
-not changed. Inside :func:`write_errors` a figure that cannot be written is recorded instead of
+not changed. A result read from its file (a streamed run's :class:`~.result.StoredResult`)
+loads only the arrays a figure draws (the end-effector path: only its rows). Inside
+:func:`write_errors` a figure that cannot be written is recorded instead of
 raising (the command line then still prints its verdict).
 """
 
@@ -121,7 +123,7 @@ def _check(result: Result) -> int:
         raise TypeError(f"result must be an armcontrol.sim.Result, got {type(result).__name__}")
     if len(result) == 0:
         raise ValueError("result has no samples to plot")
-    return result.q.shape[1]
+    return result.width("q")
 
 
 def _finish(fig, path, dpi: int):
@@ -286,8 +288,7 @@ def end_effector_path(result: Result, robot, *, path=None, dpi: int = 120):
 
     rows = len(result)
     if rows > PATH_POINTS:
-        keep = np.unique(np.r_[np.arange(0, rows, math.ceil(rows / PATH_POINTS)), rows - 1])
-        result = _rows(result, keep)
+        result = _rows(result, math.ceil(rows / PATH_POINTS))
     p = result.end_effector(robot)[:, :3, 3]
     p_ref = result.end_effector_reference(robot)[:, :3, 3]
     both = np.vstack([p, p_ref])
@@ -336,17 +337,28 @@ def end_effector_path(result: Result, robot, *, path=None, dpi: int = 120):
     return _finish(fig, path, dpi)
 
 
-def _rows(result: Result, keep: np.ndarray) -> Result:
-    """The samples ``keep`` of ``result`` (for plotting a long path)."""
-    from dataclasses import fields
-
+def _rows(result: Result, step: int) -> Result:
+    """Every ``step``-th sample of ``result`` and its last (for plotting a long path); of a
+    result read from its file (a streamed run's), only those rows are read."""
     from .result import ARRAYS
 
-    kw = {f.name: getattr(result, f.name) for f in fields(result)}
+    rows = len(result)
+    keep = np.unique(np.r_[np.arange(0, rows, step), rows - 1])
+    read = getattr(result, "read", None)
+    arrays = {}
     for name in ARRAYS:
-        kw[name] = kw[name][keep]
-    kw["t_substeps"] = kw["state_substeps"] = None
-    return Result(**kw)
+        if read is not None and name not in vars(result):
+            arrays[name] = np.concatenate(
+                [read(name, slice(0, rows, step)), read(name, slice(rows - 1, rows))]
+            )
+            if (rows - 1) % step == 0:  # the last sample is on the stride already
+                arrays[name] = arrays[name][:-1]
+        else:
+            arrays[name] = getattr(result, name)[keep]
+    return Result(
+        **arrays, state_names=list(result.state_names), info=dict(result.info),
+        plant_state_names=list(result.plant_state_names),
+    )  # fmt: skip
 
 
 def save_all(result: Result, folder, robot=None, *, dpi: int = 120) -> list[Path]:

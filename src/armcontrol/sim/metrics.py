@@ -165,12 +165,22 @@ def end_effector_error(result: Result, robot) -> EndEffectorError:
         raise ValueError(
             f"robot {robot.name!r} has {robot.n} joints, the result {result.q.shape[1]}"
         )
-    actual = result.end_effector(robot)
-    reference = result.end_effector_reference(robot)
-    position = np.linalg.norm(actual[:, :3, 3] - reference[:, :3, 3], axis=1)
-    trace = np.einsum("kji,kji->k", reference[:, :3, :3], actual[:, :3, :3])
-    orientation = np.arccos(np.clip(0.5 * (trace - 1.0), -1.0, 1.0))
+    from ..model.kinematics import fkine_path
+
+    q, q_ref = result.q, result.q_ref
+    rows = q.shape[0]
+    position, orientation = np.empty(rows), np.empty(rows)
+    for a in range(0, max(rows, 1), POSE_BLOCK):  # tool poses a block at a time (4×4 each)
+        b = min(rows, a + POSE_BLOCK)
+        actual, reference = fkine_path(robot, q[a:b]), fkine_path(robot, q_ref[a:b])
+        position[a:b] = np.linalg.norm(actual[:, :3, 3] - reference[:, :3, 3], axis=1)
+        trace = np.einsum("kji,kji->k", reference[:, :3, :3], actual[:, :3, :3])
+        orientation[a:b] = np.arccos(np.clip(0.5 * (trace - 1.0), -1.0, 1.0))
     return EndEffectorError(t=result.t.copy(), position=position, orientation=orientation)
+
+
+#: Samples whose tool poses :func:`end_effector_error` holds at once.
+POSE_BLOCK = 1 << 16
 
 
 @dataclass(frozen=True, eq=False)

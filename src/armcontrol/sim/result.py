@@ -125,6 +125,10 @@ class Result:
     def __len__(self) -> int:
         return self.t.shape[0]
 
+    def width(self, name: str) -> int:
+        """Columns of the array ``name`` (e.g. ``width("q")`` = n joints)."""
+        return getattr(self, name).shape[1]
+
     def end_effector(self, robot) -> np.ndarray:
         """Tool poses fkine(q(t_k)), shape (N+1, 4, 4), along the run."""
         from ..model.kinematics import fkine_path
@@ -460,6 +464,15 @@ class StoredResult(Result):
                 return np.array(f[name][rows])
         except (OSError, KeyError) as exc:
             raise ResultFileError(self.path, f"dataset {name!r} cannot be read ({exc})") from None
+
+    def width(self, name: str) -> int:
+        """Columns of the array ``name``, from the file (the array is not read)."""
+        import h5py
+
+        if name in self.__dict__:
+            return self.__dict__[name].shape[1]
+        with h5py.File(self.path, "r") as f:
+            return f[name].shape[1]
 
     def forget(self) -> None:
         """Drop the arrays read so far."""
