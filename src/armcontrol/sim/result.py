@@ -80,7 +80,9 @@ def _check_file(path) -> None:
 
 @dataclass(eq=False)
 class Result:
-    """Samples k = 0 … N of one run (all arrays have N+1 rows).
+    """Samples k = 0 … N of one run (all arrays have N+1 rows; a digital run with an
+    ``output_interval`` of k periods keeps samples 0, k, 2k, … and its last, and says so in
+    ``info["logged_every"]``).
 
     ``torque`` is the torque (or, for an electrically driven plant, the voltage) applied over
     [t_k, t_{k+1}) (after delay, rate limit and saturation), ``torque_commanded`` what the

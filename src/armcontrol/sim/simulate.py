@@ -14,7 +14,9 @@ Digital mode (``period=T``), per sample k, in app. B's order:
 
 Continuous mode (``period=None``): controller law and controller state are integrated with the
 plant, the law evaluated at every integrator stage (Ex. 4.4-1's CTL inside F); samples are
-logged every ``output_interval``.
+logged every ``output_interval``. A digital run with an ``output_interval`` of k periods
+computes every sample and keeps every k-th (:mod:`.sample_log`); with ``stream_to`` it writes
+its result file as it goes, holding one chunk of samples.
 
 Which loop runs: a controller with a compiled law (every built-in one, or a user's kernel, see
 :mod:`armcontrol.control.law`) on a compiled plant runs wholly in compiled code
