@@ -215,3 +215,17 @@ def test_figures_of_a_streamed_result_read_only_what_they_draw(tmp_path, monkeyp
     stride = figures._rows(memory, 11)
     for name in ARRAYS:  # the rows read from the file are those of the in-memory result
         assert np.array_equal(getattr(figures._rows(streamed, 11), name), getattr(stride, name))
+
+
+def test_closing_the_output_folder_removes_a_result_still_being_streamed(tmp_path):
+    """An abort (second Ctrl-C) closes the folder while the writer's temporary file exists."""
+    from armcontrol.config.output import OutputFolder
+    from armcontrol.sim.result import temporary_name
+
+    out = OutputFolder(tmp_path / "o", ["result.h5"]).open()
+    being_written = temporary_name(out.part("result.h5"))
+    being_written.write_bytes(b"half a file")
+    other = tmp_path / "o" / ".result.part-1.h5"  # another process's: not ours to remove
+    other.write_bytes(b"")
+    out.close()
+    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == [other.name]

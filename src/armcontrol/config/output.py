@@ -209,9 +209,17 @@ class OutputFolder:
         return names
 
     def close(self) -> None:
-        """Remove the parts not committed (a failure, an abort) and release the lock."""
+        """Remove the parts not committed (a failure, an abort) — with any other temporary file
+        of this process (a result being streamed) — and release the lock."""
         for name in list(self._parts):
             self.discard(name)
+        if self._fd is not None:
+            mine = f"{_PART}{os.getpid()}"
+            for left in [*self.folder.glob(f".*{mine}"), *self.folder.glob(f".*{mine}.*")]:
+                try:
+                    left.unlink()
+                except OSError:
+                    pass
         if self._fd is not None:
             try:
                 os.close(self._fd)  # closing the descriptor releases the flock
