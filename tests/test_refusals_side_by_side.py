@@ -154,8 +154,11 @@ def test_a_job_too_large_gets_the_same_words_from_api_toml_and_cli(tmp_path, cap
 
     monkeypatch.setattr(budget, "available_memory", lambda: 8 * 2**30)  # the same machine
     reference = Sinusoid.create([0.0, 0.0], 0.3, 2.0)
-    with pytest.raises(BudgetError) as api_refusal:
-        simulate(RigidArm(TWO_LINK), PD.create(2, 100.0, 20.0), reference, 1000.0, period=1e-7)
+    with pytest.raises(BudgetError) as api_refusal:  # the call `armcontrol run` makes: its
+        simulate(  # log is large, so it streams the result to its file
+            RigidArm(TWO_LINK), PD.create(2, 100.0, 20.0), reference, 1000.0, period=1e-7,
+            stream_to=tmp_path / "result.h5",
+        )  # fmt: skip
     data = job(simulation={"duration": 1000.0, "period": 1e-7})
     (issue,) = toml_refusal(data)
     assert issue.path == "simulation.duration" and issue.allowed == str(api_refusal.value)
