@@ -410,16 +410,13 @@ def _check_timing(sim: dict, issues: Issues) -> None:
     period = sim.get("period")
     if period is not None:
         if "output_interval" in sim:
-            from ..sim.simulate import logged_every
+            from ..sim.simulate import interval_rule, logged_every
 
             try:
                 logged_every(period, sim["output_interval"])
-            except ValueError as exc:  # the message simulate() gives, less its key
-                issues.add(
-                    "simulation.output_interval",
-                    sim["output_interval"],
-                    str(exc).split(", got ")[0].removeprefix("output_interval "),
-                )
+            except ValueError:  # in the words simulate() uses
+                issues.add("simulation.output_interval", sim["output_interval"],
+                           interval_rule(period))  # fmt: skip
         if duration is not None:
             if period > duration:
                 issues.add("simulation.period", period, f"must be <= the duration ({duration:g} s)")

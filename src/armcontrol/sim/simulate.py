@@ -197,11 +197,13 @@ def logged_every(period: float, output_interval: float | None) -> int:
         return 1
     k = round(output_interval / period)
     if k < 1 or abs(k * period - output_interval) > 1e-9 * output_interval:
-        raise ValueError(
-            f"output_interval must be a whole number of periods (period = {period:g} s) in "
-            f"digital mode, got {output_interval!r}"
-        )
+        raise ValueError(f"output_interval {interval_rule(period)}, got {output_interval!r}")
     return int(k)
+
+
+def interval_rule(period: float) -> str:
+    """What a digital run's output_interval must be (the API's and the TOML's words)."""
+    return f"must be a whole number of periods (period = {period:g} s) in digital mode"
 
 
 def why_not_compiled(plant, controller, method: str, period) -> str:
