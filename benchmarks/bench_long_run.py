@@ -8,8 +8,10 @@ wall time, the peak resident memory of the run's process and of its figure worke
 (``ru_maxrss``), and the size of ``result.h5``:
 
 * ``memory``: the log held in memory (the streaming threshold raised above the log);
-* ``streamed``: the default for a log beyond :data:`armcontrol.sim.budget.STREAM_BYTES`;
-* ``decimated``: ``output_interval = 10·T`` (every sample computed, one in 10 kept).
+* ``streamed``: streamed to the file (the threshold at 0; by default a log beyond
+  :data:`armcontrol.sim.budget.STREAM_BYTES` streams);
+* ``decimated``: ``output_interval = 10·T`` (every sample computed, one in 10 kept; the
+  default threshold).
 
 Timings on a shared machine are noisy; memory is not.
 """
@@ -46,8 +48,7 @@ substeps = 2
 CHILD = """
 import json, resource, sys
 from armcontrol.sim import budget
-if sys.argv[1] == "memory":
-    budget.STREAM_BYTES = 2**62
+budget.STREAM_BYTES = {"memory": 2**62, "streamed": 0}.get(sys.argv[1], budget.STREAM_BYTES)
 from armcontrol.cli import main
 code = main(["run", sys.argv[2], "--out", sys.argv[3], "--no-progress"])
 me = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss

@@ -339,7 +339,8 @@ def _jsonable(value):
 
 
 # --- streaming: a result file written while the run goes on ----------------------------------
-#: Rows a :class:`ResultWriter` gathers before it appends them to the file.
+#: Rows a :class:`ResultWriter` gathers before it appends them to the file (a power of two:
+#: its datasets' chunks are powers of two up to it, so each write fills whole chunks).
 WRITE_ROWS = 8192
 
 
@@ -356,15 +357,15 @@ class ResultWriter:
     The datasets grow by appended rows (chunked, gzip, Fletcher-32, as :meth:`Result.save`
     writes them); the file is written under :func:`temporary_name` and renamed to ``path`` by
     :meth:`close`, with the run's final ``info`` (a diverged or interrupted run included); an
-    abandoned run (:meth:`abandon`: an error, an abort) leaves no file. Memory: the rows of one
-    append (at most :data:`WRITE_ROWS` plus a chunk of samples).
+    abandoned run (:meth:`abandon`: an error, an abort) leaves no file. Memory: a buffer of
+    :data:`WRITE_ROWS` rows.
     """
 
     def __init__(self, path):
         self.path = Path(path)
         self.part = temporary_name(self.path)
         self.file = None
-        self.pending: list[dict] = []
+        self.buffer: dict[str, np.ndarray] = {}
         self.pending_rows = 0
         self.rows = 0
 
@@ -382,31 +383,39 @@ class ResultWriter:
             shape = widths.get(name, (n,))
             if 0 in shape:  # HDF5 cannot chunk an empty row; such a dataset stays (rows, 0)
                 continue
+            filters = _filters((0, *shape), rows_hint=1 << 30)
+            rows = 1 << (filters["chunks"][0].bit_length() - 1)  # whole chunks per write
+            filters["chunks"] = (min(rows, WRITE_ROWS), *shape)
             d = f.create_dataset(
-                name, shape=(0, *shape), maxshape=(None, *shape), dtype="f8",
-                **_filters((0, *shape), rows_hint=1 << 30),
+                name, shape=(0, *shape), maxshape=(None, *shape), dtype="f8", **filters
             )  # fmt: skip
             d.attrs["description"] = _DESCRIPTIONS[name]
         self.empty = {name: widths.get(name, (n,)) for name in ARRAYS if name not in f}
+        self.buffer = {name: np.empty((WRITE_ROWS, *widths.get(name, (n,)))) for name in f}
 
     def append(self, rows: dict) -> None:
-        """Rows (one array per name of :data:`ARRAYS`, equal lengths) at the end."""
-        self.pending.append(rows)
-        self.pending_rows += rows["t"].shape[0]
-        if self.pending_rows >= WRITE_ROWS:
-            self._flush()
+        """Rows (one array per name of :data:`ARRAYS`, equal lengths; copied) at the end."""
+        count = rows["t"].shape[0]
+        done = 0
+        while done < count:
+            take = min(count - done, WRITE_ROWS - self.pending_rows)
+            for name, buffer in self.buffer.items():
+                buffer[self.pending_rows : self.pending_rows + take] = rows[name][done:][:take]
+            self.pending_rows += take
+            done += take
+            if self.pending_rows == WRITE_ROWS:
+                self._flush()
 
     def _flush(self) -> None:
         if not self.pending_rows:
             return
-        f, count = self.file, self.pending_rows
-        for name in ARRAYS:
-            if name in f:
-                d = f[name]
-                d.resize(self.rows + count, axis=0)
-                d[self.rows :] = np.concatenate([part[name] for part in self.pending])
+        count = self.pending_rows
+        for name, buffer in self.buffer.items():
+            d = self.file[name]
+            d.resize(self.rows + count, axis=0)
+            d[self.rows :] = buffer[:count]
         self.rows += count
-        self.pending, self.pending_rows = [], 0
+        self.pending_rows = 0
 
     def close(self, info: dict) -> StoredResult:
         """Write what is pending and the final ``info``, close, rename to ``path``; the result,

@@ -171,10 +171,9 @@ class SampleLog:
             self.stats.add(k0, log.q[rows], log.q_ref[rows], log.torque[rows],
                            log.torque_commanded[rows])  # fmt: skip
         first = -(-k0 // self.every) * self.every  # the first kept sample ≥ k0
-        pick = np.arange(first, done, self.every) - k0 + H
-        if pick.size:
-            part = {name: getattr(log, name)[pick] for name in SAMPLE_ARRAYS}
-            self._put(part)
+        pick = slice(H, H + c) if self.every == 1 else np.arange(first, done, self.every) - k0 + H
+        if self.every == 1 or pick.size:  # (views of the chunk: _put copies them)
+            self._put({name: getattr(log, name)[pick] for name in SAMPLE_ARRAYS})
         self.last_k = done - 1
         self.last = {name: getattr(log, name)[H + c - 1 : H + c].copy() for name in SAMPLE_ARRAYS}
         # the torques of the last H samples become the next chunk's history
