@@ -124,7 +124,7 @@ def test_a_diverging_decimated_run_keeps_its_last_sample(tmp_path):
         assert np.array_equal(getattr(p, name), getattr(f, name)[rows]), name
 
 
-@pytest.mark.parametrize("interval", [1.5e-3, 0.5e-3, 2.0000001e-3])
+@pytest.mark.parametrize("interval", [1.5e-3, 0.5e-3, 2.0000001e-3, 1e308])
 def test_an_output_interval_that_is_not_whole_periods_is_refused(interval):
     with pytest.raises(ValueError, match="output_interval must be a whole number of periods"):
         run(0.1, output_interval=interval)

@@ -499,7 +499,8 @@ def _build_settings(sim: dict, n: int, issues: Issues) -> dict | None:
 
 def _check_budget(sim: dict, settings: dict, n: int, m: int, p: int, source) -> None:
     """Refuse a run whose log would not fit in this machine's memory (what ``simulate``
-    checks before it allocates), naming the setting to change."""
+    checks before it allocates; for a log ``armcontrol run`` streams to its file, the memory
+    its summary needs), naming the setting to change."""
     from ..sim.budget import BudgetError, check_budget, streams
     from ..sim.simulate import logged_every
 
@@ -507,8 +508,8 @@ def _check_budget(sim: dict, settings: dict, n: int, m: int, p: int, source) -> 
     step = settings["period"] if digital else (settings["output_interval"] or 1e-3)
     every = logged_every(step, settings["output_interval"]) if digital else 1
     duration = settings["duration"]
-    streamed = streams(duration, step, n, m, p, digital=digital, every=every)
     try:
+        streamed = streams(duration, step, n, m, p, digital=digital, every=every)  # (run's way)
         check_budget(duration, step, n, m, p, digital=digital, every=every, streamed=streamed)
     except BudgetError as exc:
         key = "output_interval" if exc.key == "output_interval" else "duration"

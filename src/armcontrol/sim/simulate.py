@@ -195,7 +195,8 @@ def logged_every(period: float, output_interval: float | None) -> int:
     unless it is a whole number of periods ≥ 1."""
     if output_interval is None:
         return 1
-    k = round(output_interval / period)
+    ratio = output_interval / period
+    k = round(ratio) if math.isfinite(ratio) and ratio < 2**62 else 0
     if k < 1 or abs(k * period - output_interval) > 1e-9 * output_interval:
         raise ValueError(f"output_interval {interval_rule(period)}, got {output_interval!r}")
     return int(k)
