@@ -48,7 +48,8 @@ substeps = 2
 CHILD = """
 import json, resource, sys
 from armcontrol.sim import budget
-budget.STREAM_BYTES = {"memory": 2**62, "streamed": 0}.get(sys.argv[1], budget.STREAM_BYTES)
+default = getattr(budget, "STREAM_BYTES", 0)  # (an armcontrol before streaming has none)
+budget.STREAM_BYTES = {"memory": 2**62, "streamed": 0}.get(sys.argv[1], default)
 from armcontrol.cli import main
 code = main(["run", sys.argv[2], "--out", sys.argv[3], "--no-progress"])
 me = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
