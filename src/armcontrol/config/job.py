@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..sim.loop_parts import state_logging
 from .actuators import check_plant, make_plant, with_drives
 from .context import BuildContext
 from .fields import INVALID, Gain, check_table, unknown_key
@@ -152,7 +153,7 @@ def build_job(data: dict, *, source: str | None = None, base_dir=None) -> Job:
         result=out["result"],
         summary=out["summary"],
     )
-    _check_budget(sim, settings, robot.n, plant.state_size(), controller.state_size(), source)
+    _check_budget(sim, settings, robot.n, plant.state_size(), state_logging(controller)[0], source)
     return Job(
         config=config,
         robot=robot,
@@ -417,12 +418,13 @@ def _check_timing(sim: dict, issues: Issues) -> None:
     period = sim.get("period")
     if period is not None:
         if "output_interval" in sim:
-            issues.add(
-                "simulation.output_interval",
-                sim["output_interval"],
-                "applies to continuous mode only (without simulation.period); a digital run "
-                "logs every period",
-            )
+            from ..sim.simulate import interval_rule, logged_every
+
+            try:
+                logged_every(period, sim["output_interval"])
+            except ValueError:  # in the words simulate() uses
+                issues.add("simulation.output_interval", sim["output_interval"],
+                           interval_rule(period))  # fmt: skip
         if duration is not None:
             if period > duration:
                 issues.add("simulation.period", period, f"must be <= the duration ({duration:g} s)")
@@ -505,13 +507,18 @@ def _build_settings(sim: dict, n: int, issues: Issues) -> dict | None:
 
 def _check_budget(sim: dict, settings: dict, n: int, m: int, p: int, source) -> None:
     """Refuse a run whose log would not fit in this machine's memory (what ``simulate``
-    checks before it allocates), naming the setting to change."""
-    from ..sim.budget import BudgetError, check_budget
+    checks before it allocates; for a log ``armcontrol run`` streams to its file, the memory
+    its summary needs), naming the setting to change."""
+    from ..sim.budget import BudgetError, check_budget, streams
+    from ..sim.simulate import logged_every
 
     digital = settings["period"] is not None
     step = settings["period"] if digital else (settings["output_interval"] or 1e-3)
+    every = logged_every(step, settings["output_interval"]) if digital else 1
+    duration = settings["duration"]
     try:
-        check_budget(settings["duration"], step, n, m, p, digital=digital)
+        streamed = streams(duration, step, n, m, p, digital=digital, every=every)  # (run's way)
+        check_budget(duration, step, n, m, p, digital=digital, every=every, streamed=streamed)
     except BudgetError as exc:
         key = "output_interval" if exc.key == "output_interval" else "duration"
         value = sim.get(key, step)
