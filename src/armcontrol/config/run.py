@@ -21,7 +21,6 @@ import os
 import sys
 import threading
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -237,16 +236,19 @@ def _simulate_and_write(job: Job, out: OutputFolder, bar, workers, stream, progr
 
     out.clear_previous()
     attempt(CONFIG_NAME, lambda p: p.write_text(config_text, encoding="utf-8"))  # lists the rest
+    names = [n[: -len(".png")] for n in planned_files(job) if n.endswith(".png")]
+    positions = _tool_positions(result, job.robot) if "end_effector" in names else None
+    # the figures are drawn by the workers while this process writes the result and summary
+    workers.submit([(name, result, job.robot, out.part(f"{name}.png"), positions)
+                    for name in names])  # fmt: skip
     with _Phase("writing the result file", stream, progress):
         attempt(job.outputs.result, result.save)
     summary = _summary(job, result)
     attempt(job.outputs.summary, lambda p: p.write_text(summary + "\n", encoding="utf-8"))
-    names = [n[: -len(".png")] for n in planned_files(job) if n.endswith(".png")]
     if names:
         with _Phase(f"drawing {len(names)} figure{'s' if len(names) > 1 else ''}", stream,
                     progress):  # fmt: skip
-            tasks = [(name, result, job.robot, out.part(f"{name}.png")) for name in names]
-            for name, problem in zip(names, workers.draw(tasks), strict=True):
+            for name, problem in zip(names, workers.results(), strict=True):
                 if problem:
                     out.discard(f"{name}.png")
                     errors.append(f"{name}.png: {problem}")
@@ -263,7 +265,21 @@ def _summary(job: Job, result) -> str:
     return "\n".join(head) + "\n\n" + format_summary(result, job.robot)
 
 
-def _make(name, result, robot, path):
+def _tool_positions(result, robot):
+    """The tool positions fkine(q)[:3, 3] and fkine(q_d)[:3, 3] of the end-effector figure,
+    computed here, where the kinematics kernel is loaded already (a figure worker would load
+    numba's compiler context for it, ~0.5 s); None if they cannot be computed (the figure
+    then says why)."""
+    try:
+        return (
+            result.end_effector(robot)[:, :3, 3],
+            result.end_effector_reference(robot)[:, :3, 3],
+        )
+    except Exception:
+        return None
+
+
+def _make(name, result, robot, path, positions=None):
     from ..sim import figures
 
     makers = {
@@ -271,7 +287,9 @@ def _make(name, result, robot, path):
         "errors": lambda: figures.tracking_errors(result, robot, log=True, path=path),
         "torques": lambda: figures.torques(result, robot, path=path),
         "states": lambda: figures.controller_states(result, path=path),
-        "end_effector": lambda: figures.end_effector_path(result, robot, path=path),
+        "end_effector": lambda: figures.end_effector_path(
+            result, robot, path=path, positions=positions
+        ),
     }
     makers[name]()
     return path
@@ -279,9 +297,9 @@ def _make(name, result, robot, path):
 
 def _draw(task) -> str:
     """Draw one figure; "" when written, else why not (the other figures go on)."""
-    name, result, robot, path = task
+    name, result, robot, path, *positions = task
     try:
-        _make(name, result, robot, path)
+        _make(name, result, robot, path, *positions)
     except OSError as exc:
         return str(exc.strerror or exc)
     except Exception as exc:  # a figure must not cost the others (or the run's exit)
@@ -289,47 +307,174 @@ def _draw(task) -> str:
     return ""
 
 
-def _worker_start():
+#: Relative drawing cost of each figure (6 axes: 3; one axes: 2; the 3-D path: 1.5), to share
+#: the figures evenly between the drawing processes.
+_COST = {"tracking": 3.0, "torques": 3.0, "errors": 2.0, "states": 2.0, "end_effector": 1.5}
+
+
+def _shares(tasks, count: int) -> list[list[int]]:
+    """The task indices split into ``count`` shares of about equal drawing cost (largest first,
+    each to the lightest share)."""
+    shares: list[list[int]] = [[] for _ in range(max(1, min(count, len(tasks))))]
+    load = [0.0] * len(shares)
+    for i in sorted(range(len(tasks)), key=lambda i: -_COST.get(tasks[i][0], 2.0)):
+        j = load.index(min(load))
+        shares[j].append(i)
+        load[j] += _COST.get(tasks[i][0], 2.0)
+    return shares
+
+
+def _import_matplotlib() -> None:
+    try:
+        import matplotlib.backends.backend_agg  # noqa: F401
+        import matplotlib.figure  # noqa: F401
+
+        from ..sim import figures  # noqa: F401
+    except Exception:  # drawing reports it, figure by figure
+        pass
+
+
+def _serve(conn, drawers: int) -> None:
+    """The figure process: import matplotlib while the run goes on, receive the tasks, draw
+    them in ``drawers`` processes (this one and forks of it, which inherit matplotlib and the
+    tasks), send back per task "" or why not. Ignores Ctrl-C; SIGTERM stops it and its forks."""
+    import pickle
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
-    import matplotlib.backends.backend_agg  # noqa: F401
-    import matplotlib.figure  # noqa: F401
+    helpers: list[int] = []
+
+    def stop(signum, frame):
+        for pid in helpers:
+            try:
+                os.kill(pid, signal.SIGKILL)
+                os.waitpid(pid, 0)  # gone before the parent removes the unfinished files
+            except OSError:
+                pass
+        os._exit(1)
+
+    signal.signal(signal.SIGTERM, stop)
+    _import_matplotlib()
+    try:
+        tasks = conn.recv()
+    except (EOFError, OSError):
+        return
+    if not tasks:
+        return
+    shares = _shares(tasks, drawers)
+    problems: list[str] = [""] * len(tasks)
+    pipes = []
+    for share in shares[1:]:
+        r, w = os.pipe()
+        # SIGTERM (the parent's abort) waits until the helper is listed, to be stopped too
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGTERM})
+        pid = os.fork()
+        if pid == 0:  # a helper: draw its share, write the outcomes, exit at once
+            code = 1
+            try:
+                signal.signal(signal.SIGTERM, signal.SIG_DFL)
+                signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGTERM})
+                os.close(r)
+                data = pickle.dumps([_draw(tasks[i]) for i in share])
+                with os.fdopen(w, "wb") as fh:
+                    fh.write(data)
+                code = 0
+            finally:
+                os._exit(code)
+        helpers.append(pid)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGTERM})
+        os.close(w)
+        pipes.append((share, r, pid))
+    for i in shares[0]:
+        problems[i] = _draw(tasks[i])
+    for share, r, pid in pipes:
+        with os.fdopen(r, "rb") as fh:
+            data = fh.read()
+        os.waitpid(pid, 0)
+        try:
+            outcomes = pickle.loads(data)
+        except Exception:
+            outcomes = ["could not be drawn: the drawing process ended early"] * len(share)
+        for i, outcome in zip(share, outcomes, strict=True):
+            problems[i] = outcome
+    conn.send(problems)
 
 
 class FigureWorkers:
     """Processes that draw a run's figures in parallel (each figure is ~0.5 s of matplotlib).
 
-    The workers are forked at once and import matplotlib (~0.5 s) while this process goes on
-    (the simulation); one figure or one core: nothing is started and the figures are drawn in
-    this process. Workers ignore Ctrl-C; :meth:`terminate` stops them at once (an abort).
+    One process is forked at once and imports matplotlib (~0.5 s) on another core while this
+    process goes on (the simulation): one import, not one per worker, so that on two cores the
+    simulation keeps a core to itself. Given the figures (:meth:`submit`), it forks one helper
+    per further core (the fork inherits matplotlib and the figures' data) and each draws its
+    share while this process writes the other files; :meth:`results` waits for them. One core
+    (or no ``fork``): nothing is started and the figures are drawn in this process. The
+    workers ignore Ctrl-C; :meth:`terminate` stops them at once (an abort).
     """
 
     def __init__(self, count: int):
-        self.pool = None
-        workers = min(count, os.cpu_count() or 1)
-        if workers > 1 and "fork" in multiprocessing.get_all_start_methods():
+        self.process = self.conn = None
+        self.pending: list = []
+        cpus = os.cpu_count() or 1
+        if count >= 1 and cpus > 1 and "fork" in multiprocessing.get_all_start_methods():
             context = multiprocessing.get_context("fork")
-            self.pool = ProcessPoolExecutor(workers, mp_context=context, initializer=_worker_start)
-            self.pool.submit(int)  # a fork-context pool starts all its workers on a first task
+            self.conn, child = context.Pipe()
+            self.process = context.Process(
+                target=_serve, args=(child, min(count, cpus)), daemon=True
+            )
+            self.process.start()
+            child.close()
+
+    def submit(self, tasks) -> None:
+        """Start drawing ``tasks`` (name, result, robot, path[, tool positions])."""
+        self.pending = list(tasks)
+        if self.process is not None and self.pending:
+            try:
+                self.conn.send(self.pending)
+            except (OSError, ValueError):  # the worker is gone: draw in this process
+                self._stop()
+
+    def results(self) -> list[str]:
+        """Wait for the submitted figures; per task "" (written) or why not."""
+        tasks, self.pending = self.pending, []
+        problems = None
+        if self.process is not None and tasks:
+            try:
+                problems = self.conn.recv()
+            except (EOFError, OSError):
+                problems = None
+            self.close()
+        return problems if problems is not None else [_draw(task) for task in tasks]
 
     def draw(self, tasks) -> list[str]:
-        """Draw ``tasks`` (name, result, robot, path); per task "" or why it failed."""
-        if self.pool is None:
-            return [_draw(task) for task in tasks]
-        return list(self.pool.map(_draw, tasks))
+        """Draw ``tasks`` and wait for them; per task "" or why it failed."""
+        self.submit(tasks)
+        return self.results()
+
+    def _stop(self) -> None:
+        if self.process is not None:
+            self.process.terminate()
+            self.process.join()
+            self.conn.close()
+            self.process = self.conn = None
 
     def terminate(self) -> None:
-        if self.pool is not None:
-            for process in list(getattr(self.pool, "_processes", {}).values()):
-                process.terminate()
-            self.pool.shutdown(wait=False, cancel_futures=True)
-            self.pool = None
+        """Stop the workers at once (an abort): their figures are not written."""
+        self._stop()
 
     def close(self) -> None:
-        if self.pool is not None:
-            self.pool.shutdown()
-            self.pool = None
+        """Let the workers end (after :meth:`results`, or without figures) and wait for them."""
+        if self.process is not None:
+            try:
+                self.conn.send(None)  # still waiting for tasks: nothing to draw
+            except (OSError, ValueError):
+                pass
+            self.process.join(timeout=10)
+            if self.process.is_alive():
+                self.process.terminate()
+                self.process.join()
+            self.conn.close()
+            self.process = self.conn = None
 
 
 def write_figures(result, robot, folder, names, workers: FigureWorkers | None = None):

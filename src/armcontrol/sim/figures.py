@@ -271,12 +271,14 @@ def controller_states(result: Result, *, names=None, path=None, dpi: int = 120):
     return _finish(fig, path, dpi)
 
 
-def end_effector_path(result: Result, robot, *, path=None, dpi: int = 120):
+def end_effector_path(result: Result, robot, *, path=None, dpi: int = 120, positions=None):
     """The tool-point path, actual against reference (fkine(q) and fkine(q_d)): in 3-D, or in
     the plane of the motion when one coordinate stays constant (a planar arm).
 
     Two lines (actual, reference) and a marker at the start of each; equal axis scales. A long
     run is drawn through at most :data:`PATH_POINTS` evenly spaced samples (and the last).
+    ``positions``: the (actual, reference) tool positions, one row per sample, when already
+    computed (fkine is then not called).
     """
     n = _check(result)
     if robot.n != n:
@@ -285,11 +287,20 @@ def end_effector_path(result: Result, robot, *, path=None, dpi: int = 120):
     from matplotlib.figure import Figure
 
     rows = len(result)
+    keep = slice(None)
     if rows > PATH_POINTS:
         keep = np.unique(np.r_[np.arange(0, rows, math.ceil(rows / PATH_POINTS)), rows - 1])
-        result = _rows(result, keep)
-    p = result.end_effector(robot)[:, :3, 3]
-    p_ref = result.end_effector_reference(robot)[:, :3, 3]
+    if positions is None:
+        part = result if rows <= PATH_POINTS else _rows(result, keep)
+        p = part.end_effector(robot)[:, :3, 3]
+        p_ref = part.end_effector_reference(robot)[:, :3, 3]
+    else:
+        p, p_ref = (np.asarray(a, dtype=float) for a in positions)
+        if p.shape != (rows, 3) or p_ref.shape != (rows, 3):
+            raise ValueError(
+                f"positions must be two ({rows}, 3) arrays, got {p.shape}, {p_ref.shape}"
+            )
+        p, p_ref = p[keep], p_ref[keep]
     both = np.vstack([p, p_ref])
     both = both[np.all(np.isfinite(both), axis=1)]
     lo, hi = (both.min(axis=0), both.max(axis=0)) if both.size else (np.zeros(3), np.ones(3))
