@@ -455,6 +455,35 @@ def main(argv: list[str] | None = None) -> int:
         return _internal_error(exc)
 
 
+def entry() -> None:
+    """The ``armcontrol`` program (and ``python -m armcontrol``): :func:`main`, then the exit.
+
+    By then every file is complete and closed; the atexit handlers run and stdout and stderr
+    are flushed, then the process ends without the interpreter's teardown (freeing numba's,
+    llvmlite's and matplotlib's modules object by object: ~0.4 s of CPU after a run).
+    """
+    import atexit
+    import os
+
+    try:
+        code = main()
+    except SystemExit as exc:  # argparse (--help, a bad argument) and Refused
+        code = exc.code
+    if code is not None and not isinstance(code, int):
+        print(code, file=sys.stderr)
+        code = 1
+    run_exitfuncs = getattr(atexit, "_run_exitfuncs", None)
+    if run_exitfuncs is None:  # not CPython: exit the usual way
+        sys.exit(code)
+    run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe (`| head`): nothing more to say
+            pass
+    os._exit(code or 0)
+
+
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
     try:
         print(f"armcontrol: warning: {message}", file=sys.stderr if file is None else file)
@@ -489,4 +518,4 @@ def _internal_error(exc: BaseException) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()
