@@ -81,3 +81,31 @@ def test_the_dependency_closure_follows_imports_across_files():
         for p in dependency_files(here / "control/computed_torque.py")
     }
     assert "model/kernels.py" in names
+
+
+def test_the_import_index_gives_what_parsing_gives_and_sees_an_edit(tmp_path, monkeypatch):
+    """The closure's import lists come from ``imports.json`` when a file's text is unchanged;
+    an edited text is parsed again; a damaged index is ignored."""
+    from armcontrol import jit
+
+    monkeypatch.setenv("ARMCONTROL_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(jit, "_INDEX", jit._ImportIndex())
+    path = Path(jit.__file__).parent / "control" / "computed_torque.py"
+    data = path.read_bytes()
+    parsed = jit._statements(path, data)
+    assert jit._INDEX.statements(path, data) == (parsed[0], [tuple(p) for p in parsed[1]])
+    jit._INDEX.save()
+    index = tmp_path / "numba" / "imports.json"
+    assert str(path) in json.loads(index.read_text())["files"]
+    monkeypatch.setattr(jit, "_INDEX", jit._ImportIndex())  # a new process: read from the file
+    monkeypatch.setattr(jit, "_statements", lambda *a: pytest.fail("parsed again"))
+    assert jit._INDEX.statements(path, data) == (parsed[0], [tuple(p) for p in parsed[1]])
+    assert ["armcontrol.jit.kernel", "armcontrol.jit"] in parsed[1]  # `from ..jit import kernel`
+    monkeypatch.undo()
+    monkeypatch.setenv("ARMCONTROL_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(jit, "_INDEX", jit._ImportIndex())
+    edited = data + b"\nimport armcontrol.lazy\n"
+    assert "armcontrol.lazy" in jit._INDEX.statements(path, edited)[0]
+    index.write_text("{not json")
+    monkeypatch.setattr(jit, "_INDEX", jit._ImportIndex())
+    assert jit._INDEX.statements(path, data) == (parsed[0], [tuple(p) for p in parsed[1]])

@@ -84,23 +84,40 @@ def _imports(path: Path, mtime: float, size: int) -> tuple[str, ...]:
     ``from X import Y`` binds module X.Y if there is one, else a name defined (or re-exported)
     by X; ``import X`` binds X. Relative imports are resolved against the file's package.
     Parent packages run on import but bind nothing a kernel can call, so they are not listed.
+    What the file's text says is read from :class:`_ImportIndex` when that text was parsed
+    before (parsing the ~40 files a kernel reaches costs ~0.1 s of every run); whether X.Y is a
+    module is looked up now.
     """
     try:
-        tree = ast.parse(path.read_bytes())
-    except (OSError, SyntaxError, ValueError):
+        data = path.read_bytes()
+    except OSError:
         return ()
+    names, pairs = _INDEX.statements(path, data)
+    found = set(names)
+    found.update(sub if _module_file(sub) is not None else mod for sub, mod in pairs)
+    return tuple(sorted(m for m in found if m.split(".")[0] == "armcontrol"))
+
+
+def _statements(path: Path, data: bytes) -> tuple[list[str], list[list[str]]]:
+    """What the import statements of ``path`` (text ``data``) name: the modules they bind for
+    certain, and the (X.Y, X) pairs of ``from X import Y`` (X.Y if it is a module, else X)."""
+    try:
+        tree = ast.parse(data)
+    except (SyntaxError, ValueError):
+        return [], []
     own = _module_name(path)
     package = None
     if own is not None:
         package = own if path.name == "__init__.py" else own.rpartition(".")[0]
-    found: set[str] = set()
+    names: set[str] = set()
+    pairs: set[tuple[str, str]] = set()
     for node in _module_level(tree.body):
         if _is_lazy_table(node) and package is not None:  # armcontrol.lazy's name → module
             for value in node.value.values:
                 if isinstance(value, ast.Constant) and isinstance(value.value, str):
-                    found.add(_resolve(value.value, package))
+                    names.add(_resolve(value.value, package))
         if isinstance(node, ast.Import):
-            found.update(a.name for a in node.names)
+            names.update(a.name for a in node.names)
         elif isinstance(node, ast.ImportFrom):
             if node.level:
                 if package is None:
@@ -110,10 +127,71 @@ def _imports(path: Path, mtime: float, size: int) -> tuple[str, ...]:
                 mod = f"{base}.{node.module}" if node.module else base
             else:
                 mod = node.module or ""
-            for a in node.names:
-                sub = f"{mod}.{a.name}"
-                found.add(sub if _module_file(sub) is not None else mod)
-    return tuple(sorted(m for m in found if m.split(".")[0] == "armcontrol"))
+            pairs.update((f"{mod}.{a.name}", mod) for a in node.names)
+    return sorted(names), [list(pair) for pair in sorted(pairs)]
+
+
+class _ImportIndex:
+    """:func:`_statements` of each file, kept in ``imports.json`` beside the kernels' caches
+    and keyed by the file's path and the digest of its text (an edited file is parsed again).
+    Loaded once per process, written when a file was parsed; a damaged or unwritable index is
+    only slower."""
+
+    VERSION = 1
+
+    def __init__(self):
+        self.entries: dict | None = None
+        self.location: Path | None = None
+        self.changed = False
+
+    def _load(self) -> dict:
+        import json
+
+        location = cache_root() / "numba" / "imports.json"
+        if self.entries is None or location != self.location:
+            self.location, self.entries = location, {}
+            try:
+                data = json.loads(location.read_text(encoding="utf-8"))
+                if data.get("version") == self.VERSION:
+                    self.entries = dict(data["files"])
+            except (OSError, ValueError, KeyError, TypeError, AttributeError):
+                pass
+        return self.entries
+
+    def statements(self, path: Path, data: bytes):
+        entries = self._load()
+        key = str(path)
+        digest = hashlib.sha256(data).hexdigest()
+        entry = entries.get(key)
+        if isinstance(entry, list) and len(entry) == 3 and entry[0] == digest:
+            return entry[1], [tuple(pair) for pair in entry[2]]
+        names, pairs = _statements(path, data)
+        entries[key] = [digest, names, pairs]
+        self.changed = True
+        return names, [tuple(pair) for pair in pairs]
+
+    def save(self) -> None:
+        """Write the index if a file was parsed since it was read."""
+        import json
+        import tempfile
+
+        if not self.changed:
+            return
+        self.changed = False
+        text = json.dumps({"version": self.VERSION, "files": self.entries})
+        tmp = None
+        try:
+            self.location.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(dir=self.location.parent, prefix=".imports-")
+            with os.fdopen(fd, "w", encoding="utf-8") as fh:
+                fh.write(text)
+            os.replace(tmp, self.location)  # another process's index: whole, or replaced
+        except OSError:
+            if tmp is not None:
+                Path(tmp).unlink(missing_ok=True)
+
+
+_INDEX = _ImportIndex()
 
 
 def _module_level(body):
@@ -140,7 +218,7 @@ def _is_lazy_table(node) -> bool:
 
 
 def _resolve(relative: str, package: str) -> str:
-    """".module" or "..pkg.module" against ``package``."""
+    """ ".module" or "..pkg.module" against ``package``."""
     level = len(relative) - len(relative.lstrip("."))
     parts = package.split(".")
     base = ".".join(parts[: len(parts) - level + 1])
@@ -172,6 +250,7 @@ def dependency_files(path) -> list[Path]:
             f = _module_file(name)
             if f is not None and f not in seen:
                 todo.append(f.resolve())
+    _INDEX.save()
     return sorted(seen)
 
 
@@ -226,7 +305,9 @@ def _stamp_of(path: str) -> str:
 def _uses_armcontrol(path: Path) -> bool:
     if _module_name(path) is not None:
         return True
-    return any(m.startswith("armcontrol") for m in _imports(*_stat_key(path)))
+    uses = any(m.startswith("armcontrol") for m in _imports(*_stat_key(path)))
+    _INDEX.save()
+    return uses
 
 
 class DependencyCacheLocator(caching._CacheLocator):
