@@ -173,6 +173,35 @@ def test_end_effector_path_of_a_spatial_arm_is_3d():
     assert (ax.get_xlabel(), ax.get_zlabel()) == ("x [m]", "z [m]")
 
 
+def test_end_effector_path_from_given_positions_is_the_same_figure(run, robot, tmp_path):
+    """The command line passes the tool positions it computed (a figure worker then loads no
+    kinematics kernel): the PNG is the same as when the figure computes them itself."""
+    from matplotlib.image import imread
+
+    given = (run.end_effector(robot)[:, :3, 3], run.end_effector_reference(robot)[:, :3, 3])
+    figures.end_effector_path(run, robot, path=tmp_path / "computed.png")
+    figures.end_effector_path(run, robot, path=tmp_path / "given.png", positions=given)
+    np.testing.assert_array_equal(imread(tmp_path / "computed.png"), imread(tmp_path / "given.png"))
+    with pytest.raises(ValueError, match="positions must be two"):
+        figures.end_effector_path(run, robot, positions=(given[0][:-1], given[1]))
+
+
+def test_figure_shares_balance_the_drawing_cost():
+    """Figures are split between the drawing processes by their cost (6 axes > 1 axes > 3-D
+    path), every figure exactly once."""
+    from armcontrol.config.run import _shares
+
+    tasks = [(name,) for name in ("tracking", "errors", "torques", "end_effector")]
+    shares = _shares(tasks, 2)
+    assert sorted(i for share in shares for i in share) == [0, 1, 2, 3]
+    assert [sorted(tasks[i][0] for i in share) for share in shares] == [
+        ["errors", "tracking"],
+        ["end_effector", "torques"],
+    ]
+    assert _shares(tasks[:1], 2) == [[0]]
+    assert [sorted(share) for share in _shares(tasks, 1)] == [[0, 1, 2, 3]]
+
+
 def test_save_all_writes_readable_pngs(run, robot, tmp_path):
     paths = figures.save_all(run, tmp_path / "figs", robot)
     names = [p.name for p in paths]
