@@ -460,10 +460,12 @@ def entry() -> None:
 
     By then every file is complete and closed; the atexit handlers run and stdout and stderr
     are flushed, then the process ends without the interpreter's teardown (freeing numba's,
-    llvmlite's and matplotlib's modules object by object: ~0.4 s of CPU after a run).
+    llvmlite's and matplotlib's modules object by object: ~0.4 s of CPU after a run). A
+    command that leaves a non-daemon thread running exits the usual way (Python waits for it).
     """
     import atexit
     import os
+    import threading
 
     try:
         code = main()
@@ -473,7 +475,10 @@ def entry() -> None:
         print(code, file=sys.stderr)
         code = 1
     run_exitfuncs = getattr(atexit, "_run_exitfuncs", None)
-    if run_exitfuncs is None:  # not CPython: exit the usual way
+    waiting = [
+        t for t in threading.enumerate() if not t.daemon and t is not threading.main_thread()
+    ]
+    if run_exitfuncs is None or waiting:  # not CPython, or threads to wait for: the usual exit
         sys.exit(code)
     run_exitfuncs()
     for stream in (sys.stdout, sys.stderr):
