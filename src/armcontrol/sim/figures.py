@@ -28,8 +28,10 @@ from .result import Result
 
 #: Legends list at most this many entries (a controller may have hundreds of states).
 MAX_LEGEND = 12
-#: Slices a long line is decimated to (about 3 points each: first, min, max).
-PLOT_POINTS = 2000
+#: Slices a long line is decimated to (about 3 points each: first, min, max): about one per
+#: pixel column of the widest axes (8 in at 120 dpi), so the drawn envelope is the data's; 2000
+#: drew the same picture 0.1 s slower per six-axes figure.
+PLOT_POINTS = 1000
 #: Most tool poses the end-effector figure computes (the path is smooth: a stride suffices).
 PATH_POINTS = 20000
 
