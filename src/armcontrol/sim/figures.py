@@ -30,8 +30,10 @@ from .result import Result
 
 #: Legends list at most this many entries (a controller may have hundreds of states).
 MAX_LEGEND = 12
-#: Slices a long line is decimated to (about 3 points each: first, min, max).
-PLOT_POINTS = 2000
+#: Slices a long line is decimated to (about 3 points each: first, min, max): about one per
+#: pixel column of the widest axes (8 in at 120 dpi), so the drawn envelope is the data's; 2000
+#: drew the same picture 0.1 s slower per six-axes figure.
+PLOT_POINTS = 1000
 #: Most tool poses the end-effector figure computes (the path is smooth: a stride suffices).
 PATH_POINTS = 20000
 
@@ -273,12 +275,14 @@ def controller_states(result: Result, *, names=None, path=None, dpi: int = 120):
     return _finish(fig, path, dpi)
 
 
-def end_effector_path(result: Result, robot, *, path=None, dpi: int = 120):
+def end_effector_path(result: Result, robot, *, path=None, dpi: int = 120, positions=None):
     """The tool-point path, actual against reference (fkine(q) and fkine(q_d)): in 3-D, or in
     the plane of the motion when one coordinate stays constant (a planar arm).
 
     Two lines (actual, reference) and a marker at the start of each; equal axis scales. A long
     run is drawn through at most :data:`PATH_POINTS` evenly spaced samples (and the last).
+    ``positions``: the (actual, reference) tool positions, one row per sample, when already
+    computed (fkine is then not called).
     """
     n = _check(result)
     if robot.n != n:
@@ -287,10 +291,19 @@ def end_effector_path(result: Result, robot, *, path=None, dpi: int = 120):
     from matplotlib.figure import Figure
 
     rows = len(result)
-    if rows > PATH_POINTS:
-        result = _rows(result, math.ceil(rows / PATH_POINTS))
-    p = result.end_effector(robot)[:, :3, 3]
-    p_ref = result.end_effector_reference(robot)[:, :3, 3]
+    step = math.ceil(rows / PATH_POINTS) if rows > PATH_POINTS else 1
+    if positions is None:
+        part = result if step == 1 else _rows(result, step)
+        p = part.end_effector(robot)[:, :3, 3]
+        p_ref = part.end_effector_reference(robot)[:, :3, 3]
+    else:
+        p, p_ref = (np.asarray(a, dtype=float) for a in positions)
+        if p.shape != (rows, 3) or p_ref.shape != (rows, 3):
+            raise ValueError(
+                f"positions must be two ({rows}, 3) arrays, got {p.shape}, {p_ref.shape}"
+            )
+        keep = np.unique(np.r_[np.arange(0, rows, step), rows - 1])
+        p, p_ref = p[keep], p_ref[keep]
     both = np.vstack([p, p_ref])
     both = both[np.all(np.isfinite(both), axis=1)]
     lo, hi = (both.min(axis=0), both.max(axis=0)) if both.size else (np.zeros(3), np.ones(3))
