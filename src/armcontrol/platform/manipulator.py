@@ -121,6 +121,15 @@ MANIPULATOR = {
         None, "host:port of a running robot server (backend remote; default: start one)"
     ),
     "robot_watchdog": Real(0.05, "the watchdog of a robot server the platform starts [s]", gt=0),
+    "link_timeout": Real(
+        0.1,
+        "backend remote: seconds without a packet from the robot after which the link is lost "
+        "(more than one servo period)",
+        gt=0,
+    ),
+    "request_timeout": Real(
+        1.0, "backend remote: seconds connect and each power or brake request wait [s]", gt=0
+    ),
     "q0": Numbers(None, "initial joint positions of a simulated or started robot", ranks=(1,)),
     "rate": Real(1000.0, "servo rate [Hz]", gt=0),
     "substeps": Integer(5, "RK4 steps per servo period of the simulated plant", ge=1),
@@ -243,6 +252,23 @@ class Manipulator(PhysicalObject):
             host, _, port = out["address"].rpartition(":")
             if not host or not port.isdigit():
                 issues.add(f"{self.name}.address", out["address"], "must be host:port")
+        for key in ("link_timeout", "request_timeout"):
+            if key in table and key in out and out.get("backend", "simulated") != "remote":
+                issues.add(
+                    f"{self.name}.{key}",
+                    table[key],
+                    f"applies to backend 'remote' only (this arm's backend is "
+                    f"{out.get('backend', 'simulated')!r})",
+                )
+        if "link_timeout" in table and "link_timeout" in out:
+            period = 1.0 / out.get("rate", 1000.0)
+            if out["link_timeout"] <= period:
+                issues.add(
+                    f"{self.name}.link_timeout",
+                    table["link_timeout"],
+                    f"must exceed the servo period {period:g} s (rate {1 / period:g} Hz): "
+                    "otherwise every cycle would lose the link",
+                )
         return out
 
     def on_configure(self, config: dict) -> None:
@@ -356,7 +382,12 @@ class Manipulator(PhysicalObject):
         if isinstance(address, str):
             host, _, port = address.rpartition(":")
             address = (host, int(port))
-        return RemoteRobot(address, self.robot.n, timeout=1.0)
+        return RemoteRobot(
+            address,
+            self.robot.n,
+            timeout=self.config.get("request_timeout", 1.0),
+            link_timeout=self.config.get("link_timeout", 0.1),
+        )
 
     def _robot_realtime(self, pid: int) -> None:
         """Ask for SCHED_FIFO for a robot process this object started (where permitted): the
