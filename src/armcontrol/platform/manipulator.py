@@ -533,12 +533,26 @@ class Manipulator(PhysicalObject):
             raise CommandError(f"refused: {exc}") from None
         return {"controller": table}
 
+    def scenery(self) -> dict | None:
+        """The workspace box and the virtual walls the safety checks, as the ``safety`` table
+        spells them (``workspace = {min, max}`` or None, ``walls = [{normal, offset}]``, n
+        normalised: the allowed side is nᵀx + d₀ ≥ 0), for the status and the page."""
+        s = self.safety
+        if s is None:
+            return None
+        box = None
+        if s.box_min is not None and s.box_max is not None:
+            box = {"min": s.box_min.tolist(), "max": s.box_max.tolist()}
+        walls = [{"normal": w[:3].tolist(), "offset": float(w[3])} for w in s.walls]
+        return {"workspace": box, "walls": walls}
+
     def extra_status(self) -> dict:
         out = dict(
             arm=None if self.robot is None else self.robot.name,
             backend=getattr(self, "backend", None),
             controller=self.controller_table,
             trajectory_generator=None if self.tragen is None else self.tragen.name,
+            safety=self.scenery(),
         )
         if self.loop is not None:
             out["servo"] = self.loop.status()

@@ -139,7 +139,8 @@ class LivePage:
     token : str, optional
         Authorises every browser (default: each types it).
     scenery : dict arm name → :class:`~.replay.Scenery`, optional
-        The workspace boxes and walls to draw (the platform's status does not carry them).
+        Workspace boxes and walls to draw for an arm whose status does not carry them (a
+        platform older than the ``safety`` entry of a manipulator's status).
     rate, plot_rate : float
         Scene and plot redraws per second.
     poll, rows : float, int
@@ -194,9 +195,13 @@ class LivePage:
             )  # fmt: skip
         if not self.arms:
             raise ConnectionError("the platform has no manipulator to show")
-        for name, s in (scenery or {}).items():
-            if name in self.arms:
-                s.draw(server, self.arms[name].live.geometry.reach, prefix=f"/safety/{name}")
+        from .replay import Scenery
+
+        for name, arm in self.arms.items():  # the platform's own limits, from its status
+            table = status["objects"].get(name, {}).get("safety")
+            drawn = Scenery.from_safety(table) if table else (scenery or {}).get(name)
+            if drawn is not None:
+                drawn.draw(server, arm.live.geometry.reach, prefix=f"/safety/{name}")
         reach = max(a.live.geometry.reach for a in self.arms.values())
         server.scene.add_grid("/ground", width=2.5 * reach, height=2.5 * reach, cell_size=0.25,
                               section_size=1.0)  # fmt: skip
