@@ -9,8 +9,8 @@ any tool reads without generated code; Foxglove plots ``/leader/servo.q[0]`` dir
 topic               one message per …
 ==================  ==========================================================================
 ``/<arm>/servo``    servo cycle of manipulator ``<arm>``: :data:`SERVO_SCHEMA`
-``/events``         event (faults, safe actions, swaps, gripper, start, shutdown):
-                    :data:`EVENT_SCHEMA`
+``/events``         event (faults, safe actions, swaps, gripper, start, shutdown, logging
+                    paused and resumed): :data:`EVENT_SCHEMA`
 ``/status``         ``status_interval`` seconds: every object's status (:data:`STATUS_SCHEMA`)
 ``/config``         run: the configuration the platform was started with
 ==================  ==========================================================================
@@ -30,6 +30,14 @@ MCAP's tools decode JSON, ROS and protobuf only; a ROS or protobuf schema would 
 dependency and generated code for a few dozen numbers. The encoding (tens of µs a row) runs in
 the writer process, never in the servo loop's; the chunk compression (zstd) shrinks the text
 several-fold.
+
+**Logging on and off.** The logger's commands ``pause`` and ``resume`` (token needed) leave
+the servo rows of the time between out of the file: the events ``log.paused`` and
+``log.resumed`` name each arm's row where the gap starts and ends, the rows on either side keep
+their sequence numbers (row k of the run has ``sequence`` k), and events and status are
+recorded throughout, so a paused log is an ordinary MCAP file with a hole in its servo topics.
+The commands only set a flag and note a row number; the rows of the gap are read out of the
+ring by the feeding thread and dropped, so the servo loop does nothing different.
 
 **Crash safety.** The servo loop writes rows into a ring (:class:`~armcontrol.platform.loop.
 LogRing`); a thread of the platform wakes every ``flush_interval`` (0.1 s) and sends the new
@@ -171,6 +179,26 @@ class DataLogger(FunctionalObject):
         self.flushes = 0
         self.config_data: dict | None = None
         self._proc = None
+        #: servo topic → [first, end) row ranges left out of the log (end None: still paused).
+        self._gaps: dict[str, list[list]] = {}
+        self._gap_lock = threading.Lock()
+        self.paused = False
+        self.rows_skipped = 0
+        self.add_command(
+            "pause",
+            self.pause,
+            {"reason": Text("paused from the control socket", "why (recorded in the event)")},
+            "stop recording servo rows (events and status still recorded; the file stays a "
+            "valid MCAP); changes what is recorded, so it needs the token",
+            moves=True,
+        )
+        self.add_command(
+            "resume",
+            self.resume,
+            {"reason": Text("resumed from the control socket", "why (recorded in the event)")},
+            "record servo rows again from the next cycle (needs the token)",
+            moves=True,
+        )
 
     def on_start(self) -> None:
         import subprocess
@@ -262,6 +290,9 @@ class DataLogger(FunctionalObject):
                 cid = len(self._channels)
                 self._channels[topic] = cid
                 self._next[topic] = 0
+                with self._gap_lock:  # an arm that started while the log was paused
+                    if self.paused and topic not in self._gaps:
+                        self._gaps[topic] = [[0, None]]
                 self._send(
                     CHANNEL,
                     json.dumps(
@@ -297,14 +328,76 @@ class DataLogger(FunctionalObject):
                     since = first
                     break
                 base = loop.t0_wall if math.isfinite(loop.t0_wall) else time.time()
-                head = ROWS_HEAD.pack(self._channels[topic], first, base, rows.shape[1])
-                self._send(ROWS, head + np.ascontiguousarray(rows, dtype="<f8").tobytes())
-                self.rows_written += rows.shape[0]
+                kept = 0
+                for a, b in self._kept(topic, first, rows.shape[0]):
+                    piece = rows[a - first : b - first]
+                    head = ROWS_HEAD.pack(self._channels[topic], a, base, rows.shape[1])
+                    self._send(ROWS, head + np.ascontiguousarray(piece, dtype="<f8").tobytes())
+                    kept += b - a
+                self.rows_written += kept
+                self.rows_skipped += rows.shape[0] - kept
                 since = first + rows.shape[0]
             self._next[topic] = since
         while self._events:
             ev = self._events.popleft()
             self._json("/events", ev["wall"], ev)
+
+    # --- logging on and off -------------------------------------------------------------------
+    def _mark(self, kind: str, message: str, paused: bool) -> dict:
+        """Open (``paused``) or close a gap at each arm's current row; the event ``kind``.
+
+        Only flags and row numbers change here: the servo loop never waits for this, and the
+        rows of the gap are read out of the ring by the feeding thread and dropped."""
+        with self._gap_lock:
+            if self.paused == paused:
+                return {"logging": not paused, "changed": False}
+            rows = {}
+            t = None
+            for arm in self._arms():
+                loop = arm.loop
+                if loop is None:
+                    continue
+                topic = f"/{arm.name}/servo"
+                k = loop.log.count
+                rows[arm.name] = k
+                t = loop.cycle_index * loop.T if t is None else t
+                gaps = self._gaps.setdefault(topic, [])
+                if paused:
+                    gaps.append([k, None])
+                elif gaps and gaps[-1][1] is None:
+                    gaps[-1][1] = k
+            self.paused = paused
+        where = ", ".join(f"{a} row {k}" for a, k in rows.items())
+        if self.manager is not None:
+            self.manager.event(
+                kind, f"{message} (at {where})" if where else message, source=self.name, t=t
+            )
+        return {"logging": not paused, "changed": True, "rows": rows}
+
+    def pause(self, reason: str = "paused") -> dict:
+        """Stop recording servo rows: the event ``log.paused`` (the gap's first row per arm)."""
+        return self._mark("log.paused", f"logging paused: {reason}", True)
+
+    def resume(self, reason: str = "resumed") -> dict:
+        """Record servo rows again: the event ``log.resumed`` (the gap's end row per arm)."""
+        return self._mark("log.resumed", f"logging resumed: {reason}", False)
+
+    def _kept(self, topic: str, first: int, count: int) -> list[tuple[int, int]]:
+        """The [a, b) pieces of rows [first, first + count) outside every gap."""
+        end = first + count
+        with self._gap_lock:
+            gaps = [(a, b) for a, b in self._gaps.get(topic, ())]
+        pieces, k = [], first
+        for a, b in gaps:
+            b = end if b is None else b
+            if b <= k or a >= end:
+                continue
+            if a > k:
+                pieces.append((k, a))
+            k = max(k, b)
+        if k < end:
+            pieces.append((k, end))
+        return pieces
 
     def on_shutdown(self, reason: str) -> None:
         self._stop.set()
@@ -318,6 +411,8 @@ class DataLogger(FunctionalObject):
             rows_written=self.rows_written,
             rows_lost=self.rows_lost,
             flushes=self.flushes,
+            logging=not self.paused,
+            rows_skipped=self.rows_skipped,
         )
 
 

@@ -447,7 +447,13 @@ class ClientPanel:
     def _logging(self, event) -> None:
         if event.client is None or self.logger is None:
             return
-        self.send(self.logger, "resume" if self.log_switch.value else "pause")
+        on = bool(self.log_switch.value)
+        ok, message, _ = self.send(self.logger, "resume" if on else "pause",
+                                   {"reason": "from the page"})  # fmt: skip
+        if not ok:
+            self.log_switch.value = not on
+        self._set_text(self.log_md, ("✔ logging " + ("resumed" if on else "paused")) if ok
+                       else f"✘ logging not changed: {message}")  # fmt: skip
 
     # --- a manipulator ------------------------------------------------------------------------
     def _arm_panel(self, gui, arm: ArmView) -> dict:
@@ -770,10 +776,15 @@ class ClientPanel:
             self._set_text(self.platform_md, f"platform: {text}")
             if self.logger:
                 st = page.status["objects"].get(self.logger, {})
-                extra = {k: st[k] for k in ("path", "rows_written", "rows_lost") if k in st}
+                extra = {k: st[k] for k in ("path", "rows_written", "rows_skipped", "rows_lost")
+                         if k in st}  # fmt: skip
                 note = "" if self.log_switch is not None else " (no on/off command)"
-                self._set_text(self.log_md, f"logging{note}: {st.get('state', '?')} "
+                on = st.get("logging", True)
+                self._set_text(self.log_md, f"logging{note}: {st.get('state', '?')}"
+                               f"{'' if on else ', **paused**'}; "
                                + ", ".join(f"{k} {v}" for k, v in extra.items()))  # fmt: skip
+                if self.log_switch is not None and self.log_switch.value != on:
+                    self.log_switch.value = on  # another browser or client changed it
             for name, arm in page.arms.items():
                 self._set_text(self.arm_panels[name]["status"], _arm_status_text(arm.status))
                 if name not in self._synced and page.measured_q(name) is not None:
