@@ -202,3 +202,33 @@ register_controller(
         build=_build_slotine_li,
     )
 )
+
+
+def _build_gravity_compensation(model, ctx: BuildContext):
+    from ..control.base import as_gain
+    from ..control.gravity_compensation import GravityCompensation
+
+    options = _values(ctx, "damping", "friction")
+    if options is None or ctx.n is None:
+        return None
+    damping, friction = options
+    try:
+        as_gain(damping, ctx.n, "damping")
+        return GravityCompensation.create(model, damping, friction)
+    except ValueError as exc:
+        ctx.issue("damping", damping, str(exc))
+        return None
+
+
+register_controller(
+    ControllerType(
+        name="gravity_compensation",
+        doc="gravity compensation, τ = Ĝ(q) + c_f F̂(q̇) − K_d q̇: the arm floats where it is "
+        "put (the teach pendant's mode; (4.88) with K_p = 0)",
+        fields={
+            "damping": Gain(0.0, "injected damping K_d ⪰ 0: a number, n numbers or an n×n matrix"),
+            "friction": Real(0.0, "share c_f of the model's friction F̂(q̇) compensated", ge=0, le=1),
+        },
+        build=_build_gravity_compensation,
+    )
+)

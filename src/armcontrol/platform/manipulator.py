@@ -22,6 +22,7 @@ from ..config.fields import (
     INVALID,
     AnyTable,
     Choice,
+    Flag,
     Integer,
     Numbers,
     Real,
@@ -141,6 +142,12 @@ MANIPULATOR = {
     "safety": Table(SAFETY, {}, "limits, fault tolerances and safe actions"),
     "swap": Table(SWAP, {}, "the torque bound of a controller swap"),
     "realtime": Table(REALTIME, {}, "scheduling of the servo thread"),
+    "gravity_compensation": AnyTable(
+        {},
+        "the teach pendant's gravity-compensation mode: damping (K_d ⪰ 0, default 0) and "
+        "friction (share of the model's friction compensated, default 0), the keys of the "
+        "controller type gravity_compensation",
+    ),
     "trajectory_generator": Text(None, "the trajectory generator object (default: one is made)"),
     "read_timeout": Real(None, "longest wait for a new sample in a cycle [s]", ge=0),
 }
@@ -205,6 +212,16 @@ class Manipulator(PhysicalObject):
             moves=True,
         )
         self.add_command("gains", self._cmd_gains, doc="the controller's table (type and gains)")
+        self.add_command(
+            "gravity_compensation",
+            self.gravity_compensation,
+            {"on": Flag(MISSING, "true: enter the mode; false: leave it")},
+            "the teach pendant's mode: τ = Ĝ(q) (+ friction, damping as configured), swapped "
+            "in through the blended swap, so the arm may be moved by hand; leaving it brings "
+            "the reference to the measured pose and swaps the previous controller back",
+            moves=True,
+        )
+        self.teach: tuple | None = None  # (controller, table) to restore on leaving the mode
 
     # --- configuration ------------------------------------------------------------------------
     def check_config(self, table: dict, issues: Issues) -> dict:
@@ -248,6 +265,23 @@ class Manipulator(PhysicalObject):
         table_c = out.get("controller", DEFAULT_CONTROLLER)
         build_controller(table_c, robot, f"{self.name}.controller", issues, out.get("q0"))
         SafetyConfig.build(out.get("safety", {}), robot, issues, f"{self.name}.safety")
+        gc = out.get("gravity_compensation") or {}
+        if "type" in gc:
+            issues.add(
+                f"{self.name}.gravity_compensation.type",
+                gc["type"],
+                "is always gravity_compensation (give damping and friction only)",
+            )
+        else:
+            ctl = build_controller(
+                {"type": "gravity_compensation", **gc},
+                robot,
+                f"{self.name}.gravity_compensation",
+                issues,
+                out.get("q0"),
+            )
+            if ctl is not None:
+                self._check_damping(ctl, robot, out, gc, issues)
         if out.get("backend") == "remote" and "address" in out:
             host, _, port = out["address"].rpartition(":")
             if not host or not port.isdigit():
@@ -270,6 +304,33 @@ class Manipulator(PhysicalObject):
                     "otherwise every cycle would lose the link",
                 )
         return out
+
+    def _check_damping(self, ctl, robot, out: dict, gc: dict, issues: Issues) -> None:
+        """The sampled damping q̇ₖ₊₁ ≈ (1 − K_d,ii T/M_ii) q̇ₖ diverges for K_d,ii T/M_ii > 2 (a
+        light wrist at the servo period): refused at half that, K_d,ii T/M_ii ≥ 1, with M(q₀)."""
+        from ..model import inertia
+
+        T = 1.0 / out.get("rate", 1000.0)
+        q0 = np.asarray(out["q0"], dtype=float) if "q0" in out else np.zeros(robot.n)
+        if self.ARM == "puma560" and "q0" not in out:
+            from ..model.arms.puma560 import nominal_configuration
+
+            q0 = nominal_configuration()
+        try:
+            m = np.diag(inertia(robot, q0))
+        except Exception:  # an arm whose dynamics cannot be evaluated: its own issue elsewhere
+            return
+        ratio = np.diag(ctl.damping) * T / m
+        if np.any(ratio >= 1.0):
+            i = int(np.argmax(ratio))
+            issues.add(
+                f"{self.name}.gravity_compensation.damping",
+                gc.get("damping"),
+                f"K_d,{i + 1}{i + 1} = {ctl.damping[i, i]:g} is too large for joint {i + 1} at "
+                f"the servo period {T:g} s: K_d T/M_ii = {ratio[i]:.3g} must be below 1 "
+                f"(M_ii = {m[i]:.3g}; the sampled damping diverges at 2); give one damping per "
+                "joint, scaled with its inertia",
+            )
 
     def on_configure(self, config: dict) -> None:
         from ..model.arms import get
@@ -432,6 +493,8 @@ class Manipulator(PhysicalObject):
             self._default_trajectory_generator()
         first = self.hw.read(timeout=1.0)
         warm_up_motion(self.robot, np.array(first.q, dtype=float))
+        # the teach pendant's law, compiled (or loaded) now: never while the loop runs
+        self.gravity_compensation_controller()[0].compiled().compile()
         self.tragen.reset(np.array(first.q, dtype=float))
         self.loop.start()
         if not self.loop.started.wait(10.0) and not self.loop.done.is_set():
@@ -546,6 +609,56 @@ class Manipulator(PhysicalObject):
         walls = [{"normal": w[:3].tolist(), "offset": float(w[3])} for w in s.walls]
         return {"workspace": box, "walls": walls}
 
+    # --- gravity compensation (the teach pendant) ----------------------------------------------
+    def gravity_compensation_controller(self):
+        """The configured :class:`~armcontrol.control.gravity_compensation.
+        GravityCompensation` and its table."""
+        table = {"type": "gravity_compensation", **(self.config.get("gravity_compensation") or {})}
+        issues = Issues()
+        ctl = build_controller(table, self.robot, f"{self.name}.gravity_compensation", issues)
+        if ctl is None:  # checked at configure: only a changed model could get here
+            raise CommandError("; ".join(str(i) for i in issues))
+        return ctl, table
+
+    def gravity_compensation(self, on: bool, settle: float = 0.3, timeout: float = 10.0):
+        """Enter (``on``) or leave the gravity-compensation mode.
+
+        Entering: the motion queue is cleared (the reference rests), the previous controller
+        saved, τ = Ĝ(q) + c_f F̂(q̇) − K_d q̇ swapped in at a sample boundary through the
+        blended swap. Leaving: the reference moves to the measured pose in ``settle`` s (the
+        controller ignores it meanwhile), then the saved controller is swapped back, so the
+        arm stays where it was put instead of springing back."""
+        if self.loop is None or not self.loop.running:
+            raise CommandError(f"{self.name}: gravity compensation needs the servo loop running")
+        tg = self._require_tg()
+        if bool(on) == (self.teach is not None):
+            return {"gravity_compensation": bool(on), "changed": False}
+        if on:
+            ctl, table = self.gravity_compensation_controller()
+            saved = (self.controller, self.controller_table)
+            tg.stop()
+            self._swap(ctl, table)
+            self.teach = saved
+            return {"gravity_compensation": True, "changed": True, "controller": table}
+        last = self.loop.last
+        tg.stop()
+        if last is not None:
+            tg.move_to(np.array(last.q, dtype=float), duration=float(settle))
+            if not tg.wait(timeout):
+                raise CommandError(
+                    f"{self.name}: the reference did not reach the measured pose in {timeout} s"
+                )
+        controller, table = self.teach
+        self._swap(controller, table)
+        self.teach = None
+        return {"gravity_compensation": False, "changed": True, "controller": table}
+
+    def _swap(self, controller, table) -> None:
+        try:
+            self.set_servo_control(controller, table=table)
+        except RuntimeError as exc:
+            raise CommandError(f"refused: {exc}") from None
+
     def extra_status(self) -> dict:
         out = dict(
             arm=None if self.robot is None else self.robot.name,
@@ -553,6 +666,7 @@ class Manipulator(PhysicalObject):
             controller=self.controller_table,
             trajectory_generator=None if self.tragen is None else self.tragen.name,
             safety=self.scenery(),
+            gravity_compensation=self.teach is not None,
         )
         if self.loop is not None:
             out["servo"] = self.loop.status()
@@ -648,6 +762,56 @@ class DefaultGripper(PhysicalObject):
 
     def relax(self) -> dict:
         return self._set(False, False, "relaxed")
+
+    # --- gravity compensation (the teach pendant) ----------------------------------------------
+    def gravity_compensation_controller(self):
+        """The configured :class:`~armcontrol.control.gravity_compensation.
+        GravityCompensation` and its table."""
+        table = {"type": "gravity_compensation", **(self.config.get("gravity_compensation") or {})}
+        issues = Issues()
+        ctl = build_controller(table, self.robot, f"{self.name}.gravity_compensation", issues)
+        if ctl is None:  # checked at configure: only a changed model could get here
+            raise CommandError("; ".join(str(i) for i in issues))
+        return ctl, table
+
+    def gravity_compensation(self, on: bool, settle: float = 0.3, timeout: float = 10.0):
+        """Enter (``on``) or leave the gravity-compensation mode.
+
+        Entering: the motion queue is cleared (the reference rests), the previous controller
+        saved, τ = Ĝ(q) + c_f F̂(q̇) − K_d q̇ swapped in at a sample boundary through the
+        blended swap. Leaving: the reference moves to the measured pose in ``settle`` s (the
+        controller ignores it meanwhile), then the saved controller is swapped back, so the
+        arm stays where it was put instead of springing back."""
+        if self.loop is None or not self.loop.running:
+            raise CommandError(f"{self.name}: gravity compensation needs the servo loop running")
+        tg = self._require_tg()
+        if bool(on) == (self.teach is not None):
+            return {"gravity_compensation": bool(on), "changed": False}
+        if on:
+            ctl, table = self.gravity_compensation_controller()
+            saved = (self.controller, self.controller_table)
+            tg.stop()
+            self._swap(ctl, table)
+            self.teach = saved
+            return {"gravity_compensation": True, "changed": True, "controller": table}
+        last = self.loop.last
+        tg.stop()
+        if last is not None:
+            tg.move_to(np.array(last.q, dtype=float), duration=float(settle))
+            if not tg.wait(timeout):
+                raise CommandError(
+                    f"{self.name}: the reference did not reach the measured pose in {timeout} s"
+                )
+        controller, table = self.teach
+        self._swap(controller, table)
+        self.teach = None
+        return {"gravity_compensation": False, "changed": True, "controller": table}
+
+    def _swap(self, controller, table) -> None:
+        try:
+            self.set_servo_control(controller, table=table)
+        except RuntimeError as exc:
+            raise CommandError(f"refused: {exc}") from None
 
     def extra_status(self) -> dict:
         return {"position": self.position, "outputs": dict(self.outputs)}

@@ -25,12 +25,11 @@ recorded from the measured q, listed, deleted, replayed through the trajectory g
 Above them: the token, E-STOP, Start (a ``--wait`` run), Stop motion, logging; below: every
 object's interactive commands, and the recent events.
 
-**Gravity compensation.** The platform's ``gravity_compensation`` command is used when the
-manipulator has one. Otherwise the mode swaps in computed torque with nearly zero outer-loop
-gains (K_p = 10⁻³, K_v = ``TEACH_DAMPING``): τ = M̂(q̈_d + K_v ė + K_p e) + N̂ ≈ N̂(q, q̇) while the
-reference rests, i.e. gravity and Coriolis compensation with light damping (book (4.34) with
-the outer loop off); leaving the mode first moves the reference to the measured pose, then
-swaps the previous controller back, so the arm does not spring back to where it was.
+**Gravity compensation.** The teach pendant's switch sends the manipulator's
+``gravity_compensation`` command: the platform swaps in τ = Ĝ(q) (+ friction and damping as
+its configuration says) through the blended swap, so the arm may be moved by hand; switching
+off, the platform brings the reference to the measured pose and swaps the previous controller
+back, so the arm does not spring back to where it was.
 """
 
 from __future__ import annotations
@@ -50,9 +49,6 @@ from .plots import SignalPlot
 from .scene import ArmScene
 from .signals import SIGNALS, SignalBuffer
 
-#: K_v of the fallback gravity-compensation controller (see the module docstring).
-TEACH_DAMPING = 0.5
-TEACH_CONTROLLER = {"type": "computed_torque", "kp": 1e-3, "kv": TEACH_DAMPING}
 #: Commands that get their own widgets (not repeated in the generic "commands" folders).
 SPECIAL = {"status", "gains", "set_gains", "set_controller", "estop"}
 PLOT_SIGNALS = ("error", "q", "q_ref", "torque", "qd", "lateness", "tool", "state")
@@ -120,7 +116,6 @@ class ArmView:
     next_row: int | None = None
     fields: dict = field(default_factory=dict)
     poses: list[np.ndarray] = field(default_factory=list)
-    teach_saved: dict | None = None
     status: dict = field(default_factory=dict)
 
 
@@ -602,33 +597,14 @@ class ClientPanel:
         on = bool(p["teach"].value)
         if "gravity_compensation" in arm.commands:
             ok, message, _ = self.send(name, "gravity_compensation", {"on": on})
-        elif on:
-            arm.teach_saved = dict(p.get("table") or {})
-            self.send(name, "hold")
-            ok, message, _ = self.send(name, "set_controller", {"controller": TEACH_CONTROLLER})
         else:
-            ok, message = self._leave_teach(arm)
+            ok, message = False, f"{name} has no gravity_compensation command"
         text = ("gravity compensation on: the arm may be moved by hand" if on
                 else "gravity compensation off: the controller is back")  # fmt: skip
         self._set_text(p["teach_md"], ("✔ " + text) if ok else f"✘ refused: {message}")
         if not ok:
             p["teach"].value = not on
         self._show_gains(name)
-
-    def _leave_teach(self, arm: ArmView):
-        """Bring the reference to the measured pose, then restore the saved controller."""
-        q = self.page.measured_q(arm.name)
-        if q is not None:
-            self.send(arm.name, "hold")
-            ok, message, _ = self.send(arm.name, "move_to", {"q": q.tolist(), "duration": 0.3})
-            if not ok:
-                return ok, message
-            _wait_idle(self.page, arm.name, timeout=10.0)
-        saved = arm.teach_saved or {"type": "computed_torque", "kp": 100.0, "kv": 20.0}
-        ok, message, _ = self.send(arm.name, "set_controller", {"controller": saved})
-        if ok:
-            arm.teach_saved = None
-        return ok, message
 
     def _record(self, name: str) -> None:
         q = self.page.measured_q(name)
@@ -822,21 +798,6 @@ def _arm_status_text(st: dict) -> str:
     if err:
         parts.append(f"**error** ({err.get('kind')}): {err.get('message')}")
     return "  \n".join(parts)
-
-
-def _wait_idle(page: LivePage, name: str, timeout: float) -> bool:
-    tg = (page.arms[name].status or {}).get("trajectory_generator")
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if tg is None:
-            return False
-        code, st = page.conn.get("/status")
-        if code == 200:
-            s = st["objects"].get(tg, {})
-            if s.get("queued", 1) == 0 and s.get("idle"):
-                return True
-        time.sleep(0.1)
-    return False
 
 
 def attach_main(args, refused) -> int:
