@@ -7,14 +7,22 @@ of ``--seconds`` each (default 30):
 
 (a) nobody attached;
 (b) the page attached (``armcontrol ui --attach``, its own process, as ``platform --ui`` starts
-    it), no browser: the page polls the socket's signals at 20 Hz and its status twice a
-    second (the platform process serves those requests);
+    it), no browser: the page reads the socket's stream of servo rows (10 events a second,
+    every 10th row, the plotted signals as base64 float64) and polls its status and events
+    once a second (the platform process serves those requests);
 (c) the same page open in headless Chromium (software WebGL) for the whole row: it also
     redraws scene and plots (CPU the browser takes from the two cores).
 
 Reported per row: lateness (cycle start − its deadline) median, p99, p99.9, max; late cycles
 (> 10 % of T) and missed deadlines per 10 000 cycles; the load average at the start. The
 machine is shared (two cores): the figures move with whatever else runs.
+
+Then the socket's answers themselves (``--answers``, default on): the CPU time (thread time,
+median of 200) the platform's process spends making one answer while the loop runs — 50 rows
+of /signals in the JSON of the first version (every field, through the generic walk), as JSON
+now (every field; the page's fields), as base64 bytes (the page's fields), and /status — and
+the longest single call among them that holds the interpreter lock (the servo thread waits for
+it): wall time of the biggest piece.
 
     python benchmarks/bench_ui.py --seconds 30
 """
@@ -111,6 +119,66 @@ def _open_browser(url: str):
     return browser, pw
 
 
+def answer_costs(seconds: float = 3.0, rate: float = 1000.0) -> dict:
+    """CPU time [s] per answer of the socket, the loop running (module docstring)."""
+    import json
+
+    from armcontrol.model.arms.puma560 import nominal_configuration
+    from armcontrol.platform import signal_rows
+    from armcontrol.platform.config import build_platform
+    from armcontrol.platform.control_socket import ControlSocket, _jsonable, encode_json
+    from armcontrol.platform.ui.live import STREAM_FIELDS
+    from armcontrol.trajectory import Sinusoid
+
+    data = job(rate)
+    data["puma"]["backend"] = "simulated"
+    plat = build_platform(data)
+    arm = plat.manager.get("puma")
+    arm.tragen.follow(Sinusoid.create(nominal_configuration() + 0.2, 0.2, 4.0, -np.pi / 2))
+    fields = list(STREAM_FIELDS)
+    out = {}
+    with plat:
+        sock = ControlSocket(plat.manager)
+        time.sleep(seconds)
+        ring = arm.loop.log
+
+        def first_version():  # the answer of the first version: every value walked in Python
+            first, rows = ring.read(ring.count - 50, 50)
+            payload = {"fields": [list(f) for f in ring.fields], "first": first,
+                       "rows": _jsonable(rows)}  # fmt: skip
+            return json.dumps(_jsonable(payload), default=str).encode()
+
+        cases = {
+            "50 rows, first version's JSON": first_version,
+            "50 rows, JSON, every field": lambda: encode_json(sock.signals("puma", None, 50)),
+            "50 rows, JSON, the page's fields": lambda: encode_json(
+                sock.signals("puma", None, 50, fields)
+            ),
+            "50 rows, base64, the page's fields": lambda: encode_json(
+                sock.signals("puma", None, 50, fields, 1, "b64")
+            ),
+            "/status": lambda: encode_json(plat.manager.status()),
+        }
+        for name, fn in cases.items():
+            fn()
+            cpu = []
+            for _ in range(200):
+                t0 = time.thread_time()
+                fn()
+                cpu.append(time.thread_time() - t0)
+            out[name] = (float(np.median(cpu)), len(fn()))
+        first, rows = ring.read(ring.count - 50, 50)
+        block = signal_rows.take(rows, first, signal_rows.select(ring.fields, fields)[0], 1)
+        piece = block[: max(1, signal_rows.JSON_PIECE // block.shape[1])]
+        walls = []
+        for _ in range(200):
+            t0 = time.perf_counter()
+            json.dumps(piece.tolist())
+            walls.append(time.perf_counter() - t0)
+        out["longest piece (JSON)"] = (float(np.min(walls)), piece.size)
+    return out
+
+
 def print_row(name: str, r: dict) -> None:
     us = lambda x: f"{x * 1e6:8.1f}"  # noqa: E731
     per10k = lambda k: 1e4 * k / max(r["cycles"], 1)  # noqa: E731
@@ -127,11 +195,24 @@ def print_row(name: str, r: dict) -> None:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=30.0, help="each row [s]")
+    ap.add_argument("--no-answers", action="store_true", help="skip the answers' costs")
+    ap.add_argument("--rows", default="abc", help="which rows to run (default: abc)")
     args = ap.parse_args(argv)
     print(f"bench_ui: {os.cpu_count()} CPUs")
-    print_row("(a) no page", run_row(args.seconds, with_page=False))
-    print_row("(b) page attached, no browser", run_row(args.seconds, True))
-    print_row("(c) page attached and open in headless Chromium", run_row(args.seconds, True, True))
+    if "a" in args.rows:
+        print_row("(a) no page", run_row(args.seconds, with_page=False))
+    if "b" in args.rows:
+        print_row("(b) page attached, no browser", run_row(args.seconds, True))
+    if "c" in args.rows:
+        print_row("(c) page attached and open in headless Chromium",
+                  run_row(args.seconds, True, True))  # fmt: skip
+    if not args.no_answers:
+        load = os.getloadavg()[0]
+        print(f"the socket's answers (CPU per answer, median of 200; load average {load:.2f}):")
+        for name, (cpu, size) in answer_costs().items():
+            unit = "numbers" if name.startswith("longest") else "bytes"
+            what = "wall, min of 200" if name.startswith("longest") else "CPU"
+            print(f"   {name:38s} {cpu * 1e6:9.1f} µs {what}  ({size} {unit})")
     return 0
 
 

@@ -15,8 +15,15 @@ path                        method  answer
 ``/gains?object=NAME``      GET     the controller table of a manipulator
 ``/signals?object=NAME``    GET     the servo rows logged since ``since`` (default: the last
 ``&since=K&max=M``                  ``max``, 200): ``{"fields", "first", "next", "rows"}``,
-                                    rows as lists in the order of ``fields``; poll with
-                                    ``since = next``
+``&fields=q,torque``                rows as lists in the order of ``fields``; poll with
+``&stride=S&format=b64``            ``since = next``. ``fields``: only those signals (``t``
+                                    first); ``stride``: only rows whose index is a multiple
+                                    of S; ``format=b64``: the rows as base64 float64 bytes
+                                    (:mod:`~armcontrol.platform.signal_rows`)
+``/stream?object=NAME``     GET     server-sent events: a ``rows`` event (the /signals
+``&rate=R`` and the above           payload of the rows since the last one) ``rate`` times a
+                                    second (default 20), from the newest row on (or
+                                    ``since``); a comment every 2 s when there is nothing new
 ``/events?since=N``         GET     the events after event number N
 ``/command``                POST    ``{"object", "command", "args"}``: the command's result,
                                     or an error naming what was refused and why
@@ -27,6 +34,13 @@ path                        method  answer
 Errors answer with a JSON ``{"error": "..."}`` and status 400 (bad request, refused command),
 401 (no or a wrong token), 404 (unknown path or object). The browser front end (issue 14)
 is a client of exactly these requests.
+
+**Cost.** The socket serves from threads of the platform's process, under the interpreter lock
+the servo loop also needs, so every answer is made cheaply and in pieces: rows are copied out
+of the ring with one numpy index, encoded by :mod:`~armcontrol.platform.signal_rows` (one
+``tolist``/``json.dumps`` per few rows, or base64 of the bytes), the other answers with one
+``json.dumps`` of data that is already JSON-ready (a slower walk only when a value is not).
+``benchmarks/bench_ui.py`` measures what a page costs the loop.
 """
 
 from __future__ import annotations
@@ -37,12 +51,17 @@ import json
 import math
 import secrets
 import threading
+import time
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from urllib.parse import parse_qs, urlparse
 
 import numpy as np
 
+from . import signal_rows
 from .objects import CommandError
+
+#: The most rows one /signals answer or one stream event carries.
+MAX_ROWS = 5000
 
 
 def is_loopback(host: str) -> bool:
@@ -53,6 +72,27 @@ def is_loopback(host: str) -> bool:
         return ipaddress.ip_address(host).is_loopback
     except ValueError:
         return False
+
+
+def _default(value):
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    return str(value)
+
+
+def encode_json(payload) -> bytes:
+    """The JSON of ``payload``: one ``json.dumps`` when it is JSON-ready (NaN refused), else
+    through :func:`_jsonable` (NaN and ±inf as null, numpy values as numbers)."""
+    if isinstance(payload, dict) and any(
+        isinstance(v, signal_rows.RawJSON) for v in payload.values()
+    ):
+        return signal_rows.dumps(payload)
+    try:
+        return json.dumps(payload, default=_default, allow_nan=False).encode()
+    except ValueError:  # a NaN somewhere
+        return json.dumps(_jsonable(payload), default=str).encode()
 
 
 def _jsonable(value):
@@ -103,6 +143,8 @@ class ControlSocket:
 
         self.priority = min([a.helper_priority for a in manager.of(Manipulator)] or [0])
         self.start_event = threading.Event()
+        self.closing = threading.Event()  # ends the streams
+        self.streams = 0
         handler = _make_handler(self)
         self.server = ThreadingHTTPServer((host, int(port)), handler)
         self.server.daemon_threads = True
@@ -124,6 +166,7 @@ class ControlSocket:
         return self
 
     def close(self) -> None:
+        self.closing.set()
         if self._thread is not None:  # shutdown() waits for serve_forever: only if it runs
             self.server.shutdown()
         self.server.server_close()
@@ -167,23 +210,40 @@ class ControlSocket:
                 return a
         raise LookupError(f"no manipulator {name!r}; manipulators: {[a.name for a in arms]}")
 
-    def signals(self, name: str | None, since: int | None, limit: int) -> dict:
+    def signals(
+        self,
+        name: str | None,
+        since: int | None,
+        limit: int,
+        fields: list[str] | None = None,
+        stride: int = 1,
+        encoding: str = "json",
+    ) -> dict:
+        """The rows of arm ``name`` from ``since`` on (default: the last ``limit``), at most
+        ``limit``; only ``fields`` (``t`` first), every ``stride``-th row, encoded as
+        ``encoding`` (:mod:`~armcontrol.platform.signal_rows`)."""
+        if encoding not in signal_rows.ENCODINGS:
+            raise ValueError(f"format must be one of {', '.join(signal_rows.ENCODINGS)}")
+        if stride < 1:
+            raise ValueError(f"stride must be a whole number >= 1, got {stride}")
         arm = self._arm(name)
         loop = arm.loop
         if loop is None:
             return {"object": arm.name, "fields": [], "first": 0, "next": 0, "rows": []}
         ring = loop.log
+        cols, out_fields = signal_rows.select(ring.fields, fields)
         if since is None:
-            since = max(0, ring.count - limit)
-        first, rows = ring.read(int(since), limit=limit)
-        fields = [[f, o, w] for f, o, w in ring.fields]
+            since = max(0, ring.count - limit * stride)
+        first, rows = ring.read(int(since), limit=limit * stride)
+        block = signal_rows.take(rows, first, cols, stride)
         return {
             "object": arm.name,
             "period": loop.T,
-            "fields": fields,
+            "fields": out_fields,
             "first": first,
             "next": first + rows.shape[0],
-            "rows": _jsonable(rows),
+            "stride": stride,
+            **signal_rows.encode(block, encoding),
         }
 
     def events(self, since: int) -> dict:
@@ -227,6 +287,15 @@ class ControlSocket:
         return {"ok": True, "stopped": [a.name for a in arms]}
 
 
+def _block_options(q: dict) -> dict:
+    fields = [f for f in q.get("fields", "").split(",") if f] or None
+    return {
+        "fields": fields,
+        "stride": int(q.get("stride", 1)),
+        "encoding": q.get("format", "json"),
+    }
+
+
 def _make_handler(sock: ControlSocket):
     class Handler(BaseHTTPRequestHandler):
         server_version = "armcontrol-platform"
@@ -241,7 +310,7 @@ def _make_handler(sock: ControlSocket):
             super().handle()
 
         def _send(self, code: int, payload: dict) -> None:
-            data = json.dumps(_jsonable(payload), default=str).encode()
+            data = encode_json(payload)
             self.send_response(code)
             self.send_header("Content-Type", "application/json")
             self.send_header("Content-Length", str(len(data)))
@@ -265,8 +334,11 @@ def _make_handler(sock: ControlSocket):
                     return self._send(200, arm.call("gains"))
                 if path == "/signals":
                     since = int(q["since"]) if "since" in q else None
-                    limit = max(1, min(int(q.get("max", 200)), 5000))
-                    return self._send(200, sock.signals(q.get("object"), since, limit))
+                    limit = max(1, min(int(q.get("max", 200)), MAX_ROWS))
+                    return self._send(200, sock.signals(q.get("object"), since, limit,
+                                                        **_block_options(q)))  # fmt: skip
+                if path == "/stream":
+                    return self._stream(q)
                 if path == "/events":
                     return self._send(200, sock.events(int(q.get("since", 0))))
             except LookupError as exc:
@@ -274,6 +346,44 @@ def _make_handler(sock: ControlSocket):
             except ValueError as exc:
                 return self._send(400, {"error": f"bad query: {exc}"})
             return self._send(404, {"error": f"no such path {path!r}"})
+
+        def _stream(self, q: dict) -> None:
+            """Server-sent events of the rows as they are logged (module docstring)."""
+            name = q.get("object")
+            opts = _block_options(q)
+            rate = float(q.get("rate", 20.0))
+            if not (math.isfinite(rate) and 0.1 <= rate <= 200.0):
+                raise ValueError(f"rate must be 0.1 … 200 events a second, got {rate}")
+            since = int(q["since"]) if "since" in q else None
+            sock.signals(name, 0, 1, **opts)  # refuses a bad object or field before streaming
+            self.send_response(200)
+            self.send_header("Content-Type", "text/event-stream")
+            self.send_header("Cache-Control", "no-store")
+            self.end_headers()
+            sock.streams += 1
+            try:
+                quiet = time.monotonic()
+                while not sock.closing.is_set():
+                    arm = sock._arm(name)
+                    if since is None and arm.loop is not None:
+                        since = arm.loop.log.count  # from the newest row on
+                    if since is not None and arm.loop is not None and arm.loop.log.count > since:
+                        payload = sock.signals(name, since, MAX_ROWS, **opts)
+                        since = payload["next"]
+                        self.wfile.write(b"event: rows\ndata: " + encode_json(payload) + b"\n\n")
+                        self.wfile.flush()
+                        quiet = time.monotonic()
+                    elif time.monotonic() - quiet > 2.0:
+                        self.wfile.write(b": nothing new\n\n")
+                        self.wfile.flush()
+                        quiet = time.monotonic()
+                    if sock.closing.wait(1.0 / rate):
+                        break
+            except (BrokenPipeError, ConnectionResetError, OSError):
+                pass  # the client went away
+            finally:
+                sock.streams -= 1
+            self.close_connection = True
 
         def do_POST(self):
             path, _ = self._query()
@@ -336,5 +446,32 @@ class Client:
     def estop(self, reason: str = "e-stop"):
         return self._request("POST", "/estop", {"reason": reason}, token=False)
 
+    def stream(self, path: str, timeout: float | None = None):
+        """The server-sent events of ``path`` (``/stream?…``): yields (event, payload) as they
+        come; ends when the server closes the stream. Raises HTTPError for a refused one."""
+        import urllib.request
 
-__all__ = ["Client", "ControlSocket", "is_loopback"]
+        req = urllib.request.Request(self.url + path, method="GET")
+        with urllib.request.urlopen(req, timeout=timeout or self.timeout) as r:
+            yield from server_sent_events(r)
+
+
+def server_sent_events(stream, stop: threading.Event | None = None):
+    """(event, JSON payload) of each server-sent event read from ``stream`` (lines of bytes),
+    until it ends or ``stop`` is set."""
+    event, data = "message", []
+    for raw in stream:
+        if stop is not None and stop.is_set():
+            return
+        line = raw.decode().rstrip("\r\n")
+        if not line:
+            if data:
+                yield event, json.loads("\n".join(data))
+            event, data = "message", []
+        elif line.startswith("event:"):
+            event = line[6:].strip()
+        elif line.startswith("data:"):
+            data.append(line[5:].lstrip())
+
+
+__all__ = ["Client", "ControlSocket", "encode_json", "is_loopback", "server_sent_events"]

@@ -603,11 +603,15 @@ class Manipulator(PhysicalObject):
         s = self.safety
         if s is None:
             return None
+        cached = getattr(self, "_scenery", None)
+        if cached is not None and cached[0] is s:
+            return cached[1]
         box = None
         if s.box_min is not None and s.box_max is not None:
             box = {"min": s.box_min.tolist(), "max": s.box_max.tolist()}
         walls = [{"normal": w[:3].tolist(), "offset": float(w[3])} for w in s.walls]
-        return {"workspace": box, "walls": walls}
+        self._scenery = (s, {"workspace": box, "walls": walls})
+        return self._scenery[1]
 
     # --- gravity compensation (the teach pendant) ----------------------------------------------
     def gravity_compensation_controller(self):

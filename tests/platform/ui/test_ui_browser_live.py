@@ -1,7 +1,9 @@
 """The live page in headless Chromium, attached to the platform driving the separate-process
-robot: the scene and a plot update, a gain change is applied, a bad gain refused, a joint
-moves with its slider, a pose is recorded and replayed, the e-stop ends in the safe state
-the platform's log records, and nothing moves or changes without the token.
+robot: the scene (with the workspace and the wall the platform's status carries) and a plot
+update, a gain change is applied, a bad gain refused, logging is switched off and on (the log
+has the gap and the two events), a joint moves with its slider, gravity compensation is
+switched on and off, a pose is recorded and replayed, the e-stop ends in the safe state the
+platform's log records, and nothing moves or changes without the token.
 
 Three processes besides the browser: the robot server (its own clock and plant), ``armcontrol
 platform`` (servo loop, control socket, MCAP log) and the page, started as ``armcontrol
@@ -94,7 +96,8 @@ def test_live_page_commands_the_platform_on_the_remote_robot(
     token = next(line.split("token")[1].split()[0] for line in platform.lines if "token" in line)
     anyone = Client(platform.url)  # no token
     operator = Client(platform.url, token)
-    page_process = start_page(platform.url, port=0, config=str(cfg), extra=["--rate", "5"])
+    # no --config: the page draws the workspace and the wall from the platform's status
+    page_process = start_page(platform.url, port=0, extra=["--rate", "5"])
     try:
         t0 = time.monotonic()
         say = lambda what: print(f"{time.monotonic() - t0:6.1f} s  {what}", flush=True)
@@ -159,6 +162,18 @@ def test_live_page_commands_the_platform_on_the_remote_robot(
         assert operator.get("/gains?object=leader")[1]["controller"]["kp"] == 60
         say("gains")
 
+        # --- logging off and on from the page: a gap in the log between two events ---------
+        page.get_by_label("logging", exact=True).uncheck()
+        page.get_by_text(re.compile(r"logging paused")).wait_for()
+        assert operator.get("/status")[1]["objects"]["log"]["logging"] is False
+        count = lambda: operator.get("/status")[1]["objects"]["leader"]["servo"]["cycle"]  # noqa: E731
+        c0 = count()
+        assert poll(lambda: count() > c0 + 100, 60)  # a gap of more than 100 cycles
+        page.get_by_label("logging", exact=True).check()
+        page.get_by_text(re.compile(r"logging resumed")).wait_for()
+        assert operator.get("/status")[1]["objects"]["log"]["logging"] is True
+        say("logging off and on")
+
         # --- manual move: joint 1 follows its slider through the trajectory generator --------
         before = scene_pixels(page)
         field(page, "q1 [rad]").fill("0.3")
@@ -173,10 +188,12 @@ def test_live_page_commands_the_platform_on_the_remote_robot(
         # --- teach pendant: gravity compensation on and off, record, move away, replay -------
         page.get_by_label("gravity compensation").check()
         page.get_by_text(re.compile("gravity compensation on")).wait_for()
-        assert operator.get("/gains?object=leader")[1]["controller"]["kp"] == pytest.approx(1e-3)
+        st = operator.get("/status")[1]["objects"]["leader"]
+        assert st["gravity_compensation"] and st["controller"]["type"] == "gravity_compensation"
         page.get_by_label("gravity compensation").uncheck()
         page.get_by_text(re.compile("gravity compensation off")).wait_for()
         assert operator.get("/gains?object=leader")[1]["controller"]["kp"] == 60
+        assert not operator.get("/status")[1]["objects"]["leader"]["gravity_compensation"]
         _button(page, "Record pose").click()
         page.get_by_text(re.compile(r"^pose 1: \[0\.[23]")).wait_for()
         field(page, "q1 [rad]").fill("-0.2")
@@ -206,6 +223,14 @@ def test_live_page_commands_the_platform_on_the_remote_robot(
     safe = [e for e in data.events if e["kind"].startswith("safe")]
     assert safe and "zero torque" in safe[0]["message"], data.events
     assert data.servo("leader")["q"].shape[0] > 0
+    # the logging switch: exactly the rows between the two events are missing
+    ev = {e["kind"]: e for e in data.events}
+    assert "log.paused" in ev and "log.resumed" in ev, kinds
+    a = int(re.search(r"leader row (\d+)", ev["log.paused"]["message"]).group(1))
+    b = int(re.search(r"leader row (\d+)", ev["log.resumed"]["message"]).group(1))
+    k = np.rint(data.servo("leader")["t"] * 250.0).astype(int)  # row k at k·T, T = 1/250 s
+    assert b - a > 100 and not np.any((k >= a) & (k < b)), (a, b)
+    assert a - 1 in k and b in k  # the rows on either side are there
     # the same log replays in the page (armcontrol ui RUN.mcap): its arm and its scenery
     result, arm, scenery, name = replay_of_log(log)
     assert name == "leader" and arm.n == 6 and result.q.shape[1] == 6 and len(result) > 100

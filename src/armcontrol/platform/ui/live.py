@@ -7,11 +7,13 @@ nothing else: it runs in its own process (``armcontrol ui --attach HOST:PORT``, 
 and the loop never waits for it — the socket copies rows out of the loop's log ring on its own
 thread, and this page reads them into its own buffer (:class:`~.signals.SignalBuffer`):
 
-- two threads poll the socket: ``/signals`` every ``poll`` seconds (the newest ``rows`` rows,
-  into the buffer: 100 samples a second by default, a sampled view of the loop's rows, since
-  each row the socket encodes costs the loop's process interpreter time), ``/status`` and
-  ``/events`` once a second; a third redraws: the arms (measured q, and the reference q_d as a
-  translucent arm) ``rate`` times a second, the plots ``plot_rate`` times a second;
+- one thread per arm reads the socket's stream of servo rows (``/stream``, server-sent
+  events, ``stream_rate`` a second, every ``stride``-th row so that the plots hold ``samples``
+  rows a second, only the signals the page plots, as base64 float64 bytes: the cheapest
+  answer the socket makes, see :mod:`~armcontrol.platform.signal_rows`); one thread polls
+  ``/status`` and ``/events`` once a second; a third redraws: the arms (measured q, and the
+  reference q_d as a translucent arm) ``rate`` times a second, the plots ``plot_rate`` times
+  a second;
 - every browser gets its own panel (viser per-client GUI): the token typed into one browser
   authorises that browser only. Without a token the panel is read-only (its command widgets
   are disabled) except the e-stop, which the socket accepts from anyone.
@@ -44,6 +46,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import signal_rows
 from .geometry import arm_geometry
 from .plots import SignalPlot
 from .scene import ArmScene
@@ -52,6 +55,8 @@ from .signals import SIGNALS, SignalBuffer
 #: Commands that get their own widgets (not repeated in the generic "commands" folders).
 SPECIAL = {"status", "gains", "set_gains", "set_controller", "estop"}
 PLOT_SIGNALS = ("error", "q", "q_ref", "torque", "qd", "lateness", "tool", "state")
+#: The servo signals the page asks the socket for (the error is q_ref − q).
+STREAM_FIELDS = ("q", "q_ref", "qd", "torque", "tool", "lateness", "state")
 
 
 class Connection:
@@ -81,6 +86,14 @@ class Connection:
 
     def get(self, path: str):
         return self.request("GET", path)
+
+    def stream(self, path: str, stop: threading.Event | None = None):
+        """The server-sent events of ``path``: yields (event, payload) until the stream ends
+        or ``stop`` is set; raises OSError when the socket cannot be reached."""
+        from ..control_socket import server_sent_events
+
+        with urllib.request.urlopen(self.url + path, timeout=self.timeout) as r:
+            yield from server_sent_events(r, stop)
 
     def command(self, obj: str, command: str, args: dict | None, token: str | None):
         body = {"object": obj, "command": command, "args": args or {}}
@@ -138,11 +151,12 @@ class LivePage:
         platform older than the ``safety`` entry of a manipulator's status).
     rate, plot_rate : float
         Scene and plot redraws per second.
-    poll, rows : float, int
-        Every ``poll`` seconds the page takes the newest ``rows`` servo rows of each arm: the
-        plots hold rows/poll samples a second (100 by default), not every cycle's, because
-        every row the socket encodes is interpreter time taken in the servo loop's process
+    samples : float
+        Servo rows a second the plots hold (every ``round(servo rate / samples)``-th row of
+        the loop): every row the socket sends is interpreter time in the servo loop's process
         (benchmarks/bench_ui.py measures what the page costs the loop).
+    stream_rate : float
+        Events a second of the socket's stream of rows.
     status_every : float
         Seconds between polls of ``/status`` and ``/events``.
     history : float
@@ -150,15 +164,17 @@ class LivePage:
     """
 
     def __init__(self, server, url: str, *, token: str | None = None, scenery=None,
-                 rate: float = 30.0, plot_rate: float = 5.0, poll: float = 0.1, rows: int = 10,
-                 status_every: float = 1.0, history: float = 60.0):  # fmt: skip
+                 rate: float = 30.0, plot_rate: float = 5.0, samples: float = 100.0,
+                 stream_rate: float = 10.0, status_every: float = 1.0,
+                 history: float = 60.0):  # fmt: skip
         from ...model.arms import get
 
         self.server = server
         self.conn = Connection(url)
         self.default_token = token
-        self.rate, self.plot_rate, self.poll = float(rate), float(plot_rate), float(poll)
-        self.rows, self.status_every = int(rows), float(status_every)
+        self.rate, self.plot_rate = float(rate), float(plot_rate)
+        self.samples, self.stream_rate = float(samples), float(stream_rate)
+        self.status_every = float(status_every)
         code, objects = self.conn.get("/objects")
         if code != 200:
             raise ConnectionError(objects.get("error", f"/objects answered {code}"))
@@ -178,7 +194,7 @@ class LivePage:
                 continue
             robot = get(st["arm"])
             geometry = arm_geometry(robot)
-            samples_per_s = self.rows / self.poll
+            samples_per_s = self.samples
             self.arms[name] = ArmView(
                 name, robot,
                 ArmScene(server, geometry, name=name),
@@ -212,7 +228,11 @@ class LivePage:
         server.on_client_connect(self._connect)
         server.on_client_disconnect(self._disconnect)
         self._threads = [
-            threading.Thread(target=self._poll_signals, name="ui-signals", daemon=True),
+            threading.Thread(
+                target=self._stream_signals, args=(arm,), name=f"ui-{arm.name}", daemon=True
+            )
+            for arm in self.arms.values()
+        ] + [  # fmt: skip
             threading.Thread(target=self._poll_status, name="ui-status", daemon=True),
             threading.Thread(target=self._redraw, name="ui-redraw", daemon=True),
         ]
@@ -234,27 +254,37 @@ class LivePage:
             return list(self.panels.values())
 
     # --- polling --------------------------------------------------------------------------
-    def _poll_signals(self) -> None:
-        """Every ``poll`` seconds, the newest ``rows`` rows of each arm (not every row: each
-        row the socket encodes is interpreter time in the servo loop's process)."""
-        while not self._stop.wait(self.poll):
-            for arm in self.arms.values():
-                code, data = self.conn.get(f"/signals?object={arm.name}&max={self.rows}")
-                if code != 200:
-                    continue
-                self._take_rows(arm, data)
+    def _stream_url(self, arm: ArmView) -> str:
+        servo = self.status["objects"].get(arm.name, {}).get("servo") or {}
+        stride = max(1, round(float(servo.get("rate") or 1000.0) / self.samples))
+        since = "" if arm.next_row is None else f"&since={arm.next_row}"
+        return (f"/stream?object={arm.name}&rate={self.stream_rate:g}&stride={stride}"
+                f"&format=b64&fields={','.join(STREAM_FIELDS)}{since}")  # fmt: skip
+
+    def _stream_signals(self, arm: ArmView) -> None:
+        """The arm's rows from the socket's stream, into its buffer; reconnects (from the
+        next row not yet taken) when the stream breaks."""
+        while not self._stop.is_set():
+            try:
+                for _event, payload in self.conn.stream(self._stream_url(arm), self._stop):
+                    self._take_rows(arm, payload)
+            except Exception:  # the platform gone or restarting: try again
+                pass
+            self._stop.wait(1.0)
 
     def _take_rows(self, arm: ArmView, data: dict) -> None:
-        rows = data.get("rows") or []
+        """A block of rows (a /signals or stream payload, either encoding) into the buffer."""
         first = int(data.get("first", 0))
-        if arm.next_row is not None and rows:  # rows already taken by the previous poll
-            rows = rows[max(0, arm.next_row - first) :]
-        arm.next_row = int(data.get("next", arm.next_row or 0))
         if data.get("fields"):
             arm.fields = _signal_columns(data["fields"])
-        if not rows or not arm.fields:
+        r = signal_rows.decode(data)
+        if arm.next_row is not None and r.shape[0]:  # rows already taken (a reconnect)
+            stride = int(data.get("stride", 1))
+            index = first + (-first) % stride + stride * np.arange(r.shape[0])
+            r = r[index >= arm.next_row]
+        arm.next_row = int(data.get("next", arm.next_row or 0))
+        if not r.shape[0] or not arm.fields:
             return
-        r = np.array(rows, dtype=float)  # JSON null (a NaN) → nan
         f = arm.fields
 
         def col(name):
