@@ -14,7 +14,9 @@ of ``--seconds`` each (default 30):
     redraws scene and plots (CPU the browser takes from the two cores).
 
 Reported per row: lateness (cycle start − its deadline) median, p99, p99.9, max; late cycles
-(> 10 % of T) and missed deadlines per 10 000 cycles; the load average at the start. The
+(> 10 % of T) and missed deadlines per 10 000 cycles; the load average at the start; the CPU
+time the control socket's threads spent serving, per second of the row (less sensitive to
+the machine's load than the lateness). The
 machine is shared (two cores): the figures move with whatever else runs.
 
 Then the socket's answers themselves (``--answers``, default on): the CPU time (thread time,
@@ -78,6 +80,7 @@ def run_row(seconds: float, with_page: bool, with_browser: bool = False,
                 if with_browser:
                     browser, pw = _open_browser(page.url)
             loop = arm.loop
+            t_start = time.monotonic()
             c0 = loop.monitor.cycles
             end = time.monotonic() + seconds * 5 + 60
             while loop.monitor.cycles - c0 < seconds * rate and time.monotonic() < end:
@@ -86,6 +89,7 @@ def run_row(seconds: float, with_page: bool, with_browser: bool = False,
                 time.sleep(0.05)
             cycles = loop.monitor.cycles - c0
             values = loop.monitor.recent()[-cycles:] if cycles else np.zeros(0)
+            wall = time.monotonic() - t_start
         finally:
             if browser is not None:
                 browser.close()
@@ -93,13 +97,15 @@ def run_row(seconds: float, with_page: bool, with_browser: bool = False,
             if page is not None:
                 page.stop()
             sock.close()
+            time.sleep(0.5)  # the streams end at their next event
+    socket_cpu, requests = sock.cpu, sock.requests
     T = 1.0 / rate
     p = np.percentile(values, [50, 99, 99.9]) if values.size else [np.nan] * 3
     return dict(
         cycles=int(cycles), load=load, median=p[0], p99=p[1], p999=p[2],
         max=float(values.max()) if values.size else np.nan,
         late=int(np.sum(values > 0.1 * T)), missed=int(np.sum(np.floor(values[values > T] / T))),
-        fault=plat.fault, rate=rate,
+        fault=plat.fault, rate=rate, socket_cpu=socket_cpu / max(wall, 1e-9), requests=requests,
     )  # fmt: skip
 
 
@@ -188,6 +194,8 @@ def print_row(name: str, r: dict) -> None:
           f"{us(r['p999'])}  max {us(r['max'])}")  # fmt: skip
     print(f"   late (> 10 % T): {per10k(r['late']):.2f} per 10 000; missed deadlines: "
           f"{r['missed']} ({per10k(r['missed']):.2f} per 10 000)")  # fmt: skip
+    print(f"   the control socket: {r['requests']} requests, {1e3 * r['socket_cpu']:.2f} ms of "
+          "CPU per second of the row (page start and end included)")  # fmt: skip
     if r["fault"]:
         print(f"   FAULT: {r['fault']}")
 

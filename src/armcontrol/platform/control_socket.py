@@ -145,6 +145,10 @@ class ControlSocket:
         self.start_event = threading.Event()
         self.closing = threading.Event()  # ends the streams
         self.streams = 0
+        #: CPU time [s] the request threads have spent (a stream's when it ends), and requests.
+        self.cpu = 0.0
+        self.requests = 0
+        self._count_lock = threading.Lock()
         handler = _make_handler(self)
         self.server = ThreadingHTTPServer((host, int(port)), handler)
         self.server.daemon_threads = True
@@ -307,7 +311,13 @@ def _make_handler(sock: ControlSocket):
             from .loop import boost_thread
 
             boost_thread(sock.priority)
-            super().handle()
+            t0 = time.thread_time()
+            try:
+                super().handle()
+            finally:
+                with sock._count_lock:
+                    sock.cpu += time.thread_time() - t0
+                    sock.requests += 1
 
         def _send(self, code: int, payload: dict) -> None:
             data = encode_json(payload)
