@@ -55,3 +55,33 @@ def test_status_text_names_state_mode_lateness_and_the_error():
                  "τ_2 over its limit"):  # fmt: skip
         assert part in text
     assert _arm_status_text({}) == "no status yet"
+
+
+def test_streamed_rows_reach_the_buffer_once_across_a_reconnect():
+    from types import SimpleNamespace
+
+    from armcontrol.platform import signal_rows
+    from armcontrol.platform.loop import LogRing
+    from armcontrol.platform.ui.live import STREAM_FIELDS, ArmView, LivePage, _labels, _widths
+    from armcontrol.platform.ui.signals import SignalBuffer
+
+    robot = get("two_link")
+    ring = LogRing(256, 2, 4)
+    ring.data[:100] = np.random.default_rng(0).normal(size=(100, ring.data.shape[1]))
+    ring.data[:100, 0] = np.arange(100) * 1e-3  # t = k·T
+    ring.count = 100
+    cols, fields = signal_rows.select(ring.fields, list(STREAM_FIELDS))
+
+    def payload(since, end, stride=5):
+        first, rows = ring.read(since, end - since)
+        block = signal_rows.take(rows, first, cols, stride)
+        return {"fields": fields, "first": first, "next": first + rows.shape[0],
+                "stride": stride, **signal_rows.encode(block, "b64")}  # fmt: skip
+
+    arm = ArmView("arm", robot, None, None, SignalBuffer(_widths(2), 100, _labels(robot)), set())
+    page = SimpleNamespace(rows_read=0)
+    LivePage._take_rows(page, arm, payload(0, 60))
+    LivePage._take_rows(page, arm, payload(40, 100))  # a reconnect that overlaps: 40…59 again
+    t = arm.buffer.window("q", None, 1000).t
+    assert np.allclose(t, np.arange(0, 100, 5) * 1e-3)  # every 5th row, each once
+    assert np.allclose(arm.buffer.latest("q"), ring.data[95, 10:12])

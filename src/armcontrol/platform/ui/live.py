@@ -296,7 +296,9 @@ class LivePage:
         if "q" in values and "q_ref" in values:
             values["error"] = values["q_ref"] - values["q"]
         if "state" in f:
-            values["state"] = col("state")[:, : arm.buffer.widths["state"]]
+            z = col("state")[:, : arm.buffer.widths["state"]]
+            pad = arm.buffer.widths["state"] - z.shape[1]  # a loop with a smaller state cap
+            values["state"] = np.pad(z, ((0, 0), (0, pad)), constant_values=np.nan) if pad else z
         arm.buffer.append(col("t")[:, 0], values)
         self.rows_read += r.shape[0]
 
