@@ -7,11 +7,13 @@ nothing else: it runs in its own process (``armcontrol ui --attach HOST:PORT``, 
 and the loop never waits for it — the socket copies rows out of the loop's log ring on its own
 thread, and this page reads them into its own buffer (:class:`~.signals.SignalBuffer`):
 
-- two threads poll the socket: ``/signals`` every ``poll`` seconds (the newest ``rows`` rows,
-  into the buffer: 100 samples a second by default, a sampled view of the loop's rows, since
-  each row the socket encodes costs the loop's process interpreter time), ``/status`` and
-  ``/events`` once a second; a third redraws: the arms (measured q, and the reference q_d as a
-  translucent arm) ``rate`` times a second, the plots ``plot_rate`` times a second;
+- one thread per arm reads the socket's stream of servo rows (``/stream``, server-sent
+  events, ``stream_rate`` a second, every ``stride``-th row so that the plots hold ``samples``
+  rows a second, only the signals the page plots, as base64 float64 bytes: the cheapest
+  answer the socket makes, see :mod:`~armcontrol.platform.signal_rows`); one thread polls
+  ``/status`` and ``/events`` once a second; a third redraws: the arms (measured q, and the
+  reference q_d as a translucent arm) ``rate`` times a second, the plots ``plot_rate`` times
+  a second;
 - every browser gets its own panel (viser per-client GUI): the token typed into one browser
   authorises that browser only. Without a token the panel is read-only (its command widgets
   are disabled) except the e-stop, which the socket accepts from anyone.
@@ -25,12 +27,11 @@ recorded from the measured q, listed, deleted, replayed through the trajectory g
 Above them: the token, E-STOP, Start (a ``--wait`` run), Stop motion, logging; below: every
 object's interactive commands, and the recent events.
 
-**Gravity compensation.** The platform's ``gravity_compensation`` command is used when the
-manipulator has one. Otherwise the mode swaps in computed torque with nearly zero outer-loop
-gains (K_p = 10⁻³, K_v = ``TEACH_DAMPING``): τ = M̂(q̈_d + K_v ė + K_p e) + N̂ ≈ N̂(q, q̇) while the
-reference rests, i.e. gravity and Coriolis compensation with light damping (book (4.34) with
-the outer loop off); leaving the mode first moves the reference to the measured pose, then
-swaps the previous controller back, so the arm does not spring back to where it was.
+**Gravity compensation.** The teach pendant's switch sends the manipulator's
+``gravity_compensation`` command: the platform swaps in τ = Ĝ(q) (+ friction and damping as
+its configuration says) through the blended swap, so the arm may be moved by hand; switching
+off, the platform brings the reference to the measured pose and swaps the previous controller
+back, so the arm does not spring back to where it was.
 """
 
 from __future__ import annotations
@@ -45,17 +46,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import signal_rows
 from .geometry import arm_geometry
 from .plots import SignalPlot
 from .scene import ArmScene
 from .signals import SIGNALS, SignalBuffer
 
-#: K_v of the fallback gravity-compensation controller (see the module docstring).
-TEACH_DAMPING = 0.5
-TEACH_CONTROLLER = {"type": "computed_torque", "kp": 1e-3, "kv": TEACH_DAMPING}
 #: Commands that get their own widgets (not repeated in the generic "commands" folders).
 SPECIAL = {"status", "gains", "set_gains", "set_controller", "estop"}
 PLOT_SIGNALS = ("error", "q", "q_ref", "torque", "qd", "lateness", "tool", "state")
+#: The servo signals the page asks the socket for (the error is q_ref − q).
+STREAM_FIELDS = ("q", "q_ref", "qd", "torque", "tool", "lateness", "state")
 
 
 class Connection:
@@ -85,6 +86,14 @@ class Connection:
 
     def get(self, path: str):
         return self.request("GET", path)
+
+    def stream(self, path: str, stop: threading.Event | None = None):
+        """The server-sent events of ``path``: yields (event, payload) until the stream ends
+        or ``stop`` is set; raises OSError when the socket cannot be reached."""
+        from ..control_socket import server_sent_events
+
+        with urllib.request.urlopen(self.url + path, timeout=self.timeout) as r:
+            yield from server_sent_events(r, stop)
 
     def command(self, obj: str, command: str, args: dict | None, token: str | None):
         body = {"object": obj, "command": command, "args": args or {}}
@@ -120,7 +129,6 @@ class ArmView:
     next_row: int | None = None
     fields: dict = field(default_factory=dict)
     poses: list[np.ndarray] = field(default_factory=list)
-    teach_saved: dict | None = None
     status: dict = field(default_factory=dict)
 
 
@@ -139,14 +147,16 @@ class LivePage:
     token : str, optional
         Authorises every browser (default: each types it).
     scenery : dict arm name → :class:`~.replay.Scenery`, optional
-        The workspace boxes and walls to draw (the platform's status does not carry them).
+        Workspace boxes and walls to draw for an arm whose status does not carry them (a
+        platform older than the ``safety`` entry of a manipulator's status).
     rate, plot_rate : float
         Scene and plot redraws per second.
-    poll, rows : float, int
-        Every ``poll`` seconds the page takes the newest ``rows`` servo rows of each arm: the
-        plots hold rows/poll samples a second (100 by default), not every cycle's, because
-        every row the socket encodes is interpreter time taken in the servo loop's process
+    samples : float
+        Servo rows a second the plots hold (every ``round(servo rate / samples)``-th row of
+        the loop): every row the socket sends is interpreter time in the servo loop's process
         (benchmarks/bench_ui.py measures what the page costs the loop).
+    stream_rate : float
+        Events a second of the socket's stream of rows.
     status_every : float
         Seconds between polls of ``/status`` and ``/events``.
     history : float
@@ -154,15 +164,17 @@ class LivePage:
     """
 
     def __init__(self, server, url: str, *, token: str | None = None, scenery=None,
-                 rate: float = 30.0, plot_rate: float = 5.0, poll: float = 0.1, rows: int = 10,
-                 status_every: float = 1.0, history: float = 60.0):  # fmt: skip
+                 rate: float = 30.0, plot_rate: float = 5.0, samples: float = 100.0,
+                 stream_rate: float = 10.0, status_every: float = 1.0,
+                 history: float = 60.0):  # fmt: skip
         from ...model.arms import get
 
         self.server = server
         self.conn = Connection(url)
         self.default_token = token
-        self.rate, self.plot_rate, self.poll = float(rate), float(plot_rate), float(poll)
-        self.rows, self.status_every = int(rows), float(status_every)
+        self.rate, self.plot_rate = float(rate), float(plot_rate)
+        self.samples, self.stream_rate = float(samples), float(stream_rate)
+        self.status_every = float(status_every)
         code, objects = self.conn.get("/objects")
         if code != 200:
             raise ConnectionError(objects.get("error", f"/objects answered {code}"))
@@ -182,7 +194,7 @@ class LivePage:
                 continue
             robot = get(st["arm"])
             geometry = arm_geometry(robot)
-            samples_per_s = self.rows / self.poll
+            samples_per_s = self.samples
             self.arms[name] = ArmView(
                 name, robot,
                 ArmScene(server, geometry, name=name),
@@ -194,9 +206,13 @@ class LivePage:
             )  # fmt: skip
         if not self.arms:
             raise ConnectionError("the platform has no manipulator to show")
-        for name, s in (scenery or {}).items():
-            if name in self.arms:
-                s.draw(server, self.arms[name].live.geometry.reach, prefix=f"/safety/{name}")
+        from .replay import Scenery
+
+        for name, arm in self.arms.items():  # the platform's own limits, from its status
+            table = status["objects"].get(name, {}).get("safety")
+            drawn = Scenery.from_safety(table) if table else (scenery or {}).get(name)
+            if drawn is not None:
+                drawn.draw(server, arm.live.geometry.reach, prefix=f"/safety/{name}")
         reach = max(a.live.geometry.reach for a in self.arms.values())
         server.scene.add_grid("/ground", width=2.5 * reach, height=2.5 * reach, cell_size=0.25,
                               section_size=1.0)  # fmt: skip
@@ -212,7 +228,11 @@ class LivePage:
         server.on_client_connect(self._connect)
         server.on_client_disconnect(self._disconnect)
         self._threads = [
-            threading.Thread(target=self._poll_signals, name="ui-signals", daemon=True),
+            threading.Thread(
+                target=self._stream_signals, args=(arm,), name=f"ui-{arm.name}", daemon=True
+            )
+            for arm in self.arms.values()
+        ] + [  # fmt: skip
             threading.Thread(target=self._poll_status, name="ui-status", daemon=True),
             threading.Thread(target=self._redraw, name="ui-redraw", daemon=True),
         ]
@@ -234,27 +254,37 @@ class LivePage:
             return list(self.panels.values())
 
     # --- polling --------------------------------------------------------------------------
-    def _poll_signals(self) -> None:
-        """Every ``poll`` seconds, the newest ``rows`` rows of each arm (not every row: each
-        row the socket encodes is interpreter time in the servo loop's process)."""
-        while not self._stop.wait(self.poll):
-            for arm in self.arms.values():
-                code, data = self.conn.get(f"/signals?object={arm.name}&max={self.rows}")
-                if code != 200:
-                    continue
-                self._take_rows(arm, data)
+    def _stream_url(self, arm: ArmView) -> str:
+        servo = self.status["objects"].get(arm.name, {}).get("servo") or {}
+        stride = max(1, round(float(servo.get("rate") or 1000.0) / self.samples))
+        since = "" if arm.next_row is None else f"&since={arm.next_row}"
+        return (f"/stream?object={arm.name}&rate={self.stream_rate:g}&stride={stride}"
+                f"&format=b64&fields={','.join(STREAM_FIELDS)}{since}")  # fmt: skip
+
+    def _stream_signals(self, arm: ArmView) -> None:
+        """The arm's rows from the socket's stream, into its buffer; reconnects (from the
+        next row not yet taken) when the stream breaks."""
+        while not self._stop.is_set():
+            try:
+                for _event, payload in self.conn.stream(self._stream_url(arm), self._stop):
+                    self._take_rows(arm, payload)
+            except Exception:  # the platform gone or restarting: try again
+                pass
+            self._stop.wait(1.0)
 
     def _take_rows(self, arm: ArmView, data: dict) -> None:
-        rows = data.get("rows") or []
+        """A block of rows (a /signals or stream payload, either encoding) into the buffer."""
         first = int(data.get("first", 0))
-        if arm.next_row is not None and rows:  # rows already taken by the previous poll
-            rows = rows[max(0, arm.next_row - first) :]
-        arm.next_row = int(data.get("next", arm.next_row or 0))
         if data.get("fields"):
             arm.fields = _signal_columns(data["fields"])
-        if not rows or not arm.fields:
+        r = signal_rows.decode(data)
+        if arm.next_row is not None and r.shape[0]:  # rows already taken (a reconnect)
+            stride = int(data.get("stride", 1))
+            index = first + (-first) % stride + stride * np.arange(r.shape[0])
+            r = r[index >= arm.next_row]
+        arm.next_row = int(data.get("next", arm.next_row or 0))
+        if not r.shape[0] or not arm.fields:
             return
-        r = np.array(rows, dtype=float)  # JSON null (a NaN) → nan
         f = arm.fields
 
         def col(name):
@@ -266,7 +296,9 @@ class LivePage:
         if "q" in values and "q_ref" in values:
             values["error"] = values["q_ref"] - values["q"]
         if "state" in f:
-            values["state"] = col("state")[:, : arm.buffer.widths["state"]]
+            z = col("state")[:, : arm.buffer.widths["state"]]
+            pad = arm.buffer.widths["state"] - z.shape[1]  # a loop with a smaller state cap
+            values["state"] = np.pad(z, ((0, 0), (0, pad)), constant_values=np.nan) if pad else z
         arm.buffer.append(col("t")[:, 0], values)
         self.rows_read += r.shape[0]
 
@@ -442,7 +474,13 @@ class ClientPanel:
     def _logging(self, event) -> None:
         if event.client is None or self.logger is None:
             return
-        self.send(self.logger, "resume" if self.log_switch.value else "pause")
+        on = bool(self.log_switch.value)
+        ok, message, _ = self.send(self.logger, "resume" if on else "pause",
+                                   {"reason": "from the page"})  # fmt: skip
+        if not ok:
+            self.log_switch.value = not on
+        self._set_text(self.log_md, ("✔ logging " + ("resumed" if on else "paused")) if ok
+                       else f"✘ logging not changed: {message}")  # fmt: skip
 
     # --- a manipulator ------------------------------------------------------------------------
     def _arm_panel(self, gui, arm: ArmView) -> dict:
@@ -591,33 +629,14 @@ class ClientPanel:
         on = bool(p["teach"].value)
         if "gravity_compensation" in arm.commands:
             ok, message, _ = self.send(name, "gravity_compensation", {"on": on})
-        elif on:
-            arm.teach_saved = dict(p.get("table") or {})
-            self.send(name, "hold")
-            ok, message, _ = self.send(name, "set_controller", {"controller": TEACH_CONTROLLER})
         else:
-            ok, message = self._leave_teach(arm)
+            ok, message = False, f"{name} has no gravity_compensation command"
         text = ("gravity compensation on: the arm may be moved by hand" if on
                 else "gravity compensation off: the controller is back")  # fmt: skip
         self._set_text(p["teach_md"], ("✔ " + text) if ok else f"✘ refused: {message}")
         if not ok:
             p["teach"].value = not on
         self._show_gains(name)
-
-    def _leave_teach(self, arm: ArmView):
-        """Bring the reference to the measured pose, then restore the saved controller."""
-        q = self.page.measured_q(arm.name)
-        if q is not None:
-            self.send(arm.name, "hold")
-            ok, message, _ = self.send(arm.name, "move_to", {"q": q.tolist(), "duration": 0.3})
-            if not ok:
-                return ok, message
-            _wait_idle(self.page, arm.name, timeout=10.0)
-        saved = arm.teach_saved or {"type": "computed_torque", "kp": 100.0, "kv": 20.0}
-        ok, message, _ = self.send(arm.name, "set_controller", {"controller": saved})
-        if ok:
-            arm.teach_saved = None
-        return ok, message
 
     def _record(self, name: str) -> None:
         q = self.page.measured_q(name)
@@ -765,10 +784,15 @@ class ClientPanel:
             self._set_text(self.platform_md, f"platform: {text}")
             if self.logger:
                 st = page.status["objects"].get(self.logger, {})
-                extra = {k: st[k] for k in ("path", "rows_written", "rows_lost") if k in st}
+                extra = {k: st[k] for k in ("path", "rows_written", "rows_skipped", "rows_lost")
+                         if k in st}  # fmt: skip
                 note = "" if self.log_switch is not None else " (no on/off command)"
-                self._set_text(self.log_md, f"logging{note}: {st.get('state', '?')} "
+                on = st.get("logging", True)
+                self._set_text(self.log_md, f"logging{note}: {st.get('state', '?')}"
+                               f"{'' if on else ', **paused**'}; "
                                + ", ".join(f"{k} {v}" for k, v in extra.items()))  # fmt: skip
+                if self.log_switch is not None and self.log_switch.value != on:
+                    self.log_switch.value = on  # another browser or client changed it
             for name, arm in page.arms.items():
                 self._set_text(self.arm_panels[name]["status"], _arm_status_text(arm.status))
                 if name not in self._synced and page.measured_q(name) is not None:
@@ -806,21 +830,6 @@ def _arm_status_text(st: dict) -> str:
     if err:
         parts.append(f"**error** ({err.get('kind')}): {err.get('message')}")
     return "  \n".join(parts)
-
-
-def _wait_idle(page: LivePage, name: str, timeout: float) -> bool:
-    tg = (page.arms[name].status or {}).get("trajectory_generator")
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if tg is None:
-            return False
-        code, st = page.conn.get("/status")
-        if code == 200:
-            s = st["objects"].get(tg, {})
-            if s.get("queued", 1) == 0 and s.get("idle"):
-                return True
-        time.sleep(0.1)
-    return False
 
 
 def attach_main(args, refused) -> int:
