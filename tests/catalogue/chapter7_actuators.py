@@ -10,6 +10,7 @@ are volts: the default saturation of 400 / 200 V does not bind.
 from __future__ import annotations
 
 from armcontrol.control.actuator import RLEDCorrective, RLFJCorrective
+from armcontrol.control.actuator.link_law import RLEDLinkLaw, RLFJLinkLaw, _Corrective
 from armcontrol.model.actuators import DCMotors, FlexibleJointArm, ThirdOrderArmWithMotors
 from armcontrol.model.arms.two_link import two_link_planar
 from armcontrol.sim.plants import ElasticJointArm, ElectricallyDrivenArm
@@ -26,6 +27,16 @@ BOOK_MOTOR = DCMotors(torque_constant=2.0, back_emf=0.3, resistance=5.0, inducta
 SERVO = dict(torque_constant=0.26, back_emf=0.26, resistance=1.6, damping=2e-4, coulomb=0.01)
 #: The torque-input motor of ex. 7.4-2 (K_M = 1 N·m/V, B = 5 N·m·s).
 TORQUE_MOTOR = DCMotors(torque_constant=1.0, back_emf=0.0, resistance=1.0, damping=5.0)
+
+
+#: The corrective laws around any library law u_L (control/actuator/link_law.py) take u̇_L (and
+#: ü_L) by central differences of u_L's own Python methods along the motion the model predicts:
+#: a Python computation by construction (the README's "What runs in Python").
+NOT_COMPILED = {
+    RLEDLinkLaw: "u̇_L by central differences of the link law's Python methods",
+    RLFJLinkLaw: "u̇_L, ü_L by central differences of the link law's Python methods",
+    _Corrective: "the private base of RLEDLinkLaw and RLFJLinkLaw",
+}
 
 
 def _rled(arm, motors):

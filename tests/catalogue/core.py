@@ -7,6 +7,7 @@ from numba import njit
 
 from armcontrol.control import PD, ComputedTorquePD, ComputedTorquePID, LawController, pack
 from armcontrol.control.adaptive import LinearParametrisation, SlotineLi
+from armcontrol.control.gravity_compensation import GravityCompensation
 from armcontrol.control.triple_step import RigidArmForm, TripleStep
 from armcontrol.model.arms.triple_step import PAPER_FRICTION_LAW, triple_step_arm
 from armcontrol.model.kernels import gravity_torque
@@ -55,6 +56,10 @@ EXAMPLES = [
         plant=_triple_step_plant, reference=_TS_REFERENCE, q0=(0.3, 0.3, 0.9),
         actuation=Actuation(delay=1),
     ),  # fmt: skip
+    Example(
+        "GravityCompensation (damped, half the friction)",
+        lambda: GravityCompensation.create(TWO_LINK, 2.0, 0.5),
+    ),
     Example(
         "LawController (a user's PD + gravity)",
         lambda: LawController.create(
