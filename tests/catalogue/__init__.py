@@ -13,8 +13,14 @@ from __future__ import annotations
 import importlib
 
 FAMILIES = (
-    "core", "chapter4", "chapter5", "chapter6",
-    "chapter7", "chapter7_actuators", "chapter8", "chapter9",
+    "core",
+    "chapter4",
+    "chapter5",
+    "chapter6",
+    "chapter7",
+    "chapter7_actuators",
+    "chapter8",
+    "chapter9",
 )
 
 

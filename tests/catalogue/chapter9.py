@@ -75,16 +75,18 @@ EXAMPLES = [
     ),
     Example(
         "HybridPositionForce (two-link arm on the wall)",
-        lambda: HybridPositionForce.create(TWO_LINK, WALL_TASK, [0, 1], 100.0, 20.0, 400.0, 40.0,
-                                           [5000.0, 0.0]),  # fmt: skip
+        lambda: HybridPositionForce.create(
+            TWO_LINK, WALL_TASK, [0, 1], 100.0, 20.0, 400.0, 40.0, [5000.0, 0.0]
+        ),  # fmt: skip
         plant=_wall_plant,
         reference=Sinusoid.create([10.0, 0.0], [0.0, 0.2], 1.0),
         q0=WALL_Q0,
     ),
     Example(
         "HybridImpedance (two-link arm on the wall)",
-        lambda: HybridImpedance.create(TWO_LINK, WALL_TASK, [0, 1],
-                                       [Impedance(1.0, 100.0), Impedance(1.0, 20.0, 100.0)]),
+        lambda: HybridImpedance.create(
+            TWO_LINK, WALL_TASK, [0, 1], [Impedance(1.0, 100.0), Impedance(1.0, 20.0, 100.0)]
+        ),
         plant=_wall_plant,
         reference=Sinusoid.create([10.0, 0.0], [0.0, 0.2], 1.0),
         q0=WALL_Q0,
@@ -92,8 +94,11 @@ EXAMPLES = [
     Example(
         "ReducedStatePositionForce (Cartesian arm held on the ellipse)",
         lambda: ReducedStatePositionForce.create(
-            CARTESIAN, HolonomicConstraint.create(ellipse((0.0, 0.0), (1.0, 2.0)), (1,), 2),
-            25.0, 10.0, 0.5,
+            CARTESIAN,
+            HolonomicConstraint.create(ellipse((0.0, 0.0), (1.0, 2.0)), (1,), 2),
+            25.0,
+            10.0,
+            0.5,
         ),  # fmt: skip
         plant=_ellipse_plant,
         reference=Sinusoid.create([0.1, 2.0], [0.2, 0.0], 1.0),

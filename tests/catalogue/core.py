@@ -40,20 +40,25 @@ _TS_FORM = RigidArmForm(triple_step_arm(), extra_friction=PAPER_FRICTION_LAW)
 EXAMPLES = [
     Example("PD", lambda: PD.create(2, 400.0, 40.0)),
     Example("ComputedTorquePD", lambda: ComputedTorquePD.create(TWO_LINK, 100.0, 20.0)),
-    Example(
-        "ComputedTorquePID", lambda: ComputedTorquePID.create(TWO_LINK, 100.0, 20.0, 50.0)
-    ),
+    Example("ComputedTorquePID", lambda: ComputedTorquePID.create(TWO_LINK, 100.0, 20.0, 50.0)),
     Example(
         "SlotineLi",
         lambda: SlotineLi.create(LinearParametrisation.link_masses(TWO_LINK), 5.0, 20.0, 2.0),
     ),
     Example(
-        "TripleStep (parts)", lambda: TripleStep.create(_TS_FORM), plant=_triple_step_plant,
-        reference=_TS_REFERENCE, q0=(0.3, 0.3, 0.9), actuation=Actuation(delay=1),
+        "TripleStep (parts)",
+        lambda: TripleStep.create(_TS_FORM),
+        plant=_triple_step_plant,
+        reference=_TS_REFERENCE,
+        q0=(0.3, 0.3, 0.9),
+        actuation=Actuation(delay=1),
     ),  # fmt: skip
     Example(
-        "TripleStep (reduced)", lambda: TripleStep.create(_TS_FORM, reduced=True),
-        plant=_triple_step_plant, reference=_TS_REFERENCE, q0=(0.3, 0.3, 0.9),
+        "TripleStep (reduced)",
+        lambda: TripleStep.create(_TS_FORM, reduced=True),
+        plant=_triple_step_plant,
+        reference=_TS_REFERENCE,
+        q0=(0.3, 0.3, 0.9),
         actuation=Actuation(delay=1),
     ),  # fmt: skip
     Example(

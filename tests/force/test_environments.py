@@ -218,8 +218,9 @@ def test_the_sensor_bias_saturation_bandwidth_and_noise():
     w = 2 * math.pi * fc
     np.testing.assert_allclose(reading, 8.0 * (1 - np.exp(-w * res.t)), atol=2e-6)
     # noise: the reading's deviation at the samples is the setting (and its mean the force)
-    noisy = ArmInContact(TWO_LINK, (wall,), sensor=ForceSensor(bandwidth=100.0, noise=0.2,
-                                                             noise_rate=1000.0, seed=3))
+    noisy = ArmInContact(
+        TWO_LINK, (wall,), sensor=ForceSensor(bandwidth=100.0, noise=0.2, noise_rate=1000.0, seed=3)
+    )
     res = simulate(noisy, constant_torque(tau), ref, 4.0, q0=q_eq, period=1e-3)
     r = noisy.contact_log(res).reading[:, 0]
     assert np.std(r) == pytest.approx(0.2, rel=0.1)

@@ -21,8 +21,10 @@ pytestmark = pytest.mark.book
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("m, kp, kv, ke, xd, xe", [(1.0, 10.0, 10.0, 1000.0, 0.2, 0.0),
-                                                   (2.0, 50.0, 20.0, 400.0, 0.61, 0.5)])
+@pytest.mark.parametrize(
+    "m, kp, kv, ke, xd, xe",
+    [(1.0, 10.0, 10.0, 1000.0, 0.2, 0.0), (2.0, 50.0, 20.0, 400.0, 0.61, 0.5)],
+)
 def test_one_dof_steady_state_is_9_6_and_9_7(m, kp, kv, ke, xd, xe):
     """m ẍ = τ − f (9.2), τ = −k_v ẋ + k_p(x_d − x) (9.3): x_ss, f_ss of (9.6), (9.7)."""
     robot = mass_on_a_line(m)

@@ -134,16 +134,22 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
             "((9.13), (9.15)): under τ = G + Jᵀ(2, 0) the arm settles with f = (2, 0) N, "
             "2 mm into the incline",
             "derived",
-            bool(abs(f1p[-1] - 2.0) < 1e-6 and abs(f2p[-1]) < 1e-6
-                 and abs(u_end - setup.U_E - 2.0 / setup.K_E) < 1e-8),
+            bool(
+                abs(f1p[-1] - 2.0) < 1e-6
+                and abs(f2p[-1]) < 1e-6
+                and abs(u_end - setup.U_E - 2.0 / setup.K_E) < 1e-8
+            ),
             f"f = ({f1p[-1]:.6f}, {f2p[-1]:.2g}) N, u − u_e = {1e3 * (u_end - setup.U_E):.5f} mm",
         ),  # fmt: skip
         Statement(
             "pushed along the incline with 1 N, the arm slides at v̇ = 1 − μf₁ = 0.6 m/s (unit "
             "viscous joint friction, JF = ẋ) with f₂ = μf₁ = 0.4 N along the motion",
             "own",
-            bool(abs(vdot - vdot_expected) < 1e-4 and abs(f2s[-1] - MU * f1s[-1]) < 1e-6
-                 and abs(f1s[-1] - 2.0) < 1e-6),
+            bool(
+                abs(vdot - vdot_expected) < 1e-4
+                and abs(f2s[-1] - MU * f1s[-1]) < 1e-6
+                and abs(f1s[-1] - 2.0) < 1e-6
+            ),
             f"v̇ = {vdot:.6f} m/s, f = ({f1s[-1]:.6f}, {f2s[-1]:.6f}) N",
         ),  # fmt: skip
     ]

@@ -180,8 +180,10 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
         Statement(
             "the tangent (9.29), ∂(9.28)/∂q₂ normalised, is a unit tangent of the ellipse",
             "book",
-            bool(np.abs(np.linalg.norm(v929, axis=1) - 1).max() < 1e-12
-                 and np.abs(np.sum(v929 * grad, axis=1)).max() < 1e-12),
+            bool(
+                np.abs(np.linalg.norm(v929, axis=1) - 1).max() < 1e-12
+                and np.abs(np.sum(v929 * grad, axis=1)).max() < 1e-12
+            ),
             f"|v| − 1 ≤ {np.abs(np.linalg.norm(v929, axis=1) - 1).max():.1g}, "
             f"v·∇ψ ≤ {np.abs(np.sum(v929 * grad, axis=1)).max():.1g} (37 points)",
         ),  # fmt: skip
@@ -205,8 +207,11 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
             "the printed J (9.33) is not the Jacobian of (9.32), and at q₂ = 0 its rows (1, 0), "
             "(0, 2) are not the frame's unit rows (1, 0), (0, 1)",
             "derived",
-            bool(j_mismatch > 0.1 and np.allclose(J0[0], [[1, 0], [0, 2]])
-                 and np.allclose(Jnt0, np.eye(2))),
+            bool(
+                j_mismatch > 0.1
+                and np.allclose(J0[0], [[1, 0], [0, 2]])
+                and np.allclose(Jnt0, np.eye(2))
+            ),
             f"max |∂(9.32)/∂q − (9.33)| = {j_mismatch:.3f}; (9.33) at q₂ = 0: "
             f"{J0[0].round(3).tolist()}, J_nt: {Jnt0.round(3).tolist()}",
         ),  # fmt: skip
@@ -223,8 +228,13 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
             "ellipse to where the normal is u(q*), 2 mm deep (f_n/K_e), and holds f_n = 2 N, "
             "f_t = 0 there",
             "own",
-            bool(abs(fn_end - 2.0) < 1e-6 and abs(ft_end) < 1e-6 and angle < 1e-5
-                 and abs(delta_end - 2.0 / setup.K_E) < 1e-8 and np.abs(offset).max() < 5e-3),
+            bool(
+                abs(fn_end - 2.0) < 1e-6
+                and abs(ft_end) < 1e-6
+                and angle < 1e-5
+                and abs(delta_end - 2.0 / setup.K_E) < 1e-8
+                and np.abs(offset).max() < 5e-3
+            ),
             f"angle(normal, u*) = {angle:.2g} rad, δ = {1e3 * delta_end:.6f} mm, q_end − q* = "
             f"{setup.fmt(offset, 3)} m; f = ({fn_end:.6f}, {ft_end:.2g}) N",
         ),  # fmt: skip

@@ -151,8 +151,7 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
             "f_ss = k_p k_e/(k_p + k_e)·(u_d − u_e) = 1.9802 N (not 2 N: (9.50) uses (9.45))",
             "derived",
             bool(abs(u[-1] - u_ss) < 1e-7 and abs(f[-1] - f_ss) < 1e-4),
-            f"u({duration:g} s) = {u[-1]:.6f} m vs {u_ss:.6f}; f₁ = {f[-1]:.5f} N vs "
-            f"{f_ss:.5f} N",
+            f"u({duration:g} s) = {u[-1]:.6f} m vs {u_ss:.6f}; f₁ = {f[-1]:.5f} N vs {f_ss:.5f} N",
         ),
         Statement(
             "in contact the task loop is linear and decoupled: u follows ü + 10u̇ + 1010u = "
@@ -174,8 +173,11 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
             "from q(0) = 0 (0.71 m off the incline) the tool first touches at t ≈ 1.46 s and "
             "ends at the same state",
             "derived",
-            bool(abs(first - 1.46) < 0.02 and abs(u0_end - u[-1]) < 1e-6
-                 and abs(v0_end - v[-1]) < 1e-3),
+            bool(
+                abs(first - 1.46) < 0.02
+                and abs(u0_end - u[-1]) < 1e-6
+                and abs(v0_end - v[-1]) < 1e-3
+            ),
             f"first contact at {first:.3f} s; end (u, v) = ({u0_end:.5f}, {v0_end:.4f}) vs "
             f"({u[-1]:.5f}, {v[-1]:.4f})",
         ),  # fmt: skip

@@ -187,8 +187,12 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
         Statement(
             "the position error decays, ë + K_v ė + K_p e = 0 (9.123)–(9.124)",
             "book",
-            bool(inc["e_late"] < 2e-3 * inc["e0"] and ell["e_late"] < 2e-3 * max(ell["e0"], 0.1)
-                 and inc["e_late"] < 5e-4 and ell["e_late"] < 5e-4),
+            bool(
+                inc["e_late"] < 2e-3 * inc["e0"]
+                and ell["e_late"] < 2e-3 * max(ell["e0"], 0.1)
+                and inc["e_late"] < 5e-4
+                and ell["e_late"] < 5e-4
+            ),
             f"|e(0)| = {inc['e0']:.3g}, {ell['e0']:.3g} m; max |e| over the last second "
             f"{inc['e_late']:.2g} (incline), {ell['e_late']:.2g} m (ellipse)",
         ),  # fmt: skip
@@ -203,8 +207,10 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
             "sampled through the sensor with one period of hold, the force error shrinks by "
             f"r = e^(−ω_cT) − (1 − e^(−ω_cT))K_f = {r_pred:.4f} per sample",
             "derived",
-            bool(np.all(np.abs(inc["ratios"] - r_pred) < 0.02)
-                 and np.all(np.abs(ell["ratios"] - r_pred) < 0.02)),
+            bool(
+                np.all(np.abs(inc["ratios"] - r_pred) < 0.02)
+                and np.all(np.abs(ell["ratios"] - r_pred) < 0.02)
+            ),
             f"measured ratios {setup.fmt(inc['ratios'], 4)} (incline), "
             f"{setup.fmt(ell['ratios'], 4)} (ellipse)",
         ),
@@ -213,16 +219,22 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
             "the force loop diverges",
             "derived",
             bool(diverged_at is not None or np.abs(bad.state[-1, 4]) > 1e3),
-            f"the run stopped at t = {diverged_at:.3g} s" if diverged_at is not None
+            f"the run stopped at t = {diverged_at:.3g} s"
+            if diverged_at is not None
             else f"|λ_sensor| reached {abs(bad.state[-1, 4]):.3g} N",
         ),
         Statement(
             "the normal force is f₁ = |∇ψ|λ: λ on the incline, √(1 + 3x²)λ on the ellipse "
             "(problem 9.5-2)",
             "derived",
-            bool(abs(inc["f1_end"] - inc["lam_end"]) < 1e-12
-                 and abs(ell["f1_end"] - math.sqrt(1 + 3 * runs["ellipse, K_f = 0.5"].q[-1, 1] ** 2)
-                         * ell["lam_end"]) < 1e-6),
+            bool(
+                abs(inc["f1_end"] - inc["lam_end"]) < 1e-12
+                and abs(
+                    ell["f1_end"]
+                    - math.sqrt(1 + 3 * runs["ellipse, K_f = 0.5"].q[-1, 1] ** 2) * ell["lam_end"]
+                )
+                < 1e-6
+            ),
             f"incline f₁ = {inc['f1_end']:.5f}, λ = {inc['lam_end']:.5f} N; ellipse f₁ = "
             f"{ell['f1_end']:.5f}, λ = {ell['lam_end']:.5f} N",
         ),  # fmt: skip

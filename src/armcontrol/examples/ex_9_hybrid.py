@@ -172,7 +172,7 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
     lost = ~ll.in_contact[:, 0] & (rl.t > 1.0)
     lost_t = rl.t[lost]
     gap = float(-ll.penetration[:, 0].min())
-    back = (rl.t > 3.5)
+    back = rl.t > 3.5
     ef_back = float(np.abs(rl.q_ref[back, 0] - ll.force[back, 0]).max())
     llm = logs["hybrid P/F leaving the wall, MuJoCo"]
     lost_m = rl.t[~llm.in_contact[:, 0] & (rl.t > 1.0)]
@@ -246,8 +246,12 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
             "(Z_pm = s + 20 + 100/s, (9.99)) and M_f ẍ + B_f ẋ = f_d − f (Z_fm = s + 100, "
             "(9.104)); the tool yields to friction by e ≈ f_t/K_p",
             "derived",
-            bool(res_p_max < 0.02 * ft_max and res_f_max < 0.02 * ft_max
-                 and 0.005 < b["ey"] < 0.02 and 0.005 < bm["ey"] < 0.02),
+            bool(
+                res_p_max < 0.02 * ft_max
+                and res_f_max < 0.02 * ft_max
+                and 0.005 < b["ey"] < 0.02
+                and 0.005 < bm["ey"] < 0.02
+            ),
             f"max residuals {res_p_max:.2g} N (position row), {res_f_max:.2g} N (force row) "
             f"of |f_t| ≤ {ft_max:.3g} N; max |e| {b['ey']:.3g} m (armcontrol), "
             f"{bm['ey']:.3g} m (MuJoCo)",

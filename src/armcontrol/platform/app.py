@@ -201,8 +201,9 @@ def add_subparsers(sub) -> None:
     p.add_argument("--ui-port", type=_port, default=8080, metavar="PORT",
                    help="the page's port on 127.0.0.1 (default 8080)")  # fmt: skip
     p.set_defaults(
-        func=lambda a: run_platform(a.config, simulation=a.simulation, wait=a.wait, log=a.log,
-                                    ui=a.ui, ui_port=a.ui_port)  # fmt: skip
+        func=lambda a: run_platform(
+            a.config, simulation=a.simulation, wait=a.wait, log=a.log, ui=a.ui, ui_port=a.ui_port
+        )  # fmt: skip
     )
     p = sub.add_parser("log", help="read a platform log (MCAP): a summary or a plot")
     actions = p.add_subparsers(dest="action", metavar="ACTION", required=True)

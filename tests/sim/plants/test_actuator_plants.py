@@ -226,9 +226,7 @@ def test_state_names_and_outputs():
     assert third.state_names()[12:] == [f"I{i}" for i in range(1, 7)]
     x = np.arange(18.0)
     np.testing.assert_array_equal(third.measure(x).current, x[12:])
-    assert flex.output_names() == [f"qm{i}" for i in range(1, 7)] + [
-        f"qdm{i}" for i in range(1, 7)
-    ]
+    assert flex.output_names() == [f"qm{i}" for i in range(1, 7)] + [f"qdm{i}" for i in range(1, 7)]
     x = np.arange(24.0)
     m = flex.measure(x)
     np.testing.assert_array_equal(m.q, x[:6])

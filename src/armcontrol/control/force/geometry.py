@@ -119,9 +119,7 @@ def ellipse(center, semi_axes, *, environment: str = "outside") -> Surface:
     if ab.shape != (2,) or not np.all(np.isfinite(ab)) or not np.all(ab > 0):
         raise ValueError(f"ellipse.semi_axes must be two finite numbers > 0, got {semi_axes!r}")
     if environment not in ("outside", "inside"):
-        raise ValueError(
-            f"ellipse.environment must be 'outside' or 'inside', got {environment!r}"
-        )
+        raise ValueError(f"ellipse.environment must be 'outside' or 'inside', got {environment!r}")
     Q = np.diag([1.0 / ab[0] ** 2, 1.0 / ab[1] ** 2, 0.0])
     b = -2.0 * Q @ c
     const = float(c @ Q @ c) - 1.0

@@ -67,7 +67,7 @@ class Impedance:
 
     @property
     def kind(self) -> str:
-        """"inertial", "resistive" or "capacitive" (defs. 9.1–9.3, by |Z(0)|)."""
+        """ "inertial", "resistive" or "capacitive" (defs. 9.1–9.3, by |Z(0)|)."""
         if self.stiffness > 0.0:
             return "capacitive"
         if self.damping > 0.0:

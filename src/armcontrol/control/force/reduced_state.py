@@ -230,9 +230,7 @@ class ReducedStatePositionForce(Controller):
                 f"constraint must be a HolonomicConstraint, got {type(constraint).__name__}"
             )
         if constraint.n != model.n:
-            raise ValueError(
-                f"constraint is for {constraint.n} joints, {model.name} has {model.n}"
-            )
+            raise ValueError(f"constraint is for {constraint.n} joints, {model.name} has {model.n}")
         r, m = model.n - constraint.p, constraint.p
         return cls(model, constraint, positive_gain(kp, r, "kp"), positive_gain(kv, r, "kv"),
                    positive_gain(kf, m, "kf"))  # fmt: skip

@@ -35,8 +35,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--config", metavar="FILE", help="--attach: the platform's configuration, to "
                    "draw each arm's workspace box and walls")  # fmt: skip
     p.add_argument("--rate", type=float, default=30.0, help="--attach: scene redraws per second")
-    p.add_argument("--arm", help="the arm the result ran (a named arm or a .urdf file), when the "
-                   "result does not record it; for a platform log, the manipulator object")
+    p.add_argument(
+        "--arm",
+        help="the arm the result ran (a named arm or a .urdf file), when the "
+        "result does not record it; for a platform log, the manipulator object",
+    )
     # fmt: skip
     p.add_argument("--host", default="127.0.0.1", help="address to serve the page on "
                    "(default loopback)")  # fmt: skip

@@ -63,9 +63,7 @@ class PlantKernels:
 
     def compiled_here(self) -> bool:
         """Whether this process has the three kernels compiled or loaded already."""
-        return all(
-            k.overloads for k in (self.derivative, self.advance, self.outputs)
-        )
+        return all(k.overloads for k in (self.derivative, self.advance, self.outputs))
 
     def in_disk_cache(self) -> bool:
         """Whether the disk cache holds the three kernels (compiling them only loads them)."""

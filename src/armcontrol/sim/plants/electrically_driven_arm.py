@@ -72,9 +72,7 @@ class ElectricallyDrivenArm(Plant):
             m.robot, m.reflected_inertia, m.gear**2 * mot.damping, np.abs(m.gear) * mot.coulomb
         )
         n = self.n
-        params = pack(
-            chain, m.current_gain, mot.inductance, mot.resistance, mot.back_emf * m.gear
-        )
+        params = pack(chain, m.current_gain, mot.inductance, mot.resistance, mot.back_emf * m.gear)
         deriv_work = (n + 1) * WORKSPACE_WIDTH + 4 * n
         return PlantKernels(
             derivative=electrically_driven_arm_derivative,
