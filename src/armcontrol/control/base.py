@@ -190,7 +190,8 @@ class Controller:
         """Labels of the logged internal state entries, for results and figures: all of them,
         unless the law declares fewer (``Law.logged_state``, :mod:`armcontrol.control.law`)."""
         law = self.built_law()
-        return [f"z{i}" for i in range(self.state_size() if law is None else law.logged_state)]
+        logged = self.state_size() if law is None else int(law.logged_state or 0)
+        return [f"z{i}" for i in range(logged)]
 
 
 def tracking_error(measurement: Measurement, reference: Reference) -> tuple[np.ndarray, np.ndarray]:

@@ -6,6 +6,7 @@ import json
 import os
 from dataclasses import dataclass, field, fields
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -364,7 +365,7 @@ class ResultWriter:
     def __init__(self, path):
         self.path = Path(path)
         self.part = temporary_name(self.path)
-        self.file = None
+        self.file: Any = None  # the open h5py.File between start() and close()
         self.buffer: dict[str, np.ndarray] = {}
         self.pending_rows = 0
         self.rows = 0
