@@ -228,9 +228,13 @@ def test_live_page_commands_the_platform_on_the_remote_robot(
     assert "log.paused" in ev and "log.resumed" in ev, kinds
     a = int(re.search(r"leader row (\d+)", ev["log.paused"]["message"]).group(1))
     b = int(re.search(r"leader row (\d+)", ev["log.resumed"]["message"]).group(1))
-    k = np.rint(data.servo("leader")["t"] * 250.0).astype(int)  # row k at k·T, T = 1/250 s
-    assert b - a > 100 and not np.any((k >= a) & (k < b)), (a, b)
-    assert a - 1 in k and b in k  # the rows on either side are there
+    # the log holds the servo rows 0 … a−1, then b, b+1 …: logged row a−1 is followed by ring
+    # row b, at least (b − a) periods T = 1/250 s later (a robot with its own clock skips the
+    # cycles a loaded machine misses, which only lengthens a step), and no other step is as long
+    t = data.servo("leader")["t"]
+    steps = np.diff(t)
+    assert b - a > 100 and t[a] - t[a - 1] >= (b - a) / 250.0 - 1e-9, (a, b, t[a - 1], t[a])
+    assert np.delete(steps, a - 1).max() < (b - a) / 250.0, (a, b)
     # the same log replays in the page (armcontrol ui RUN.mcap): its arm and its scenery
     result, arm, scenery, name = replay_of_log(log)
     assert name == "leader" and arm.n == 6 and result.q.shape[1] == 6 and len(result) > 100

@@ -475,8 +475,10 @@ class ClientPanel:
         if event.client is None or self.logger is None:
             return
         on = bool(self.log_switch.value)
+        self._log_switch_touched = time.monotonic()  # a status read before this is stale
         ok, message, _ = self.send(self.logger, "resume" if on else "pause",
                                    {"reason": "from the page"})  # fmt: skip
+        self._log_switch_touched = time.monotonic()
         if not ok:
             self.log_switch.value = not on
         self._set_text(self.log_md, ("✔ logging " + ("resumed" if on else "paused")) if ok
@@ -791,8 +793,11 @@ class ClientPanel:
                 self._set_text(self.log_md, f"logging{note}: {st.get('state', '?')}"
                                f"{'' if on else ', **paused**'}; "
                                + ", ".join(f"{k} {v}" for k, v in extra.items()))  # fmt: skip
-                if self.log_switch is not None and self.log_switch.value != on:
-                    self.log_switch.value = on  # another browser or client changed it
+                fresh = time.monotonic() - getattr(self, "_log_switch_touched", -1e9) > 2.0
+                if self.log_switch is not None and self.log_switch.value != on and fresh:
+                    # another browser or client changed it (a status read within 2 s of this
+                    # page's own switch may predate it: it would flip the switch back)
+                    self.log_switch.value = on
             for name, arm in page.arms.items():
                 self._set_text(self.arm_panels[name]["status"], _arm_status_text(arm.status))
                 if name not in self._synced and page.measured_q(name) is not None:
