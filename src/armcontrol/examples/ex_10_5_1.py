@@ -67,6 +67,10 @@ def configuration(backend: str, log: str | None = None) -> dict:
             "class": "DefaultTrajectoryGenerator",
             "max_velocity": 1.0,
             "max_acceleration": 2.0,
+            # one move per goal: with blending, whether the program's next goals are already
+            # queued when the generator plans a move (so pass as via points) depends on the
+            # threads' timing, and the two backends' paths would differ by that race
+            "blend": False,
         },
         "gripper": {"class": "DefaultGripper", "manipulator": "puma"},
         "program": {
