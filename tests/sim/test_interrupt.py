@@ -63,6 +63,7 @@ def test_a_stop_request_ends_the_run_with_the_first_samples_of_the_full_run(sett
 
 
 def test_ctrl_c_asks_once_then_aborts(capsys):
+    before = signal.getsignal(signal.SIGINT)  # (SIG_IGN in a job started in the background)
     with stop_on_interrupt():
         os.kill(os.getpid(), signal.SIGINT)  # the first: a request, and one line
         assert stop_requested()
@@ -70,7 +71,7 @@ def test_ctrl_c_asks_once_then_aborts(capsys):
             os.kill(os.getpid(), signal.SIGINT)  # the second: abort
             time.sleep(1.0)  # (the handler runs here, at once)
     assert capsys.readouterr().err.count("Ctrl-C: stopping the simulation") == 1
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) is before  # the handler it found is back
 
 
 def test_outside_stop_on_interrupt_a_run_is_one_compiled_call(monkeypatch):

@@ -103,9 +103,13 @@ class SimulatedRobot(SteppedRobot):
         machine code: the plant kernels' addresses (outputs, advance, derivative: cfunc
         wrapper and numba entry each) and the arrays they work on; ``x`` and ``_clock`` are
         this robot's own, advanced in place. None when a step needs Python (a disturbance
-        function) or the robot is not connected."""
+        function), the robot is not connected, or a subclass overrides ``read``/``write`` (its
+        Python step, e.g. an applied force, would be bypassed)."""
         k = self._kernels
         if k is None or self.plant.disturbance is not None or self._plant_addr is None:
+            return None
+        cls = type(self)
+        if cls.read is not SimulatedRobot.read or cls.write is not SimulatedRobot.write:
             return None
         return dict(
             plant=self._plant_addr,
