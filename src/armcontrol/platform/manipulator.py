@@ -767,56 +767,6 @@ class DefaultGripper(PhysicalObject):
     def relax(self) -> dict:
         return self._set(False, False, "relaxed")
 
-    # --- gravity compensation (the teach pendant) ----------------------------------------------
-    def gravity_compensation_controller(self):
-        """The configured :class:`~armcontrol.control.gravity_compensation.
-        GravityCompensation` and its table."""
-        table = {"type": "gravity_compensation", **(self.config.get("gravity_compensation") or {})}
-        issues = Issues()
-        ctl = build_controller(table, self.robot, f"{self.name}.gravity_compensation", issues)
-        if ctl is None:  # checked at configure: only a changed model could get here
-            raise CommandError("; ".join(str(i) for i in issues))
-        return ctl, table
-
-    def gravity_compensation(self, on: bool, settle: float = 0.3, timeout: float = 10.0):
-        """Enter (``on``) or leave the gravity-compensation mode.
-
-        Entering: the motion queue is cleared (the reference rests), the previous controller
-        saved, τ = Ĝ(q) + c_f F̂(q̇) − K_d q̇ swapped in at a sample boundary through the
-        blended swap. Leaving: the reference moves to the measured pose in ``settle`` s (the
-        controller ignores it meanwhile), then the saved controller is swapped back, so the
-        arm stays where it was put instead of springing back."""
-        if self.loop is None or not self.loop.running:
-            raise CommandError(f"{self.name}: gravity compensation needs the servo loop running")
-        tg = self._require_tg()
-        if bool(on) == (self.teach is not None):
-            return {"gravity_compensation": bool(on), "changed": False}
-        if on:
-            ctl, table = self.gravity_compensation_controller()
-            saved = (self.controller, self.controller_table)
-            tg.stop()
-            self._swap(ctl, table)
-            self.teach = saved
-            return {"gravity_compensation": True, "changed": True, "controller": table}
-        last = self.loop.last
-        tg.stop()
-        if last is not None:
-            tg.move_to(np.array(last.q, dtype=float), duration=float(settle))
-            if not tg.wait(timeout):
-                raise CommandError(
-                    f"{self.name}: the reference did not reach the measured pose in {timeout} s"
-                )
-        controller, table = self.teach
-        self._swap(controller, table)
-        self.teach = None
-        return {"gravity_compensation": False, "changed": True, "controller": table}
-
-    def _swap(self, controller, table) -> None:
-        try:
-            self.set_servo_control(controller, table=table)
-        except RuntimeError as exc:
-            raise CommandError(f"refused: {exc}") from None
-
     def extra_status(self) -> dict:
         return {"position": self.position, "outputs": dict(self.outputs)}
 
