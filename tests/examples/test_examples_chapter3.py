@@ -1,16 +1,21 @@
 """Chapter 3's worked examples (3.2-1 … 3.6-1): printed forms beside armcontrol's derivation.
 
-Each example marks which printed forms agree with the symbolic engine's derivation and which
-are misprints. The tests hold the expected verdicts, each with its source in
-``notes-ch2-3.md`` (§2.B and the T-numbers of §5), and check the *derived* forms independently
-of the example's own statements: against Pinocchio (an oracle built from the arm description),
-against finite differences of armcontrol's kinematics, and against a numeric frequency response
-of the library's motor model. They also check that the comparison can fail.
+Each example is a declaration (:mod:`armcontrol.examples.chapter3.declare`): one claim per
+closed form, keyed, marking whether the printed form agrees with the symbolic engine's derivation
+or is a misprint. The tests hold the expected verdicts, each with its source in
+``notes-ch2-3.md`` (§2.B and the T-numbers of §5); they assert the example's numbers (read from
+its measured quantities) against thresholds written here, each expected value from the book or
+derived in the test; and they check the *derived* forms independently of the example's own
+statements: against Pinocchio (an oracle built from the arm description), against finite
+differences of armcontrol's kinematics, and against a numeric frequency response of the library's
+motor model. They also check that the comparison can fail.
 """
 
 from __future__ import annotations
 
-import importlib
+import math
+import re
+from types import SimpleNamespace
 
 import numpy as np
 import pinocchio as pin
@@ -18,7 +23,7 @@ import pytest
 import sympy as sp
 
 from armcontrol.cli import main
-from armcontrol.examples import EXAMPLES, get
+from armcontrol.examples import EXAMPLES, get, run
 from armcontrol.examples.chapter3 import (
     ex_3_2_1,
     ex_3_2_2,
@@ -32,7 +37,7 @@ from armcontrol.examples.chapter3.forms import (
     Form,
     Names,
     compare,
-    labels,
+    evaluate,
     same,
     trig_normal,
 )
@@ -47,97 +52,193 @@ IDS = ("3.2-1", "3.2-2", "3.2-3", "3.3-1", "3.5-1", "3.6-1")
 MODULES = {i: "armcontrol.examples.chapter3.ex_" + i.replace(".", "_").replace("-", "_")
            for i in IDS}  # fmt: skip
 
-#: The printed forms each example must mark as misprints, and the source of that verdict.
+#: The forms (claim keys) each example must mark as misprints, and the source of that verdict.
 EXPECTED_MISPRINTS = {
     # T3.1: (3.23) row 1's spurious term; §2.B and armcontrol.model.arms.polar: the printed K
     # (3.18) omits ½m1ṙ², inherited by (3.20)–(3.22), (3.25) and M22 of (3.26)
-    "3.2-1": [
-        "(3.18) K",
-        "(3.20) L",
-        "(3.21) ∂L/∂q̇",
-        "(3.22) d/dt ∂L/∂q̇",
-        "(3.23) ∂L/∂q",
-        "(3.25) equation of r (= f)",
-        "(3.26) M(q)",
-    ],
+    "3.2-1": ["k", "l", "dl_dqd", "ddt", "dl_dq", "eq_r", "m"],
     "3.2-2": [],  # §2.B: "all verified by sympy"
-    "3.2-3": ["(3.52) M(q)"],  # §2.B convention of ex. 3.2-1; armcontrol.model.arms.cylindrical
-    "3.3-1": [  # T3.9 (V_m2, S), T3.6 (V_v), T3.10 (φ order)
-        "(3.168) V_m2(q, q̇)",
-        "(3.169) S = Ṁ − 2V_m",
-        "(3.173) V_v",
-        "(3.176) φ",
-    ],
-    "3.5-1": ["(3.255) M (= (3.52))", "(3.256) M' = 𝒥⁻ᵀM𝒥⁻¹"],  # T3.16 and M33 of ex. 3.2-3
-    "3.6-1": [  # T3.20
-        "(3.279) state x",
-        "(3.280) output y = Cx (motor speed)",
-        "(3.283) H_m(s) = ω_m/u",
-        "(3.284) H_L(s) = ω_L/u",
-    ],
+    "3.2-3": ["m"],  # §2.B convention of ex. 3.2-1; armcontrol.model.arms.cylindrical
+    "3.3-1": ["vm2", "s", "vv", "phi"],  # T3.9 (V_m2, S), T3.6 (V_v), T3.10 (φ order)
+    "3.5-1": ["m", "m_prime"],  # T3.16 and M33 of ex. 3.2-3
+    "3.6-1": ["rigid_state", "c_rigid", "h_m", "h_l"],  # T3.20
 }
 
 #: Printed forms that must agree (a sample per example; §2.B and the notes' ✓ marks).
 EXPECTED_AGREEING = {
-    "3.2-1": ["(3.19) P", "(3.24) equation of θ (= n)", "(3.26) V(q, q̇)", "(3.26) G(q)"],
-    "3.2-2": ["(3.32)–(3.33) x2, y2", "(3.36) v2²", "(3.46) equations of motion (= τ)",
-              "(3.47), (3.49) M(q)", "(3.48) V(q, q̇)", "(3.48) G(q)"],
-    "3.2-3": ["(3.52) V(q, q̇)", "(3.52) G(q)"],
-    "3.3-1": ["(3.159) M(q)", "(3.163) upper bound of ‖M‖₁ (the book's m_2)",
-              "(3.165) v_b = sup_q ‖V_v(q)‖₁ (3.119)", "(3.167) V_m1(q, q̇)",
-              "(3.170) V_1(q) = ½∂²V_1/∂q̇²", "(3.171) V_2(q) = ½∂²V_2/∂q̇²",
-              "(3.177)–(3.185) W(q, q̇, q̈)"],
-    "3.5-1": ["(3.253) Jacobian 𝒥 = ∂y/∂q", "(3.254) 𝒥⁻¹"],
-    "3.6-1": ["(3.278) A", "(3.279) A (rigid shaft, J = J_m + J_L)", "(3.281) H(s) = ω/u",
-              "(3.282) H(s) at the stated numbers", "shaft mode ζ, ω_n"],
-}  # fmt: skip
+    "3.2-1": ["p", "eq_theta", "v", "g"],
+    "3.2-2": ["xy2", "v2_squared", "eq", "m", "v", "g"],
+    "3.2-3": ["v", "g"],
+    "3.3-1": ["m", "upper", "vb", "vm1", "v_1", "v_2", "w"],
+    "3.5-1": ["jacobian", "jacobian_inv"],
+    "3.6-1": ["a", "a_rigid", "h", "h_num", "shaft_zeta_omega"],
+}
+
+#: The further claims (not closed forms) of each example.
+FURTHER_CLAIMS = {
+    "3.2-1": ["coriolis_centripetal_terms", "dependencies"],
+    "3.2-2": ["structure"],
+    "3.2-3": ["v_depends_on_q"],
+    "3.3-1": ["lower_bound", "linear_in_phi", "eigenvalue_bounds"],
+    "3.5-1": [],
+    "3.6-1": ["bibo", "faster_pole", "motor_rises_faster", "load_lag", "whip"],
+}
+
+
+def _module(example):
+    return get(example)
 
 
 @pytest.fixture(scope="module")
 def outcomes(tmp_path_factory):
     root = tmp_path_factory.mktemp("chapter3")
-    return {i: importlib.import_module(MODULES[i]).run(out_dir=root / i, quick=True) for i in IDS}
+    return {i: run(i, out_dir=root / i, quick=True) for i in IDS}
+
+
+def _measured(example) -> SimpleNamespace:
+    """The example's measured quantities (its ``measure``; the derivation is cached, so this
+    costs little after :func:`outcomes`)."""
+    m = SimpleNamespace(quick=True, runs={}, labels={})
+    vars(m).update(_module(example).EXAMPLE.measure(m))
+    return m
+
+
+def _metric(outcome, quantity) -> str:
+    (value,) = [v for _, q, v in outcome.metrics if q == quantity]
+    return value
+
+
+def _numbers(text: str) -> list[float]:
+    return [float(x) for x in re.findall(r"-?\d+(?:\.\d+)?(?:e[-+]\d+)?", text)]
 
 
 def test_registered():
     for i in IDS:
         assert EXAMPLES[i] == MODULES[i]
-        assert get(i) is importlib.import_module(MODULES[i])
+        assert _module(i).EXAMPLE.id == i
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("example", IDS)
 def test_verdicts(outcomes, example):
-    """Every statement is reproduced; exactly the expected printed forms are misprints."""
+    """Every statement is reproduced; exactly the expected forms are misprints."""
     r = outcomes[example]
+    specs = _module(example).FORMS
     assert r.example == example and r.results == {}
+    assert [s.key for s in r.statements] == [f.key for f in specs] + FURTHER_CLAIMS[example]
     assert [s.text for s in r.statements if not s.reproduced] == []
-    assert labels(r, "misprint") == EXPECTED_MISPRINTS[example]
-    agreeing = labels(r, "agrees")
+    assert [f.key for f in specs if f.kind == "misprint"] == EXPECTED_MISPRINTS[example]
+    agreeing = [f.key for f in specs if f.kind == "agrees"]
     assert set(EXPECTED_AGREEING[example]) <= set(agreeing)
-    assert not set(agreeing) & set(EXPECTED_MISPRINTS[example])
-    for s in r.statements:
-        if s.text.split(": book prints ")[0] in EXPECTED_MISPRINTS[example]:
-            assert s.source == "derived" and "; derived " in s.text and "misprint —" in s.text
+    for key in EXPECTED_MISPRINTS[example]:
+        s = r.statement(key)
+        assert s.source == "derived" and "misprint —" in s.text and "; derived " in s.measured
+    compared = _measured(example).compared
+    for key in agreeing:
+        s = r.statement(key)
+        assert s.source == "book"
+        if compared[key].form.agreement is None:  # else numbers to the printed digits
+            assert s.measured.startswith("printed − derived = 0 (symbolically)")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("example", IDS)
+def test_numeric_forms_equal_armcontrol_model(outcomes, example):
+    """Derived: a closed form evaluated at the stated configuration equals armcontrol.model's
+    numeric value there to rounding (threshold 1e-12, a few hundred ulps of values ≤ 40); the
+    numbers table has a row exactly for the forms numeric there."""
+    m = _measured(example)
+    for spec in _module(example).FORMS:
+        c = m.compared[spec.key]
+        for check in c.checks:
+            if check.text.startswith("equals armcontrol.model's numeric value"):
+                (gap,) = _numbers(check.measured)
+                assert gap < 1e-12, (spec.key, check.measured)
+        assert spec.table == (evaluate(c.form.derived, m.values) is not None), spec.key
+    labels = [q for _, q, _ in outcomes[example].metrics]
+    assert labels == [s.label for s in _module(example).FORMS if s.table]
+
+
+@pytest.mark.slow
+def test_321_322_323_numbers_at_the_stated_configuration(outcomes):
+    """Derived here from the closed forms at the examples' stated numbers: 3.2-1 M = diag((m1 +
+    m2) r², m1 + m2) = diag(2.3·1.44, 2.3) at r = 1.2 with the printed M22 = m2 = 0.8; 3.2-2
+    M22 = m2 a2² = 0.8·0.49; 3.2-3 M11 = J + (m1 + m2) r² = 0.6 + 2.3·1.44, G2 = (m1 + m2) g."""
+    book, derived, _ = _metric(outcomes["3.2-1"], "(3.26) M(q)").split(" | ")
+    assert _numbers(derived)[:4] == pytest.approx([2.3 * 1.44, 0, 0, 2.3], abs=1e-4)
+    assert _numbers(book)[:4] == pytest.approx([2.3 * 1.44, 0, 0, 0.8], abs=1e-4)
+    M = np.array(_measured("3.2-2").compared["m"].form.numeric)
+    assert M[1, 1] == pytest.approx(0.8 * 0.49, abs=1e-12)
+    m = _measured("3.2-3")
+    M, G = m.compared["m"].form.numeric, m.compared["g"].form.numeric
+    assert M[0, 0] == pytest.approx(0.6 + 2.3 * 1.44, abs=1e-12)
+    assert G == pytest.approx([0, 2.3 * 9.8, 0], abs=1e-12)
+
+
+@pytest.mark.slow
+def test_331_bounds_on_the_box(outcomes):
+    """Parameter set "ex3.3-1" (m1 = m2 = a1 = a2 = 1, g = 9.8); derived here:
+    max ‖M‖₁ = (m1+m2)a1² + 2m2a2² + 3m2a1a2 = 7 (3.163, book's form) at θ2 = 0, min = column 1
+    at θ2 = ±π/2 = 4, (3.164) = (m1+m2)a1² + m2a2² − 2m2a1a2 = 1 < 4, v_b = m2a1a2 = 1 (3.165),
+    g_b = (m1+m2)ga1 + 2m2ga2 = 39.2; M(θ2 = 0) = [[5, 2], [2, 1]] has the eigenvalues 3 ± 2√2,
+    the extremes μ1, μ2 over the box (own numbers, the book computes none)."""
+    m = _measured("3.3-1")
+    assert m.norms.max() == pytest.approx(7.0, abs=1e-12)
+    assert m.norms.min() == pytest.approx(4.0, abs=1e-12)
+    assert m.at(ex_3_3_1.LOWER_BOOK) == pytest.approx(1.0, abs=1e-12)
+    assert m.vratio == pytest.approx(1.0, abs=1e-9)
+    assert m.gnorms.max() == pytest.approx(39.2, abs=1e-12)
+    assert m.eigs[:, 0].min() == pytest.approx(3 - 2 * math.sqrt(2), abs=1e-9)
+    assert m.eigs[:, 1].max() == pytest.approx(3 + 2 * math.sqrt(2), abs=1e-9)
+    s = outcomes["3.3-1"].statement("eigenvalue_bounds")
+    assert s.reproduced and "μ1 = 0.1716, μ2 = 5.8284" in s.measured
+
+
+@pytest.mark.slow
+def test_361_poles_and_step_responses(outcomes):
+    """Book (3.282): rigid poles −2.3, −8.7 (printed to 0.1, threshold 0.05); the shaft mode
+    −3.4 ± j5.6 (to 0.1), ζ = 0.52 (to 0.01), ω_n = 6.55 (|−3.4 + j5.6| = 6.553 of the rounded
+    pole, threshold 0.03); "ω_L lags ω_m by about 0.1 s" (threshold: 0.05–0.15 s); ω_m rises
+    faster and ω_L settles faster than the rigid shaft (Figs. 3.6.2–3.6.3). Derived here: the
+    sum of the rigid poles −(L b_m + R J)/(L J) = −(0.1 + 1)/0.1 = −11."""
+    m = _measured("3.6-1")
+    poles = sorted(m.rigid_pole_values)
+    assert poles == pytest.approx([-8.7, -2.3], abs=0.05)
+    assert sum(poles) == pytest.approx(-(0.5 * 0.2 + 5.0 * 0.2) / (0.5 * 0.2), abs=1e-9)
+    mode = m.eig[np.argmax(m.eig.imag)]
+    assert (mode.real, mode.imag) == pytest.approx((-3.4, 5.6), abs=0.05)
+    assert -mode.real / abs(mode) == pytest.approx(0.52, abs=0.01)
+    assert abs(mode) == pytest.approx(6.55, abs=0.03)
+    assert 0.05 <= m.t_L[0.5] - m.t_m[0.5] <= 0.15
+    assert m.t_m[0.1] < m.t_rigid[0.1] and m.t_L[0.9] < m.t_rigid[0.9]
+    # independent: numpy's eigenvalues of the library's model, the poles (3.283)'s reason states
+    A, _ = MotorWithFlexibleShaft.book_example().state_space()
+    eig = np.sort_complex(np.linalg.eigvals(A))
+    np.testing.assert_allclose(
+        np.round(eig, 2), np.sort_complex(np.array(ex_3_6_1.FLEXIBLE_POLES_STATED)), atol=1e-12
+    )
+    for key in ("bibo", "faster_pole", "motor_rises_faster", "load_lag", "whip"):
+        assert outcomes["3.6-1"].statement(key).reproduced
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("example", IDS)
 def test_report_has_both_forms_and_numbers(outcomes, example):
     r = outcomes[example]
+    specs = _module(example).FORMS
     assert [f.name for f in r.files] == ["example.md"]
     text = r.files[0].read_text(encoding="utf-8")
     assert text.startswith(f"# Example {example}:")
     assert text.count("**misprint**") == len(EXPECTED_MISPRINTS[example])
-    assert text.count("Book (as printed):") == len(labels(r, "misprint")) + len(labels(r, "agrees"))
+    assert text.count("Book (as printed):") == sum(f.printed is not None for f in specs)
     assert "$$\n\\left[\\begin{matrix}" in text or "$$\n\\frac" in text
     assert "## Numbers at the stated configuration" in text
-    for label in labels(r, "misprint") + labels(r, "agrees"):
-        assert f"### {label} — " in text
+    for f in specs:
+        assert f"### {f.label} — " in text
 
 
 def test_no_out_dir_writes_nothing():
-    assert ex_3_2_3.run().files == []
+    assert run("3.2-3").files == []
 
 
 # --- the comparison itself can fail ---------------------------------------------------------------
@@ -312,12 +413,10 @@ def test_351_corrected_cartesian_inertia_against_pinocchio_and_fkine():
     """Independent: M' = 𝒥⁻ᵀM𝒥⁻¹ with M from Pinocchio and 𝒥 from central differences of
     fkine equals the derived M'; the printed (3.256) does not."""
     m = ex_3_5_1
-    d = ex_3_2_3.derivation()
-    fs, _ = m.forms(d)
-    Mp = next(f for f in fs if f.label.startswith("(3.256)"))
-    robot = d["robot"]
+    robot = ex_3_2_3.robot()
     args = [list(m.q)]
-    derived = _numeric(Mp.derived, ex_3_2_3.PARAMETERS, args)
+    Mp = _measured("3.5-1").compared["m_prime"].form.derived
+    derived = _numeric(Mp, ex_3_2_3.PARAMETERS, args)
     printed = _numeric(m.MPRIME_BOOK, ex_3_2_3.PARAMETERS, args)
     rng = np.random.default_rng(3)
     for _ in range(4):
@@ -336,19 +435,18 @@ def test_361_transfer_functions_against_a_numeric_frequency_response():
     H_L and differs from the printed (3.283)–(3.284); the rigid (3.282) within its rounding."""
     model = MotorWithFlexibleShaft.book_example()
     A, B = model.state_space()
-    fs, _ = ex_3_6_1.forms()
-    by = {f.label: f for f in fs}
+    by = {key: c.form for key, c in _measured("3.6-1").compared.items()}
     s = ex_3_6_1.s
-    for label, row in (("(3.283) H_m(s) = ω_m/u", 3), ("(3.284) H_L(s) = ω_L/u", 2)):
-        H = sp.lambdify(s, by[label].derived, modules="numpy")
-        P = sp.lambdify(s, by[label].printed, modules="numpy")
+    for key, row in (("h_m", 3), ("h_l", 2)):
+        H = sp.lambdify(s, by[key].derived, modules="numpy")
+        P = sp.lambdify(s, by[key].printed, modules="numpy")
         for w in (0.3, 2.0, 7.0):
             z = 1j * w
             ref = (np.eye(5)[row] @ np.linalg.solve(z * np.eye(5) - A, B))[0]
             assert H(z) == pytest.approx(ref, rel=1e-10)
             assert abs(P(z) - ref) > 1e-2 * abs(ref)
     Ar, Br, Cr = model.rigid_state_space()
-    H = sp.lambdify(s, by["(3.282) H(s) at the stated numbers"].derived, modules="numpy")
+    H = sp.lambdify(s, by["h_num"].derived, modules="numpy")
     for w in (0.3, 2.0, 7.0):
         z = 1j * w
         ref = (Cr @ np.linalg.solve(z * np.eye(3) - Ar, Br))[0, 0]

@@ -26,27 +26,17 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
-from ...model import (
-    coriolis,
-    coriolis_vector,
-    fkine,
-    gravity,
-    inertia,
-    kinetic_energy,
-    potential_energy,
-    two_velocity,
-)
+from ...model import fkine, inertia, kinetic_energy, potential_energy, two_velocity
 from ...model.arms import get
 from ...model.symbolic import state_symbols
-from ..result import ExampleResult, Statement
+from ..declaration import Claim
+from .arm import coriolis_gravity_derived, coriolis_gravity_specs, joint_space, state_values
+from .declare import NOTE_NO_NUMBERS, NOTE_REPORT, Derived, Printed, closed_form_example
 from .forms import (
     Check,
-    Form,
     Names,
     book_arm,
-    build_result,
     coriolis_from_inertia,
-    coriolis_gravity_forms,
     derive,
     frame_positions,
     is_symmetric,
@@ -56,7 +46,6 @@ from .forms import (
     tool_position,
 )
 
-EXAMPLE = "3.2-1"
 TITLE = "dynamics of the two-link polar (RP) arm, (3.16)–(3.27)"
 
 m1, m2, g = sp.symbols("m_1 m_2 g", positive=True)
@@ -109,35 +98,66 @@ def derivation() -> dict:
     """The arm's symbolic description and the engine's derivation (see the module docstring)."""
     rb = robot()
     arm = book_arm(rb, {2: {"mass": m1 + m2}}, g, PARAMETERS)
-    dyn = derive(arm)
-    return dict(robot=rb, arm=arm, dyn=dyn)
+    return dict(robot=rb, arm=arm, dyn=derive(arm))
 
 
 def values() -> dict:
     """Symbol → number at the stated configuration."""
-    out = dict(PARAMETERS)
-    for syms, key in ((q, "q"), (qd, "qd"), (qdd, "qdd")):
-        out.update(dict(zip(syms, STATE[key], strict=True)))
-    return out
+    return state_values(PARAMETERS, (q, qd, qdd), STATE)
 
 
-def forms(d: dict) -> tuple[list[Form], list[Statement]]:
-    """Every printed form beside its derivation, and the example's other statements."""
-    rb, arm, dyn = d["robot"], d["arm"], d["dyn"]
+INHERITED = (
+    "it follows from the book's K (3.18), which omits m1's radial kinetic energy ½m1ṙ²; "
+    "with it, the m2 of {} becomes m1 + m2"
+)
+KIN = "Kinematics (ex. A.2-3, used by (3.19))"
+ENERGY = "a. Kinetic and potential energy"
+LAGR = "b. Lagrange's equation"
+MAT = "c. Manipulator dynamics (3.26)–(3.27)"
+
+FORMS = (
+    Printed("p_tool", "p(q) tool position (ex. A.2-3)", section=KIN,
+            note="The slider's end, where the point mass m1 + m2 sits; its height r sin θ is "
+            "the one (3.19) uses."),
+    Printed("k", "(3.18) K", K_BOOK, section=ENERGY,
+            misprint="(3.18)–(3.19) put m1 at radius r on the slider (½m1r²θ̇², m1gr sin θ), so "
+            "m1 moves radially with ṙ and has ½m1(ṙ² + r²θ̇²); (3.18) omits ½m1ṙ². Derived: "
+            "K = ½q̇ᵀMq̇ = ½(m1 + m2)(ṙ² + r²θ̇²), the point-mass energy at the slider's end"),
+    Printed("p", "(3.19) P", P_BOOK, section=ENERGY),
+    Printed("l", "(3.20) L", L_BOOK, section=LAGR,
+            misprint="L = K − P with the K of (3.18): it lacks ½m1ṙ²"),
+    Printed("dl_dqd", "(3.21) ∂L/∂q̇", DL_DQD_BOOK, misprint=INHERITED.format("row 2"),
+            section=LAGR),
+    Printed("ddt", "(3.22) d/dt ∂L/∂q̇", DDT_BOOK, misprint=INHERITED.format("row 2"),
+            section=LAGR),
+    Printed("dl_dq", "(3.23) ∂L/∂q", DL_DQ_BOOK, section=LAGR,
+            misprint="L depends on θ only through P, so ∂L/∂θ = −(m1+m2)gr cos θ; the printed "
+            "+(m1+m2)rθ̇² of row 1 is spurious (it belongs to ∂L/∂r, row 2). The book's own L "
+            "(3.20) gives the derived form too (notes T3.1)"),
+    Printed("eq_theta", "(3.24) equation of θ (= n)", EQ_3_24, section=LAGR),
+    Printed("eq_r", "(3.25) equation of r (= f)", EQ_3_25,
+            misprint=INHERITED.format("the r̈ term"), section=LAGR),
+    Printed("m", "(3.26) M(q)", M_BOOK, section=MAT,
+            misprint="M22 = m2 follows from (3.18) (M = ∂²K/∂q̇²), which omits ½m1ṙ²; the "
+            "point mass m1 + m2 on the slider gives M22 = m1 + m2. No rigid arm with "
+            "non-negative masses has the printed M with the printed V and G: V and G need "
+            "m1 + m2 on the slider (armcontrol.model.arms.polar)"),
+    *coriolis_gravity_specs("(3.26)", V_BOOK, G_BOOK, MAT),
+)  # fmt: skip
+
+
+def derive_forms() -> dict:
+    """Every form's derivation and checks (see the module docstring), and M, V, G for the
+    further claims."""
+    d = derivation()
+    rb, arm = d["robot"], d["arm"]
     x, xd, xdd = (np.array(STATE[k]) for k in ("q", "qd", "qdd"))
-    M = sp.Matrix(dyn.inertia)
-    Vm = sp.Matrix(dyn.coriolis)
-    V = (Vm * sp.Matrix(qd)).applyfunc(sp.expand)
-    G = sp.Matrix(dyn.gravity)
-    K = sp.expand(dyn.kinetic_energy)
-    P = sp.expand(dyn.potential_energy)
-    eng = lagrange_terms(K, P, q, qd, qdd)
+    j = joint_space(d["dyn"], qd)
+    eng = lagrange_terms(j.K, j.P, q, qd, qdd)
     book = lagrange_terms(K_BOOK, P_BOOK, q, qd, qdd)
-    p_tool = tool_position(arm, rb)
-    p_mass = frame_positions(arm, rb)[1]
-    v_mass = time_derivative(p_mass, q, qd)
+    v_mass = time_derivative(frame_positions(arm, rb)[1], q, qd)
     K_point = sp.expand((m1 + m2) * (v_mass.T * v_mass)[0, 0] / 2)
-    christoffel_lhs = (M * sp.Matrix(qdd) + V + G).applyfunc(sp.expand)
+    christoffel_lhs = (j.M * sp.Matrix(qdd) + j.V + j.G).applyfunc(sp.expand)
     tv = two_velocity(rb, x, xd, xd, xdd)
 
     def follows(printed, key, row=None):
@@ -149,198 +169,102 @@ def forms(d: dict) -> tuple[list[Form], list[Statement]]:
             "Lagrange's equation applied to (3.18)–(3.19) by sympy",
         )
 
-    inherited = (
-        "it follows from the book's K (3.18), which omits m1's radial kinetic energy ½m1ṙ²; "
-        "with it, the m2 of this term becomes m1 + m2"
-    )
     routes = Check(
         "Lagrange's equation from the engine's K and P equals M q̈ + V_m q̇ + G of the engine "
         "(Christoffel route)",
         same(eng["lhs"], christoffel_lhs),
         "two derivation routes, sympy",
     )
-    kin = "Kinematics (ex. A.2-3, used by (3.19))"
-    energy = "a. Kinetic and potential energy"
-    lagr = "b. Lagrange's equation"
-    mat = "c. Manipulator dynamics (3.26)–(3.27)"
-    out = [
-        Form(
-            "p(q) tool position (ex. A.2-3)",
-            p_tool,
-            section=kin,
-            numeric=fkine(rb, x)[:3, 3],
-            note="The slider's end, where the point mass m1 + m2 sits; its height r sin θ is "
-            "the one (3.19) uses.",
-        ),
-        Form(
-            "(3.18) K",
-            K,
-            K_BOOK,
-            misprint="(3.18)–(3.19) put m1 at radius r on the slider (½m1r²θ̇², m1gr sin θ), so "
-            "m1 moves radially with ṙ and has ½m1(ṙ² + r²θ̇²); (3.18) omits ½m1ṙ². Derived: "
-            "K = ½q̇ᵀMq̇ = ½(m1 + m2)(ṙ² + r²θ̇²), the point-mass energy at the slider's end",
-            checks=(
-                Check(
-                    "K = ½(m1 + m2)|ṗ|² of the point mass m1 + m2 at the slider's end, ṗ from "
-                    "the engine's symbolic kinematics",
-                    same(K, K_point),
-                    "sympy",
-                ),
-            ),
+    own_dl_dq = same(book["dL_dq"], eng["dL_dq"]) and not same(DL_DQ_BOOK, book["dL_dq"])
+    forms = {
+        "p_tool": Derived(tool_position(arm, rb), numeric=fkine(rb, x)[:3, 3]),
+        "k": Derived(
+            j.K,
+            (Check("K = ½(m1 + m2)|ṗ|² of the point mass m1 + m2 at the slider's end, ṗ from "
+                   "the engine's symbolic kinematics", same(j.K, K_point), "sympy"),),
             numeric=kinetic_energy(rb, x, xd),
-            section=energy,
         ),
-        Form("(3.19) P", P, P_BOOK, numeric=potential_energy(rb, x), section=energy),
-        Form(
-            "(3.20) L",
-            eng["L"],
-            L_BOOK,
-            misprint="L = K − P with the K of (3.18): it lacks ½m1ṙ²",
-            section=lagr,
-        ),
-        Form(
-            "(3.21) ∂L/∂q̇",
-            eng["dL_dqd"],
-            DL_DQD_BOOK,
-            misprint=inherited.replace("this term", "row 2"),
-            checks=(follows(DL_DQD_BOOK, "dL_dqd"),),
-            section=lagr,
-        ),
-        Form(
-            "(3.22) d/dt ∂L/∂q̇",
-            eng["ddt"],
-            DDT_BOOK,
-            misprint=inherited.replace("this term", "row 2"),
-            checks=(follows(DDT_BOOK, "ddt"),),
-            section=lagr,
-        ),
-        Form(
-            "(3.23) ∂L/∂q",
+        "p": Derived(j.P, numeric=potential_energy(rb, x)),
+        "l": Derived(eng["L"]),
+        "dl_dqd": Derived(eng["dL_dqd"], (follows(DL_DQD_BOOK, "dL_dqd"),)),
+        "ddt": Derived(eng["ddt"], (follows(DDT_BOOK, "ddt"),)),
+        "dl_dq": Derived(
             eng["dL_dq"],
-            DL_DQ_BOOK,
-            misprint="L depends on θ only through P, so ∂L/∂θ = −(m1+m2)gr cos θ; the printed "
-            "+(m1+m2)rθ̇² of row 1 is spurious (it belongs to ∂L/∂r, row 2). The book's own L "
-            "(3.20) gives the derived form too (notes T3.1)",
-            checks=(
-                Check(
-                    "the book's own L (3.20) gives the derived ∂L/∂q, not the printed one",
-                    same(book["dL_dq"], eng["dL_dq"]) and not same(DL_DQ_BOOK, book["dL_dq"]),
-                    "sympy",
-                ),
-            ),
-            section=lagr,
+            (Check("the book's own L (3.20) gives the derived ∂L/∂q, not the printed one",
+                   own_dl_dq, "sympy"),),
         ),
-        Form(
-            "(3.24) equation of θ (= n)",
-            eng["lhs"][0],
-            EQ_3_24,
-            checks=(routes,),
-            numeric=tv[0],
-            section=lagr,
-        ),
-        Form(
-            "(3.25) equation of r (= f)",
-            eng["lhs"][1],
-            EQ_3_25,
-            misprint=inherited.replace("this term", "the r̈ term"),
-            checks=(follows(EQ_3_25, "lhs", 1), routes),
-            numeric=tv[1],
-            section=lagr,
-        ),
-        Form(
-            "(3.26) M(q)",
-            M,
-            M_BOOK,
-            misprint="M22 = m2 follows from (3.18) (M = ∂²K/∂q̇²), which omits ½m1ṙ²; the "
-            "point mass m1 + m2 on the slider gives M22 = m1 + m2. No rigid arm with "
-            "non-negative masses has the printed M with the printed V and G: V and G need "
-            "m1 + m2 on the slider (armcontrol.model.arms.polar)",
-            checks=(
-                Check(
-                    "the printed M is ∂²K/∂q̇² of the book's own K (3.18)",
-                    same(M_BOOK, sp.hessian(K_BOOK, qd)),
-                    "sympy",
-                ),
-                Check("M is symmetric", is_symmetric(M), "sympy"),
-            ),
+        "eq_theta": Derived(eng["lhs"][0], (routes,), numeric=tv[0]),
+        "eq_r": Derived(eng["lhs"][1], (follows(EQ_3_25, "lhs", 1), routes), numeric=tv[1]),
+        "m": Derived(
+            j.M,
+            (Check("the printed M is ∂²K/∂q̇² of the book's own K (3.18)",
+                   same(M_BOOK, sp.hessian(K_BOOK, qd)), "sympy"),
+             Check("M is symmetric", is_symmetric(j.M), "sympy")),
             numeric=inertia(rb, x),
-            section=mat,
         ),
-        *coriolis_gravity_forms(
-            "(3.26)",
-            V=V,
-            V_book=V_BOOK,
-            G=G,
-            G_book=G_BOOK,
-            Vm=Vm,
-            M=M,
-            P=P,
-            q=q,
-            qd=qd,
-            numeric=(coriolis_vector(rb, x, xd), gravity(rb, x), coriolis(rb, x, xd)),
-            section=mat,
-            names=NAMES,
-            v_checks=(
-                Check(
-                    "unchanged by the M22 correction: (3.89) of the printed M gives the same V",
-                    same(V, coriolis_from_inertia(M_BOOK, q, qd)),
-                    "sympy",
-                ),
-            ),
+        **coriolis_gravity_derived(
+            j, q, qd, rb, x, xd, NAMES,
+            v_checks=(Check("unchanged by the M22 correction: (3.89) of the printed M gives the "
+                            "same V", same(j.V, coriolis_from_inertia(M_BOOK, q, qd)), "sympy"),),
         ),
-    ]
-    v1 = sp.Poly(V[0], thd, rd).monoms()
-    v2 = sp.Poly(V[1], thd, rd).monoms()
-    extra = [
-        Statement(
+    }  # fmt: skip
+    return {"forms": forms, "M": j.M, "V": j.V, "G": j.G}
+
+
+def _terms_kind(m):
+    v1 = sp.Poly(m.V[0], thd, rd).monoms()
+    v2 = sp.Poly(m.V[1], thd, rd).monoms()
+    return v1 == [(1, 1)] and v2 == [(2, 0)], f"monomials of V in (θ̇, ṙ): row 1 {v1}, row 2 {v2}"
+
+
+def _dependencies(m):
+    M, V, G = m.M, m.V, m.G
+    holds = (
+        M.free_symbols & set(q) == {r}
+        and not (M.free_symbols & set(qd))
+        and bool(V.free_symbols & set(qd))
+        and not (G.free_symbols & set(qd))
+    )
+    return holds, (
+        f"symbols: M {sorted(map(str, M.free_symbols))}, G {sorted(map(str, G.free_symbols))}"
+    )
+
+
+EXAMPLE = closed_form_example(
+    "3.2-1",
+    TITLE,
+    FORMS,
+    derive_forms,
+    values,
+    names=NAMES,
+    intro=[
+        "Book: q = [θ, r], τ = [n, f]; energies (3.18)–(3.19), Lagrange's equation "
+        "(3.20)–(3.25), matrix form (3.26). Derived: the arm description "
+        "`armcontrol.model.arms.polar.polar_rp` (standard DH, point mass m1 + m2 on the "
+        "radial slider, gravity −y) with the book's symbols, through "
+        "`armcontrol.model.symbolic.lagrange_euler`; the Lagrange terms are differentiated "
+        "from the engine's K and P.",
+        "A misprint either does not follow from the book's previous line ((3.23)) or follows "
+        "from the book's K (3.18), which omits ½m1ṙ², and inherits it ((3.20)–(3.22), "
+        "(3.25), M22 of (3.26)).",
+    ],
+    configuration="the book gives no numbers; this implementation's choice m1 = 1.5 kg, "
+    "m2 = 0.8 kg, g = 9.8 m/s²; θ = 0.5 rad, r = 1.2 m, θ̇ = 0.7 rad/s, ṙ = −0.4 m/s, "
+    "θ̈ = 0.3 rad/s², r̈ = 0.9 m/s².",
+    claims=(
+        Claim(
+            "coriolis_centripetal_terms",
             "the second term of (3.24) is a Coriolis term (a product θ̇ṙ) and the second term "
             "of (3.25) a centripetal term (a square θ̇²)",
             "book",
-            v1 == [(1, 1)] and v2 == [(2, 0)],
-            f"monomials of V in (θ̇, ṙ): row 1 {v1}, row 2 {v2}",
+            _terms_kind,
         ),
-        Statement(
+        Claim(
+            "dependencies",
             "M is a function of q (of r), V of q and q̇, G of q",
             "book",
-            M.free_symbols & set(q) == {r}
-            and not (M.free_symbols & set(qd))
-            and bool(V.free_symbols & set(qd))
-            and not (G.free_symbols & set(qd)),
-            f"symbols: M {sorted(map(str, M.free_symbols))}, G {sorted(map(str, G.free_symbols))}",
+            _dependencies,
         ),
-    ]
-    return out, extra
-
-
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Derive, compare and (with ``out_dir``) write ``example.md``. ``quick`` changes nothing."""
-    d = derivation()
-    fs, extra = forms(d)
-    return build_result(
-        EXAMPLE,
-        TITLE,
-        fs,
-        values(),
-        names=NAMES,
-        intro=[
-            "Book: q = [θ, r], τ = [n, f]; energies (3.18)–(3.19), Lagrange's equation "
-            "(3.20)–(3.25), matrix form (3.26). Derived: the arm description "
-            "`armcontrol.model.arms.polar.polar_rp` (standard DH, point mass m1 + m2 on the "
-            "radial slider, gravity −y) with the book's symbols, through "
-            "`armcontrol.model.symbolic.lagrange_euler`; the Lagrange terms are differentiated "
-            "from the engine's K and P.",
-            "A misprint either does not follow from the book's previous line ((3.23)) or follows "
-            "from the book's K (3.18), which omits ½m1ṙ², and inherits it ((3.20)–(3.22), "
-            "(3.25), M22 of (3.26)).",
-        ],
-        configuration="the book gives no numbers; this implementation's choice m1 = 1.5 kg, "
-        "m2 = 0.8 kg, g = 9.8 m/s²; θ = 0.5 rad, r = 1.2 m, θ̇ = 0.7 rad/s, ṙ = −0.4 m/s, "
-        "θ̈ = 0.3 rad/s², r̈ = 0.9 m/s².",
-        extra=extra,
-        notes=[
-            "the book prints no numbers; the numbers table is at this implementation's stated "
-            "configuration, with armcontrol.model's numeric dynamics beside the closed forms",
-            "report with the LaTeX of every printed and derived form: example.md (with --out)",
-        ],
-        out_dir=out_dir,
-    )
+    ),  # fmt: skip
+    notes=(NOTE_NO_NUMBERS, NOTE_REPORT),
+)

@@ -22,27 +22,16 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
-from ...model import (
-    coriolis,
-    coriolis_vector,
-    fkine,
-    gravity,
-    inertia,
-    jacobian,
-    kinetic_energy,
-    potential_energy,
-    two_velocity,
-)
+from ...model import fkine, inertia, jacobian, kinetic_energy, potential_energy, two_velocity
 from ...model.arms import get
 from ...model.symbolic import state_symbols
-from ..result import ExampleResult, Statement
+from ..declaration import Claim
+from .arm import coriolis_gravity_derived, coriolis_gravity_specs, joint_space, state_values
+from .declare import NOTE_NO_NUMBERS, NOTE_REPORT, Derived, Printed, closed_form_example
 from .forms import (
     Check,
-    Form,
     Names,
     book_arm,
-    build_result,
-    coriolis_gravity_forms,
     derive,
     frame_positions,
     is_symmetric,
@@ -53,7 +42,6 @@ from .forms import (
     time_derivative,
 )
 
-EXAMPLE = "3.2-2"
 TITLE = "dynamics of the two-link planar elbow (RR) arm, (3.28)–(3.50)"
 
 m1, m2, a1, a2, g = sp.symbols("m_1 m_2 a_1 a_2 g", positive=True)
@@ -173,23 +161,40 @@ def derivation(rb=None, replacements=None, parameters=None) -> dict:
 
 def values() -> dict:
     """Symbol → number at the stated configuration."""
-    out = dict(PARAMETERS)
-    for syms, key in ((q, "q"), (qd, "qd"), (qdd, "qdd")):
-        out.update(dict(zip(syms, STATE[key], strict=True)))
-    return out
+    return state_values(PARAMETERS, (q, qd, qdd), STATE)
 
 
-def forms(d: dict) -> tuple[list[Form], list[Statement]]:
-    """Every printed form beside its derivation, and the example's other statements."""
-    rb, arm, dyn = d["robot"], d["arm"], d["dyn"]
+KIN = "Kinematics of link 2 (ex. A.2-2)"
+ENERGY = "a. Kinetic and potential energy"
+LAGR = "b. Lagrange's equation"
+MAT = "c. Manipulator dynamics (3.47)–(3.50)"
+
+FORMS = (
+    Printed("xy2", "(3.32)–(3.33) x2, y2", XY2_BOOK, section=KIN),
+    Printed("xy2_dot", "(3.34)–(3.35) ẋ2, ẏ2", XY2_DOT_BOOK, section=KIN),
+    Printed("v2_squared", "(3.36) v2²", V2_SQUARED_BOOK, section=KIN),
+    Printed("k1", "(3.30) K1", K1_BOOK, section=ENERGY),
+    Printed("p1", "(3.31) P1", P1_BOOK, section=ENERGY),
+    Printed("k2", "(3.37) K2", K2_BOOK, section=ENERGY),
+    Printed("p2", "(3.38) P2", P2_BOOK, section=ENERGY),
+    Printed("l", "(3.39)–(3.42) L = K1 + K2 − P1 − P2", L_BOOK, section=LAGR),
+    Printed("dl_dqd", "(3.43) ∂L/∂q̇", DL_DQD_BOOK, section=LAGR),
+    Printed("ddt", "(3.44) d/dt ∂L/∂q̇", DDT_BOOK, section=LAGR),
+    Printed("dl_dq", "(3.45) ∂L/∂q", DL_DQ_BOOK, section=LAGR),
+    Printed("eq", "(3.46) equations of motion (= τ)", EQ_BOOK, section=LAGR),
+    Printed("m", "(3.47), (3.49) M(q)", M_BOOK, section=MAT),
+    *coriolis_gravity_specs("(3.48)", V_BOOK, G_BOOK, MAT),
+)
+
+
+def derive_forms() -> dict:
+    """Every form's derivation and checks (see the module docstring), and M, V, G for the
+    further claim."""
+    d = derivation()
+    rb, arm = d["robot"], d["arm"]
     x, xd, xdd = (np.array(STATE[k]) for k in ("q", "qd", "qdd"))
-    M = sp.Matrix(dyn.inertia)
-    Vm = sp.Matrix(dyn.coriolis)
-    V = (Vm * sp.Matrix(qd)).applyfunc(sp.expand)
-    G = sp.Matrix(dyn.gravity)
-    K = sp.expand(dyn.kinetic_energy)
-    P = sp.expand(dyn.potential_energy)
-    eng = lagrange_terms(K, P, q, qd, qdd)
+    j = joint_space(d["dyn"], qd)
+    eng = lagrange_terms(j.K, j.P, q, qd, qdd)
     p1, p2 = frame_positions(arm, rb)
     v1, v2 = (time_derivative(p, q, qd) for p in (p1, p2))
     gvec = sp.Matrix(arm.gravity)
@@ -197,145 +202,87 @@ def forms(d: dict) -> tuple[list[Form], list[Statement]]:
     K2 = sp.expand(m2 * (v2.T * v2)[0, 0] / 2)
     P1 = sp.expand(-m1 * (gvec.T * p1)[0, 0])
     P2 = sp.expand(-m2 * (gvec.T * p2)[0, 0])
-    christoffel_lhs = (M * sp.Matrix(qdd) + V + G).applyfunc(sp.expand)
-    tv = two_velocity(rb, x, xd, xd, xdd)
-    tip = fkine(rb, x)[:3, 3]
-
-    kin = "Kinematics of link 2 (ex. A.2-2)"
-    energy = "a. Kinetic and potential energy"
-    lagr = "b. Lagrange's equation"
-    mat = "c. Manipulator dynamics (3.47)–(3.50)"
-    out = [
-        Form(
-            "(3.32)–(3.33) x2, y2",
+    christoffel_lhs = (j.M * sp.Matrix(qdd) + j.V + j.G).applyfunc(sp.expand)
+    tip_velocity = jacobian(rb, x)[:3] @ xd
+    forms = {
+        "xy2": Derived(
             sp.Matrix(p2[:2]),
-            XY2_BOOK,
-            checks=(Check("the arm moves in the plane z = 0", p2[2] == 0, f"z2 = {p2[2]}"),),
-            numeric=tip[:2],
-            section=kin,
+            (Check("the arm moves in the plane z = 0", p2[2] == 0, f"z2 = {p2[2]}"),),
+            numeric=fkine(rb, x)[:2, 3],
         ),
-        Form(
-            "(3.34)–(3.35) ẋ2, ẏ2",
-            sp.Matrix(v2[:2]),
-            XY2_DOT_BOOK,
-            numeric=(jacobian(rb, x)[:3] @ xd)[:2],
-            section=kin,
-        ),
-        Form(
-            "(3.36) v2²",
-            sp.expand((v2.T * v2)[0, 0]),
-            V2_SQUARED_BOOK,
-            numeric=float(np.sum((jacobian(rb, x)[:3] @ xd) ** 2)),
-            section=kin,
-        ),
-        Form("(3.30) K1", K1, K1_BOOK, section=energy),
-        Form("(3.31) P1", P1, P1_BOOK, section=energy),
-        Form("(3.37) K2", K2, K2_BOOK, section=energy),
-        Form("(3.38) P2", P2, P2_BOOK, section=energy),
-        Form(
-            "(3.39)–(3.42) L = K1 + K2 − P1 − P2",
+        "xy2_dot": Derived(sp.Matrix(v2[:2]), numeric=tip_velocity[:2]),
+        "v2_squared": Derived(sp.expand((v2.T * v2)[0, 0]),
+                              numeric=float(np.sum(tip_velocity**2))),
+        "k1": Derived(K1),
+        "p1": Derived(P1),
+        "k2": Derived(K2),
+        "p2": Derived(P2),
+        "l": Derived(
             eng["L"],
-            L_BOOK,
-            checks=(
-                Check(
-                    "the engine's K = ½q̇ᵀMq̇ equals K1 + K2 of the point masses (two routes)",
-                    same(K, K1 + K2),
-                    "sympy",
-                ),
-                Check(
-                    "the engine's P equals P1 + P2 of the point masses",
-                    same(P, P1 + P2),
-                    "sympy",
-                ),
-            ),
+            (Check("the engine's K = ½q̇ᵀMq̇ equals K1 + K2 of the point masses (two routes)",
+                   same(j.K, K1 + K2), "sympy"),
+             Check("the engine's P equals P1 + P2 of the point masses", same(j.P, P1 + P2),
+                   "sympy")),
             numeric=kinetic_energy(rb, x, xd) - potential_energy(rb, x),
-            section=lagr,
         ),
-        Form("(3.43) ∂L/∂q̇", eng["dL_dqd"], DL_DQD_BOOK, section=lagr),
-        Form("(3.44) d/dt ∂L/∂q̇", eng["ddt"], DDT_BOOK, section=lagr),
-        Form("(3.45) ∂L/∂q", eng["dL_dq"], DL_DQ_BOOK, section=lagr),
-        Form(
-            "(3.46) equations of motion (= τ)",
+        "dl_dqd": Derived(eng["dL_dqd"]),
+        "ddt": Derived(eng["ddt"]),
+        "dl_dq": Derived(eng["dL_dq"]),
+        "eq": Derived(
             eng["lhs"],
-            EQ_BOOK,
-            checks=(
-                Check(
-                    "Lagrange's equation from the engine's K and P equals M q̈ + V_m q̇ + G of "
-                    "the engine (Christoffel route)",
-                    same(eng["lhs"], christoffel_lhs),
-                    "two derivation routes, sympy",
-                ),
-            ),
-            numeric=tv,
-            section=lagr,
+            (Check("Lagrange's equation from the engine's K and P equals M q̈ + V_m q̇ + G of "
+                   "the engine (Christoffel route)", same(eng["lhs"], christoffel_lhs),
+                   "two derivation routes, sympy"),),
+            numeric=two_velocity(rb, x, xd, xd, xdd),
         ),
-        Form(
-            "(3.47), (3.49) M(q)",
-            M,
-            M_BOOK,
-            checks=(Check("M is symmetric (stated after (3.50))", is_symmetric(M), "sympy"),),
+        "m": Derived(
+            j.M,
+            (Check("M is symmetric (stated after (3.50))", is_symmetric(j.M), "sympy"),),
             numeric=inertia(rb, x),
-            section=mat,
         ),
-        *coriolis_gravity_forms(
-            "(3.48)",
-            V=V,
-            V_book=V_BOOK,
-            G=G,
-            G_book=G_BOOK,
-            Vm=Vm,
-            M=M,
-            P=P,
-            q=q,
-            qd=qd,
-            numeric=(coriolis_vector(rb, x, xd), gravity(rb, x), coriolis(rb, x, xd)),
-            section=mat,
-            names=NAMES,
-        ),
-    ]
+        **coriolis_gravity_derived(j, q, qd, rb, x, xd, NAMES),
+    }  # fmt: skip
+    return {"forms": forms, "M": j.M, "V": j.V, "G": j.G}
+
+
+def _structure(m):
+    M, V, G = m.M, m.V, m.G
     Mq = M.free_symbols & set(q)
     quadratic = all(
         sp.Poly(e, *qd).is_homogeneous and sp.Poly(e, *qd).total_degree() == 2 for e in V
     )
     times_sin = all(th2 not in sp.cancel(e / s2).free_symbols for e in V)
-    extra = [
-        Statement(
+    holds = Mq == {th2} and quadratic and times_sin and not (G.free_symbols & set(qd))
+    return holds, f"M's joint symbols {sorted(map(str, Mq))}; V = {plain(tidy(V), NAMES)}"
+
+
+EXAMPLE = closed_form_example(
+    "3.2-2",
+    TITLE,
+    FORMS,
+    derive_forms,
+    values,
+    names=NAMES,
+    intro=[
+        "Book: point masses m1, m2 at the link ends, q = [θ1, θ2]; kinematics of link 2 "
+        "(3.32)–(3.36), energies (3.30)–(3.38), Lagrange's equation (3.39)–(3.46), matrices "
+        "(3.47)–(3.49). Derived: the arm description "
+        "`armcontrol.model.arms.two_link.two_link_planar` (standard DH, point masses at the "
+        "link-frame origins, gravity −y) with the book's symbols, through "
+        "`armcontrol.model.symbolic.lagrange_euler`; link positions from the engine's "
+        "symbolic frames; per-link energies from those positions; the Lagrange terms from "
+        "the engine's K and P.",
+    ],
+    configuration="the book gives no numbers; this implementation's choice m1 = 1.5 kg, "
+    "m2 = 0.8 kg, a1 = 1.1 m, a2 = 0.7 m, g = 9.8 m/s²; θ = (0.4, 0.9) rad, "
+    "θ̇ = (0.6, −0.5) rad/s, θ̈ = (0.2, −0.3) rad/s².",
+    claims=(
+        Claim(
+            "structure",
             "M depends on θ2 only; V is quadratic in θ̇ and a multiple of sin θ2; G is free of θ̇",
             "book",
-            Mq == {th2} and quadratic and times_sin and not (G.free_symbols & set(qd)),
-            f"M's joint symbols {sorted(map(str, Mq))}; V = {plain(tidy(V), NAMES)}",
+            _structure,
         ),
-    ]
-    return out, extra
-
-
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Derive, compare and (with ``out_dir``) write ``example.md``. ``quick`` changes nothing."""
-    fs, extra = forms(derivation())
-    return build_result(
-        EXAMPLE,
-        TITLE,
-        fs,
-        values(),
-        names=NAMES,
-        intro=[
-            "Book: point masses m1, m2 at the link ends, q = [θ1, θ2]; kinematics of link 2 "
-            "(3.32)–(3.36), energies (3.30)–(3.38), Lagrange's equation (3.39)–(3.46), matrices "
-            "(3.47)–(3.49). Derived: the arm description "
-            "`armcontrol.model.arms.two_link.two_link_planar` (standard DH, point masses at the "
-            "link-frame origins, gravity −y) with the book's symbols, through "
-            "`armcontrol.model.symbolic.lagrange_euler`; link positions from the engine's "
-            "symbolic frames; per-link energies from those positions; the Lagrange terms from "
-            "the engine's K and P.",
-        ],
-        configuration="the book gives no numbers; this implementation's choice m1 = 1.5 kg, "
-        "m2 = 0.8 kg, a1 = 1.1 m, a2 = 0.7 m, g = 9.8 m/s²; θ = (0.4, 0.9) rad, "
-        "θ̇ = (0.6, −0.5) rad/s, θ̈ = (0.2, −0.3) rad/s².",
-        extra=extra,
-        notes=[
-            "the book prints no numbers; the numbers table is at this implementation's stated "
-            "configuration, with armcontrol.model's numeric dynamics beside the closed forms",
-            "report with the LaTeX of every printed and derived form: example.md (with --out)",
-        ],
-        out_dir=out_dir,
-    )
+    ),
+    notes=(NOTE_NO_NUMBERS, NOTE_REPORT),
+)

@@ -24,18 +24,17 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
-from ...model import coriolis, coriolis_vector, fkine, gravity, inertia, kinetic_energy
+from ...model import fkine, inertia, kinetic_energy
 from ...model.arms import get
 from ...model.symbolic import state_symbols
-from ..result import ExampleResult, Statement
+from ..declaration import Claim
+from .arm import coriolis_gravity_derived, coriolis_gravity_specs, joint_space, state_values
+from .declare import NOTE_NO_NUMBERS, NOTE_REPORT, Derived, Printed, closed_form_example
 from .forms import (
     Check,
-    Form,
     Names,
     book_arm,
-    build_result,
     coriolis_from_inertia,
-    coriolis_gravity_forms,
     derive,
     frame_positions,
     is_symmetric,
@@ -46,7 +45,6 @@ from .forms import (
     tool_position,
 )
 
-EXAMPLE = "3.2-3"
 TITLE = "dynamics of the three-link cylindrical (RPP) arm, (3.51)–(3.53)"
 
 m1, m2, Jb, g = sp.symbols("m_1 m_2 J g", positive=True)
@@ -88,25 +86,14 @@ def derivation() -> dict:
 
 def values() -> dict:
     """Symbol → number at the stated configuration."""
-    out = dict(PARAMETERS)
-    for syms, key in ((q, "q"), (qd, "qd"), (qdd, "qdd")):
-        out.update(dict(zip(syms, STATE[key], strict=True)))
-    return out
+    return state_values(PARAMETERS, (q, qd, qdd), STATE)
 
 
-def joint_space_forms(d: dict) -> dict:
-    """M, V_m, V, G, K, P of the engine and the tool position (shared with ex. 3.5-1)."""
-    dyn = d["dyn"]
-    Vm = sp.Matrix(dyn.coriolis)
-    return dict(
-        M=sp.Matrix(dyn.inertia),
-        Vm=Vm,
-        V=(Vm * sp.Matrix(qd)).applyfunc(sp.expand),
-        G=sp.Matrix(dyn.gravity),
-        K=sp.expand(dyn.kinetic_energy),
-        P=sp.expand(dyn.potential_energy),
-        p=tool_position(d["arm"], d["robot"]),
-    )
+def joint_space_forms(d: dict):
+    """M, V_m, V, G, K, P of the engine and the tool position p (shared with ex. 3.5-1)."""
+    j = joint_space(d["dyn"], qd)
+    j.p = tool_position(d["arm"], d["robot"])
+    return j
 
 
 M33_WHY = (
@@ -116,108 +103,74 @@ M33_WHY = (
     "(3.52) is self-consistent (its V follows from its M by (3.89)), but no rigid arm with "
     "non-negative masses has it"
 )
+SEC = "Manipulator dynamics (3.52)"
+
+FORMS = (
+    Printed("p_tool", "p(q) tool position (ex. A.2-1)", section="Kinematics (ex. A.2-1)"),
+    Printed("m", "(3.52) M(q)", M_BOOK, misprint=M33_WHY, section=SEC),
+    *coriolis_gravity_specs("(3.52)", V_BOOK, G_BOOK, SEC),
+    Printed("k", "K = ½q̇ᵀM(q)q̇ (3.75)", section=SEC,
+            note="Not printed in this example; the notes infer "
+            "K = ½Jθ̇² + ½m1(r²θ̇² + ḣ²) + ½m2(ṙ² + r²θ̇² + ḣ²) for the printed (3.52)."),
+)  # fmt: skip
 
 
-def forms(d: dict) -> tuple[list[Form], list[Statement]]:
-    """Every printed form beside its derivation, and the example's other statements."""
+def derive_forms() -> dict:
+    """Every form's derivation and checks (see the module docstring), and V for the further
+    claim."""
+    d = derivation()
     rb, arm = d["robot"], d["arm"]
     x, xd = (np.array(STATE[k]) for k in ("q", "qd"))
     j = joint_space_forms(d)
-    M, Vm, V, G, K, P = (j[k] for k in ("M", "Vm", "V", "G", "K", "P"))
-    p_mass = frame_positions(arm, rb)[2]
-    v_mass = time_derivative(p_mass, q, qd)
+    v_mass = time_derivative(frame_positions(arm, rb)[2], q, qd)
     K_point = sp.expand(Jb * thd**2 / 2 + (m1 + m2) * (v_mass.T * v_mass)[0, 0] / 2)
-    sec = "Manipulator dynamics (3.52)"
-    out = [
-        Form(
-            "p(q) tool position (ex. A.2-1)",
-            j["p"],
-            numeric=fkine(rb, x)[:3, 3],
-            section="Kinematics (ex. A.2-1)",
-        ),
-        Form(
-            "(3.52) M(q)",
-            M,
-            M_BOOK,
-            misprint=M33_WHY,
-            checks=(
-                Check(
-                    "the printed (3.52) is self-consistent: its V is (3.89) of its M",
-                    same(V_BOOK, coriolis_from_inertia(M_BOOK, q, qd)),
-                    "sympy",
-                ),
-                Check(
-                    "K = ½q̇ᵀMq̇ equals ½Jθ̇² + ½(m1 + m2)|ṗ|² of the point mass on the slider, "
-                    "ṗ from the engine's symbolic kinematics",
-                    same(K, K_point),
-                    "sympy",
-                ),
-                Check("M is symmetric", is_symmetric(M), "sympy"),
-            ),
+    forms = {
+        "p_tool": Derived(j.p, numeric=fkine(rb, x)[:3, 3]),
+        "m": Derived(
+            j.M,
+            (Check("the printed (3.52) is self-consistent: its V is (3.89) of its M",
+                   same(V_BOOK, coriolis_from_inertia(M_BOOK, q, qd)), "sympy"),
+             Check("K = ½q̇ᵀMq̇ equals ½Jθ̇² + ½(m1 + m2)|ṗ|² of the point mass on the slider, "
+                   "ṗ from the engine's symbolic kinematics", same(j.K, K_point), "sympy"),
+             Check("M is symmetric", is_symmetric(j.M), "sympy")),
             numeric=inertia(rb, x),
-            section=sec,
         ),
-        *coriolis_gravity_forms(
-            "(3.52)",
-            V=V,
-            V_book=V_BOOK,
-            G=G,
-            G_book=G_BOOK,
-            Vm=Vm,
-            M=M,
-            P=P,
-            q=q,
-            qd=qd,
-            numeric=(coriolis_vector(rb, x, xd), gravity(rb, x), coriolis(rb, x, xd)),
-            section=sec,
-            names=NAMES,
-        ),
-        Form(
-            "K = ½q̇ᵀM(q)q̇ (3.75)",
-            K,
-            checks=(),
-            numeric=kinetic_energy(rb, x, xd),
-            section=sec,
-            note="Not printed in this example; the notes infer "
-            "K = ½Jθ̇² + ½m1(r²θ̇² + ḣ²) + ½m2(ṙ² + r²θ̇² + ḣ²) for the printed (3.52).",
-        ),
-    ]
-    extra = [
-        Statement(
+        **coriolis_gravity_derived(j, q, qd, rb, x, xd, NAMES),
+        "k": Derived(j.K, numeric=kinetic_energy(rb, x, xd)),
+    }  # fmt: skip
+    return {"forms": forms, "V": j.V}
+
+
+def _v_depends_on_q(m):
+    holds = all(r in sp.Poly(e, *qd).coeffs()[0].free_symbols for e in m.V if e != 0)
+    return holds, f"V = {plain(tidy(m.V), NAMES)}"
+
+
+EXAMPLE = closed_form_example(
+    "3.2-3",
+    TITLE,
+    FORMS,
+    derive_forms,
+    values,
+    names=NAMES,
+    intro=[
+        "Book: q = [θ, h, r], τ = [n, f_h, f_r], J the base link's inertia; (3.52) M, V, G "
+        '(an exercise: "prove"). Derived: the arm description '
+        "`armcontrol.model.arms.cylindrical.cylindrical` (standard DH, base inertia J about "
+        "the vertical, point mass m1 + m2 on the radial slider, gravity −z) with the book's "
+        "symbols, through `armcontrol.model.symbolic.lagrange_euler`.",
+    ],
+    configuration="the book gives no numbers; this implementation's choice m1 = 1.5 kg, "
+    "m2 = 0.8 kg, J = 0.6 kg·m², g = 9.8 m/s²; q = (0.5 rad, 0.3 m, 1.2 m), "
+    "q̇ = (0.7 rad/s, 0.2 m/s, −0.4 m/s).",
+    claims=(
+        Claim(
+            "v_depends_on_q",
             "V has a quadratic term in q̇ multiplied by r, so v_b depends on q (§3.3.2, citing "
             "ex. 3.2.3)",
             "book",
-            all(r in sp.Poly(e, *qd).coeffs()[0].free_symbols for e in V if e != 0),
-            f"V = {plain(tidy(V), NAMES)}",
+            _v_depends_on_q,
         ),
-    ]
-    return out, extra
-
-
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Derive, compare and (with ``out_dir``) write ``example.md``. ``quick`` changes nothing."""
-    fs, extra = forms(derivation())
-    return build_result(
-        EXAMPLE,
-        TITLE,
-        fs,
-        values(),
-        names=NAMES,
-        intro=[
-            "Book: q = [θ, h, r], τ = [n, f_h, f_r], J the base link's inertia; (3.52) M, V, G "
-            '(an exercise: "prove"). Derived: the arm description '
-            "`armcontrol.model.arms.cylindrical.cylindrical` (standard DH, base inertia J about "
-            "the vertical, point mass m1 + m2 on the radial slider, gravity −z) with the book's "
-            "symbols, through `armcontrol.model.symbolic.lagrange_euler`.",
-        ],
-        configuration="the book gives no numbers; this implementation's choice m1 = 1.5 kg, "
-        "m2 = 0.8 kg, J = 0.6 kg·m², g = 9.8 m/s²; q = (0.5 rad, 0.3 m, 1.2 m), "
-        "q̇ = (0.7 rad/s, 0.2 m/s, −0.4 m/s).",
-        extra=extra,
-        notes=[
-            "the book prints no numbers; the numbers table is at this implementation's stated "
-            "configuration, with armcontrol.model's numeric dynamics beside the closed forms",
-            "report with the LaTeX of every printed and derived form: example.md (with --out)",
-        ],
-        out_dir=out_dir,
-    )
+    ),
+    notes=(NOTE_NO_NUMBERS, NOTE_REPORT),
+)

@@ -34,21 +34,12 @@ import sympy as sp
 from ...model import coriolis, coriolis_vector, gravity, inertia, two_velocity
 from ...model.arms import get
 from ...model.arms.two_link import book_parameters
-from ..result import ExampleResult, Statement
+from ..declaration import Claim
 from . import ex_3_2_2 as rr
-from .forms import (
-    Check,
-    Form,
-    build_result,
-    evaluate,
-    inertia_dot,
-    is_skew,
-    plain,
-    same,
-    tidy,
-)
+from .arm import joint_space, state_values
+from .declare import NOTE_NO_NUMBERS, NOTE_REPORT, Derived, Printed, closed_form_example
+from .forms import Check, evaluate, inertia_dot, is_skew, plain, same, tidy
 
-EXAMPLE = "3.3-1"
 TITLE = "structure and bounds of the two-link planar arm, (3.159)–(3.185)"
 
 m1, m2, a1, a2, g = rr.m1, rr.m2, rr.a1, rr.a2, rr.g
@@ -157,10 +148,7 @@ def derivation() -> dict:
 
 def values() -> dict:
     """Symbol → number at the stated configuration."""
-    out = parameters()
-    for syms, key in ((q, "q"), (qd, "qd"), (qdd, "qdd")):
-        out.update(dict(zip(syms, STATE[key], strict=True)))
-    return out
+    return state_values(parameters(), (q, qd, qdd), STATE)
 
 
 def u_matrix(M) -> sp.Matrix:
@@ -192,16 +180,95 @@ def _grid():
     return [np.array([a, b]) for a in t for b in t]
 
 
-def forms(d: dict) -> tuple[list[Form], list[Statement]]:
-    """Every printed form beside its derivation, and the example's other statements."""
-    rb, dyn = d["robot"], d["dyn"]
+DYN = "Dynamics (3.159)–(3.161) (= ex. 3.2-2)"
+SEC_A = "a. Bounds of the inertia matrix (1-norm, |θ1|, |θ2| ≤ π/2)"
+SEC_B = "b. Bounds of the Coriolis/centripetal and gravity terms"
+SEC_C = "c. Coriolis/centripetal structure matrices"
+SEC_D = "d. The regressor W, τ = Wφ (3.174)"
+H_NOTE = "h = m2 a1 a2 sin θ2."
+QD = sp.Matrix(qd)
+
+FORMS = (
+    Printed("m", "(3.159) M(q)", rr.M_BOOK, section=DYN),
+    Printed("v", "(3.160) V(q, q̇)", rr.V_BOOK, section=DYN),
+    Printed("g", "(3.161) G(q)", rr.G_BOOK, section=DYN),
+    Printed("norm_m", "(3.162) ‖M(q)‖₁ = |m11| + |m21| (column 1)", NORM_M_BOOK, section=SEC_A),
+    Printed("upper", "(3.163) upper bound of ‖M‖₁ (the book's m_2)", UPPER_BOOK, section=SEC_A),
+    Printed("lower_tight", "tight lower bound of ‖M‖₁ = column 1 at θ2 = ±π/2", section=SEC_A,
+            note="Not printed: (3.164) is valid but loose (see the statements below)."),
+    Printed("vb", "(3.165) v_b = sup_q ‖V_v(q)‖₁ (3.119)", VB_BOOK, section=SEC_B),
+    Printed("gb", "g_b = max ‖G‖₁ on the box (announced, not printed)", section=SEC_B,
+            note="‖G‖₁ ≤ (m1+m2)ga1|cos θ1| + 2m2ga2|cos(θ1+θ2)|, attained at θ1 = θ2 = 0."),
+    Printed("vm1", "(3.167) V_m1(q, q̇)", VM1_BOOK, section=SEC_C,
+            note=H_NOTE + " The engine's Christoffel V_m (3.142)–(3.144)."),
+    Printed("vm2", "(3.168) V_m2(q, q̇)", VM2_BOOK, section=SEC_C, note=H_NOTE,
+            misprint="V_m2 q̇ must equal V (3.124), but the printed V_m2 is V_m1ᵀ and gives "
+            f"V_m2 q̇ = {plain(tidy(VM2_BOOK * QD), NAMES)} ≠ V. The factorisation "
+            "of (3.106), V = [Ṁ − ½U]q̇ with U_kj = Σ_i q̇_i ∂m_ij/∂q_k (notes T3.4), gives "
+            "V_m2 = Ṁ − ½U; unlike V_m1 it does not make Ṁ − 2V_m skew (only the Christoffel "
+            "form does, notes T3.5)"),
+    Printed("s", "(3.169) S = Ṁ − 2V_m", S_BOOK, section=SEC_C, note=H_NOTE,
+            misprint="with the Christoffel V_m = V_m1 (3.167), S = Ṁ − 2V_m1 has the opposite "
+            "sign of (3.169); the printed S is Ṁ − 2V_m2 with the printed (non-factorising) "
+            "V_m2 = V_m1ᵀ (notes T3.9). Both are skew, but only V_m1 is a factorisation of the "
+            "dynamics (3.186), whose S enters the energy balance (3.188)–(3.189)"),
+    Printed("v_1", "(3.170) V_1(q) = ½∂²V_1/∂q̇²", V1_BOOK, section=SEC_C),
+    Printed("v_2", "(3.171) V_2(q) = ½∂²V_2/∂q̇²", V2_BOOK, section=SEC_C),
+    Printed("vp", "(3.172) V_p q̇ (a factorisation: must equal V)",
+            (VP_BOOK * QD).applyfunc(sp.expand), section=SEC_C,
+            note="V_p is printed as V_p(q) but depends on q̇."),
+    Printed("vv", "(3.173) V_v", VV_BOOK, section=SEC_C,
+            misprint="(3.118) says V = V_v(q̇)q̇, but the printed V_v(q̇)q̇ = "
+            f"{plain(tidy(VV_BOOK * QD), NAMES)} ≠ V. The intended factorisation "
+            "(notes T3.6) is V = V_v(q)(q̇⊗q̇) with V_v(q) ∈ R^{2×4}, row k = vec(V_k)ᵀ, so that "
+            "‖V‖ ≤ ‖V_v(q)‖‖q̇‖² and v_b = sup‖V_v(q)‖ (3.119)"),
+    Printed("w", "(3.177)–(3.185) W(q, q̇, q̈)", W_BOOK, section=SEC_D,
+            note="Derived: column j is the coefficient of φ_j in τ = M q̈ + V + F + G, φ in "
+            "the friction order of (3.175) (v1, k1, v2, k2)."),
+    Printed("phi", "(3.176) φ", PHI_BOOK, section=SEC_D,
+            misprint="W's columns 6–9 are [θ̇1, 0], [sgn θ̇1, 0], [0, θ̇2], [0, sgn θ̇2]: they "
+            "multiply v1, k1, v2, k2 in this order (as (3.175) lists them); (3.176) lists "
+            "v1, v2, k1, k2, which pairs sgn θ̇1 with v2 (notes T3.10)"),
+    Printed("tau", "(3.174) τ = Wφ (printed W, φ in W's order)",
+            (W_BOOK * sp.Matrix([e for e, _ in PHI_ENTRIES])).applyfunc(sp.expand),
+            section=SEC_D, note="τ = M q̈ + V + F_v q̇ + F_d + G of the engine; numeric: "
+            "armcontrol.model.two_velocity (friction included)."),
+)  # fmt: skip
+
+
+def _box_numbers(rb) -> dict:
+    """‖M‖₁, the eigenvalues of M and ‖G‖₁ on the grid of the box, whether column 1 has the
+    largest sum everywhere, and the sampled sup of ‖V(q, q̇)‖₁/‖q̇‖₁² (armcontrol.model)."""
+    grid = _grid()
+    Ms = [inertia(rb, p) for p in grid]
+    phis = np.linspace(0, 2 * np.pi, DIRECTIONS, endpoint=False)
+    dirs = [np.array([np.cos(f), np.sin(f)]) / (abs(np.cos(f)) + abs(np.sin(f))) for f in phis]
+    t2 = np.linspace(-np.pi / 2, np.pi / 2, GRID)
+    return dict(
+        norms=np.array([np.linalg.norm(Mi, 1) for Mi in Ms]),
+        dominant=all(int(np.argmax(np.abs(Mi).sum(axis=0))) == 0 for Mi in Ms),
+        eigs=np.array([np.linalg.eigvalsh(Mi) for Mi in Ms]),
+        gnorms=np.array([np.abs(gravity(rb, p)).sum() for p in grid]),
+        vratio=max(np.abs(coriolis_vector(rb, np.array([0.0, b]), w)).sum()
+                   for b in t2 for w in dirs),
+    )  # fmt: skip
+
+
+def _v_k_check(Vv, k: int, V) -> Check:
+    Vk = sp.Matrix(2, 2, list(Vv.row(k - 1)))
+    return Check(f"q̇ᵀV_{k}q̇ = V_{k} (3.116)", same((QD.T * Vk * QD)[0], V[k - 1]), "sympy")
+
+
+def derive_forms() -> dict:
+    """Every form's derivation and checks (see the module docstring), and the bounds and the
+    torque for the further claims."""
+    d = derivation()
+    rb = d["robot"]
     vals = values()
     x, xd, xdd = (np.array(STATE[k]) for k in ("q", "qd", "qdd"))
-    M = sp.Matrix(dyn.inertia)
-    Vm = sp.Matrix(dyn.coriolis)
-    V = (Vm * sp.Matrix(qd)).applyfunc(sp.expand)
-    G = sp.Matrix(dyn.gravity)
-    F = sp.Matrix(dyn.friction)
+    j = joint_space(d["dyn"], qd)
+    M, Vm, V, G = j.M, j.Vm, j.V, j.G
+    F = sp.Matrix(d["dyn"].friction)
     Md = inertia_dot(M, q, qd).applyfunc(sp.expand)
     U = u_matrix(M)
     S = (Md - 2 * Vm).applyfunc(sp.expand)
@@ -210,16 +277,8 @@ def forms(d: dict) -> tuple[list[Form], list[Statement]]:
     Vv = kronecker_vv(V)
     qdqd = sp.Matrix([qd[i] * qd[j] for i in range(2) for j in range(2)])
     W, phi = regressor(tau)
-    grid = _grid()
-    Ms = [inertia(rb, p) for p in grid]
-    norms = np.array([np.linalg.norm(Mi, 1) for Mi in Ms])
-    dominant = all(int(np.argmax(np.abs(Mi).sum(axis=0))) == 0 for Mi in Ms)
-    eigs = np.array([np.linalg.eigvalsh(Mi) for Mi in Ms])
-    gnorms = np.array([np.abs(gravity(rb, p)).sum() for p in grid])
-    phis = np.linspace(0, 2 * np.pi, DIRECTIONS, endpoint=False)
-    dirs = [np.array([np.cos(f), np.sin(f)]) / (abs(np.cos(f)) + abs(np.sin(f))) for f in phis]
-    t2 = np.linspace(-np.pi / 2, np.pi / 2, GRID)
-    vratio = max(np.abs(coriolis_vector(rb, np.array([0.0, b]), w)).sum() for b in t2 for w in dirs)
+    box = _box_numbers(rb)
+    norms, gnorms, vratio = box["norms"], box["gnorms"], box["vratio"]
     col1 = sp.expand(M[0, 0] + M[1, 0])
     col2 = sp.expand(M[0, 1] + M[1, 1])
     c = sp.Symbol("c", nonnegative=True)
@@ -232,311 +291,166 @@ def forms(d: dict) -> tuple[list[Form], list[Statement]]:
     gb = sp.expand(sum(G).subs({th1: 0, th2: 0}))
     fd = 1e-6
     Md_num = (inertia(rb, x + fd * xd) - inertia(rb, x - fd * xd)) / (2 * fd)
-    S_num = Md_num - 2 * coriolis(rb, x, xd)
-    S_gap = float(np.max(np.abs(evaluate(S, vals) - S_num)))
-    tv = two_velocity(rb, x, xd, xd, xdd)
+    S_gap = float(np.max(np.abs(evaluate(S, vals) - (Md_num - 2 * coriolis(rb, x, xd)))))
 
     def at(expr):
         return float(evaluate(expr, vals))
 
-    dyn_s = "Dynamics (3.159)–(3.161) (= ex. 3.2-2)"
-    sec_a = "a. Bounds of the inertia matrix (1-norm, |θ1|, |θ2| ≤ π/2)"
-    sec_b = "b. Bounds of the Coriolis/centripetal and gravity terms"
-    sec_c = "c. Coriolis/centripetal structure matrices"
-    sec_d = "d. The regressor W, τ = Wφ (3.174)"
-    h_note = "h = m2 a1 a2 sin θ2."
-    out = [
-        Form("(3.159) M(q)", M, rr.M_BOOK, numeric=inertia(rb, x), section=dyn_s),
-        Form("(3.160) V(q, q̇)", V, rr.V_BOOK, numeric=coriolis_vector(rb, x, xd), section=dyn_s),
-        Form("(3.161) G(q)", G, rr.G_BOOK, numeric=gravity(rb, x), section=dyn_s),
-        Form(
-            "(3.162) ‖M(q)‖₁ = |m11| + |m21| (column 1)",
+    forms = {
+        "m": Derived(M, numeric=inertia(rb, x)),
+        "v": Derived(V, numeric=coriolis_vector(rb, x, xd)),
+        "g": Derived(G, numeric=gravity(rb, x)),
+        "norm_m": Derived(
             sp.Abs(M[0, 0]) + sp.Abs(M[1, 0]),
-            NORM_M_BOOK,
-            checks=(
-                Check(
-                    "column 1 dominates on the box: col1 − col2 = "
-                    f"{plain(tidy(col1 - col2), NAMES)} ≥ 0 for cos θ2 ≥ 0",
-                    bool(gap.is_nonnegative),
-                    "sympy, cos θ2 = c ≥ 0",
-                ),
-                Check(
-                    "the largest column sum is column 1 at every grid point (armcontrol.model)",
-                    dominant,
-                    f"{GRID}×{GRID} grid",
-                ),
-            ),
+            (Check("column 1 dominates on the box: col1 − col2 = "
+                   f"{plain(tidy(col1 - col2), NAMES)} ≥ 0 for cos θ2 ≥ 0",
+                   bool(gap.is_nonnegative), "sympy, cos θ2 = c ≥ 0"),
+             Check("the largest column sum is column 1 at every grid point (armcontrol.model)",
+                   box["dominant"], f"{GRID}×{GRID} grid")),
             numeric=np.linalg.norm(inertia(rb, x), 1),
-            section=sec_a,
         ),
-        Form(
-            "(3.163) upper bound of ‖M‖₁ (the book's m_2)",
+        "upper": Derived(
             upper,
-            UPPER_BOOK,
-            checks=(
-                Check(
-                    "column 1 grows with cos θ2 (coefficient "
-                    f"{plain(slope.coeffs()[0], NAMES)} > 0), so its maximum is at θ2 = 0",
-                    slope.degree() == 1 and bool(slope.coeffs()[0].is_positive),
-                    "sympy",
-                ),
-                Check(
-                    "max ‖M‖₁ on the grid equals it (armcontrol.model)",
-                    abs(norms.max() - at(upper)) <= 1e-12 * at(upper),
-                    f"grid max {norms.max():.6f}, bound {at(upper):.6f}",
-                ),
-            ),
-            section=sec_a,
+            (Check("column 1 grows with cos θ2 (coefficient "
+                   f"{plain(slope.coeffs()[0], NAMES)} > 0), so its maximum is at θ2 = 0",
+                   slope.degree() == 1 and bool(slope.coeffs()[0].is_positive), "sympy"),
+             Check("max ‖M‖₁ on the grid equals it (armcontrol.model)",
+                   abs(norms.max() - at(upper)) <= 1e-12 * at(upper),
+                   f"grid max {norms.max():.6f}, bound {at(upper):.6f}")),
         ),
-        Form(
-            "tight lower bound of ‖M‖₁ = column 1 at θ2 = ±π/2",
+        "lower_tight": Derived(
             lower,
-            checks=(
-                Check(
-                    "min ‖M‖₁ on the grid equals it (armcontrol.model)",
-                    abs(norms.min() - at(lower)) <= 1e-12 * at(lower),
-                    f"grid min {norms.min():.6f}, bound {at(lower):.6f}",
-                ),
-            ),
-            section=sec_a,
-            note="Not printed: (3.164) is valid but loose (see the statements below).",
+            (Check("min ‖M‖₁ on the grid equals it (armcontrol.model)",
+                   abs(norms.min() - at(lower)) <= 1e-12 * at(lower),
+                   f"grid min {norms.min():.6f}, bound {at(lower):.6f}"),),
         ),
-        Form(
-            "(3.165) v_b = sup_q ‖V_v(q)‖₁ (3.119)",
+        "vb": Derived(
             vb,
-            VB_BOOK,
-            checks=(
-                Check(
-                    "‖V_v(q)‖₁ = m2a1a2|sin θ2| (largest column sum), largest at θ2 = ±π/2",
-                    same(vv_norm, sp.Abs(hb)),
-                    "sympy",
-                ),
-                Check(
-                    "sup ‖V(q, q̇)‖₁/‖q̇‖₁² over the box and q̇ directions equals it "
-                    "(armcontrol.model)",
-                    abs(vratio - at(vb)) <= 1e-9 * at(vb),
-                    f"sampled sup {vratio:.9f}, v_b {at(vb):.9f}",
-                ),
-            ),
-            section=sec_b,
+            (Check("‖V_v(q)‖₁ = m2a1a2|sin θ2| (largest column sum), largest at θ2 = ±π/2",
+                   same(vv_norm, sp.Abs(hb)), "sympy"),
+             Check("sup ‖V(q, q̇)‖₁/‖q̇‖₁² over the box and q̇ directions equals it "
+                   "(armcontrol.model)", abs(vratio - at(vb)) <= 1e-9 * at(vb),
+                   f"sampled sup {vratio:.9f}, v_b {at(vb):.9f}")),
         ),
-        Form(
-            "g_b = max ‖G‖₁ on the box (announced, not printed)",
+        "gb": Derived(
             gb,
-            checks=(
-                Check(
-                    "max ‖G‖₁ on the grid equals it, at θ = 0 (armcontrol.model)",
-                    abs(gnorms.max() - at(gb)) <= 1e-12 * at(gb),
-                    f"grid max {gnorms.max():.6f}",
-                ),
-            ),
-            section=sec_b,
-            note="‖G‖₁ ≤ (m1+m2)ga1|cos θ1| + 2m2ga2|cos(θ1+θ2)|, attained at θ1 = θ2 = 0.",
+            (Check("max ‖G‖₁ on the grid equals it, at θ = 0 (armcontrol.model)",
+                   abs(gnorms.max() - at(gb)) <= 1e-12 * at(gb),
+                   f"grid max {gnorms.max():.6f}"),),
         ),
-        Form(
-            "(3.167) V_m1(q, q̇)",
+        "vm1": Derived(
             Vm,
-            VM1_BOOK,
-            note=h_note + " The engine's Christoffel V_m (3.142)–(3.144).",
-            checks=(
-                Check("V_m1 q̇ = V", same(Vm * sp.Matrix(qd), V), "sympy"),
-                Check("V_m1 = ½(Ṁ + Uᵀ − U) (notes T3.5)", same(Vm, (Md + U.T - U) / 2), "sympy"),
-            ),  # fmt: skip
+            (Check("V_m1 q̇ = V", same(Vm * QD, V), "sympy"),
+             Check("V_m1 = ½(Ṁ + Uᵀ − U) (notes T3.5)", same(Vm, (Md + U.T - U) / 2), "sympy")),
             numeric=coriolis(rb, x, xd),
-            section=sec_c,
         ),
-        Form(
-            "(3.168) V_m2(q, q̇)",
+        "vm2": Derived(
             Vm2,
-            VM2_BOOK,
-            misprint="V_m2 q̇ must equal V (3.124), but the printed V_m2 is V_m1ᵀ and gives "
-            f"V_m2 q̇ = {plain(tidy(VM2_BOOK * sp.Matrix(qd)), NAMES)} ≠ V. The factorisation "
-            "of (3.106), V = [Ṁ − ½U]q̇ with U_kj = Σ_i q̇_i ∂m_ij/∂q_k (notes T3.4), gives "
-            "V_m2 = Ṁ − ½U; unlike V_m1 it does not make Ṁ − 2V_m skew (only the Christoffel "
-            "form does, notes T3.5)",
-            checks=(
-                Check("the derived V_m2 q̇ = V", same(Vm2 * sp.Matrix(qd), V), "sympy"),
-                Check(
-                    "the printed V_m2 q̇ ≠ V, and the printed V_m2 = V_m1ᵀ",
-                    not same(VM2_BOOK * sp.Matrix(qd), V) and same(VM2_BOOK, VM1_BOOK.T),
-                    "sympy",
-                ),
-            ),
-            section=sec_c,
-            note=h_note,
+            (Check("the derived V_m2 q̇ = V", same(Vm2 * QD, V), "sympy"),
+             Check("the printed V_m2 q̇ ≠ V, and the printed V_m2 = V_m1ᵀ",
+                   not same(VM2_BOOK * QD, V) and same(VM2_BOOK, VM1_BOOK.T), "sympy")),
         ),
-        Form(
-            "(3.169) S = Ṁ − 2V_m",
+        "s": Derived(
             S,
-            S_BOOK,
-            misprint="with the Christoffel V_m = V_m1 (3.167), S = Ṁ − 2V_m1 has the opposite "
-            "sign of (3.169); the printed S is Ṁ − 2V_m2 with the printed (non-factorising) "
-            "V_m2 = V_m1ᵀ (notes T3.9). Both are skew, but only V_m1 is a factorisation of the "
-            "dynamics (3.186), whose S enters the energy balance (3.188)–(3.189)",
-            checks=(
-                Check("S is skew-symmetric", is_skew(S), "sympy"),
-                Check(
-                    "the printed S = Ṁ − 2·(printed V_m2)",
-                    same(S_BOOK, Md - 2 * VM2_BOOK),
-                    "sympy",
-                ),
-                Check(
-                    "S = Ṁ − 2V_m of armcontrol.model (Ṁ by central differences)",
-                    S_gap < 1e-7,
-                    f"max gap {S_gap:.1e}",
-                ),
-            ),
-            section=sec_c,
-            note=h_note,
+            (Check("S is skew-symmetric", is_skew(S), "sympy"),
+             Check("the printed S = Ṁ − 2·(printed V_m2)", same(S_BOOK, Md - 2 * VM2_BOOK),
+                   "sympy"),
+             Check("S = Ṁ − 2V_m of armcontrol.model (Ṁ by central differences)",
+                   S_gap < 1e-7, f"max gap {S_gap:.1e}")),
         ),
-        Form(
-            "(3.170) V_1(q) = ½∂²V_1/∂q̇²",
-            sp.Matrix(2, 2, list(Vv.row(0))),
-            V1_BOOK,
-            checks=(
-                Check(
-                    "q̇ᵀV_1q̇ = V_1 (3.116)",
-                    same(
-                        (sp.Matrix(qd).T * sp.Matrix(2, 2, list(Vv.row(0))) * sp.Matrix(qd))[0],
-                        V[0],
-                    ),
-                    "sympy",
-                ),
-            ),  # fmt: skip
-            section=sec_c,
-        ),
-        Form(
-            "(3.171) V_2(q) = ½∂²V_2/∂q̇²",
-            sp.Matrix(2, 2, list(Vv.row(1))),
-            V2_BOOK,
-            checks=(
-                Check(
-                    "q̇ᵀV_2q̇ = V_2 (3.116)",
-                    same(
-                        (sp.Matrix(qd).T * sp.Matrix(2, 2, list(Vv.row(1))) * sp.Matrix(qd))[0],
-                        V[1],
-                    ),
-                    "sympy",
-                ),
-            ),  # fmt: skip
-            section=sec_c,
-        ),
-        Form(
-            "(3.172) V_p q̇ (a factorisation: must equal V)",
-            V,
-            (VP_BOOK * sp.Matrix(qd)).applyfunc(sp.expand),
-            note="V_p is printed as V_p(q) but depends on q̇.",
-            section=sec_c,
-        ),
-        Form(
-            "(3.173) V_v",
+        "v_1": Derived(sp.Matrix(2, 2, list(Vv.row(0))), (_v_k_check(Vv, 1, V),)),
+        "v_2": Derived(sp.Matrix(2, 2, list(Vv.row(1))), (_v_k_check(Vv, 2, V),)),
+        "vp": Derived(V),
+        "vv": Derived(
             Vv,
-            VV_BOOK,
-            misprint="(3.118) says V = V_v(q̇)q̇, but the printed V_v(q̇)q̇ = "
-            f"{plain(tidy(VV_BOOK * sp.Matrix(qd)), NAMES)} ≠ V. The intended factorisation "
-            "(notes T3.6) is V = V_v(q)(q̇⊗q̇) with V_v(q) ∈ R^{2×4}, row k = vec(V_k)ᵀ, so that "
-            "‖V‖ ≤ ‖V_v(q)‖‖q̇‖² and v_b = sup‖V_v(q)‖ (3.119)",
-            checks=(
-                Check("V_v(q)(q̇⊗q̇) = V", same(Vv * qdqd, V), "sympy"),
-                Check("the printed V_v(q̇)q̇ ≠ V", not same(VV_BOOK * sp.Matrix(qd), V), "sympy"),
-            ),
-            section=sec_c,
+            (Check("V_v(q)(q̇⊗q̇) = V", same(Vv * qdqd, V), "sympy"),
+             Check("the printed V_v(q̇)q̇ ≠ V", not same(VV_BOOK * QD, V), "sympy")),
         ),
-        Form(
-            "(3.177)–(3.185) W(q, q̇, q̈)",
-            W,
-            W_BOOK,
-            note="Derived: column j is the coefficient of φ_j in τ = M q̈ + V + F + G, φ in "
-            "the friction order of (3.175) (v1, k1, v2, k2).",
-            checks=(Check("Wφ = τ = M q̈ + V_m q̇ + G + F (engine)", same(W * phi, tau), "sympy"),),
-            section=sec_d,
-        ),
-        Form(
-            "(3.176) φ",
+        "w": Derived(W, (Check("Wφ = τ = M q̈ + V_m q̇ + G + F (engine)", same(W * phi, tau),
+                               "sympy"),)),
+        "phi": Derived(
             phi,
-            PHI_BOOK,
-            misprint="W's columns 6–9 are [θ̇1, 0], [sgn θ̇1, 0], [0, θ̇2], [0, sgn θ̇2]: they "
-            "multiply v1, k1, v2, k2 in this order (as (3.175) lists them); (3.176) lists "
-            "v1, v2, k1, k2, which pairs sgn θ̇1 with v2 (notes T3.10)",
-            checks=(
-                Check("printed W times the derived φ = τ", same(W_BOOK * phi, tau), "sympy"),
-                Check(
-                    "printed W times the printed φ ≠ τ",
-                    not same(W_BOOK * PHI_BOOK, tau),
-                    f"residual {plain(tidy(W_BOOK * PHI_BOOK - tau), NAMES)}",
-                ),
-            ),
+            (Check("printed W times the derived φ = τ", same(W_BOOK * phi, tau), "sympy"),
+             Check("printed W times the printed φ ≠ τ", not same(W_BOOK * PHI_BOOK, tau),
+                   f"residual {plain(tidy(W_BOOK * PHI_BOOK - tau), NAMES)}")),
             numeric=book_parameters(
                 PARAMETER_SET, **{str(k).replace("_", ""): v for k, v in FRICTION.items()}
             ),
-            section=sec_d,
-        ),  # fmt: skip
-        Form(
-            "(3.174) τ = Wφ (printed W, φ in W's order)",
-            tau,
-            (W_BOOK * phi).applyfunc(sp.expand),
-            numeric=tv,
-            section=sec_d,
-            note="τ = M q̈ + V + F_v q̇ + F_d + G of the engine; numeric: "
-            "armcontrol.model.two_velocity (friction included).",
         ),
-    ]
-    diff_lower = sp.expand(lower - LOWER_BOOK)
-    linear = all(sp.diff(e, a, b) == 0 for e in tau for a in (m1, m2, v1, k1, v2, k2)
-                 for b in (m1, m2, v1, k1, v2, k2))  # fmt: skip
-    mu1, mu2 = float(eigs[:, 0].min()), float(eigs[:, 1].max())
-    extra = [
-        Statement(
+        "tau": Derived(tau, numeric=two_velocity(rb, x, xd, xd, xdd)),
+    }  # fmt: skip
+    return {"forms": forms, "tau": tau, "lower": lower, "at": at, **box}
+
+
+def _lower_bound(m):
+    diff_lower = sp.expand(m.lower - LOWER_BOOK)
+    low = m.at(LOWER_BOOK)
+    holds = bool(diff_lower.is_positive) and m.norms.min() >= low
+    return holds, (
+        f"tight minimum − (3.164) = {plain(tidy(diff_lower), NAMES)} > 0 (loose); "
+        f"grid min ‖M‖₁ = {m.norms.min():.4f} ≥ {low:.4f}"
+    )
+
+
+def _linear_in_phi(m):
+    params = (m1, m2, v1, k1, v2, k2)
+    linear = all(sp.diff(e, a, b) == 0 for e in m.tau for a in params for b in params)
+    return linear, "all second derivatives of τ in these parameters vanish (sympy)"
+
+
+def _eigenvalue_bounds(m):
+    mu1, mu2 = float(m.eigs[:, 0].min()), float(m.eigs[:, 1].max())
+    holds = mu1 > 0 and mu2 <= m.norms.max() + 1e-12
+    return holds, (
+        f"μ1 = {mu1:.4f}, μ2 = {mu2:.4f}; {GRID}×{GRID} grid, armcontrol.model.inertia; "
+        f"max ‖M‖₁ = {m.norms.max():.4f}"
+    )
+
+
+EXAMPLE = closed_form_example(
+    "3.3-1",
+    TITLE,
+    FORMS,
+    derive_forms,
+    values,
+    names=NAMES,
+    intro=[
+        "Book: the arm of ex. 3.2-2 with |θ1|, |θ2| ≤ π/2 and the 1-norm; bounds of M, "
+        "V, G; the structure matrices of §3.3.2; the regressor W with φ (3.176). "
+        "Derived: the engine's derivation of `armcontrol.model.arms.two_link."
+        "two_link_planar` with friction, and from it Ṁ, U (notes T3.4), V_k, the Kronecker "
+        "V_v(q), the column sums of M, and W, φ read off τ; bounds checked on a grid of the "
+        "box with armcontrol.model.",
+        "The book's m_1, m_2 of (3.163)–(3.164) are bounds, not the masses.",
+    ],
+    configuration='parameter set "ex3.3-1" (m1 = m2 = 1 kg, a1 = a2 = 1 m, '
+    "g = 9.8 m/s², |θ| ≤ π/2), friction v = (0.3, 0.2), k = (0.5, 0.4) (the book gives "
+    "no numbers); θ = (0.4, 0.9) rad, θ̇ = (0.6, −0.5) rad/s, θ̈ = (0.2, −0.3) rad/s².",
+    claims=(
+        Claim(
+            "lower_bound",
             "(3.164) m_1 = (m1+m2)a1² + m2a2² − 2m2a1a2 is a lower bound of ‖M‖₁ on the box",
             "book",
-            bool(diff_lower.is_positive) and norms.min() >= at(LOWER_BOOK),
-            f"tight minimum − (3.164) = {plain(tidy(diff_lower), NAMES)} > 0 (loose); "
-            f"grid min ‖M‖₁ = {norms.min():.4f} ≥ {at(LOWER_BOOK):.4f}",
+            _lower_bound,
         ),
-        Statement(
+        Claim(
+            "linear_in_phi",
             "τ is linear in φ = [m1, m2, v1, k1, v2, k2] (3.175)",
             "book",
-            linear,
-            "all second derivatives of τ in these parameters vanish (sympy)",
+            _linear_in_phi,
         ),
-        Statement(
-            f"μ1 = min λ(M) = {mu1:.4f}, μ2 = max λ(M) = {mu2:.4f} on the box (the book does not "
-            "compute them); μ1 > 0 and μ2 ≤ max ‖M‖₁ (an induced norm bounds the eigenvalues)",
+        Claim(
+            "eigenvalue_bounds",
+            "μ1 = min λ(M) and μ2 = max λ(M) on the box (the book does "
+            "not compute them): μ1 > 0 and μ2 ≤ max ‖M‖₁ (an induced norm bounds the "
+            "eigenvalues)",
             "own",
-            mu1 > 0 and mu2 <= norms.max() + 1e-12,
-            f"{GRID}×{GRID} grid, armcontrol.model.inertia; max ‖M‖₁ = {norms.max():.4f}",
+            _eigenvalue_bounds,
         ),
-    ]
-    return out, extra
-
-
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Derive, compare and (with ``out_dir``) write ``example.md``. ``quick`` changes nothing."""
-    fs, extra = forms(derivation())
-    return build_result(
-        EXAMPLE,
-        TITLE,
-        fs,
-        values(),
-        names=NAMES,
-        intro=[
-            "Book: the arm of ex. 3.2-2 with |θ1|, |θ2| ≤ π/2 and the 1-norm; bounds of M, "
-            "V, G; the structure matrices of §3.3.2; the regressor W with φ (3.176). "
-            "Derived: the engine's derivation of `armcontrol.model.arms.two_link."
-            "two_link_planar` with friction, and from it Ṁ, U (notes T3.4), V_k, the Kronecker "
-            "V_v(q), the column sums of M, and W, φ read off τ; bounds checked on a grid of the "
-            "box with armcontrol.model.",
-            "The book's m_1, m_2 of (3.163)–(3.164) are bounds, not the masses.",
-        ],
-        configuration='parameter set "ex3.3-1" (m1 = m2 = 1 kg, a1 = a2 = 1 m, '
-        "g = 9.8 m/s², |θ| ≤ π/2), friction v = (0.3, 0.2), k = (0.5, 0.4) (the book gives "
-        "no numbers); θ = (0.4, 0.9) rad, θ̇ = (0.6, −0.5) rad/s, θ̈ = (0.2, −0.3) rad/s².",
-        extra=extra,
-        notes=[
-            "the book prints no numbers; the numbers table is at this implementation's stated "
-            "configuration, with armcontrol.model's numeric dynamics beside the closed forms",
-            '"M_2 和 M_1 是常数" after (3.164) should read m_2, m_1 (the bounds)',
-            "report with the LaTeX of every printed and derived form: example.md (with --out)",
-        ],
-        out_dir=out_dir,
-    )
+    ),  # fmt: skip
+    notes=(
+        NOTE_NO_NUMBERS,
+        '"M_2 和 M_1 是常数" after (3.164) should read m_2, m_1 (the bounds)',
+        NOTE_REPORT,
+    ),
+)

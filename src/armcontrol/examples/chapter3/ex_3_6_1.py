@@ -18,7 +18,7 @@ scipy's ss2tf).
 Findings (notes T3.20): (3.278), (3.279)'s matrices and (3.281)–(3.282) agree; the state of
 (3.279) is [θ, ω, i], not "[i ω]ᵀ"; the motor-speed output (3.280) is [0 1 0]x, not [0 0 1]x (the
 current); (3.283)–(3.284) do not follow from the stated numbers (their numerator s² + 3s + 44
-should be ∝ J_L s² + bs + k = s² + 2s + 20, the denominators miss the real poles −3.05, −6.14,
+should be ∝ J_L s² + bs + k = s² + 2s + 20, the denominators miss the two real poles,
 and H_m is improper); the shaft mode, ζ, ω_n, the pole at 0 and the zero at −10 agree.
 """
 
@@ -30,10 +30,10 @@ import numpy as np
 import sympy as sp
 
 from ...model.actuators import FLEXIBLE_STATES, MotorWithFlexibleShaft
-from ..result import ExampleResult, Statement
-from .forms import Check, Form, Names, build_result, same
+from ..declaration import Claim
+from .declare import NOTE_REPORT, Derived, Printed, closed_form_example
+from .forms import Check, Names, same
 
-EXAMPLE = "3.6-1"
 TITLE = "DC motor with a flexible coupling shaft, (3.274)–(3.284)"
 
 Jm, JL, bm, bL, b, k, L, R, KT, Kb = sp.symbols("J_m J_L b_m b_L b k L R K_T K_b", positive=True)
@@ -92,6 +92,11 @@ H_L_BOOK = sp.Mul(
 SHAFT_POLE_BOOK = complex(-3.4, 5.6)
 ZETA_BOOK, OMEGA_BOOK = 0.52, 6.55
 LAG_BOOK = 0.1  # "ω_L shows a delay of about 0.1 s"
+#: I/u of the book's rigid model (3.279): (Js + b_m + b_L)/((Ls + R)(Js + b_m + b_L) + K_T K_b),
+#: what the printed output matrix C = [0 0 1] of (3.280) picks (derived by hand from (3.279)).
+CURRENT_TF = ((Jm + JL) * s + bm + bL) / ((L * s + R) * ((Jm + JL) * s + bm + bL) + KT * Kb)
+#: The poles of the flexible model (b) as the misprint reason of (3.283) states them.
+FLEXIBLE_POLES_STATED = (0.0, complex(-3.40, 5.58), complex(-3.40, -5.58), -3.05, -6.14)
 
 
 def state_equations(load_damping: bool = False) -> tuple[sp.Matrix, sp.Matrix]:
@@ -156,8 +161,90 @@ def _step_times(A, B, C, levels=(0.1, 0.5, 0.9), t_end=3.0, n=6001):
     return {lv: float(t[np.argmax(y >= lv)]) for lv in levels}
 
 
-def forms() -> tuple[list[Form], list[Statement]]:
-    """Every printed form beside its derivation, and the example's other statements."""
+def values() -> dict:
+    """The numbers of the example (K_T, K_b inferred, b_L = 0, shaft of case b)."""
+    gains = infer_gains(_rigid_transfer())
+    return {**PRINTED_NUMBERS, bL: 0.0, KT: gains[KT], Kb: gains[Kb], **FLEXIBLE_SHAFT}
+
+
+@cache
+def _rigid_transfer() -> sp.Expr:
+    Ar, Br = rigid_equations()
+    return transfer(Ar, Br, sp.Matrix([[0, 1, 0]]))
+
+
+SEC = "State equations (3.274)–(3.278)"
+SEC_A = "a. Rigid coupling shaft (3.279)–(3.282)"
+SEC_B = "b. Very flexible shaft (3.283)–(3.284), k = 2, b = 0.2"
+
+FORMS = (
+    Printed("a", "(3.278) A", A_BOOK, section=SEC),
+    Printed("b", "(3.278) B", B_BOOK, section=SEC),
+    Printed("a_rigid", "(3.279) A (rigid shaft, J = J_m + J_L)", A_RIGID_BOOK, section=SEC_A,
+            note="Derived from (3.275) + (3.276) with ω_m = ω_L = ω (the shaft torque cancels) "
+            "and a load damping b_L ω_L, which (3.279) uses but (3.276) lacks."),
+    Printed("b_rigid", "(3.279) B (rigid shaft)", B_RIGID_BOOK, section=SEC_A),
+    Printed("rigid_state", "(3.279) state x", RIGID_STATE_BOOK, section=SEC_A, table=False,
+            misprint="(3.279)'s A is 3×3 and its first row makes ẋ1 = x2: x1 is the angle θ, "
+            'x2 = ω and x3 = i (the last row is the armature circuit (3.274)); "x = [i ω]ᵀ" '
+            "has the wrong size and order"),
+    Printed("c_rigid", "(3.280) output y = Cx (motor speed)", C_RIGID_BOOK, section=SEC_A,
+            misprint="the motor speed is x2 = ω of x = [θ, ω, i], so C = [0 1 0]; the printed "
+            f"[0 0 1] picks the current i and gives {sp.sstr(sp.factor(CURRENT_TF))} instead "
+            "of (3.281)"),
+    Printed("h", "(3.281) H(s) = ω/u", H_BOOK, section=SEC_A, table=False),
+    Printed("h_num", "(3.282) H(s) at the stated numbers", H_NUM_BOOK, section=SEC_A,
+            table=False),
+    Printed("rigid_poles", "(3.282) rigid poles",
+            sp.Matrix([sp.Float(p, 3) for p in sorted(RIGID_POLES_BOOK)]), section=SEC_A),
+    Printed("h_m", "(3.283) H_m(s) = ω_m/u", H_M_BOOK, section=SEC_B, table=False,
+            misprint="from (3.275)–(3.276), ω_m/u = s K_T(J_L s² + bs + k)/(s·det), whose "
+            "numerator is ∝ s² + 2s + 20 at J_L = 0.1, b = 0.2, k = 2 (not s² + 3s + 44); the "
+            "denominator has the poles 0, −3.40 ± j5.58, −3.05, −6.14 — the printed one lacks "
+            "the real poles and has −10 (the zero of bs + k), and the printed H_m is not "
+            "strictly proper. Derived form after cancelling the pole-zero pair at s = 0"),
+    Printed("h_l", "(3.284) H_L(s) = ω_L/u", H_L_BOOK, section=SEC_B, table=False,
+            misprint="ω_L/u = s K_T(bs + k)/(s·det): the zero at −10 (bs + k) is right but the "
+            "gain is 80, not 40, for DC gain 1, and the denominator is the quartic of (3.283), "
+            "not (s + 10)((s + 3.4)² + 5.6²) (which also cancels the zero it prints)"),
+    Printed("shaft_pole", "shaft mode pole (re, im)",
+            sp.Matrix([sp.Float(SHAFT_POLE_BOOK.real, 3), sp.Float(SHAFT_POLE_BOOK.imag, 3)]),
+            section=SEC_B),
+    Printed("shaft_zeta_omega", "shaft mode ζ, ω_n",
+            sp.Matrix([sp.Float(ZETA_BOOK, 3), sp.Float(OMEGA_BOOK, 3)]), section=SEC_B),
+    Printed("real_poles", "real poles", section=SEC_B,
+            note="Not printed (the book's denominators lack them); the pole at 0 is stated."),
+)  # fmt: skip
+
+
+def _model():
+    """The library's motor model with the shaft of case (b)."""
+    return MotorWithFlexibleShaft.book_example(shaft_stiffness=FLEXIBLE_SHAFT[k],
+                                               shaft_damping=FLEXIBLE_SHAFT[b])  # fmt: skip
+
+
+def _ss2tf_check(H_sym, A_model, B_model, output: str) -> Check:
+    """H_sym against scipy.signal.ss2tf of the model's ``output`` at 3 complex points."""
+    from scipy import signal
+
+    num, den = signal.ss2tf(A_model, B_model, np.eye(5)[[FLEXIBLE_STATES.index(output)]],
+                            np.zeros((1, 1)))  # fmt: skip
+    points = (0.7, 2.0 + 1.5j, -1.2 + 4.0j)
+    ours = [complex(H_sym.subs(s, z)) for z in points]
+    theirs = [np.polyval(num[0], z) / np.polyval(den, z) for z in points]
+    agrees = bool(np.allclose(ours, theirs, rtol=1e-9, atol=0))
+    return Check("equals scipy.signal.ss2tf of MotorWithFlexibleShaft.state_space()", agrees,
+                 "at 3 complex points")  # fmt: skip
+
+
+def _eigen_check(text: str, poles, A_model) -> Check:
+    gaps = [np.min(np.abs(np.linalg.eigvals(A_model) - p)) for p in np.atleast_1d(poles)]
+    return Check(text, bool(max(gaps) < 1e-9), "numpy")
+
+
+def derive_forms() -> dict:
+    """Every form's derivation and checks (see the module docstring), and the poles and step
+    response times the further claims read."""
     A, B = state_equations()
     Ar, Br = rigid_equations()
     Cr = sp.Matrix([[0, 1, 0]])  # ω of [θ, ω, i]
@@ -173,322 +260,205 @@ def forms() -> tuple[list[Form], list[Statement]]:
     Hm = transfer(A_num, B.subs(flex), sp.Matrix([[0, 0, 0, 1, 0]]))
     HL = transfer(A_num, B.subs(flex), sp.Matrix([[0, 0, 1, 0, 0]]))
     lap = laplace_transfer()
-    Hm_sym = lap["omega_m"]
     eig = np.array([complex(e) for e in sp.Poly(A_num.charpoly(s).as_expr(), s).nroots()])
     mode = eig[np.argmax(eig.imag)]
     wn, zeta = abs(mode), -mode.real / abs(mode)
     real_poles = np.sort(eig[np.abs(eig.imag) < 1e-9].real)
-    motor_poles = real_poles[np.abs(real_poles) > 1e-9]  # without the integrator at s = 0
-    model = MotorWithFlexibleShaft.book_example(**{"shaft_stiffness": FLEXIBLE_SHAFT[k],
-                                                   "shaft_damping": FLEXIBLE_SHAFT[b]})  # fmt: skip
+    model = _model()
     A_model, B_model = model.state_space()
     Ar_model, Br_model, Cr_model = model.rigid_state_space()
-    from scipy import signal
-
-    def ss2tf_matches(H_sym, output):
-        num, den = signal.ss2tf(A_model, B_model, np.eye(5)[[FLEXIBLE_STATES.index(output)]],
-                                np.zeros((1, 1)))  # fmt: skip
-        points = (0.7, 2.0 + 1.5j, -1.2 + 4.0j)
-        ours = [complex(H_sym.subs(s, z)) for z in points]
-        theirs = [np.polyval(num[0], z) / np.polyval(den, z) for z in points]
-        return bool(np.allclose(ours, theirs, rtol=1e-9, atol=0))
-
     hm_num, hm_den = sp.fraction(sp.cancel(Hm))
-    hl_num, hl_den = sp.fraction(sp.cancel(HL))
-    k_factor = sp.rem(sp.Poly(sp.fraction(sp.cancel(Hm_sym))[0], s),
+    hl_num = sp.fraction(sp.cancel(HL))[0]
+    k_factor = sp.rem(sp.Poly(sp.fraction(sp.cancel(lap["omega_m"]))[0], s),
                       sp.Poly(JL * s**2 + b * s + k, s))  # fmt: skip
-    t_rigid = _step_times(Ar_model, Br_model, Cr_model)
-    t_m = _step_times(A_model, B_model, np.eye(5)[[3]])
-    t_L = _step_times(A_model, B_model, np.eye(5)[[2]])
-    lag = t_L[0.5] - t_m[0.5]
-
-    sec = "State equations (3.274)–(3.278)"
-    sec_a = "a. Rigid coupling shaft (3.279)–(3.282)"
-    sec_b = "b. Very flexible shaft (3.283)–(3.284), k = 2, b = 0.2"
+    stated = np.array(FLEXIBLE_POLES_STATED)
+    poles_as_stated = len(eig) == len(stated) and all(
+        np.min(np.abs(np.round(eig.real, 2) + 1j * np.round(eig.imag, 2) - p)) < 1e-9
+        for p in stated
+    )
     poles_text = ", ".join(f"{p:.4g}" for p in rigid_poles)
-    out = [
-        Form(
-            "(3.278) A",
-            A,
-            A_BOOK,
-            section=sec,
-            numeric=None,
-            checks=(
-                Check(
-                    "A at the numbers of (b) equals MotorWithFlexibleShaft.state_space()",
-                    bool(np.allclose(np.array(A_num, dtype=float), A_model)),
-                    "numpy",
-                ),
-            ),
-        ),
-        Form("(3.278) B", B, B_BOOK, section=sec),
-        Form(
-            "(3.279) A (rigid shaft, J = J_m + J_L)",
-            Ar,
-            A_RIGID_BOOK,
-            checks=(
-                Check(
-                    "at the numbers equals MotorWithFlexibleShaft.rigid_state_space()",
-                    bool(np.allclose(np.array(Ar.subs(exact), dtype=float), Ar_model)),
-                    "numpy",
-                ),
-            ),
-            section=sec_a,
-            note="Derived from (3.275) + (3.276) with ω_m = ω_L = ω (the shaft torque cancels) "
-            "and a load damping b_L ω_L, which (3.279) uses but (3.276) lacks.",
-        ),
-        Form("(3.279) B (rigid shaft)", Br, B_RIGID_BOOK, section=sec_a),
-        Form(
-            "(3.279) state x",
+    flexible_agrees = bool(np.allclose(np.array(A_num, dtype=float), A_model))
+    rigid_agrees = bool(np.allclose(np.array(Ar.subs(exact), dtype=float), Ar_model))
+    forms = {
+        "a": Derived(A, (Check("A at the numbers of (b) equals MotorWithFlexibleShaft."
+                               "state_space()", flexible_agrees, "numpy"),)),
+        "b": Derived(B),
+        "a_rigid": Derived(Ar, (Check("at the numbers equals MotorWithFlexibleShaft."
+                                      "rigid_state_space()", rigid_agrees, "numpy"),)),
+        "b_rigid": Derived(Br),
+        "rigid_state": Derived(
             RIGID_STATE,
-            RIGID_STATE_BOOK,
-            misprint="(3.279)'s A is 3×3 and its first row makes ẋ1 = x2: x1 is the angle θ, "
-            'x2 = ω and x3 = i (the last row is the armature circuit (3.274)); "x = [i ω]ᵀ" '
-            "has the wrong size and order",
-            checks=(
-                Check(
-                    "the derived A has first row [0 1 0] and its last row is (3.274) solved for "
-                    "di/dt",
-                    list(Ar.row(0)) == [0, 1, 0]
-                    and same(Ar.row(2) * RIGID_STATE, sp.Matrix([(-R * i - Kb * w) / L])),
-                    "sympy",
-                ),
-            ),
-            section=sec_a,
+            (Check("the derived A has first row [0 1 0] and its last row is (3.274) solved for "
+                   "di/dt", list(Ar.row(0)) == [0, 1, 0]
+                   and same(Ar.row(2) * RIGID_STATE, sp.Matrix([(-R * i - Kb * w) / L])),
+                   "sympy"),),
         ),
-        Form(
-            "(3.280) output y = Cx (motor speed)",
+        "c_rigid": Derived(
             Cr,
-            C_RIGID_BOOK,
-            misprint="the motor speed is x2 = ω of x = [θ, ω, i], so C = [0 1 0]; the printed "
-            "[0 0 1] picks the current i and gives "
-            f"{sp.sstr(sp.factor(H_printed_C))} instead of (3.281)",
-            checks=(
-                Check("C(sI − A)⁻¹B with C = [0 1 0] is (3.281)", same(H, H_BOOK), "sympy"),
-                Check(
-                    "the printed C gives a different transfer function (the current's)",
-                    not same(H_printed_C, H_BOOK),
-                    "sympy",
-                ),
-            ),
-            section=sec_a,
+            (Check("C(sI − A)⁻¹B with C = [0 1 0] is (3.281)", same(H, H_BOOK), "sympy"),
+             Check("the printed C gives a different transfer function (the current's, as "
+                   "stated)", not same(H_printed_C, H_BOOK) and same(H_printed_C, CURRENT_TF),
+                   "sympy")),
         ),
-        Form("(3.281) H(s) = ω/u", H, H_BOOK, section=sec_a),
-        Form(
-            "(3.282) H(s) at the stated numbers",
+        "h": Derived(H),
+        "h_num": Derived(
             H_num,
-            H_NUM_BOOK,
             agreement=(
-                all(
-                    abs(p - round(p, 1)) < 0.05 and round(p, 1) in RIGID_POLES_BOOK
-                    for p in rigid_poles
-                )
+                all(abs(p - round(p, 1)) < 0.05 and round(p, 1) in RIGID_POLES_BOOK
+                    for p in rigid_poles)
                 and len(rigid_poles) == 2
                 and same(sp.fraction(H_num)[0] / sp.Poly(sp.fraction(H_num)[1], s).LC(), 20),
                 f"derived poles {poles_text} round to the printed −2.3, −8.7; numerator 20",
-            ),  # fmt: skip
+            ),
             note=f"K_T = {gains[KT]:g} (numerator 20 = K_T/(LJ)) and K_b = {gains[Kb]:g} "
             f"(constant term 2.3·8.7 = (R b_m + K_T K_b)/(LJ) gives {gains['Kb_raw']:.4f}) are "
             "inferred: the book gives neither; b_L = 0.",
-            section=sec_a,
         ),
-        Form(
-            "(3.282) rigid poles",
+        "rigid_poles": Derived(
             sp.Matrix(rigid_poles),
-            sp.Matrix([sp.Float(p, 3) for p in sorted(RIGID_POLES_BOOK)]),
-            agreement=(
-                bool(np.allclose(rigid_poles, sorted(RIGID_POLES_BOOK), atol=0.05)),
-                f"derived {poles_text}",
-            ),
-            checks=(
-                Check(
-                    "their sum −11 follows from L, R, J_m, J_L, b_m alone (not from the "
-                    "inferred K_T, K_b): −(L b_m + R J)/(L J)",
-                    abs(sum(rigid_poles) - sum(RIGID_POLES_BOOK)) < 1e-9,
-                    f"sum {sum(rigid_poles):.6f}",
-                ),
-            ),
-            section=sec_a,
+            (Check("their sum −11 follows from L, R, J_m, J_L, b_m alone (not from the "
+                   "inferred K_T, K_b): −(L b_m + R J)/(L J)",
+                   abs(sum(rigid_poles) - sum(RIGID_POLES_BOOK)) < 1e-9,
+                   f"sum {sum(rigid_poles):.6f}"),),
+            agreement=(bool(np.allclose(rigid_poles, sorted(RIGID_POLES_BOOK), atol=0.05)),
+                       f"derived {poles_text}"),
         ),
-        Form(
-            "(3.283) H_m(s) = ω_m/u",
+        "h_m": Derived(
             Hm,
-            H_M_BOOK,
-            misprint="from (3.275)–(3.276), ω_m/u = s K_T(J_L s² + bs + k)/(s·det), whose "
-            "numerator is ∝ s² + 2s + 20 at J_L = 0.1, b = 0.2, k = 2 (not s² + 3s + 44); the "
-            "denominator has the poles 0, −3.40 ± j5.58, −3.05, −6.14 — the printed one lacks "
-            "the real poles and has −10 (the zero of bs + k), and the printed H_m is not "
-            "strictly proper. Derived form after cancelling the pole-zero pair at s = 0",
-            checks=(
-                Check(
-                    "equals ω_m/u solved from (3.274)–(3.276) in the Laplace domain",
-                    same(Hm, Hm_sym.subs(flex)),
-                    "two derivation routes, sympy",
-                ),
-                Check(
-                    "the ω_m numerator contains the factor J_L s² + bs + k (symbolically)",
-                    k_factor.is_zero,
-                    "polynomial remainder 0",
-                ),
-                Check(
-                    "equals scipy.signal.ss2tf of MotorWithFlexibleShaft.state_space()",
-                    ss2tf_matches(Hm, "omega_m"),
-                    "at 3 complex points",
-                ),
-                Check(
-                    "strictly proper, DC gain 1",
-                    sp.degree(hm_num, s) < sp.degree(hm_den, s) and Hm.subs(s, 0) == 1,
-                    f"H_m(0) = {Hm.subs(s, 0)}",
-                ),
-            ),
-            section=sec_b,
+            (Check("equals ω_m/u solved from (3.274)–(3.276) in the Laplace domain",
+                   same(Hm, lap["omega_m"].subs(flex)), "two derivation routes, sympy"),
+             Check("the ω_m numerator contains the factor J_L s² + bs + k (symbolically)",
+                   k_factor.is_zero, "polynomial remainder 0"),
+             _ss2tf_check(Hm, A_model, B_model, "omega_m"),
+             Check("strictly proper, DC gain 1",
+                   sp.degree(hm_num, s) < sp.degree(hm_den, s) and Hm.subs(s, 0) == 1,
+                   f"H_m(0) = {Hm.subs(s, 0)}"),
+             Check("the poles of (A, B) are the stated 0, −3.40 ± j5.58, −3.05, −6.14 (to two "
+                   "decimals)", poles_as_stated,
+                   f"eigenvalues {np.round(np.sort_complex(eig), 4).tolist()}")),
         ),
-        Form(
-            "(3.284) H_L(s) = ω_L/u",
+        "h_l": Derived(
             HL,
-            H_L_BOOK,
-            misprint="ω_L/u = s K_T(bs + k)/(s·det): the zero at −10 (bs + k) is right but the "
-            "gain is 80, not 40, for DC gain 1, and the denominator is the quartic of (3.283), "
-            "not (s + 10)((s + 3.4)² + 5.6²) (which also cancels the zero it prints)",
-            checks=(
-                Check(
-                    "equals scipy.signal.ss2tf of MotorWithFlexibleShaft.state_space()",
-                    ss2tf_matches(HL, "omega_L"),
-                    "at 3 complex points",
-                ),
-                Check(
-                    "equals ω_L/u solved from (3.274)–(3.276) in the Laplace domain",
-                    same(HL, lap["omega_L"].subs(flex)),
-                    "two derivation routes, sympy",
-                ),
-                Check("DC gain 1", HL.subs(s, 0) == 1, f"H_L(0) = {HL.subs(s, 0)}"),
-                Check(
-                    "zero at s = −10",
-                    sp.Poly(hl_num, s).eval(-10) == 0 and sp.degree(hl_num, s) == 1,
-                    f"numerator {sp.factor(hl_num)}",
-                ),
-            ),
-            section=sec_b,
+            (_ss2tf_check(HL, A_model, B_model, "omega_L"),
+             Check("equals ω_L/u solved from (3.274)–(3.276) in the Laplace domain",
+                   same(HL, lap["omega_L"].subs(flex)), "two derivation routes, sympy"),
+             Check("DC gain 1", HL.subs(s, 0) == 1, f"H_L(0) = {HL.subs(s, 0)}"),
+             Check("zero at s = −10",
+                   sp.Poly(hl_num, s).eval(-10) == 0 and sp.degree(hl_num, s) == 1,
+                   f"numerator {sp.factor(hl_num)}")),
         ),
-        Form(
-            "shaft mode pole (re, im)",
+        "shaft_pole": Derived(
             sp.Matrix([mode.real, mode.imag]),
-            sp.Matrix([sp.Float(SHAFT_POLE_BOOK.real, 3), sp.Float(SHAFT_POLE_BOOK.imag, 3)]),
-            agreement=(
-                round(mode.real, 1) == SHAFT_POLE_BOOK.real
-                and round(mode.imag, 1) == SHAFT_POLE_BOOK.imag,
-                f"derived {mode.real:.4f} ± j{mode.imag:.4f}",
-            ),
-            checks=(
-                Check(
-                    "eigenvalue of MotorWithFlexibleShaft.state_space()",
-                    bool(np.min(np.abs(np.linalg.eigvals(A_model) - mode)) < 1e-9),
-                    "numpy",
-                ),
-            ),
-            section=sec_b,
+            (_eigen_check("eigenvalue of MotorWithFlexibleShaft.state_space()", mode, A_model),),
+            agreement=(round(mode.real, 1) == SHAFT_POLE_BOOK.real
+                       and round(mode.imag, 1) == SHAFT_POLE_BOOK.imag,
+                       f"derived {mode.real:.4f} ± j{mode.imag:.4f}"),
         ),
-        Form(
-            "shaft mode ζ, ω_n",
+        "shaft_zeta_omega": Derived(
             sp.Matrix([zeta, wn]),
-            sp.Matrix([sp.Float(ZETA_BOOK, 3), sp.Float(OMEGA_BOOK, 3)]),
-            agreement=(
-                round(zeta, 2) == ZETA_BOOK and abs(wn - OMEGA_BOOK) < 0.02,
-                f"derived ζ = {zeta:.4f}, ω_n = {wn:.4f}; the book's 6.55 is |−3.4 + j5.6| = "
-                f"{abs(SHAFT_POLE_BOOK):.4f} of the rounded pole",
-            ),
-            section=sec_b,
+            agreement=(round(zeta, 2) == ZETA_BOOK and abs(wn - OMEGA_BOOK) < 0.02,
+                       f"derived ζ = {zeta:.4f}, ω_n = {wn:.4f}; the book's 6.55 is "
+                       f"|−3.4 + j5.6| = {abs(SHAFT_POLE_BOOK):.4f} of the rounded pole"),
         ),
-        Form(
-            "real poles",
+        "real_poles": Derived(
             sp.Matrix(sorted(real_poles.tolist())),
-            note="Not printed (the book's denominators lack them); the pole at 0 is stated.",
-            checks=(
-                Check(
-                    "eigenvalues of MotorWithFlexibleShaft.state_space()",
-                    all(np.min(np.abs(np.linalg.eigvals(A_model) - p)) < 1e-9 for p in real_poles),
-                    "numpy",
-                ),
-            ),  # fmt: skip
-            section=sec_b,
+            (_eigen_check("eigenvalues of MotorWithFlexibleShaft.state_space()", real_poles,
+                          A_model),),
         ),
-    ]
-    extra = [
-        Statement(
-            "the system is marginally stable (a pole at s = 0) but BIBO stable from u to the "
-            "speeds (the pole at 0 cancels)",
+    }  # fmt: skip
+    return {
+        "forms": forms,
+        "eig": eig,
+        "speed_tf": (Hm, HL),
+        "rigid_pole_values": rigid_poles,
+        "motor_poles": real_poles[np.abs(real_poles) > 1e-9],  # without the integrator at 0
+        "t_rigid": _step_times(Ar_model, Br_model, Cr_model),
+        "t_m": _step_times(A_model, B_model, np.eye(5)[[3]]),
+        "t_L": _step_times(A_model, B_model, np.eye(5)[[2]]),
+    }
+
+
+def _bibo(m):
+    holds = bool(np.min(np.abs(m.eig)) < 1e-12) and all(
+        sp.degree(sp.fraction(sp.cancel(e))[1], s) == 4 for e in m.speed_tf
+    )
+    return holds, (
+        f"eigenvalues {np.round(np.sort_complex(m.eig), 4).tolist()}; speed transfer "
+        "functions of degree 4 after cancelling s"
+    )
+
+
+def _faster_pole(m):
+    rigid, flexible = max(m.rigid_pole_values), float(m.motor_poles.max())
+    return flexible < rigid, f"slowest real pole: rigid {rigid:.4f} → flexible {flexible:.4f}"
+
+
+def _rise(m):
+    t_m, t_r = m.t_m[0.1], m.t_rigid[0.1]
+    return t_m < t_r, f"10 % rise: flexible ω_m {t_m:.3f} s, rigid ω {t_r:.3f} s"
+
+
+def _lag(m):
+    lag = m.t_L[0.5] - m.t_m[0.5]
+    return 0.5 * LAG_BOOK <= lag <= 1.5 * LAG_BOOK, (
+        f"50 % crossing: ω_L {m.t_L[0.5]:.3f} s, ω_m {m.t_m[0.5]:.3f} s, lag {lag:.3f} s"
+    )
+
+
+def _whip(m):
+    t_L, t_r = m.t_L[0.9], m.t_rigid[0.9]
+    return t_L < t_r, f"90 % rise: ω_L {t_L:.3f} s, rigid ω {t_r:.3f} s"
+
+
+EXAMPLE = closed_form_example(
+    "3.6-1",
+    TITLE,
+    FORMS,
+    derive_forms,
+    values,
+    names=NAMES,
+    intro=[
+        "Book: (3.274)–(3.276), state (3.277)–(3.278); (a) rigid shaft (3.279)–(3.282) with "
+        "J_m = J_L = 0.1 kg·m², L = 0.5 H, b_m = 0.2 N·m·s/rad, R = 5 Ω; (b) flexible shaft "
+        "k = 2 N·m/rad, b = 0.2 N·m·s/rad (3.283)–(3.284). Derived: (A, B) by solving the "
+        "printed equations with sympy, the rigid reduction, C(sI − A)⁻¹B; numbers beside "
+        "`armcontrol.model.actuators.MotorWithFlexibleShaft`.",
+        "K_T, K_b and b_L are not given: K_T = 2 and K_b = 0.5 are inferred from (3.282), b_L = 0.",
+    ],
+    configuration="J_m = J_L = 0.1 kg·m², L = 0.5 H, b_m = 0.2 N·m·s/rad, R = 5 Ω (book); "
+    "K_T = 2 N·m/A, K_b = 0.5 V·s/rad (inferred), b_L = 0; k = 2 N·m/rad, b = 0.2 N·m·s/rad "
+    "(case b).",
+    claims=(
+        Claim(
+            "bibo",
+            "the system is marginally stable (a pole at s = 0) but BIBO stable from u "
+            "to the speeds (the pole at 0 cancels)",
             "book",
-            bool(np.min(np.abs(eig)) < 1e-12)
-            and all(sp.degree(sp.fraction(sp.cancel(e))[1], s) == 4 for e in (Hm, HL)),
-            f"eigenvalues {np.round(np.sort_complex(eig), 4).tolist()}; speed transfer "
-            "functions of degree 4 after cancelling s",
+            _bibo,
         ),
-        Statement(
+        Claim(
+            "faster_pole",
             "shaft flexibility speeds up the slowest real motor pole",
             "book",
-            float(motor_poles.max()) < max(rigid_poles),
-            f"slowest real pole: rigid {max(rigid_poles):.4f} → flexible {motor_poles.max():.4f}",
+            _faster_pole,
         ),
-        Statement(
+        Claim(
+            "motor_rises_faster",
             "ω_m initially rises faster than in the rigid case (only J_m is felt at first)",
             "book",
-            t_m[0.1] < t_rigid[0.1],
-            f"10 % rise: flexible ω_m {t_m[0.1]:.3f} s, rigid ω {t_rigid[0.1]:.3f} s",
+            _rise,
         ),
-        Statement(
-            "ω_L lags ω_m by about 0.1 s",
-            "book",
-            0.5 * LAG_BOOK <= lag <= 1.5 * LAG_BOOK,
-            f"50 % crossing: ω_L {t_L[0.5]:.3f} s, ω_m {t_m[0.5]:.3f} s, lag {lag:.3f} s",
-        ),
-        Statement(
+        Claim("load_lag", "ω_L lags ω_m by about 0.1 s", "book", _lag),
+        Claim(
+            "whip",
             'ω_L approaches its steady state faster than the rigid shaft ("whip" action)',
             "book",
-            t_L[0.9] < t_rigid[0.9],
-            f"90 % rise: ω_L {t_L[0.9]:.3f} s, rigid ω {t_rigid[0.9]:.3f} s",
+            _whip,
         ),
-    ]
-    return out, extra
-
-
-def values() -> dict:
-    """The numbers of the example (K_T, K_b inferred, b_L = 0, shaft of case b)."""
-    gains = infer_gains(_rigid_transfer())
-    return {**PRINTED_NUMBERS, bL: 0.0, KT: gains[KT], Kb: gains[Kb], **FLEXIBLE_SHAFT}
-
-
-@cache
-def _rigid_transfer() -> sp.Expr:
-    Ar, Br = rigid_equations()
-    return transfer(Ar, Br, sp.Matrix([[0, 1, 0]]))
-
-
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Derive, compare and (with ``out_dir``) write ``example.md``. ``quick`` changes nothing."""
-    fs, extra = forms()
-    return build_result(
-        EXAMPLE,
-        TITLE,
-        fs,
-        values(),
-        names=NAMES,
-        intro=[
-            "Book: (3.274)–(3.276), state (3.277)–(3.278); (a) rigid shaft (3.279)–(3.282) with "
-            "J_m = J_L = 0.1 kg·m², L = 0.5 H, b_m = 0.2 N·m·s/rad, R = 5 Ω; (b) flexible shaft "
-            "k = 2 N·m/rad, b = 0.2 N·m·s/rad (3.283)–(3.284). Derived: (A, B) by solving the "
-            "printed equations with sympy, the rigid reduction, C(sI − A)⁻¹B; numbers beside "
-            "`armcontrol.model.actuators.MotorWithFlexibleShaft`.",
-            "K_T, K_b and b_L are not given: K_T = 2 and K_b = 0.5 are inferred from (3.282), "
-            "b_L = 0.",
-        ],
-        configuration="J_m = J_L = 0.1 kg·m², L = 0.5 H, b_m = 0.2 N·m·s/rad, R = 5 Ω (book); "
-        "K_T = 2 N·m/A, K_b = 0.5 V·s/rad (inferred), b_L = 0; k = 2 N·m/rad, b = 0.2 N·m·s/rad "
-        "(case b).",
-        extra=extra,
-        notes=[
-            "K_T and K_b are inferred from (3.282); b_L = 0 (the load equation (3.276) has none)",
-            "tidy transfer functions are shown after cancelling the pole-zero pair at s = 0",
-            "report with the LaTeX of every printed and derived form: example.md (with --out)",
-        ],
-        out_dir=out_dir,
-    )
+    ),  # fmt: skip
+    notes=(
+        "K_T and K_b are inferred from (3.282); b_L = 0 (the load equation (3.276) has none)",
+        "tidy transfer functions are shown after cancelling the pole-zero pair at s = 0",
+        NOTE_REPORT,
+    ),
+)

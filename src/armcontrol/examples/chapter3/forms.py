@@ -3,17 +3,15 @@
 A :class:`Form` pairs what the book prints (typed from the translation as a sympy expression:
 that is the book's data) with what this library derives (the symbolic engine from an arm
 description, or sympy from the example's own equations). :func:`compare` decides symbolically
-whether they agree; :func:`build_result` turns a list of forms into the example's
-:class:`~armcontrol.examples.result.ExampleResult` — one :class:`Statement` per form — and writes
-``example.md`` (LaTeX of both forms, the difference, the correction and a numbers table).
+whether they agree and resolves the form's independent checks (:class:`Compared`); :func:`report`
+writes ``example.md`` (LaTeX of both forms, the difference, the correction and a numbers table).
+:mod:`.declare` makes each form a claim of the example's declaration.
 
-A form that is expected to agree gives a "book" statement "label: book prints X; agrees with
-the derivation", reproduced when printed − derived simplifies to 0 and every independent check
-of the derived form passes. A form with a ``misprint`` reason gives a "derived" statement
-"label: book prints X; derived Y; misprint — why", reproduced when the two really differ *and*
-the derived form passes its independent checks (numeric dynamics, an identity, a second
-derivation). A form that is not printed gives a "derived" statement "label: not printed;
-derived Y", reproduced when its checks pass. :func:`labels` reads the three kinds back.
+A form expected to agree is reproduced when printed − derived simplifies to 0 and every
+independent check of the derived form passes. A form with a ``misprint`` reason is reproduced
+when the two really differ *and* the derived form passes its independent checks (numeric
+dynamics, an identity, a second derivation). A form that is not printed is reproduced when its
+checks pass.
 
 Helpers for the derivations shared by the examples are here too: the symbolic arm with book
 symbols (:func:`book_arm`), its frames and point positions (:func:`frame_positions`), the terms
@@ -26,13 +24,12 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 import sympy as sp
 from sympy.simplify.fu import TR10i
 
-from ..result import ExampleResult, Statement
+from ..result import Statement
 
 #: Longest plain-text formula put into a statement; longer ones are referred to the report.
 TEXT_LIMIT = 150
@@ -298,7 +295,8 @@ def plain(expr, names: Names) -> str:
     return sp.sstr(expr.xreplace(swap))
 
 
-def _short(expr, names: Names) -> str:
+def short(expr, names: Names) -> str:
+    """:func:`plain`, or a reference to the report when longer than :data:`TEXT_LIMIT`."""
     text = plain(expr, names)
     return text if len(text) <= TEXT_LIMIT else "(see example.md)"
 
@@ -317,26 +315,6 @@ def number(x, digits: int = 5) -> str:
 
 
 # --- statements, report, result -------------------------------------------------------------------
-
-
-def statement(c: Compared, names: Names) -> Statement:
-    """The verdict on one form (see the module docstring)."""
-    f = c.form
-    checks = "; ".join(
-        f"{'ok' if k.passed else 'FAILED'}: {k.text} ({k.measured})" for k in c.checks
-    )
-    measured = c.evidence + (f"; {checks}" if checks else "")
-    if c.kind == "agrees":
-        text = f"{f.label}: book prints {_short(f.printed, names)}; agrees with the derivation"
-        return Statement(text, "book", c.reproduced, measured)
-    if c.kind == "misprint":
-        text = (
-            f"{f.label}: book prints {_short(f.printed, names)}; "
-            f"derived {_short(tidy(f.derived), names)}; {MISPRINT} {f.misprint}"
-        )
-        return Statement(text, "derived", c.reproduced, measured)
-    text = f"{f.label}: not printed; derived {_short(tidy(f.derived), names)}"
-    return Statement(text, "derived", c.reproduced, measured)
 
 
 def _heading(c: Compared) -> str:
@@ -423,68 +401,6 @@ def numbers_row(c: Compared, values: Mapping) -> tuple[str, str, str, str] | Non
         return None
     printed = None if c.form.printed is None else evaluate(c.form.printed, values)
     return (c.form.label, number(printed), number(derived), number(c.form.numeric))
-
-
-def build_result(
-    example: str,
-    title: str,
-    forms: Sequence[Form],
-    values: Mapping,
-    *,
-    names: Names,
-    intro: Sequence[str],
-    configuration: str,
-    extra: Sequence[Statement] = (),
-    notes: Sequence[str] = (),
-    out_dir=None,
-) -> ExampleResult:
-    """Compare ``forms`` at ``values``, make the statements and metrics, write ``example.md``.
-
-    ``extra`` are further statements of the example that are not closed forms (e.g. a claim
-    about a step response); they go to the verdict and the report.
-    """
-    compared = [compare(f, values, names) for f in forms]
-    statements = [statement(c, names) for c in compared] + list(extra)
-    metrics = []
-    for c in compared:
-        row = numbers_row(c, values)
-        if row is not None:
-            label, printed, derived, numeric = row
-            metrics.append(
-                ("stated configuration", label, f"book {printed} | derived {derived} | "
-                 f"numeric {numeric}")
-            )  # fmt: skip
-    result = ExampleResult(
-        example=example,
-        title=title,
-        results={},
-        metrics=metrics,
-        statements=statements,
-        notes=list(notes),
-    )
-    if out_dir is not None:
-        folder = Path(out_dir)
-        folder.mkdir(parents=True, exist_ok=True)
-        path = folder / "example.md"
-        text = report(example, title, intro, configuration, compared, values, names, extra)
-        path.write_text(text, encoding="utf-8")
-        result.files = [path]
-    return result
-
-
-def labels(result: ExampleResult, kind: str) -> list[str]:
-    """Labels of the forms of a result that are ``kind``: "misprint" (marked as misprints),
-    "agrees" (printed and agreeing) or "derived" (not printed)."""
-    out = []
-    for st in result.statements:
-        if ": book prints " in st.text:
-            label, rest = st.text.split(": book prints ", 1)
-            is_misprint = f"; {MISPRINT} " in rest
-            if (kind == "misprint" and is_misprint) or (kind == "agrees" and not is_misprint):
-                out.append(label)
-        elif ": not printed; derived " in st.text and kind == "derived":
-            out.append(st.text.split(": not printed; derived ", 1)[0])
-    return out
 
 
 # --- derivation helpers ---------------------------------------------------------------------------
@@ -621,52 +537,3 @@ def is_symmetric(M) -> bool:
     """Whether M − Mᵀ = 0 identically."""
     M = sp.Matrix(M)
     return all(is_zero(e) for e in M - M.T)
-
-
-def coriolis_gravity_forms(
-    equation: str, *, V, V_book, G, G_book, Vm, M, P, q, qd, numeric, section: str,
-    names: Names, v_checks=(),
-) -> list[Form]:  # fmt: skip
-    """The forms V(q, q̇), G(q) of ``equation`` and the Christoffel V_m (3.144), each with the
-    checks every arm's derivation has: V = Ṁq̇ − ½∂(q̇ᵀMq̇)/∂q (3.89), G = ∂P/∂q (3.90),
-    V_m q̇ = V and Ṁ − 2V_m skew-symmetric. ``numeric`` = (V, G, V_m) of armcontrol.model at the
-    stated state; ``v_checks``: further checks of V."""
-    S = (inertia_dot(M, q, qd) - 2 * Vm).applyfunc(sp.expand)
-    v_num, g_num, vm_num = numeric
-    return [
-        Form(
-            f"{equation} V(q, q̇)",
-            V,
-            V_book,
-            checks=(
-                Check(
-                    "V = Ṁq̇ − ½∂(q̇ᵀMq̇)/∂q (3.89) of the derived M",
-                    same(V, coriolis_from_inertia(M, q, qd)),
-                    "sympy",
-                ),
-                *v_checks,
-            ),
-            numeric=v_num,
-            section=section,
-        ),
-        Form(
-            f"{equation} G(q)",
-            G,
-            G_book,
-            checks=(
-                Check("G = ∂P/∂q (3.90)", same(G, sp.Matrix([sp.diff(P, v) for v in q])), "sympy"),
-            ),
-            numeric=g_num,
-            section=section,
-        ),
-        Form(
-            "V_m(q, q̇) Christoffel matrix (3.144)",
-            Vm,
-            checks=(
-                Check("V_m q̇ = V", same(Vm * sp.Matrix(qd), V), "sympy"),
-                Check("Ṁ − 2V_m is skew-symmetric", is_skew(S), f"S = {plain(tidy(S), names)}"),
-            ),
-            numeric=vm_num,
-            section=section,
-        ),
-    ]
