@@ -237,6 +237,7 @@ def test_report_has_both_forms_and_numbers(outcomes, example):
         assert f"### {f.label} — " in text
 
 
+@pytest.mark.slow
 def test_no_out_dir_writes_nothing():
     assert run("3.2-3").files == []
 
@@ -458,6 +459,7 @@ def test_361_transfer_functions_against_a_numeric_frequency_response():
 # --- command line ---------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_cli_lists_and_runs(tmp_path, capsys):
     assert main(["example", "--list"]) == 0
     listed = capsys.readouterr().out

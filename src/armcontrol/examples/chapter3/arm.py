@@ -1,6 +1,7 @@
 """The set-up the arm examples of chapter 3 share (3.2-1, 3.2-2, 3.2-3, 3.3-1, 3.5-1).
 
-The stated configuration as symbol → number (:func:`state_values`), the joint-space forms of
+The stated configuration as symbol → number (:func:`state_values`) and as arrays
+(:func:`numeric_state`), the report's sections of a Lagrange derivation, the joint-space forms of
 the engine's derivation (:func:`joint_space`), and the V(q, q̇), G(q) and Christoffel V_m forms
 every arm's matrix form has, with the checks each one gets (:func:`coriolis_gravity_specs`,
 :func:`coriolis_gravity_derived`).
@@ -17,6 +18,16 @@ import sympy as sp
 from ...model import coriolis, coriolis_vector, gravity
 from .declare import Derived, Printed
 from .forms import Check, Names, coriolis_from_inertia, inertia_dot, is_skew, plain, same, tidy
+
+#: Report sections of the examples that derive the dynamics by Lagrange's equation.
+ENERGY = "a. Kinetic and potential energy"
+LAGRANGE = "b. Lagrange's equation"
+
+
+def numeric_state(state: Mapping) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(q, q̇, q̈) of the stated ``state`` ({"q": .., "qd": .., "qdd": ..}) as arrays."""
+    q, qd, qdd = (np.array(state[k], dtype=float) for k in ("q", "qd", "qdd"))
+    return q, qd, qdd
 
 
 def state_values(parameters: Mapping, symbols: Sequence, state: Mapping) -> dict:

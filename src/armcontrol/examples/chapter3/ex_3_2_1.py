@@ -23,14 +23,21 @@ Documented defaults (the book gives no numbers): m1 = 1.5 kg, m2 = 0.8 kg, g = 9
 
 from __future__ import annotations
 
-import numpy as np
 import sympy as sp
 
 from ...model import fkine, inertia, kinetic_energy, potential_energy, two_velocity
 from ...model.arms import get
 from ...model.symbolic import state_symbols
 from ..declaration import Claim
-from .arm import coriolis_gravity_derived, coriolis_gravity_specs, joint_space, state_values
+from .arm import (
+    ENERGY,
+    LAGRANGE,
+    coriolis_gravity_derived,
+    coriolis_gravity_specs,
+    joint_space,
+    numeric_state,
+    state_values,
+)
 from .declare import NOTE_NO_NUMBERS, NOTE_REPORT, Derived, Printed, closed_form_example
 from .forms import (
     Check,
@@ -111,8 +118,6 @@ INHERITED = (
     "with it, the m2 of {} becomes m1 + m2"
 )
 KIN = "Kinematics (ex. A.2-3, used by (3.19))"
-ENERGY = "a. Kinetic and potential energy"
-LAGR = "b. Lagrange's equation"
 MAT = "c. Manipulator dynamics (3.26)–(3.27)"
 
 FORMS = (
@@ -124,19 +129,19 @@ FORMS = (
             "m1 moves radially with ṙ and has ½m1(ṙ² + r²θ̇²); (3.18) omits ½m1ṙ². Derived: "
             "K = ½q̇ᵀMq̇ = ½(m1 + m2)(ṙ² + r²θ̇²), the point-mass energy at the slider's end"),
     Printed("p", "(3.19) P", P_BOOK, section=ENERGY),
-    Printed("l", "(3.20) L", L_BOOK, section=LAGR,
+    Printed("l", "(3.20) L", L_BOOK, section=LAGRANGE,
             misprint="L = K − P with the K of (3.18): it lacks ½m1ṙ²"),
     Printed("dl_dqd", "(3.21) ∂L/∂q̇", DL_DQD_BOOK, misprint=INHERITED.format("row 2"),
-            section=LAGR),
+            section=LAGRANGE),
     Printed("ddt", "(3.22) d/dt ∂L/∂q̇", DDT_BOOK, misprint=INHERITED.format("row 2"),
-            section=LAGR),
-    Printed("dl_dq", "(3.23) ∂L/∂q", DL_DQ_BOOK, section=LAGR,
+            section=LAGRANGE),
+    Printed("dl_dq", "(3.23) ∂L/∂q", DL_DQ_BOOK, section=LAGRANGE,
             misprint="L depends on θ only through P, so ∂L/∂θ = −(m1+m2)gr cos θ; the printed "
             "+(m1+m2)rθ̇² of row 1 is spurious (it belongs to ∂L/∂r, row 2). The book's own L "
             "(3.20) gives the derived form too (notes T3.1)"),
-    Printed("eq_theta", "(3.24) equation of θ (= n)", EQ_3_24, section=LAGR),
+    Printed("eq_theta", "(3.24) equation of θ (= n)", EQ_3_24, section=LAGRANGE),
     Printed("eq_r", "(3.25) equation of r (= f)", EQ_3_25,
-            misprint=INHERITED.format("the r̈ term"), section=LAGR),
+            misprint=INHERITED.format("the r̈ term"), section=LAGRANGE),
     Printed("m", "(3.26) M(q)", M_BOOK, section=MAT,
             misprint="M22 = m2 follows from (3.18) (M = ∂²K/∂q̇²), which omits ½m1ṙ²; the "
             "point mass m1 + m2 on the slider gives M22 = m1 + m2. No rigid arm with "
@@ -151,7 +156,7 @@ def derive_forms() -> dict:
     further claims."""
     d = derivation()
     rb, arm = d["robot"], d["arm"]
-    x, xd, xdd = (np.array(STATE[k]) for k in ("q", "qd", "qdd"))
+    x, xd, xdd = numeric_state(STATE)
     j = joint_space(d["dyn"], qd)
     eng = lagrange_terms(j.K, j.P, q, qd, qdd)
     book = lagrange_terms(K_BOOK, P_BOOK, q, qd, qdd)

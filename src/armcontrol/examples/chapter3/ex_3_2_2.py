@@ -26,7 +26,15 @@ from ...model import fkine, inertia, jacobian, kinetic_energy, potential_energy,
 from ...model.arms import get
 from ...model.symbolic import state_symbols
 from ..declaration import Claim
-from .arm import coriolis_gravity_derived, coriolis_gravity_specs, joint_space, state_values
+from .arm import (
+    ENERGY,
+    LAGRANGE,
+    coriolis_gravity_derived,
+    coriolis_gravity_specs,
+    joint_space,
+    numeric_state,
+    state_values,
+)
 from .declare import NOTE_NO_NUMBERS, NOTE_REPORT, Derived, Printed, closed_form_example
 from .forms import (
     Check,
@@ -165,8 +173,6 @@ def values() -> dict:
 
 
 KIN = "Kinematics of link 2 (ex. A.2-2)"
-ENERGY = "a. Kinetic and potential energy"
-LAGR = "b. Lagrange's equation"
 MAT = "c. Manipulator dynamics (3.47)–(3.50)"
 
 FORMS = (
@@ -177,11 +183,11 @@ FORMS = (
     Printed("p1", "(3.31) P1", P1_BOOK, section=ENERGY),
     Printed("k2", "(3.37) K2", K2_BOOK, section=ENERGY),
     Printed("p2", "(3.38) P2", P2_BOOK, section=ENERGY),
-    Printed("l", "(3.39)–(3.42) L = K1 + K2 − P1 − P2", L_BOOK, section=LAGR),
-    Printed("dl_dqd", "(3.43) ∂L/∂q̇", DL_DQD_BOOK, section=LAGR),
-    Printed("ddt", "(3.44) d/dt ∂L/∂q̇", DDT_BOOK, section=LAGR),
-    Printed("dl_dq", "(3.45) ∂L/∂q", DL_DQ_BOOK, section=LAGR),
-    Printed("eq", "(3.46) equations of motion (= τ)", EQ_BOOK, section=LAGR),
+    Printed("l", "(3.39)–(3.42) L = K1 + K2 − P1 − P2", L_BOOK, section=LAGRANGE),
+    Printed("dl_dqd", "(3.43) ∂L/∂q̇", DL_DQD_BOOK, section=LAGRANGE),
+    Printed("ddt", "(3.44) d/dt ∂L/∂q̇", DDT_BOOK, section=LAGRANGE),
+    Printed("dl_dq", "(3.45) ∂L/∂q", DL_DQ_BOOK, section=LAGRANGE),
+    Printed("eq", "(3.46) equations of motion (= τ)", EQ_BOOK, section=LAGRANGE),
     Printed("m", "(3.47), (3.49) M(q)", M_BOOK, section=MAT),
     *coriolis_gravity_specs("(3.48)", V_BOOK, G_BOOK, MAT),
 )
@@ -192,7 +198,7 @@ def derive_forms() -> dict:
     further claim."""
     d = derivation()
     rb, arm = d["robot"], d["arm"]
-    x, xd, xdd = (np.array(STATE[k]) for k in ("q", "qd", "qdd"))
+    x, xd, xdd = numeric_state(STATE)
     j = joint_space(d["dyn"], qd)
     eng = lagrange_terms(j.K, j.P, q, qd, qdd)
     p1, p2 = frame_positions(arm, rb)

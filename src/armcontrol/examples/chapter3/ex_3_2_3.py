@@ -21,14 +21,19 @@ q̈ = (0.3, −0.1, 0.9).
 
 from __future__ import annotations
 
-import numpy as np
 import sympy as sp
 
 from ...model import fkine, inertia, kinetic_energy
 from ...model.arms import get
 from ...model.symbolic import state_symbols
 from ..declaration import Claim
-from .arm import coriolis_gravity_derived, coriolis_gravity_specs, joint_space, state_values
+from .arm import (
+    coriolis_gravity_derived,
+    coriolis_gravity_specs,
+    joint_space,
+    numeric_state,
+    state_values,
+)
 from .declare import NOTE_NO_NUMBERS, NOTE_REPORT, Derived, Printed, closed_form_example
 from .forms import (
     Check,
@@ -120,7 +125,7 @@ def derive_forms() -> dict:
     claim."""
     d = derivation()
     rb, arm = d["robot"], d["arm"]
-    x, xd = (np.array(STATE[k]) for k in ("q", "qd"))
+    x, xd, _ = numeric_state(STATE)
     j = joint_space_forms(d)
     v_mass = time_derivative(frame_positions(arm, rb)[2], q, qd)
     K_point = sp.expand(Jb * thd**2 / 2 + (m1 + m2) * (v_mass.T * v_mass)[0, 0] / 2)

@@ -36,7 +36,7 @@ from ...model.arms import get
 from ...model.arms.two_link import book_parameters
 from ..declaration import Claim
 from . import ex_3_2_2 as rr
-from .arm import joint_space, state_values
+from .arm import joint_space, numeric_state, state_values
 from .declare import NOTE_NO_NUMBERS, NOTE_REPORT, Derived, Printed, closed_form_example
 from .forms import Check, evaluate, inertia_dot, is_skew, plain, same, tidy
 
@@ -265,7 +265,7 @@ def derive_forms() -> dict:
     d = derivation()
     rb = d["robot"]
     vals = values()
-    x, xd, xdd = (np.array(STATE[k]) for k in ("q", "qd", "qdd"))
+    x, xd, xdd = numeric_state(STATE)
     j = joint_space(d["dyn"], qd)
     M, Vm, V, G = j.M, j.Vm, j.V, j.G
     F = sp.Matrix(d["dyn"].friction)

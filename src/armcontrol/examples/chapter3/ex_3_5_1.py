@@ -27,6 +27,7 @@ import sympy as sp
 from ...model import inertia, jacobian
 from ...model.cartesian import task_space_dynamics
 from . import ex_3_2_3 as cyl
+from .arm import numeric_state
 from .declare import NOTE_REPORT, Derived, Printed, closed_form_example
 from .forms import (
     Check,
@@ -99,7 +100,7 @@ def derive_forms() -> dict:
     exercise (see the module docstring)."""
     d = cyl.derivation()
     rb = d["robot"]
-    x, xd = (np.array(STATE[k]) for k in ("q", "qd"))
+    x, xd, _ = numeric_state(STATE)
     j = cyl.joint_space_forms(d)
     M, Vm, V, G = j.M, j.Vm, j.V, j.G
     Jac = tidy(j.p.jacobian(q))
