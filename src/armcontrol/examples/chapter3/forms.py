@@ -35,7 +35,7 @@ from ..result import Statement
 TEXT_LIMIT = 150
 #: Relative tolerance of the numeric checks against armcontrol.model.
 NUMERIC_RTOL = 1e-9
-#: What a misprint statement says after the derived form.
+#: What a misprint claim says after the printed form, before the reason.
 MISPRINT = "misprint —"
 
 
