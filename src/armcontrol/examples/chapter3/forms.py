@@ -333,7 +333,7 @@ def report(
     names: Names,
     extra: Sequence[Statement] = (),
 ) -> str:
-    """The markdown/LaTeX report of an example (see :func:`build_result`)."""
+    """The markdown/LaTeX report of an example (written by :mod:`.declare`)."""
     n_printed = sum(c.kind != "derived" for c in compared)
     n_agree = sum(c.kind == "agrees" and c.reproduced for c in compared)
     n_mis = sum(c.kind == "misprint" and c.reproduced for c in compared)
