@@ -10,7 +10,7 @@ ramps) whose derivatives the hybrid laws read; a constant-torque controller for 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -19,10 +19,37 @@ from ..control.law_controller import LawController
 from ..jit import kernel
 from ..model.arms.cartesian_pp import cartesian_pp
 from ..model.arms.two_link import two_link_planar
+from ..sim.plants.arm_in_contact import ContactLog
+from ..sim.result import Result
 from ..trajectory.reference import Trajectory
 from .chapter4_setup import fmt
 
-__all__ = ["fmt"]
+__all__ = ["ContactRun", "contact_run", "fmt", "mujoco_run"]
+
+
+@dataclass(eq=False)
+class ContactRun(Result):
+    """A run's :class:`~armcontrol.sim.result.Result` with its contact log (``contact``: the
+    true force, the reading, δ, the tool point at every sample), what every chapter-9 claim
+    reads; a MuJoCo run also keeps its scene's ``contact_mass`` [kg] and ``cpu_seconds``."""
+
+    contact: ContactLog | None = None
+    contact_mass: float = math.nan
+    cpu_seconds: float = math.nan
+
+
+def contact_run(result: Result, log: ContactLog, contact_mass=math.nan, cpu_seconds=math.nan):
+    """``result`` with its contact ``log`` (and a MuJoCo scene's numbers) as a
+    :class:`ContactRun`."""
+    base = {f.name: getattr(result, f.name) for f in fields(Result)}
+    return ContactRun(**base, contact=log, contact_mass=float(contact_mass),
+                      cpu_seconds=float(cpu_seconds))  # fmt: skip
+
+
+def mujoco_run(run) -> ContactRun:
+    """A :class:`~armcontrol.sim.environments.mujoco_scene.MujocoRun` as a :class:`ContactRun`."""
+    return contact_run(run.result, run.contact, run.scene.contact_mass, run.cpu_seconds)
+
 
 SQRT2 = math.sqrt(2.0)
 #: The incline of ex. 9.2-1: u = u_e = 1/√2 (ex. 9.5-1's ψ = (q₁ − q₂ − 1)/√2).

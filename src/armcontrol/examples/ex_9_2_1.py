@@ -32,7 +32,8 @@ from ..sim.environments.figures import contact_figure, series_figure
 from ..sim.plants.arm_in_contact import ArmInContact
 from ..trajectory import Sinusoid
 from . import chapter9_setup as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric, Run
+from .run_figures import slug
 
 TITLE = "Task-space formulation for the incline (Cartesian arm)"
 J_BOOK = np.array([[1.0, -1.0], [1.0, 1.0]]) / setup.SQRT2
@@ -40,6 +41,9 @@ MU, DAMPING = 0.2, 50.0
 #: The sliding run's length: v̇ → 0.6 m/s with the unit viscous friction's time constant 1 s.
 SLIDE = 10.0
 NORMAL, TANGENT = (-1.0, 1.0, 0.0), (1.0, 1.0, 0.0)
+#: The runs: (key, label, task force f = (f₁, f₂) of τ = G + Jᵀf).
+PRESS = ("press", "press f = (2, 0) N", (2.0, 0.0))
+SLIDE_RUN = ("slide", "press and slide f = (2, 1) N", (2.0, 1.0))
 
 
 def plant() -> ArmInContact:
@@ -80,105 +84,132 @@ def model_check(samples: int = 20, seed: int = 0) -> dict:
                 samples=samples)  # fmt: skip
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    duration = 3.0 if quick else 5.0
+def simulate_load(f, duration: float) -> setup.ContactRun:
+    """τ = G + Jᵀf from rest on the incline (u = u_e, v = 0), RK4 0.5 ms, logged every 1 ms."""
     arm = setup.cartesian_arm(friction=True)
-    G = gravity(arm, [0.0, 0.0])
-    q0 = setup.q_of(setup.U_E, 0.0)
+    c = setup.constant_torque(gravity(arm, [0.0, 0.0]) + J_BOOK.T @ np.array(f))
     ref = Sinusoid.create([0.0, 0.0], 0.0, 1.0)  # not read by a constant torque
-    runs, logs = {}, {}
-    loads = (("press f = (2, 0) N", (2.0, 0.0), duration),
-             ("press and slide f = (2, 1) N", (2.0, 1.0), SLIDE))  # fmt: skip
-    for name, f, T in loads:
-        c = setup.constant_torque(G + J_BOOK.T @ np.array(f))
-        r = simulate(plant(), c, ref, T, q0=q0, output_interval=1e-3, substeps=2)
-        runs[name] = r
-        logs[name] = plant().contact_log(r)
-    check = model_check()
-    J = J_BOOK
+    r = simulate(plant(), c, ref, duration, q0=setup.q_of(setup.U_E, 0.0), output_interval=1e-3,
+                 substeps=2)  # fmt: skip
+    return setup.contact_run(r, plant().contact_log(r))
+
+
+def measure(m) -> dict:
+    press, slide = m.runs["press"], m.runs["slide"]
     q_test = np.random.default_rng(1).uniform(-2, 2, (10, 2))
-    roundtrip = max(float(np.abs(J @ (J.T @ x) - x).max()) for x in q_test)
-    press = logs["press f = (2, 0) N"]
-    f1p, f2p = press.along(NORMAL)[0], press.along(TANGENT)[0]
-    u_end = setup.u_v(runs["press f = (2, 0) N"].q[-1])[0]
-    slide = logs["press and slide f = (2, 1) N"]
-    f1s, f2s = slide.along(NORMAL)[0], slide.along(TANGENT)[0]
-    vdot = setup.u_v(runs["press and slide f = (2, 1) N"].qd[-1])[1]
-    # force balance along v at steady sliding: 1 N = F_v (unit viscous: J F = ẋ) + μ f₁ tanh
-    vdot_expected = 1.0 - MU * 2.0 * math.tanh(vdot / 1e-3)
-    statements = [
-        Statement(
-            "h(q) = (1/√2)[q₁ − q₂, q₁ + q₂] (9.20) and J = (1/√2)[[1, −1], [1, 1]] (9.21)",
-            "book",
-            bool(check["h"] < 1e-14 and check["J"] < 1e-14),
-            f"task frame vs (9.20): {check['h']:.1g} m, vs (9.21): {check['J']:.1g} "
-            f"({check['samples']} random states)",
-        ),
-        Statement(
-            "J is orthonormal (J Jᵀ = I), so h⁻¹(x) = Jᵀx",
-            "derived",
-            bool(np.allclose(J @ J.T, np.eye(2), atol=1e-15) and roundtrip < 1e-14),
-            f"|JJᵀ − I| = {np.abs(J @ J.T - np.eye(2)).max():.1g}, |h(Jᵀx) − x| ≤ {roundtrip:.1g}",
-        ),
-        Statement(
-            "the model is M q̈ + G + F + Jᵀf = τ (9.22) with f = (f₁, f₂) the normal and "
-            "tangential forces along the task axes",
-            "book",
-            bool(check["model"] < 1e-10 and check["touched"] > 0 and check["MG"] < 1e-12),
-            f"max |q̈_plant − q̈_(9.22)| = {check['model']:.2g} m/s² over {check['samples']} "
-            f"states ({check['touched']} in contact); the arm's M, G vs diag(m₁, m₂), "
-            f"[m₁g, 0]: {check['MG']:.1g}",
-        ),
-        Statement(
-            "at rest the actuators balance gravity and the contact force, τ − G = Jᵀf "
-            "((9.13), (9.15)): under τ = G + Jᵀ(2, 0) the arm settles with f = (2, 0) N, "
-            "2 mm into the incline",
-            "derived",
-            bool(
-                abs(f1p[-1] - 2.0) < 1e-6
-                and abs(f2p[-1]) < 1e-6
-                and abs(u_end - setup.U_E - 2.0 / setup.K_E) < 1e-8
-            ),
-            f"f = ({f1p[-1]:.6f}, {f2p[-1]:.2g}) N, u − u_e = {1e3 * (u_end - setup.U_E):.5f} mm",
-        ),  # fmt: skip
-        Statement(
-            "pushed along the incline with 1 N, the arm slides at v̇ = 1 − μf₁ = 0.6 m/s (unit "
-            "viscous joint friction, JF = ẋ) with f₂ = μf₁ = 0.4 N along the motion",
-            "own",
-            bool(
-                abs(vdot - vdot_expected) < 1e-4
-                and abs(f2s[-1] - MU * f1s[-1]) < 1e-6
-                and abs(f1s[-1] - 2.0) < 1e-6
-            ),
-            f"v̇ = {vdot:.6f} m/s, f = ({f1s[-1]:.6f}, {f2s[-1]:.6f}) N",
-        ),  # fmt: skip
-    ]
-    metrics = [
-        ("press f = (2, 0) N", "f₁, f₂ final [N]", setup.fmt([f1p[-1], f2p[-1]], 6)),
-        ("press f = (2, 0) N", "u − u_e final [mm]", f"{1e3 * (u_end - setup.U_E):.5f}"),
-        ("press and slide f = (2, 1) N", "f₁, f₂ final [N]", setup.fmt([f1s[-1], f2s[-1]], 6)),
-        ("press and slide f = (2, 1) N", "v̇ final [m/s]", f"{vdot:.6f}"),
-        ("model (9.22)", "max |Δq̈| [m/s²]", f"{check['model']:.2g}"),
-    ]
-    out = ExampleResult("9.2-1", TITLE, runs, metrics, statements)
-    if out_dir is not None:
-        out.files = _figures(runs, logs, Path(out_dir))
-    return out
+    vdot = float(setup.u_v(slide.qd[-1])[1])
+    return {
+        "check": model_check(),
+        "orthonormal": bool(np.allclose(J_BOOK @ J_BOOK.T, np.eye(2), atol=1e-15)),
+        "orth": float(np.abs(J_BOOK @ J_BOOK.T - np.eye(2)).max()),
+        "roundtrip": max(float(np.abs(J_BOOK @ (J_BOOK.T @ x) - x).max()) for x in q_test),
+        "f_press": (press.contact.along(NORMAL)[0][-1], press.contact.along(TANGENT)[0][-1]),
+        "u_press": float(setup.u_v(press.q[-1])[0]),
+        "f_slide": (slide.contact.along(NORMAL)[0][-1], slide.contact.along(TANGENT)[0][-1]),
+        "vdot": vdot,
+        # force balance along v at steady sliding: 1 N = F_v (unit viscous: J F = ẋ) + μ f₁ tanh
+        "vdot_expected": 1.0 - MU * 2.0 * math.tanh(vdot / 1e-3),
+    }
 
 
-def _figures(runs, logs, out_dir: Path) -> list[Path]:
-    from .run_figures import slug
+def _frame(m):
+    c = m.check
+    return c["h"] < 1e-14 and c["J"] < 1e-14, (
+        f"task frame vs (9.20): {c['h']:.1g} m, vs (9.21): {c['J']:.1g} ({c['samples']} random "
+        "states)"
+    )
 
-    files = []
-    panels = {}
-    for name, r in runs.items():
-        u, v = setup.u_v(r.q)
-        panels[name] = (r.t, v)
-    path = out_dir / "v.png"
+
+def _model(m):
+    c = m.check
+    return c["model"] < 1e-10 and c["touched"] > 0 and c["MG"] < 1e-12, (
+        f"max |q̈_plant − q̈_(9.22)| = {c['model']:.2g} m/s² over {c['samples']} states "
+        f"({c['touched']} in contact); the arm's M, G vs diag(m₁, m₂), [m₁g, 0]: {c['MG']:.1g}"
+    )
+
+
+def _press(m):
+    f1, f2 = m.f_press
+    depth = m.u_press - setup.U_E
+    holds = abs(f1 - 2.0) < 1e-6 and abs(f2) < 1e-6 and abs(depth - 2.0 / setup.K_E) < 1e-8
+    return holds, f"f = ({f1:.6f}, {f2:.2g}) N, u − u_e = {1e3 * depth:.5f} mm"
+
+
+def _slide(m):
+    f1, f2 = m.f_slide
+    holds = abs(m.vdot - m.vdot_expected) < 1e-4 and abs(f2 - MU * f1) < 1e-6
+    return holds and abs(f1 - 2.0) < 1e-6, f"v̇ = {m.vdot:.6f} m/s, f = ({f1:.6f}, {f2:.6f}) N"
+
+
+CLAIMS = (
+    Claim(
+        "task_frame",
+        "h(q) = (1/√2)[q₁ − q₂, q₁ + q₂] (9.20) and J = (1/√2)[[1, −1], [1, 1]] (9.21)",
+        "book",
+        _frame,
+    ),
+    Claim(
+        "orthonormal",
+        "J is orthonormal (J Jᵀ = I), so h⁻¹(x) = Jᵀx",
+        "derived",
+        lambda m: (
+            m.orthonormal and m.roundtrip < 1e-14,
+            f"|JJᵀ − I| = {m.orth:.1g}, |h(Jᵀx) − x| ≤ {m.roundtrip:.1g}",
+        ),
+    ),
+    Claim(
+        "model",
+        "the model is M q̈ + G + F + Jᵀf = τ (9.22) with f = (f₁, f₂) the normal and "
+        "tangential forces along the task axes",
+        "book",
+        _model,
+    ),
+    Claim(
+        "static_balance",
+        "at rest the actuators balance gravity and the contact force, τ − G = Jᵀf "
+        "((9.13), (9.15)): under τ = G + Jᵀ(2, 0) the arm settles with f = (2, 0) N, "
+        "2 mm into the incline",
+        "derived",
+        _press,
+    ),
+    Claim(
+        "slide",
+        "pushed along the incline with 1 N, the arm slides at v̇ = 1 − μf₁ = 0.6 m/s (unit "
+        "viscous joint friction, JF = ẋ) with f₂ = μf₁ = 0.4 N along the motion",
+        "own",
+        _slide,
+    ),
+)
+
+
+def figures(m, folder: Path) -> list[Path]:
+    panels = {m.labels[k]: (r.t, setup.u_v(r.q)[1]) for k, r in m.runs.items()}
+    path = folder / "v.png"
     series_figure([("v [m]", panels)], path, title="Ex. 9.2-1: the incline under constant torques")
-    files.append(path)
-    for name, log in logs.items():
-        path = out_dir / f"contact_{slug(name)}.png"
-        contact_figure(log, path, directions={"f₁ (u)": NORMAL, "f₂ (v)": TANGENT}, title=name)
+    files = [path]
+    for k, r in m.runs.items():
+        path = folder / f"contact_{slug(m.labels[k])}.png"
+        contact_figure(r.contact, path, directions={"f₁ (u)": NORMAL, "f₂ (v)": TANGENT},
+                       title=m.labels[k])  # fmt: skip
         files.append(path)
     return files
+
+
+EXAMPLE = Example(
+    id="9.2-1",
+    title=TITLE,
+    runs=(
+        Run(PRESS[0], lambda quick: simulate_load(PRESS[2], 3.0 if quick else 5.0), PRESS[1]),
+        Run(SLIDE_RUN[0], lambda quick: simulate_load(SLIDE_RUN[2], SLIDE), SLIDE_RUN[1]),
+    ),
+    measure=measure,
+    claims=CLAIMS,
+    metrics=(
+        Metric(PRESS[1], "f₁, f₂ final [N]", lambda m: setup.fmt(m.f_press, 6)),
+        Metric(PRESS[1], "u − u_e final [mm]", lambda m: f"{1e3 * (m.u_press - setup.U_E):.5f}"),
+        Metric(SLIDE_RUN[1], "f₁, f₂ final [N]", lambda m: setup.fmt(m.f_slide, 6)),
+        Metric(SLIDE_RUN[1], "v̇ final [m/s]", lambda m: f"{m.vdot:.6f}"),
+        Metric("model (9.22)", "max |Δq̈| [m/s²]", lambda m: f"{m.check['model']:.2g}"),
+    ),
+    figures=figures,
+)
