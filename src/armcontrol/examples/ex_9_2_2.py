@@ -38,11 +38,14 @@ from ..sim.environments.figures import contact_figure, path_figure
 from ..sim.plants.arm_in_contact import ArmInContact
 from ..trajectory import Sinusoid
 from . import chapter9_setup as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric, Run
 
 TITLE = "Task-space formulation for the elliptical surface (Cartesian arm)"
 MU, DAMPING = 0.2, 50.0
 Q2_STAR = 0.5
+PRESS_LABEL = "press at q₂* = 0.5"
+#: The frames are checked at 37 points of the ellipse.
+Q2S = np.linspace(-0.9, 0.9, 37)
 
 
 def on_ellipse(q2) -> np.ndarray:
@@ -133,127 +136,190 @@ def decomposition_check(samples: int = 20, seed: int = 0) -> dict:
     return dict(normal=worst_n, tangential=worst_t, printed=worst_printed, samples=samples)
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    duration = 20.0 if quick else 30.0
-    q2s = np.linspace(-0.9, 0.9, 37)
-    qs = on_ellipse(q2s)
-    v929 = tangent_929(q2s)
+def simulate_press(quick: bool) -> setup.ContactRun:
+    """τ = G + J_ntᵀ(q*)(2, 0) on the frictionless ellipse from q(0) = (1.75, 0.3) (inside it,
+    ψ = −0.14, left of q*), RK4 0.5 ms, logged every 1 ms."""
+    q_star = on_ellipse(Q2_STAR)
+    Jnt = np.vstack(corrected(q_star[None]))
+    tau = gravity(setup.cartesian_arm(friction=True), q_star) + Jnt.T @ np.array([2.0, 0.0])
+    r = simulate(plant(0.0), setup.constant_torque(tau), Sinusoid.create([0.0, 0.0], 0.0, 1.0),
+                 20.0 if quick else 30.0, q0=np.array([1.75, 0.3]), output_interval=1e-3,
+                 substeps=2)  # fmt: skip
+    return setup.contact_run(r, plant(0.0).contact_log(r))
+
+
+def _cross(a, b):
+    return np.abs(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]).max()
+
+
+def measure(m) -> dict:
+    qs = on_ellipse(Q2S)
+    v929 = tangent_929(Q2S)
     pv, pu, pJ = printed(qs)
     cu, cv = corrected(qs)
     grad = np.stack([qs[:, 0] / 2.0, 2.0 * qs[:, 1]], -1)
-    norm_pv = np.linalg.norm(pv, axis=1)
-    # the corrected frame
-    err_v = float(np.abs(cv - v929).max())
-    unit = float(max(np.abs(np.linalg.norm(cu, axis=1) - 1).max(),
-                     np.abs(np.linalg.norm(cv, axis=1) - 1).max()))  # fmt: skip
-    orth = float(np.abs(np.sum(cu * cv, axis=1)).max())
-    par = float(np.abs(cu[:, 0] * grad[:, 1] - cu[:, 1] * grad[:, 0]).max())
-    # the printed ones
-    pu_dot_v = float(np.abs(np.sum(pu * v929, axis=1)).max())
-    pu_par = float(np.abs(pu[:, 0] * grad[:, 1] - pu[:, 1] * grad[:, 0]).max())
-    J_fd = np.array([jacobian_fd(h_printed, q) for q in qs])
-    j_mismatch = float(np.abs(J_fd - pJ).max())
     _, _, J0 = printed(on_ellipse(0.0)[None])
-    Jnt0 = np.vstack(corrected(on_ellipse(0.0)[None]))
-    check = decomposition_check()
-    # the press run
-    arm = setup.cartesian_arm(friction=True)
-    q_star = on_ellipse(Q2_STAR)
-    u_star = corrected(q_star[None])[0][0]
-    Jnt = np.vstack(corrected(q_star[None]))
-    tau = gravity(arm, q_star) + Jnt.T @ np.array([2.0, 0.0])
-    q0 = np.array([1.75, 0.3])  # inside the ellipse (ψ = −0.14), left of q*
-    c = setup.constant_torque(tau)
-    r = simulate(plant(0.0), c, Sinusoid.create([0.0, 0.0], 0.0, 1.0), duration, q0=q0,
-                 output_interval=1e-3, substeps=2)  # fmt: skip
-    log = plant(0.0).contact_log(r)
-    fw = log.force[-1]
+    # the press: the force in the frame at the end point (world f = (f_Y, f_X): tool at (q₂, q₁))
+    r = m.runs["press"]
+    fw = r.contact.force[-1]
     fq = np.array([fw[1], fw[0]])
     q_end = r.q[-1]
     un, vn = corrected(q_end[None])
-    fn_end, ft_end = float(un[0] @ fq), float(vn[0] @ fq)
-    delta_end = log.penetration[-1, 0]
-    offset = q_end - q_star
-    u_end = corrected(q_end[None])[0][0]  # the environment's normal at the tool point
-    angle = float(np.arccos(np.clip(u_end @ u_star, -1.0, 1.0)))
-    statements = [
-        Statement(
-            "the tangent (9.29), ∂(9.28)/∂q₂ normalised, is a unit tangent of the ellipse",
-            "book",
-            bool(
-                np.abs(np.linalg.norm(v929, axis=1) - 1).max() < 1e-12
-                and np.abs(np.sum(v929 * grad, axis=1)).max() < 1e-12
-            ),
-            f"|v| − 1 ≤ {np.abs(np.linalg.norm(v929, axis=1) - 1).max():.1g}, "
-            f"v·∇ψ ≤ {np.abs(np.sum(v929 * grad, axis=1)).max():.1g} (37 points)",
+    u_star = corrected(on_ellipse(Q2_STAR)[None])[0][0]
+    return {
+        "v929_unit": float(np.abs(np.linalg.norm(v929, axis=1) - 1).max()),
+        "v929_normal": float(np.abs(np.sum(v929 * grad, axis=1)).max()),
+        "norm_pv": np.linalg.norm(pv, axis=1),
+        "err_v": float(np.abs(cv - v929).max()),
+        "unit": float(
+            max(
+                np.abs(np.linalg.norm(cu, axis=1) - 1).max(),
+                np.abs(np.linalg.norm(cv, axis=1) - 1).max(),
+            )
         ),  # fmt: skip
-        Statement(
-            "the printed simplification (9.30) v = (−q₁, 2q₂)/√(1 + 3q₂²) is wrong: its norm is "
-            "2/√(1 + 3q₂²); v = (−2q₂, q₁/2)/√(1 + 3q₂²) equals (9.29)",
-            "derived",
-            bool(np.abs(norm_pv - 2 / np.sqrt(1 + 3 * q2s**2)).max() < 1e-12 and err_v < 1e-12),
-            f"|(9.30)| from {norm_pv.min():.3f} to {norm_pv.max():.3f}; corrected v vs (9.29): "
-            f"{err_v:.1g}",
-        ),
-        Statement(
-            "the printed normal (9.31) is neither orthogonal to v nor normal to the ellipse; "
-            "u = ∇ψ/|∇ψ| = (q₁/2, 2q₂)/√(1 + 3q₂²) is unit, ⊥ v and ∥ ∇ψ",
-            "derived",
-            bool(pu_dot_v > 0.1 and pu_par > 0.1 and max(unit, orth, par) < 1e-12),
-            f"(9.31): max |u·v| = {pu_dot_v:.3f}, max |u × ∇ψ| = {pu_par:.3f}; corrected: "
-            f"unit {unit:.1g}, u·v {orth:.1g}, u × ∇ψ {par:.1g}",
-        ),
-        Statement(
-            "the printed J (9.33) is not the Jacobian of (9.32), and at q₂ = 0 its rows (1, 0), "
-            "(0, 2) are not the frame's unit rows (1, 0), (0, 1)",
-            "derived",
-            bool(
-                j_mismatch > 0.1
-                and np.allclose(J0[0], [[1, 0], [0, 2]])
-                and np.allclose(Jnt0, np.eye(2))
-            ),
-            f"max |∂(9.32)/∂q − (9.33)| = {j_mismatch:.3f}; (9.33) at q₂ = 0: "
-            f"{J0[0].round(3).tolist()}, J_nt: {Jnt0.round(3).tolist()}",
-        ),  # fmt: skip
-        Statement(
-            "with J_nt = [uᵀ; vᵀ] the plant's contact force decomposes into the contact law's "
-            "normal force K_eδ + B_eδ̇ and friction μf_n (the printed u does not)",
-            "derived",
-            bool(check["normal"] < 1e-9 and check["tangential"] < 1e-9 and check["printed"] > 0.1),
-            f"max |f_n − law| = {check['normal']:.2g} N, ||f_t| − μf_n| = "
-            f"{check['tangential']:.2g} N; with (9.31): {check['printed']:.3f} N off",
-        ),
-        Statement(
-            "under τ = G + J_ntᵀ(q*)(2, 0) the tool slides along the inside of the frictionless "
-            "ellipse to where the normal is u(q*), 2 mm deep (f_n/K_e), and holds f_n = 2 N, "
-            "f_t = 0 there",
-            "own",
-            bool(
-                abs(fn_end - 2.0) < 1e-6
-                and abs(ft_end) < 1e-6
-                and angle < 1e-5
-                and abs(delta_end - 2.0 / setup.K_E) < 1e-8
-                and np.abs(offset).max() < 5e-3
-            ),
-            f"angle(normal, u*) = {angle:.2g} rad, δ = {1e3 * delta_end:.6f} mm, q_end − q* = "
-            f"{setup.fmt(offset, 3)} m; f = ({fn_end:.6f}, {ft_end:.2g}) N",
-        ),  # fmt: skip
-    ]
-    metrics = [
-        ("press at q₂* = 0.5", "f_n, f_t final [N]", setup.fmt([fn_end, ft_end], 6)),
-        ("press at q₂* = 0.5", "q final", setup.fmt(q_end, 6)),
-        ("frames", "max |(9.30)|", f"{norm_pv.max():.4f}"),
-        ("frames", "max |∂(9.32)/∂q − (9.33)|", f"{j_mismatch:.4f}"),
-    ]
-    out = ExampleResult("9.2-2", TITLE, {"press at q₂* = 0.5": r}, metrics, statements)
-    if out_dir is not None:
-        out_dir = Path(out_dir)
-        t = np.linspace(-1, 1, 400)
-        ell = np.stack([t, 2 * np.sqrt(1 - t**2)], -1)  # world (x, y) = (q₂, q₁)
-        f1 = out_dir / "path.png"
-        path_figure({"tool": log.tool}, {"¼q₁² + q₂² = 1": ell}, f1,
-                    title="Ex. 9.2-2: pressing on the ellipse")  # fmt: skip
-        f2 = out_dir / "contact.png"
-        contact_figure(log, f2, title="Ex. 9.2-2: contact force (world x = q₂, y = q₁)")
-        out.files = [f1, f2]
-    return out
+        "orth": float(np.abs(np.sum(cu * cv, axis=1)).max()),
+        "par": float(_cross(cu, grad)),
+        "pu_dot_v": float(np.abs(np.sum(pu * v929, axis=1)).max()),
+        "pu_par": float(_cross(pu, grad)),
+        "j_mismatch": float(np.abs(np.array([jacobian_fd(h_printed, q) for q in qs]) - pJ).max()),
+        "J0": J0[0],
+        "Jnt0": np.vstack(corrected(on_ellipse(0.0)[None])),
+        "check": decomposition_check(),
+        "fn_end": float(un[0] @ fq),
+        "ft_end": float(vn[0] @ fq),
+        "q_end": q_end,
+        "delta_end": float(r.contact.penetration[-1, 0]),
+        "offset": q_end - on_ellipse(Q2_STAR),
+        # the angle between the environment's normal at the tool point and u(q*)
+        "angle": float(np.arccos(np.clip(un[0] @ u_star, -1.0, 1.0))),
+    }
+
+
+def _tangent(m):
+    return m.v929_unit < 1e-12 and m.v929_normal < 1e-12, (
+        f"|v| − 1 ≤ {m.v929_unit:.1g}, v·∇ψ ≤ {m.v929_normal:.1g} ({Q2S.size} points)"
+    )
+
+
+def _simplification(m):
+    holds = np.abs(m.norm_pv - 2 / np.sqrt(1 + 3 * Q2S**2)).max() < 1e-12 and m.err_v < 1e-12
+    return holds, (
+        f"|(9.30)| from {m.norm_pv.min():.3f} to {m.norm_pv.max():.3f}; corrected v vs (9.29): "
+        f"{m.err_v:.1g}"
+    )
+
+
+def _normal(m):
+    holds = m.pu_dot_v > 0.1 and m.pu_par > 0.1 and max(m.unit, m.orth, m.par) < 1e-12
+    return holds, (
+        f"(9.31): max |u·v| = {m.pu_dot_v:.3f}, max |u × ∇ψ| = {m.pu_par:.3f}; corrected: "
+        f"unit {m.unit:.1g}, u·v {m.orth:.1g}, u × ∇ψ {m.par:.1g}"
+    )
+
+
+def _jacobian(m):
+    holds = (
+        m.j_mismatch > 0.1
+        and np.allclose(m.J0, [[1, 0], [0, 2]])
+        and np.allclose(m.Jnt0, np.eye(2))
+    )
+    return holds, (
+        f"max |∂(9.32)/∂q − (9.33)| = {m.j_mismatch:.3f}; (9.33) at q₂ = 0: "
+        f"{m.J0.round(3).tolist()}, J_nt: {m.Jnt0.round(3).tolist()}"
+    )
+
+
+def _decomposition(m):
+    c = m.check
+    return c["normal"] < 1e-9 and c["tangential"] < 1e-9 and c["printed"] > 0.1, (
+        f"max |f_n − law| = {c['normal']:.2g} N, ||f_t| − μf_n| = {c['tangential']:.2g} N; "
+        f"with (9.31): {c['printed']:.3f} N off"
+    )
+
+
+def _press(m):
+    holds = (
+        abs(m.fn_end - 2.0) < 1e-6
+        and abs(m.ft_end) < 1e-6
+        and m.angle < 1e-5
+        and abs(m.delta_end - 2.0 / setup.K_E) < 1e-8
+        and np.abs(m.offset).max() < 5e-3
+    )
+    return holds, (
+        f"angle(normal, u*) = {m.angle:.2g} rad, δ = {1e3 * m.delta_end:.6f} mm, q_end − q* = "
+        f"{setup.fmt(m.offset, 3)} m; f = ({m.fn_end:.6f}, {m.ft_end:.2g}) N"
+    )
+
+
+CLAIMS = (
+    Claim(
+        "tangent",
+        "the tangent (9.29), ∂(9.28)/∂q₂ normalised, is a unit tangent of the ellipse",
+        "book",
+        _tangent,
+    ),
+    Claim(
+        "printed_tangent",
+        "the printed simplification (9.30) v = (−q₁, 2q₂)/√(1 + 3q₂²) is wrong: its norm is "
+        "2/√(1 + 3q₂²); v = (−2q₂, q₁/2)/√(1 + 3q₂²) equals (9.29)",
+        "derived",
+        _simplification,
+    ),
+    Claim(
+        "printed_normal",
+        "the printed normal (9.31) is neither orthogonal to v nor normal to the ellipse; "
+        "u = ∇ψ/|∇ψ| = (q₁/2, 2q₂)/√(1 + 3q₂²) is unit, ⊥ v and ∥ ∇ψ",
+        "derived",
+        _normal,
+    ),
+    Claim(
+        "printed_jacobian",
+        "the printed J (9.33) is not the Jacobian of (9.32), and at q₂ = 0 its rows (1, 0), "
+        "(0, 2) are not the frame's unit rows (1, 0), (0, 1)",
+        "derived",
+        _jacobian,
+    ),
+    Claim(
+        "decomposition",
+        "with J_nt = [uᵀ; vᵀ] the plant's contact force decomposes into the contact law's "
+        "normal force K_eδ + B_eδ̇ and friction μf_n (the printed u does not)",
+        "derived",
+        _decomposition,
+    ),
+    Claim(
+        "press",
+        "under τ = G + J_ntᵀ(q*)(2, 0) the tool slides along the inside of the frictionless "
+        "ellipse to where the normal is u(q*), 2 mm deep (f_n/K_e), and holds f_n = 2 N, "
+        "f_t = 0 there",
+        "own",
+        _press,
+    ),
+)
+
+
+def figures(m, folder: Path) -> list[Path]:
+    log = m.runs["press"].contact
+    t = np.linspace(-1, 1, 400)
+    ell = np.stack([t, 2 * np.sqrt(1 - t**2)], -1)  # world (x, y) = (q₂, q₁)
+    f1 = folder / "path.png"
+    path_figure({"tool": log.tool}, {"¼q₁² + q₂² = 1": ell}, f1,
+                title="Ex. 9.2-2: pressing on the ellipse")  # fmt: skip
+    f2 = folder / "contact.png"
+    contact_figure(log, f2, title="Ex. 9.2-2: contact force (world x = q₂, y = q₁)")
+    return [f1, f2]
+
+
+EXAMPLE = Example(
+    id="9.2-2",
+    title=TITLE,
+    runs=(Run("press", simulate_press, PRESS_LABEL),),
+    measure=measure,
+    claims=CLAIMS,
+    metrics=(
+        Metric(PRESS_LABEL, "f_n, f_t final [N]", lambda m: setup.fmt([m.fn_end, m.ft_end], 6)),
+        Metric(PRESS_LABEL, "q final", lambda m: setup.fmt(m.q_end, 6)),
+        Metric("frames", "max |(9.30)|", lambda m: f"{m.norm_pv.max():.4f}"),
+        Metric("frames", "max |∂(9.32)/∂q − (9.33)|", lambda m: f"{m.j_mismatch:.4f}"),
+    ),
+    figures=figures,
+)
