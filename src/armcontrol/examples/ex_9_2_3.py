@@ -30,7 +30,8 @@ from ..sim.environments.figures import contact_figure, series_figure
 from ..sim.plants.arm_in_contact import ArmInContact
 from ..trajectory import Sinusoid
 from . import chapter9_setup as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric, Run
+from .run_figures import slug
 
 TITLE = "Stiffness control of the Cartesian arm on the incline"
 #: (9.50) solved: u_d = u_e + f_d1/k_p = 0.9071; the printed value.
@@ -56,9 +57,36 @@ def set_point(u_d: float) -> Sinusoid:
     return Sinusoid.create([u_d, setup.V_D], 0.0, 1.0)
 
 
-def run_one(u_d: float, q0, duration: float):
-    return simulate(plant(), controller(), set_point(u_d), duration, q0=q0,
-                    output_interval=1e-3, substeps=2)  # fmt: skip
+def _duration(quick: bool) -> float:
+    return 6.0 if quick else 8.0
+
+
+ON_SURFACE = setup.q_of(setup.U_E, 0.0)  # [0.5, -0.5]
+
+
+def run_one(u_d: float, q0, duration: float) -> setup.ContactRun:
+    r = simulate(plant(), controller(), set_point(u_d), duration, q0=q0,
+                 output_interval=1e-3, substeps=2)  # fmt: skip
+    return setup.contact_run(r, plant().contact_log(r))
+
+
+def run_mujoco(duration: float) -> setup.ContactRun:
+    """The main run (u_d = 0.9071 from the incline) against MuJoCo's contact, digital 1 ms."""
+    from ..sim.environments.mujoco_scene import simulate_mujoco
+
+    return setup.mujoco_run(simulate_mujoco(setup.cartesian_arm(), (inclined_plane(setup.K_E),),
+                                            controller(), set_point(U_D), duration,
+                                            q0=ON_SURFACE))  # fmt: skip
+
+
+#: (key, label, u_d, q(0)) of the armcontrol runs; the MuJoCo run is "mujoco".
+RUNS = (
+    ("on_incline", "u_d = 0.9071, q(0) on the incline", U_D, ON_SURFACE),
+    ("from_zero", "u_d = 0.9071, q(0) = 0", U_D, np.zeros(2)),
+    ("inside", "u_d = 0.9071, q(0) 5 mm inside", U_D, setup.q_of(setup.U_E + 0.005, 0.0)),
+    ("printed_u_d", "printed u_d = 0.3414", U_D_PRINTED, ON_SURFACE),
+)
+MUJOCO_LABEL = "MuJoCo, u_d = 0.9071"
 
 
 def analytic(t, u0: float):
@@ -80,162 +108,204 @@ def analytic(t, u0: float):
     return step(kp + ke, u0, u_ss), step(kp, 0.0, setup.V_D)
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    duration = 6.0 if quick else 8.0
-    on_surface = setup.q_of(setup.U_E, 0.0)  # [0.5, -0.5]
-    inside = setup.q_of(setup.U_E + 0.005, 0.0)
-    runs = {
-        "u_d = 0.9071, q(0) on the incline": run_one(U_D, on_surface, duration),
-        "u_d = 0.9071, q(0) = 0": run_one(U_D, [0.0, 0.0], duration),
-        "u_d = 0.9071, q(0) 5 mm inside": run_one(U_D, inside, duration),
-        "printed u_d = 0.3414": run_one(U_D_PRINTED, on_surface, duration),
-    }
-    p = plant()
-    logs = {name: p.contact_log(r) for name, r in runs.items()}
-    from ..sim.environments.mujoco_scene import simulate_mujoco
+def _run(key: str, label: str, u_d: float, q0) -> Run:
+    return Run(key, lambda quick: run_one(u_d, q0, _duration(quick)), label)
 
-    mj = simulate_mujoco(setup.cartesian_arm(), (inclined_plane(setup.K_E),), controller(),
-                         set_point(U_D), duration, q0=on_surface)  # fmt: skip
-    runs["MuJoCo, u_d = 0.9071"] = mj.result
-    logs["MuJoCo, u_d = 0.9071"] = mj.contact
 
-    main = runs["u_d = 0.9071, q(0) on the incline"]
+def measure(m) -> dict:
+    duration = _duration(m.quick)
+    main = m.runs["on_incline"]
     t = main.t
     u, v = setup.u_v(main.q)
-    f = logs["u_d = 0.9071, q(0) on the incline"].along(NORMAL)[0]
+    f = main.contact.along(NORMAL)[0]
     ke = setup.K_E
-    c = controller()
-    (u_ss, v_ss), (f_ss, _) = c.steady_state([U_D, setup.V_D], [setup.U_E, 0.0], [ke, 0.0])
-    v_settle = setup.settle_time(t, v, setup.V_D, 0.02 * setup.V_D)
-    f_settle = setup.settle_time(t, f, f_ss, 0.02 * f_ss)
+    (u_ss, _), (f_ss, _) = controller().steady_state([U_D, setup.V_D], [setup.U_E, 0.0],
+                                                      [ke, 0.0])  # fmt: skip
     u_an, v_an = analytic(t, setup.U_E)
-    f_an = ke * (u_an - setup.U_E)
-    at = {s: int(round(s / 1e-3)) for s in NOTES_V if s <= duration}
-    v_at = {s: float(v[k]) for s, k in at.items()}
-    zero = runs["u_d = 0.9071, q(0) = 0"]
-    zlog = logs["u_d = 0.9071, q(0) = 0"]
-    first = float(zero.t[np.argmax(zlog.in_contact[:, 0])]) if zlog.in_contact.any() else math.nan
-    u0_end, v0_end = setup.u_v(zero.q[-1])
-    ins = runs["u_d = 0.9071, q(0) 5 mm inside"]
-    ilog = logs["u_d = 0.9071, q(0) 5 mm inside"]
-    fi = ilog.along(NORMAL)[0]
-    printed = logs["printed u_d = 0.3414"]
-    up, _ = setup.u_v(runs["printed u_d = 0.3414"].q)
-    fm = mj.contact.along(NORMAL)[0]
-    um, vm = setup.u_v(mj.result.q)
-    statements = [
-        Statement(
-            "the tool reaches the desired tangential position v_d = 3 m in about 4 s",
-            "book",
-            bool(v_settle <= 4.5 and abs(v[-1] - setup.V_D) < 1e-2),
-            f"v within 2 % of 3 m after {v_settle:.2f} s; v({duration:g} s) = {v[-1]:.5f} m",
-        ),
-        Statement(
-            "the normal force reaches about 2 N in about 4 s",
-            "book",
-            bool(abs(f[-1] - 2.0) < 0.05 and f_settle <= 4.0),
-            f"f₁ within 2 % of its final value after {f_settle:.2f} s; f₁({duration:g} s) = "
-            f"{f[-1]:.5f} N",
-        ),
-        Statement(
-            "the printed u_d = 0.3414 is an arithmetic error: (9.50) gives u_d = 0.9071, and "
-            "with 0.3414 the tool never reaches the incline",
-            "derived",
-            bool(abs(U_D - 0.9071) < 1e-4 and not printed.in_contact.any()),
-            f"u_d = u_e + f_d1/k_p = {U_D:.4f}; with 0.3414: max f₁ = "
-            f"{printed.along(NORMAL)[0].max():.3g} N, u ends at {up[-1]:.4f} < u_e = "
-            f"{setup.U_E:.4f}",
-        ),
-        Statement(
-            "the steady state is (9.43)–(9.44): u_ss = (k_p u_d + k_e u_e)/(k_p + k_e), "
-            "f_ss = k_p k_e/(k_p + k_e)·(u_d − u_e) = 1.9802 N (not 2 N: (9.50) uses (9.45))",
-            "derived",
-            bool(abs(u[-1] - u_ss) < 1e-7 and abs(f[-1] - f_ss) < 1e-4),
-            f"u({duration:g} s) = {u[-1]:.6f} m vs {u_ss:.6f}; f₁ = {f[-1]:.5f} N vs {f_ss:.5f} N",
-        ),
-        Statement(
-            "in contact the task loop is linear and decoupled: u follows ü + 10u̇ + 1010u = "
-            "k_p u_d + k_e u_e (ζ = 0.157) and v follows v̈ + 10v̇ + 10v = 30 (poles −1.127, "
-            "−8.873)",
-            "derived",
-            bool(np.abs(f - f_an).max() < 1e-6 and np.abs(v - v_an).max() < 1e-8),
-            f"max |f₁ − analytic| = {np.abs(f - f_an).max():.2g} N, "
-            f"max |v − analytic| = {np.abs(v - v_an).max():.2g} m",
-        ),
-        Statement(
-            "v(t) matches the notes' simulation at t = 1, 2, 3, 4, 5, 8 s (1.8866, 2.6393, "
-            "2.8831, 2.9621, 2.9877, 2.9996)",
-            "derived",
-            all(abs(v_at[s] - NOTES_V[s]) < 5e-4 for s in v_at),
-            ", ".join(f"v({s:g}) = {v_at[s]:.4f}" for s in v_at),
-        ),
-        Statement(
-            "from q(0) = 0 (0.71 m off the incline) the tool first touches at t ≈ 1.46 s and "
-            "ends at the same state",
-            "derived",
-            bool(
-                abs(first - 1.46) < 0.02
-                and abs(u0_end - u[-1]) < 1e-6
-                and abs(v0_end - v[-1]) < 1e-3
-            ),
-            f"first contact at {first:.3f} s; end (u, v) = ({u0_end:.5f}, {v0_end:.4f}) vs "
-            f"({u[-1]:.5f}, {v[-1]:.4f})",
-        ),  # fmt: skip
-        Statement(
-            "started 5 mm inside the incline, the spring pushes the tool out with f₁(0) = "
-            "k_e·5 mm = 5 N and the run ends at the same state",
-            "own",
-            bool(abs(fi[0] - 5.0) < 1e-9 and abs(setup.u_v(ins.q[-1])[0] - u[-1]) < 1e-6),
-            f"f₁(0) = {fi[0]:.4f} N; u({duration:g} s) = {setup.u_v(ins.q[-1])[0]:.6f} m",
-        ),
-        Statement(
-            "MuJoCo's soft contact (impedance 0.01, solref set for K_s = 1000 N/m) reaches the "
-            "same steady force and tangential position",
-            "own",
-            bool(abs(fm[-1] - f_ss) < 2e-3 and abs(vm[-1] - v[-1]) < 2e-3),
-            f"MuJoCo f₁({duration:g} s) = {fm[-1]:.5f} N, v = {vm[-1]:.5f} m, contact mass "
-            f"{mj.scene.contact_mass:.3g} kg",
-        ),
-    ]
-    metrics = []
-    for name, r in runs.items():
-        uu, vv = setup.u_v(r.q)
-        ff = logs[name].along(NORMAL)[0]
-        metrics += [
-            (name, "v final [m]", f"{vv[-1]:.5f}"),
-            (name, "u final [m]", f"{uu[-1]:.6f}"),
-            (name, "f₁ final [N]", f"{ff[-1]:.5f}"),
-            (name, "max f₁ [N]", f"{ff.max():.4f}"),
-        ]
-    metrics += [
-        ("u_d = 0.9071, q(0) on the incline", "v 2 % settling [s]", f"{v_settle:.3f}"),
-        ("u_d = 0.9071, q(0) = 0", "first contact [s]", f"{first:.3f}"),
-    ]
-    out = ExampleResult("9.2-3", TITLE, runs, metrics, statements)
-    out.notes.append(
-        "the force settles to 1.9802 N = (9.44); the book's 2 N is (9.45)'s approximation"
+    zero = m.runs["from_zero"]
+    zin = zero.contact.in_contact[:, 0]
+    mj = m.runs["mujoco"]
+    return {
+        "duration": duration,
+        "u": u,
+        "v": v,
+        "f": f,
+        "u_ss": u_ss,
+        "f_ss": f_ss,
+        "v_settle": setup.settle_time(t, v, setup.V_D, 0.02 * setup.V_D),
+        "f_settle": setup.settle_time(t, f, f_ss, 0.02 * f_ss),
+        "f_dev": float(np.abs(f - ke * (u_an - setup.U_E)).max()),
+        "v_dev": float(np.abs(v - v_an).max()),
+        "v_at": {s: float(v[int(round(s / 1e-3))]) for s in NOTES_V if s <= duration},
+        "first": float(zero.t[np.argmax(zin)]) if zin.any() else math.nan,
+        "zero_end": setup.u_v(zero.q[-1]),
+        "f_inside0": float(m.runs["inside"].contact.along(NORMAL)[0][0]),
+        "u_inside_end": float(setup.u_v(m.runs["inside"].q[-1])[0]),
+        "printed": m.runs["printed_u_d"].contact,
+        "u_printed_end": float(setup.u_v(m.runs["printed_u_d"].q[-1])[0]),
+        "f_mujoco_end": float(mj.contact.along(NORMAL)[0][-1]),
+        "v_mujoco_end": float(setup.u_v(mj.q[-1])[1]),
+        "contact_mass": mj.contact_mass,
+    }
+
+
+def _printed(m):
+    return abs(U_D - 0.9071) < 1e-4 and not m.printed.in_contact.any(), (
+        f"u_d = u_e + f_d1/k_p = {U_D:.4f}; with 0.3414: max f₁ = "
+        f"{m.printed.along(NORMAL)[0].max():.3g} N, u ends at {m.u_printed_end:.4f} < u_e = "
+        f"{setup.U_E:.4f}"
     )
-    if out_dir is not None:
-        out.files = _figures(runs, logs, Path(out_dir))
-    return out
 
 
-def _figures(runs, logs, out_dir: Path) -> list[Path]:
-    files = []
-    uv = {}
-    ff = {}
-    for name, r in runs.items():
-        u, v = setup.u_v(r.q)
-        uv[f"v, {name}"] = (r.t, v)
-        ff[name] = (r.t, logs[name].along(NORMAL)[0])
-    path = out_dir / "tangential_and_normal.png"
+def _from_zero(m):
+    u0, v0 = m.zero_end
+    holds = abs(m.first - 1.46) < 0.02 and abs(u0 - m.u[-1]) < 1e-6 and abs(v0 - m.v[-1]) < 1e-3
+    return holds, (
+        f"first contact at {m.first:.3f} s; end (u, v) = ({u0:.5f}, {v0:.4f}) vs "
+        f"({m.u[-1]:.5f}, {m.v[-1]:.4f})"
+    )
+
+
+CLAIMS = (
+    Claim(
+        "tangential_in_4_s",
+        "the tool reaches the desired tangential position v_d = 3 m in about 4 s",
+        "book",
+        lambda m: (
+            m.v_settle <= 4.5 and abs(m.v[-1] - setup.V_D) < 1e-2,
+            f"v within 2 % of 3 m after {m.v_settle:.2f} s; v({m.duration:g} s) = {m.v[-1]:.5f} m",
+        ),
+    ),
+    Claim(
+        "force_in_4_s",
+        "the normal force reaches about 2 N in about 4 s",
+        "book",
+        lambda m: (
+            abs(m.f[-1] - 2.0) < 0.05 and m.f_settle <= 4.0,
+            f"f₁ within 2 % of its final value after {m.f_settle:.2f} s; f₁({m.duration:g} s) "
+            f"= {m.f[-1]:.5f} N",
+        ),
+    ),
+    Claim(
+        "printed_u_d",
+        "the printed u_d = 0.3414 is an arithmetic error: (9.50) gives u_d = 0.9071, and "
+        "with 0.3414 the tool never reaches the incline",
+        "derived",
+        _printed,
+    ),
+    Claim(
+        "steady_state",
+        "the steady state is (9.43)–(9.44): u_ss = (k_p u_d + k_e u_e)/(k_p + k_e), "
+        "f_ss = k_p k_e/(k_p + k_e)·(u_d − u_e) = 1.9802 N (not 2 N: (9.50) uses (9.45))",
+        "derived",
+        lambda m: (
+            abs(m.u[-1] - m.u_ss) < 1e-7 and abs(m.f[-1] - m.f_ss) < 1e-4,
+            f"u({m.duration:g} s) = {m.u[-1]:.6f} m vs {m.u_ss:.6f}; f₁ = {m.f[-1]:.5f} N vs "
+            f"{m.f_ss:.5f} N",
+        ),
+    ),
+    Claim(
+        "linear_decoupled",
+        "in contact the task loop is linear and decoupled: u follows ü + 10u̇ + 1010u = "
+        "k_p u_d + k_e u_e (ζ = 0.157) and v follows v̈ + 10v̇ + 10v = 30 (poles −1.127, "
+        "−8.873)",
+        "derived",
+        lambda m: (
+            m.f_dev < 1e-6 and m.v_dev < 1e-8,
+            f"max |f₁ − analytic| = {m.f_dev:.2g} N, max |v − analytic| = {m.v_dev:.2g} m",
+        ),
+    ),
+    Claim(
+        "notes_simulation",
+        "v(t) matches the notes' simulation at t = 1, 2, 3, 4, 5, 8 s (1.8866, 2.6393, "
+        "2.8831, 2.9621, 2.9877, 2.9996)",
+        "derived",
+        lambda m: (
+            all(abs(m.v_at[s] - NOTES_V[s]) < 5e-4 for s in m.v_at),
+            ", ".join(f"v({s:g}) = {m.v_at[s]:.4f}" for s in m.v_at),
+        ),
+    ),
+    Claim(
+        "from_zero",
+        "from q(0) = 0 (0.71 m off the incline) the tool first touches at t ≈ 1.46 s and "
+        "ends at the same state",
+        "derived",
+        _from_zero,
+    ),
+    Claim(
+        "from_inside",
+        "started 5 mm inside the incline, the spring pushes the tool out with f₁(0) = "
+        "k_e·5 mm = 5 N and the run ends at the same state",
+        "own",
+        lambda m: (
+            abs(m.f_inside0 - 5.0) < 1e-9 and abs(m.u_inside_end - m.u[-1]) < 1e-6,
+            f"f₁(0) = {m.f_inside0:.4f} N; u({m.duration:g} s) = {m.u_inside_end:.6f} m",
+        ),
+    ),
+    Claim(
+        "mujoco",
+        "MuJoCo's soft contact (impedance 0.01, solref set for K_s = 1000 N/m) reaches the "
+        "same steady force and tangential position",
+        "own",
+        lambda m: (
+            abs(m.f_mujoco_end - m.f_ss) < 2e-3 and abs(m.v_mujoco_end - m.v[-1]) < 2e-3,
+            f"MuJoCo f₁({m.duration:g} s) = {m.f_mujoco_end:.5f} N, v = {m.v_mujoco_end:.5f} m, "
+            f"contact mass {m.contact_mass:.3g} kg",
+        ),
+    ),
+)
+
+
+def _run_metrics(key: str, label: str) -> list[Metric]:
+    def uv(m):
+        return setup.u_v(m.runs[key].q)
+
+    def f1(m):
+        return m.runs[key].contact.along(NORMAL)[0]
+
+    return [
+        Metric(label, "v final [m]", lambda m: f"{uv(m)[1][-1]:.5f}"),
+        Metric(label, "u final [m]", lambda m: f"{uv(m)[0][-1]:.6f}"),
+        Metric(label, "f₁ final [N]", lambda m: f"{f1(m)[-1]:.5f}"),
+        Metric(label, "max f₁ [N]", lambda m: f"{f1(m).max():.4f}"),
+    ]
+
+
+METRICS = (
+    *(row for key, label, *_ in RUNS for row in _run_metrics(key, label)),
+    *_run_metrics("mujoco", MUJOCO_LABEL),
+    Metric(RUNS[0][1], "v 2 % settling [s]", lambda m: f"{m.v_settle:.3f}"),
+    Metric(RUNS[1][1], "first contact [s]", lambda m: f"{m.first:.3f}"),
+)
+
+
+def figures(m, folder: Path) -> list[Path]:
+    uv, ff = {}, {}
+    for key, r in m.runs.items():
+        uv[f"v, {m.labels[key]}"] = (r.t, setup.u_v(r.q)[1])
+        ff[m.labels[key]] = (r.t, r.contact.along(NORMAL)[0])
+    path = folder / "tangential_and_normal.png"
     series_figure([("v [m]", uv), ("f₁ (normal force) [N]", ff)], path,
                   title="Ex. 9.2-3: stiffness control on the incline")  # fmt: skip
-    files.append(path)
-    for name, log in logs.items():
-        from .run_figures import slug
-
-        path = out_dir / f"contact_{slug(name)}.png"
-        contact_figure(log, path, directions={"u (normal)": NORMAL, "v": (1, 1, 0)}, title=name)
+    files = [path]
+    for key, r in m.runs.items():
+        path = folder / f"contact_{slug(m.labels[key])}.png"
+        contact_figure(r.contact, path, directions={"u (normal)": NORMAL, "v": (1, 1, 0)},
+                       title=m.labels[key])  # fmt: skip
         files.append(path)
     return files
+
+
+EXAMPLE = Example(
+    id="9.2-3",
+    title=TITLE,
+    runs=(
+        *(_run(*spec) for spec in RUNS),
+        Run("mujoco", lambda quick: run_mujoco(_duration(quick)), MUJOCO_LABEL),
+    ),
+    measure=measure,
+    claims=CLAIMS,
+    metrics=METRICS,
+    notes=("the force settles to 1.9802 N = (9.44); the book's 2 N is (9.45)'s approximation",),
+    figures=figures,
+)
