@@ -39,11 +39,18 @@ from ..sim.environments.figures import series_figure
 from ..sim.force_sensor import ForceSensor
 from ..sim.plants.constrained_arm import ConstrainedArm
 from . import chapter9_setup as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric, Run
 
 TITLE = "Holonomic constraints and reduced-state position/force control"
 KP, KV, KF, KF_UNSTABLE = 25.0, 10.0, 0.5, 3.0
 BANDWIDTH, PERIOD = 200.0, 1e-3
+W_C = 2 * math.pi * BANDWIDTH
+#: The sampled force loop e_{k+1} = r e_k: r = a − (1 − a)K_f, a = e^(−ω_cT); |r| < 1 for
+#: K_f < (1 + a)/(1 − a).
+A_HOLD = math.exp(-W_C * PERIOD)
+R_PRED = A_HOLD - (1 - A_HOLD) * KF
+R_UNSTABLE = A_HOLD - (1 - A_HOLD) * KF_UNSTABLE
+KF_LIMIT = (1 + A_HOLD) / (1 - A_HOLD)
 
 
 def incline():
@@ -103,176 +110,243 @@ def reference(x0: float) -> setup.TaskProfile:
                                     steps=[(), ((2.0, 0.5, 2.0),)])  # fmt: skip
 
 
+def constrained_plant(surface) -> ConstrainedArm:
+    """The arm held on ``surface``, λ read by the 200 Hz first-order sensor."""
+    return ConstrainedArm(setup.cartesian_arm(), surface, sensor=ForceSensor(bandwidth=BANDWIDTH))
+
+
 def run_constrained(surface, q0, x0: float, duration: float, kf: float = KF):
+    """Digital T = 1 ms; a run that diverges returns what it computed (status "stopped: …")."""
     arm = setup.cartesian_arm()
-    plant = ConstrainedArm(arm, surface, sensor=ForceSensor(bandwidth=BANDWIDTH))
     con = HolonomicConstraint.create(surface, free_joints=(1,), n=2)
     c = ReducedStatePositionForce.create(arm, con, KP, KV, kf)
-    return plant, simulate(plant, c, reference(x0), duration, q0=q0, period=PERIOD)
-
-
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    duration = 3.0 if quick else 5.0
-    checks = {
-        "incline": reduced_check("incline", incline(), np.linspace(-0.8, 0.8, 9)),
-        "ellipse": reduced_check("ellipse", the_ellipse(), np.linspace(-0.8, 0.8, 9)),
-    }
-    runs, plants = {}, {}
-    setups = {
-        "incline, K_f = 0.5": (incline(), g_of("incline", -0.4), -0.5),
-        "ellipse, K_f = 0.5": (the_ellipse(), g_of("ellipse", 0.1), 0.0),
-    }
-    for name, (surface, q0, x0) in setups.items():
-        plants[name], runs[name] = run_constrained(surface, q0, x0, duration)
     try:
-        _, bad = run_constrained(the_ellipse(), g_of("ellipse", 0.1), 0.0, duration, KF_UNSTABLE)
-        diverged_at = None
+        return simulate(constrained_plant(surface), c, reference(x0), duration, q0=q0,
+                        period=PERIOD)  # fmt: skip
     except SimulationError as exc:
-        bad = exc.result
-        diverged_at = float(bad.t[-1])
-    runs["ellipse, K_f = 3 (unstable)"] = bad
+        return exc.result
 
-    w = 2 * math.pi * BANDWIDTH
-    a = math.exp(-w * PERIOD)
-    r_pred = a - (1 - a) * KF
-    r_bad = a - (1 - a) * KF_UNSTABLE
-    kf_limit = (1 + a) / (1 - a)
-    per = {}
-    for name, res in list(runs.items())[:2]:
-        p = plants[name]
-        psi = np.array([p.constraint(x[:2])["psi"][0] for x in res.state])
-        e = res.q_ref[:, 0] - res.q[:, 1]
-        lam_meas = res.state[:, 4]
-        lam_true = np.array([p.multipliers(res.state[k], res.torque[k])[0]
-                             for k in range(len(res))])  # fmt: skip
-        e_lam = res.q_ref[:, 1] - lam_true
-        late = res.t >= duration - 1.0
-        es = res.q_ref[:6, 1] - lam_meas[:6]  # the sensor's error, the first samples
-        ratios = es[2:5] / es[1:4]
-        q = res.q
-        grad = np.array([p.constraint(qq)["A"][0] for qq in q])
-        f1 = np.linalg.norm(grad, axis=1) * lam_true
-        per[name] = dict(psi=float(np.abs(psi).max()), e_late=float(np.abs(e[late]).max()),
-                         e0=float(abs(e[0])), lam_late=float(np.abs(e_lam[late]).max()),
-                         lam0=float(abs(e_lam[0])), ratios=ratios, f1_end=float(f1[-1]),
-                         lam_end=float(lam_true[-1]))  # fmt: skip
-    inc, ell = per["incline, K_f = 0.5"], per["ellipse, K_f = 0.5"]
-    statements = [
-        Statement(
-            "the incline's ψ = (q₁ − q₂)/√2 − 1/√2 and the ellipse's ψ = ¼q₁² + q₂² − 1 are the "
-            "tool-point constraints φ(p(q)) of the two surfaces",
-            "book",
-            bool(max(checks["incline"]["psi"], checks["ellipse"]["psi"]) < 1e-14),
-            f"max |ψ_code − ψ_book| = {checks['incline']['psi']:.1g} (incline), "
-            f"{checks['ellipse']['psi']:.1g} (ellipse)",
+
+def _duration(quick: bool) -> float:
+    return 3.0 if quick else 5.0
+
+
+#: (key, label, surface, its name for the closed forms, x₀ = q₂(0), x_d's offset)
+RUNS = (
+    ("incline", "incline, K_f = 0.5", incline, "incline", -0.4, -0.5),
+    ("ellipse", "ellipse, K_f = 0.5", the_ellipse, "ellipse", 0.1, 0.0),
+)
+UNSTABLE = ("unstable", "ellipse, K_f = 3 (unstable)")
+
+
+def _run(key, label, surface, name, x, x0) -> Run:
+    return Run(key, lambda quick: run_constrained(surface(), g_of(name, x), x0, _duration(quick)),
+               label)  # fmt: skip
+
+
+def _per_run(res, surface, duration: float) -> dict:
+    """ψ, the position and force errors, the first sampled force-error ratios and the normal
+    force |∇ψ|λ of one constrained run."""
+    p = constrained_plant(surface)
+    psi = np.array([p.constraint(x[:2])["psi"][0] for x in res.state])
+    e = res.q_ref[:, 0] - res.q[:, 1]
+    lam_true = np.array([p.multipliers(res.state[k], res.torque[k])[0]
+                         for k in range(len(res))])  # fmt: skip
+    e_lam = res.q_ref[:, 1] - lam_true
+    late = res.t >= duration - 1.0
+    es = res.q_ref[:6, 1] - res.state[:6, 4]  # the sensor's error, the first samples
+    grad = np.array([p.constraint(qq)["A"][0] for qq in res.q])
+    f1 = np.linalg.norm(grad, axis=1) * lam_true
+    return dict(psi=float(np.abs(psi).max()), e_late=float(np.abs(e[late]).max()),
+                e0=float(abs(e[0])), lam_late=float(np.abs(e_lam[late]).max()),
+                lam0=float(abs(e_lam[0])), ratios=es[2:5] / es[1:4], f1_end=float(f1[-1]),
+                lam_end=float(lam_true[-1]), x_end=float(res.q[-1, 1]),
+                psi_abs=np.abs(psi))  # fmt: skip
+
+
+def measure(m) -> dict:
+    duration = _duration(m.quick)
+    points = np.linspace(-0.8, 0.8, 9)
+    bad = m.runs["unstable"]
+    stopped = bad.info.get("status", "").startswith("stopped")
+    return {
+        "checks": {
+            name: reduced_check(name, surface(), points) for _, _, surface, name, *_ in RUNS
+        },
+        **{key: _per_run(m.runs[key], surface(), duration) for key, _, surface, *_ in RUNS},
+        "diverged_at": float(bad.t[-1]) if stopped else None,
+        "lam_bad_end": float(abs(bad.state[-1, 4])),
+    }
+
+
+def _position(m):
+    inc, ell = m.incline, m.ellipse
+    holds = (
+        inc["e_late"] < 2e-3 * inc["e0"]
+        and ell["e_late"] < 2e-3 * max(ell["e0"], 0.1)
+        and inc["e_late"] < 5e-4
+        and ell["e_late"] < 5e-4
+    )
+    return holds, (
+        f"|e(0)| = {inc['e0']:.3g}, {ell['e0']:.3g} m; max |e| over the last second "
+        f"{inc['e_late']:.2g} (incline), {ell['e_late']:.2g} m (ellipse)"
+    )
+
+
+def _reduced(m):
+    c = m.checks
+    worst = max(max(d["sigma"], d["mstar"], d["nstar"]) for d in c.values())
+    keys = ("sigma", "mstar", "nstar")
+    return worst < 1e-9, (
+        f"max deviations (Σ, M*, N*): incline {setup.fmt([c['incline'][k] for k in keys], 2)}, "
+        f"ellipse {setup.fmt([c['ellipse'][k] for k in keys], 2)}"
+    )
+
+
+def _normal_force(m):
+    inc, ell = m.incline, m.ellipse
+    holds = (
+        abs(inc["f1_end"] - inc["lam_end"]) < 1e-12
+        and abs(ell["f1_end"] - math.sqrt(1 + 3 * ell["x_end"] ** 2) * ell["lam_end"]) < 1e-6
+    )
+    return holds, (
+        f"incline f₁ = {inc['f1_end']:.5f}, λ = {inc['lam_end']:.5f} N; ellipse f₁ = "
+        f"{ell['f1_end']:.5f}, λ = {ell['lam_end']:.5f} N"
+    )
+
+
+def _diverges(m):
+    if m.diverged_at is not None:
+        return True, f"the run stopped at t = {m.diverged_at:.3g} s"
+    return m.lam_bad_end > 1e3, f"|λ_sensor| reached {m.lam_bad_end:.3g} N"
+
+
+CLAIMS = (
+    Claim(
+        "constraints",
+        "the incline's ψ = (q₁ − q₂)/√2 − 1/√2 and the ellipse's ψ = ¼q₁² + q₂² − 1 are the "
+        "tool-point constraints φ(p(q)) of the two surfaces",
+        "book",
+        lambda m: (
+            max(m.checks["incline"]["psi"], m.checks["ellipse"]["psi"]) < 1e-14,
+            f"max |ψ_code − ψ_book| = {m.checks['incline']['psi']:.1g} (incline), "
+            f"{m.checks['ellipse']['psi']:.1g} (ellipse)",
         ),
-        Statement(
-            "with x = q₂: Σ = (1, 1), M* = m₁ + m₂, N* = m₁g on the incline; Σ = "
-            "(−2x/√(1 − x²), 1), M* = m₂ + 4m₁x²/(1 − x²), N* = −2m₁gx/√(1 − x²) + "
-            "4m₁xẋ²/(1 − x²)² on the ellipse ((9.112)–(9.117))",
-            "derived",
-            bool(max(max(c["sigma"], c["mstar"], c["nstar"]) for c in checks.values()) < 1e-9),
-            "max deviations (Σ, M*, N*): incline "
-            + setup.fmt([checks["incline"][k] for k in ("sigma", "mstar", "nstar")], 2)
-            + ", ellipse "
-            + setup.fmt([checks["ellipse"][k] for k in ("sigma", "mstar", "nstar")], 2),
+    ),
+    Claim(
+        "reduced_model",
+        "with x = q₂: Σ = (1, 1), M* = m₁ + m₂, N* = m₁g on the incline; Σ = "
+        "(−2x/√(1 − x²), 1), M* = m₂ + 4m₁x²/(1 − x²), N* = −2m₁gx/√(1 − x²) + "
+        "4m₁xẋ²/(1 − x²)² on the ellipse ((9.112)–(9.117))",
+        "derived",
+        _reduced,
+    ),
+    Claim(
+        "psi_kept",
+        "the constrained plant keeps ψ = 0 to the integrator's tolerance (no stabilisation)",
+        "own",
+        lambda m: (
+            m.incline["psi"] < 1e-12 and m.ellipse["psi"] < 1e-9,
+            f"max |ψ| = {m.incline['psi']:.2g} (incline: a linear constraint, which RK4 "
+            f"preserves), {m.ellipse['psi']:.2g} (ellipse)",
         ),
-        Statement(
-            "the constrained plant keeps ψ = 0 to the integrator's tolerance (no stabilisation)",
-            "own",
-            bool(inc["psi"] < 1e-12 and ell["psi"] < 1e-9),
-            f"max |ψ| = {inc['psi']:.2g} (incline: a linear constraint, which RK4 preserves), "
-            f"{ell['psi']:.2g} (ellipse)",
+    ),
+    Claim(
+        "position_error",
+        "the position error decays, ë + K_v ė + K_p e = 0 (9.123)–(9.124)",
+        "book",
+        _position,
+    ),
+    Claim(
+        "force_error",
+        "the force error decays, e_λ → 0 (9.125)–(9.126)",
+        "book",
+        lambda m: (
+            m.incline["lam_late"] < 1e-2 and m.ellipse["lam_late"] < 1e-2,
+            f"|e_λ(0)| = {m.incline['lam0']:.3g} N; max |λ_d − λ| over the last second "
+            f"{m.incline['lam_late']:.2g} (incline), {m.ellipse['lam_late']:.2g} N (ellipse)",
         ),
-        Statement(
-            "the position error decays, ë + K_v ė + K_p e = 0 (9.123)–(9.124)",
-            "book",
-            bool(
-                inc["e_late"] < 2e-3 * inc["e0"]
-                and ell["e_late"] < 2e-3 * max(ell["e0"], 0.1)
-                and inc["e_late"] < 5e-4
-                and ell["e_late"] < 5e-4
-            ),
-            f"|e(0)| = {inc['e0']:.3g}, {ell['e0']:.3g} m; max |e| over the last second "
-            f"{inc['e_late']:.2g} (incline), {ell['e_late']:.2g} m (ellipse)",
-        ),  # fmt: skip
-        Statement(
-            "the force error decays, e_λ → 0 (9.125)–(9.126)",
-            "book",
-            bool(inc["lam_late"] < 1e-2 and ell["lam_late"] < 1e-2),
-            f"|e_λ(0)| = {inc['lam0']:.3g} N; max |λ_d − λ| over the last second "
-            f"{inc['lam_late']:.2g} (incline), {ell['lam_late']:.2g} N (ellipse)",
+    ),
+    Claim(
+        "sampled_ratio",
+        "sampled through the sensor with one period of hold, the force error shrinks by "
+        f"r = e^(−ω_cT) − (1 − e^(−ω_cT))K_f = {R_PRED:.4f} per sample",
+        "derived",
+        lambda m: (
+            all(np.all(np.abs(d["ratios"] - R_PRED) < 0.02) for d in (m.incline, m.ellipse)),
+            f"measured ratios {setup.fmt(m.incline['ratios'], 4)} (incline), "
+            f"{setup.fmt(m.ellipse['ratios'], 4)} (ellipse)",
         ),
-        Statement(
-            "sampled through the sensor with one period of hold, the force error shrinks by "
-            f"r = e^(−ω_cT) − (1 − e^(−ω_cT))K_f = {r_pred:.4f} per sample",
-            "derived",
-            bool(
-                np.all(np.abs(inc["ratios"] - r_pred) < 0.02)
-                and np.all(np.abs(ell["ratios"] - r_pred) < 0.02)
-            ),
-            f"measured ratios {setup.fmt(inc['ratios'], 4)} (incline), "
-            f"{setup.fmt(ell['ratios'], 4)} (ellipse)",
-        ),
-        Statement(
-            f"K_f = 3 exceeds the sampled loop's limit K_f < {kf_limit:.2f} (r = {r_bad:.3f}): "
-            "the force loop diverges",
-            "derived",
-            bool(diverged_at is not None or np.abs(bad.state[-1, 4]) > 1e3),
-            f"the run stopped at t = {diverged_at:.3g} s"
-            if diverged_at is not None
-            else f"|λ_sensor| reached {abs(bad.state[-1, 4]):.3g} N",
-        ),
-        Statement(
-            "the normal force is f₁ = |∇ψ|λ: λ on the incline, √(1 + 3x²)λ on the ellipse "
-            "(problem 9.5-2)",
-            "derived",
-            bool(
-                abs(inc["f1_end"] - inc["lam_end"]) < 1e-12
-                and abs(
-                    ell["f1_end"]
-                    - math.sqrt(1 + 3 * runs["ellipse, K_f = 0.5"].q[-1, 1] ** 2) * ell["lam_end"]
-                )
-                < 1e-6
-            ),
-            f"incline f₁ = {inc['f1_end']:.5f}, λ = {inc['lam_end']:.5f} N; ellipse f₁ = "
-            f"{ell['f1_end']:.5f}, λ = {ell['lam_end']:.5f} N",
-        ),  # fmt: skip
+    ),
+    Claim(
+        "kf_limit",
+        f"K_f = 3 exceeds the sampled loop's limit K_f < {KF_LIMIT:.2f} (r = {R_UNSTABLE:.3f}): "
+        "the force loop diverges",
+        "derived",
+        _diverges,
+    ),
+    Claim(
+        "normal_force",
+        "the normal force is f₁ = |∇ψ|λ: λ on the incline, √(1 + 3x²)λ on the ellipse "
+        "(problem 9.5-2)",
+        "derived",
+        _normal_force,
+    ),
+)
+
+
+def _metrics(key: str, label: str) -> list[Metric]:
+    return [
+        Metric(label, "max |ψ|", lambda m: f"{getattr(m, key)['psi']:.2g}"),
+        Metric(label, "max |e|, last 1 s [m]", lambda m: f"{getattr(m, key)['e_late']:.2g}"),
+        Metric(label, "max |e_λ|, last 1 s [N]", lambda m: f"{getattr(m, key)['lam_late']:.2g}"),
+        Metric(label, "λ final [N]", lambda m: f"{getattr(m, key)['lam_end']:.5f}"),
+        Metric(label, "f₁ final [N]", lambda m: f"{getattr(m, key)['f1_end']:.5f}"),
     ]
-    metrics = []
-    for name, d in per.items():
-        metrics += [
-            (name, "max |ψ|", f"{d['psi']:.2g}"),
-            (name, "max |e|, last 1 s [m]", f"{d['e_late']:.2g}"),
-            (name, "max |e_λ|, last 1 s [N]", f"{d['lam_late']:.2g}"),
-            (name, "λ final [N]", f"{d['lam_end']:.5f}"),
-            (name, "f₁ final [N]", f"{d['f1_end']:.5f}"),
-        ]
-    metrics.append(("ellipse, K_f = 3 (unstable)", "stopped at [s]",
-                    "no" if diverged_at is None else f"{diverged_at:.3g}"))  # fmt: skip
-    out = ExampleResult("9.5-1", TITLE, runs, metrics, statements)
-    if out_dir is not None:
-        out.files = _figures(runs, plants, Path(out_dir))
-    return out
 
 
-def _figures(runs, plants, out_dir: Path) -> list[Path]:
+def figures(m, folder: Path) -> list[Path]:
     xs, lams, psis = {}, {}, {}
-    for name, res in runs.items():
+    for key, res in m.runs.items():
+        name = m.labels[key]
         xs[f"x = q₂, {name}"] = (res.t, res.q[:, 1])
         lams[f"λ (sensor), {name}"] = (res.t, res.state[:, 4])
-        if name in plants:
-            p = plants[name]
-            psis[name] = (res.t, [abs(p.constraint(x[:2])["psi"][0]) + 1e-18 for x in res.state])
-    first = next(iter(runs.values()))
+        if key != "unstable":
+            psis[name] = (res.t, getattr(m, key)["psi_abs"] + 1e-18)
+    first = m.runs["incline"]
     xs["x_d (incline)"] = (first.t, first.q_ref[:, 0], "k--")
     lams["λ_d"] = (first.t, first.q_ref[:, 1], "k--")
-    path = out_dir / "reduced_state.png"
+    path = folder / "reduced_state.png"
     fig = series_figure([("x [m]", xs), ("λ [N]", lams), ("|ψ|", psis)], path,
                         title="Ex. 9.5-1: reduced-state position/force control")  # fmt: skip
-    ax = fig.axes[2]
-    ax.set_yscale("log")
-    ax = fig.axes[1]
-    ax.set_ylim(-1, 8)
+    fig.axes[2].set_yscale("log")
+    fig.axes[1].set_ylim(-1, 8)
     fig.savefig(path, dpi=120)
     return [path]
+
+
+EXAMPLE = Example(
+    id="9.5-1",
+    title=TITLE,
+    runs=(
+        *(_run(*spec) for spec in RUNS),
+        Run(
+            UNSTABLE[0],
+            lambda quick: run_constrained(
+                the_ellipse(), g_of("ellipse", 0.1), 0.0, _duration(quick), KF_UNSTABLE
+            ),
+            UNSTABLE[1],
+        ),
+    ),  # fmt: skip
+    measure=measure,
+    claims=CLAIMS,
+    metrics=(
+        *(row for key, label, *_ in RUNS for row in _metrics(key, label)),
+        Metric(
+            UNSTABLE[1],
+            "stopped at [s]",
+            lambda m: "no" if m.diverged_at is None else f"{m.diverged_at:.3g}",
+        ),
+    ),  # fmt: skip
+    figures=figures,
+)
