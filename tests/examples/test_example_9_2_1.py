@@ -37,14 +37,15 @@ def test_the_printed_jacobian_is_the_task_frame():
     J = np.array([[1.0, -1.0], [1.0, 1.0]]) / np.sqrt(2)
     np.testing.assert_allclose(example.J_BOOK, J, atol=1e-15)
     np.testing.assert_allclose(J @ J.T, np.eye(2), atol=1e-15)
-    check = example.model_check(samples=5)
-    assert check["h"] < 1e-14 and check["J"] < 1e-14 and check["MG"] < 1e-12
 
 
 @pytest.mark.slow
 def test_the_model_against_the_plant(outcome):
     assert outcome.statement("model").reproduced
-    assert example.model_check()["model"] < 1e-10  # (9.22), book
+    check = example.model_check()
+    assert check["model"] < 1e-10  # (9.22), book
+    assert check["h"] < 1e-14 and check["J"] < 1e-14  # (9.20), (9.21), book
+    assert check["MG"] < 1e-12  # M = diag(1, 1), G = [9.8, 0] (unit masses)
 
 
 @pytest.mark.slow
@@ -67,6 +68,7 @@ def test_the_slide(outcome):
     assert r.contact.force[-1] @ t == pytest.approx(0.2 * 2.0, abs=1e-6)  # f₂ = μ f₁ (derived)
 
 
+@pytest.mark.slow
 def test_figures_written(outcome):
     names = {p.name for p in outcome.files}
     assert names == {"v.png", "contact_press_f_2_0_n.png", "contact_press_and_slide_f_2_1_n.png"}

@@ -8,7 +8,8 @@ Expected values and their sources:
   v = (−1, √3/2)/√1.75, equal to the book's (9.29) (derived here by hand, notes-ch9-10-app §2);
 * (9.33) at q₂ = 0 (q₁ = 2): rows (1, 0), (0, 2) (book, evaluated in the test);
 * the press τ = G + J_ntᵀ(q*)(2, 0) (derived): f_n = 2 N, f_t = 0 on a frictionless surface,
-  δ = f_n/K_e = 2/1000 m, the tool within 5 mm of q* (the notes' simulation: (0.0023, 0.00066) m).
+  δ = f_n/K_e = 2/1000 m; the tool ends within 5 mm of q* (the example's own bound: it stops
+  where the normal matches, δ deep, not exactly at q*).
 """
 
 import numpy as np
@@ -65,6 +66,7 @@ def test_the_press_numbers(outcome):
     assert np.abs(r.q[-1] - example.on_ellipse(0.5)).max() < 5e-3
 
 
+@pytest.mark.slow
 def test_figures(outcome):
     assert {p.name for p in outcome.files} == {"path.png", "contact.png"}
     assert all(p.stat().st_size > 0 for p in outcome.files)

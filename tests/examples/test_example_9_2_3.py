@@ -12,7 +12,7 @@ Expected values and their sources:
   −5 ± √15), equal to the notes' simulation v(1…5) = 1.8866, 2.6393, 2.8831, 2.9621, 2.9877
   and its 2 % settling time 3.59 s (notes-ch9-10-app §2);
 * from 5 mm inside: f₁(0) = k_e·5 mm = 5 N (derived); from q(0) = 0 the first contact at
-  1.463 s (the notes' simulation: ≈ 1.46 s).
+  1.46 s (the notes' simulation, notes-ch9-10-app §2), to 0.02 s.
 """
 
 import math
