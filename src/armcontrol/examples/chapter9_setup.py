@@ -24,7 +24,7 @@ from ..sim.result import Result
 from ..trajectory.reference import Trajectory
 from .chapter4_setup import fmt
 
-__all__ = ["ContactRun", "contact_run", "fmt", "mujoco_run"]
+__all__ = ["ContactRun", "contact_figures", "contact_run", "fmt", "mujoco_run"]
 
 
 @dataclass(eq=False)
@@ -44,6 +44,20 @@ def contact_run(result: Result, log: ContactLog, contact_mass=math.nan, cpu_seco
     base = {f.name: getattr(result, f.name) for f in fields(Result)}
     return ContactRun(**base, contact=log, contact_mass=float(contact_mass),
                       cpu_seconds=float(cpu_seconds))  # fmt: skip
+
+
+def contact_figures(m, folder, directions: dict) -> list:
+    """A contact figure per run of ``m`` (runs that are :class:`ContactRun`),
+    ``folder/contact_<slug of the run's label>.png``, forces along ``directions``."""
+    from ..sim.environments.figures import contact_figure
+    from .run_figures import slug
+
+    files = []
+    for key, r in m.runs.items():
+        path = folder / f"contact_{slug(m.labels[key])}.png"
+        contact_figure(r.contact, path, directions=directions, title=m.labels[key])
+        files.append(path)
+    return files
 
 
 def mujoco_run(run) -> ContactRun:

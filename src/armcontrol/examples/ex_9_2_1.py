@@ -28,12 +28,11 @@ import numpy as np
 from ..model import gravity, inertia
 from ..sim import simulate
 from ..sim.environments.contact import inclined_plane
-from ..sim.environments.figures import contact_figure, series_figure
+from ..sim.environments.figures import series_figure
 from ..sim.plants.arm_in_contact import ArmInContact
 from ..trajectory import Sinusoid
 from . import chapter9_setup as setup
 from .declaration import Claim, Example, Metric, Run
-from .run_figures import slug
 
 TITLE = "Task-space formulation for the incline (Cartesian arm)"
 J_BOOK = np.array([[1.0, -1.0], [1.0, 1.0]]) / setup.SQRT2
@@ -186,13 +185,7 @@ def figures(m, folder: Path) -> list[Path]:
     panels = {m.labels[k]: (r.t, setup.u_v(r.q)[1]) for k, r in m.runs.items()}
     path = folder / "v.png"
     series_figure([("v [m]", panels)], path, title="Ex. 9.2-1: the incline under constant torques")
-    files = [path]
-    for k, r in m.runs.items():
-        path = folder / f"contact_{slug(m.labels[k])}.png"
-        contact_figure(r.contact, path, directions={"f₁ (u)": NORMAL, "f₂ (v)": TANGENT},
-                       title=m.labels[k])  # fmt: skip
-        files.append(path)
-    return files
+    return [path, *setup.contact_figures(m, folder, {"f₁ (u)": NORMAL, "f₂ (v)": TANGENT})]
 
 
 EXAMPLE = Example(

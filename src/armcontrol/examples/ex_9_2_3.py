@@ -26,12 +26,11 @@ import numpy as np
 from ..control.force import StiffnessControl
 from ..sim import simulate
 from ..sim.environments.contact import inclined_plane
-from ..sim.environments.figures import contact_figure, series_figure
+from ..sim.environments.figures import series_figure
 from ..sim.plants.arm_in_contact import ArmInContact
 from ..trajectory import Sinusoid
 from . import chapter9_setup as setup
 from .declaration import Claim, Example, Metric, Run
-from .run_figures import slug
 
 TITLE = "Stiffness control of the Cartesian arm on the incline"
 #: (9.50) solved: u_d = u_e + f_d1/k_p = 0.9071; the printed value.
@@ -287,13 +286,7 @@ def figures(m, folder: Path) -> list[Path]:
     path = folder / "tangential_and_normal.png"
     series_figure([("v [m]", uv), ("f₁ (normal force) [N]", ff)], path,
                   title="Ex. 9.2-3: stiffness control on the incline")  # fmt: skip
-    files = [path]
-    for key, r in m.runs.items():
-        path = folder / f"contact_{slug(m.labels[key])}.png"
-        contact_figure(r.contact, path, directions={"u (normal)": NORMAL, "v": (1, 1, 0)},
-                       title=m.labels[key])  # fmt: skip
-        files.append(path)
-    return files
+    return [path, *setup.contact_figures(m, folder, {"u (normal)": NORMAL, "v": (1, 1, 0)})]
 
 
 EXAMPLE = Example(

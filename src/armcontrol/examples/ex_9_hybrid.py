@@ -40,7 +40,7 @@ from ..control.force import HybridImpedance, HybridPositionForce, Impedance, pla
 from ..model import inertia
 from ..sim import simulate
 from ..sim.environments.contact import CompliantSurface
-from ..sim.environments.figures import contact_figure, series_figure
+from ..sim.environments.figures import series_figure
 from ..sim.environments.mujoco_scene import simulate_mujoco
 from ..sim.force_sensor import ForceSensor
 from ..sim.plants.arm_in_contact import ArmInContact
@@ -447,12 +447,7 @@ def figures(m, folder: Path) -> list[Path]:
         path = folder / f"{slug(law)}_two_engines.png"
         series_figure(panels, path, title=f"{law}: two-link arm against the wall")
         files.append(path)
-    for key, r in runs.items():
-        path = folder / f"contact_{slug(m.labels[key])}.png"
-        contact_figure(r.contact, path, directions={"x (normal)": (1, 0, 0), "y": (0, 1, 0)},
-                       title=m.labels[key])  # fmt: skip
-        files.append(path)
-    return files
+    return files + setup.contact_figures(m, folder, {"x (normal)": (1, 0, 0), "y": (0, 1, 0)})
 
 
 EXAMPLE = Example(
