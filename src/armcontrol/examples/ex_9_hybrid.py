@@ -229,6 +229,7 @@ def measure(m) -> dict:
         "dev_onset": float(np.abs(f1[onset] - fa[onset]).max()),
         "fa_onset": float(fa[k0]),
         "fm_onset": float(f1[k0]),
+        "slide_onset": float(np.gradient(runs["mj_pf"].contact.tool[:, 1], t)[k0]),
         "dev9": float(np.abs(f9[after] - fa[after]).max()),
         "mass1": runs["mj_pf"].contact_mass,
         "mass9": runs["mj_pf_d09"].contact_mass,
@@ -377,12 +378,13 @@ CLAIMS = (
     Claim(
         "soft_cone_onset",
         "with friction MuJoCo's elliptic soft cone adds normal force while the tool slides: "
-        "at first contact (sliding at ẏ ≈ 0.46 m/s) it reports more than the spring-damper's "
+        "at first contact it reports more than the spring-damper's "
         "K_eδ + B_eδ̇",
         "own",
         lambda m: (
             m.fm_onset > m.fa_onset + 0.5,
-            f"first contact sample: {m.fm_onset:.3g} N (MuJoCo) vs {m.fa_onset:.3g} N "
+            f"first contact sample (sliding at ẏ = {m.slide_onset:.3g} m/s): "
+            f"{m.fm_onset:.3g} N (MuJoCo) vs {m.fa_onset:.3g} N "
             f"(armcontrol = K_eδ + B_eδ̇); largest difference in the first 5 ms "
             f"{m.dev_onset:.3g} N",
         ),
