@@ -19,7 +19,7 @@ from ..sim import RigidArm, simulate
 from ..trajectory import Sinusoid
 from .chapter4_setup import fmt
 from .chapter6_setup import THETA_TRUE, masses
-from .run_figures import write_run_figures
+from .declaration import run_figures
 
 __all__ = ["THETA_TRUE", "fmt", "masses"]
 
@@ -72,6 +72,12 @@ def windows(t, values, edges) -> list[float]:
     return out
 
 
-def figures(results: dict, out_dir, robot) -> list[Path]:
-    """Every figure of each run into ``out_dir/<run name>/``."""
-    return write_run_figures(results, out_dir, robot)
+def spread(values, digits: int = 3) -> str:
+    """Numbers as "a, b, c" at ``digits`` significant digits (the windowed peaks of a claim)."""
+    return ", ".join(f"{v:.{digits}g}" for v in values)
+
+
+def figures(m, folder: Path, robot=arm) -> list[Path]:
+    """Every figure of each run into ``folder/<slug of the run's label>/`` (``robot()`` the arm
+    drawn)."""
+    return run_figures(m, folder, robot())

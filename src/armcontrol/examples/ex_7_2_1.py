@@ -28,12 +28,13 @@ from ..control.reduced_computation.desired_compensation import (
 from ..jit import kernel
 from ..model import inertia
 from . import chapter7_setup as setup
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric, Run
 
 TITLE = "Desired compensation adaptation law (DCAL) on the two-link arm"
 KV = KP = KA = 50.0
 GAMMA = 20.0
 DURATION = 20.0
+EDGES = [0, 1, 5, 10, 15, 20]
 
 
 def controller() -> DesiredCompensation:
@@ -88,83 +89,140 @@ def offline_torque(c: DesiredCompensation, result) -> np.ndarray:
     return out
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    """Both runs over 20 s (``quick`` changes nothing: the claim needs the whole horizon)."""
-    c = controller()
-    arm = setup.arm()
-    ref = setup.same_sines()
-    res = setup.run_continuous(c, setup.rigid(arm), ref, DURATION)
-    printed = setup.run_continuous(printed_controller(), setup.rigid(arm), ref, DURATION)
-    t, e, theta = res.t, res.error, res.controller_state
-    edges = [0, 1, 5, 10, 15, 20]
-    win = setup.windows(t, e, edges)
-    win_p = setup.windows(printed.t, printed.error, edges)
-    late, late_d = win[-1], setup.windows(t, res.error_rate, edges)[-1]
+def _simulate(make_controller):
+    """The run of ``make_controller()`` over 20 s (``quick`` changes nothing: the claim needs
+    the whole horizon)."""
+
+    def simulate(quick: bool):
+        return setup.run_continuous(make_controller(), setup.rigid(setup.arm()),
+                                    setup.same_sines(), DURATION)  # fmt: skip
+
+    return simulate
+
+
+def measure(m) -> dict:
+    c, arm = controller(), setup.arm()
+    res, printed = m.runs["dcal"], m.runs["dcal_printed"]
+    t, theta = res.t, res.controller_state
     V = dcal_lyapunov_history(c, arm, res)
     r0 = res.error_rate[0] + res.error[0]
     theta_true = setup.THETA_TRUE
-    V0_hand = 0.5 * r0 @ inertia(arm, res.q[0]) @ r0 + 0.5 * theta_true @ theta_true / GAMMA
-    ball = math.sqrt(2.0 * GAMMA * V[0])
-    drift = np.linalg.norm(theta - theta_true, axis=1).max()
-    tau_off = offline_torque(c, res)
-    off_err = np.abs(tau_off - res.torque).max()
-    statements = [
-        Statement(
-            "the tracking errors are asymptotically stable",
-            "book",
-            bool(np.all(np.diff(win) < 0) and late < 1e-8),
-            f"max |e| over [0,1], [1,5], [5,10], [10,15], [15,20] s = "
-            f"{', '.join(f'{v:.3g}' for v in win)} rad (max |ė| on [15, 20] s = {late_d:.2g})",
+    return {
+        "res": res,
+        "printed": printed,
+        "theta": theta,
+        "win": setup.windows(t, res.error, EDGES),
+        "win_d": setup.windows(t, res.error_rate, EDGES),
+        "win_p": setup.windows(printed.t, printed.error, EDGES),
+        "V": V,
+        # V(0) by hand: e(0) = 0 (q_d(0) = q(0) = 0), θ̂(0) = 0 so θ̃(0) = θ
+        "V0_hand": 0.5 * r0 @ inertia(arm, res.q[0]) @ r0 + 0.5 * theta_true @ theta_true / GAMMA,
+        "ball": math.sqrt(2.0 * GAMMA * V[0]),
+        "drift": float(np.linalg.norm(theta - theta_true, axis=1).max()),
+        "off_err": float(np.abs(offline_torque(c, res) - res.torque).max()),
+    }
+
+
+def _stable(m):
+    return bool(np.all(np.diff(m.win) < 0) and m.win[-1] < 1e-8), (
+        f"max |e| over [0,1], [1,5], [5,10], [10,15], [15,20] s = {setup.spread(m.win)} rad "
+        f"(max |ė| on [15, 20] s = {m.win_d[-1]:.2g})"
+    )
+
+
+def _bounded(m):
+    th = m.theta
+    return bool(m.drift <= m.ball), (
+        f"max ‖θ − θ̂‖ = {m.drift:.4g} ≤ {m.ball:.4g} kg; m̂1 ∈ [{th[:, 0].min():.3g}, "
+        f"{th[:, 0].max():.3g}], m̂2 ∈ [{th[:, 1].min():.3g}, {th[:, 1].max():.3g}]"
+    )
+
+
+def _lyapunov(m):
+    V = m.V
+    holds = abs(V[0] - m.V0_hand) < 1e-9 * m.V0_hand and np.diff(V).max() <= 1e-9 * V[0]
+    return bool(holds), (
+        f"V(0) = {V[0]:.6g} (by hand {m.V0_hand:.6g}), largest step increase "
+        f"{np.diff(V).max():.2g}, V(20 s) = {V[-1]:.2g}"
+    )
+
+
+def _at(res, time: float) -> int:
+    return int(np.argmin(abs(res.t - time)))
+
+
+CLAIMS = (
+    Claim("errors_converge", "the tracking errors are asymptotically stable", "book", _stable),
+    Claim(
+        "estimates_bounded",
+        "the parameter estimates stay bounded, within ‖θ − θ̂‖ ≤ √(2γV(0)) (from V̇ ≤ 0)",
+        "book",
+        _bounded,
+    ),
+    Claim(
+        "lyapunov",
+        "V = ½rᵀMr + ½k_p‖e‖² + ½θ̃ᵀΓ⁻¹θ̃ (7.14) is non-increasing, V(0) = ½r(0)ᵀM r(0) + ½‖θ‖²/γ",
+        "derived",
+        _lyapunov,
+    ),
+    Claim(
+        "offline_regressor",
+        "the regressor depends on the desired trajectory only: a table of Y_d(t_k) made "
+        "before the run reproduces the applied torque",
+        "derived",
+        lambda m: (
+            bool(m.off_err < 1e-9 * np.abs(m.res.torque).max()),
+            f"max |τ(table) − τ(run)| = {m.off_err:.2g} N·m",
         ),
-        Statement(
-            "the parameter estimates stay bounded, within ‖θ − θ̂‖ ≤ √(2γV(0)) (from V̇ ≤ 0)",
-            "book",
-            bool(drift <= ball),
-            f"max ‖θ − θ̂‖ = {drift:.4g} ≤ {ball:.4g} kg; m̂1 ∈ [{theta[:, 0].min():.3g}, "
-            f"{theta[:, 0].max():.3g}], m̂2 ∈ [{theta[:, 1].min():.3g}, {theta[:, 1].max():.3g}]",
+    ),
+    Claim(
+        "printed_diverges",
+        "the regressor as printed (7.31) does not make the error converge",
+        "derived",
+        lambda m: (
+            bool(m.win_p[-1] > 1e-2),
+            f"max |e| with (7.31) over the same windows = {setup.spread(m.win_p)} rad; "
+            f"m̂(20 s) = {setup.fmt(m.printed.controller_state[-1], 4)}",
         ),
-        Statement(
-            "V = ½rᵀMr + ½k_p‖e‖² + ½θ̃ᵀΓ⁻¹θ̃ (7.14) is non-increasing, V(0) = ½r(0)ᵀM r(0) "
-            "+ ½‖θ‖²/γ",
-            "derived",
-            bool(abs(V[0] - V0_hand) < 1e-9 * V0_hand and np.diff(V).max() <= 1e-9 * V[0]),
-            f"V(0) = {V[0]:.6g} (by hand {V0_hand:.6g}), largest step increase "
-            f"{np.diff(V).max():.2g}, V(20 s) = {V[-1]:.2g}",
+    ),
+    Claim(
+        "estimates_converge",
+        "with q_d = sin t the estimates converge to (0.8, 2.3) kg",
+        "own",
+        lambda m: (
+            bool(np.allclose(m.theta[-1], setup.THETA_TRUE, atol=1e-3)),
+            f"θ̂(20 s) = {setup.fmt(m.theta[-1], 6)} kg",
         ),
-        Statement(
-            "the regressor depends on the desired trajectory only: a table of Y_d(t_k) made "
-            "before the run reproduces the applied torque",
-            "derived",
-            bool(off_err < 1e-9 * np.abs(res.torque).max()),
-            f"max |τ(table) − τ(run)| = {off_err:.2g} N·m",
+    ),
+)
+
+EXAMPLE = Example(
+    id="7.2-1",
+    title=TITLE,
+    runs=(
+        Run("dcal", _simulate(controller), "DCAL"),
+        Run("dcal_printed", _simulate(printed_controller), "DCAL, printed (7.31)"),
+    ),
+    measure=measure,
+    claims=CLAIMS,
+    metrics=(
+        Metric(
+            "DCAL",
+            "max |e|, [0, 1] s [rad]",
+            lambda m: setup.fmt(np.abs(m.res.error[m.res.t <= 1]).max(axis=0)),
         ),
-        Statement(
-            "the regressor as printed (7.31) does not make the error converge",
-            "derived",
-            bool(win_p[-1] > 1e-2),
-            f"max |e| with (7.31) over the same windows = "
-            f"{', '.join(f'{v:.3g}' for v in win_p)} rad; m̂(20 s) = "
-            f"{setup.fmt(printed.controller_state[-1], 4)}",
+        Metric("DCAL", "max |e|, [15, 20] s [rad]", lambda m: f"{m.win[-1]:.3g}"),
+        Metric(
+            "DCAL",
+            "θ̂(2 s), θ̂(5 s) [kg]",
+            lambda m: (
+                f"{setup.fmt(m.theta[_at(m.res, 2)], 4)}, {setup.fmt(m.theta[_at(m.res, 5)], 4)}"
+            ),
         ),
-        Statement(
-            "with q_d = sin t the estimates converge to (0.8, 2.3) kg",
-            "own",
-            bool(np.allclose(theta[-1], theta_true, atol=1e-3)),
-            f"θ̂(20 s) = {setup.fmt(theta[-1], 6)} kg",
-        ),
-    ]
-    metrics = [
-        ("DCAL", "max |e|, [0, 1] s [rad]", setup.fmt(np.abs(e[t <= 1]).max(axis=0))),
-        ("DCAL", "max |e|, [15, 20] s [rad]", f"{late:.3g}"),
-        ("DCAL", "θ̂(2 s), θ̂(5 s) [kg]", f"{setup.fmt(theta[np.argmin(abs(t - 2))], 4)}, "
-                                       f"{setup.fmt(theta[np.argmin(abs(t - 5))], 4)}"),
-        ("DCAL", "θ̂ final [kg]", setup.fmt(theta[-1], 6)),
-        ("DCAL", "V(0)", f"{V[0]:.6g}"),
-        ("DCAL, printed (7.31)", "max |e|, [15, 20] s [rad]", f"{win_p[-1]:.3g}"),
-    ]  # fmt: skip
-    results = {"DCAL": res, "DCAL, printed (7.31)": printed}
-    out = ExampleResult("7.2-1", TITLE, results, metrics, statements)
-    out.notes.append("quick=True runs the same 20 s: the error bound is reached only late")
-    if out_dir is not None:
-        out.files = setup.figures(results, out_dir, arm)
-    return out
+        Metric("DCAL", "θ̂ final [kg]", lambda m: setup.fmt(m.theta[-1], 6)),
+        Metric("DCAL", "V(0)", lambda m: f"{m.V[0]:.6g}"),
+        Metric("DCAL, printed (7.31)", "max |e|, [15, 20] s [rad]", lambda m: f"{m.win_p[-1]:.3g}"),
+    ),  # fmt: skip
+    notes=("quick=True runs the same 20 s: the error bound is reached only late",),
+    figures=setup.figures,
+)

@@ -16,42 +16,42 @@ error and torque) is lost; the claim "the tracking error is asymptotically stabl
 with the derived facts: η follows the closed-form solution from η(0) = m̄K_Lv q̇_d(0),
 η̇(0) = m̄(K_Lp − 1)q̇_d(0); u_F(0) in closed form; ü_L equal to the hand-differentiated
 single-link (7.164), corrected; the corrected Lyapunov function (with η̇) non-increasing.
-10 s (quick: 6 s), continuous time, RK4 0.5 ms.
+10 s (quick: 6 s), continuous time, RK4 0.5 ms (:mod:`~armcontrol.examples.chapter7_single_link`,
+shared with ex. 7.4-1).
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 from scipy.linalg import expm
 
 from ..control.actuator import RLFJCorrective
-from ..model import Link, Robot
+from ..model import Robot
 from ..model.actuators import DCMotors, FlexibleJointArm
-from ..trajectory import Sinusoid
-from .result import ExampleResult, Statement
+from . import chapter7_single_link as setup
+from .chapter7_single_link import GRAVITY, LENGTH, MASS, MBAR, MGL, ROTOR, VISCOUS, reference
+from .declaration import Claim, Example, Metric, Run, run_figures
+
+__all__ = ["GRAVITY", "LENGTH", "MASS", "ROTOR", "VISCOUS", "reference"]
 
 TITLE = "Corrective controller of a single-link flexible-joint (RLFJ) arm"
 
-MASS, LENGTH, VISCOUS, ROTOR, GRAVITY = 1.0, 1.0, 3.0, 0.2, 9.8
 STIFFNESS, MOTOR_DAMPING = 10.0, 5.0
 KLP = KLV = 5.0
 KFP = KFV = 10.0
 RUN = "corrective, K_Lp = K_Lv = 5, K_Fp = K_Fv = 10"
-OUTPUT_INTERVAL, SUBSTEPS = 1e-3, 2
+
+# By hand at t = 0 (q = q̇ = q_m = q̇_m = 0, q_d(0) = 0, q̇_d(0) = 1, q̈_d(0) = 0, q⃛_d(0) = −1):
+# q̈(0) = q⃛(0) = 0, u_L(0) = m̄K_Lv, u̇_L(0) = m̄(−1 + K_Lp), ü_L(0) = m̄(−K_Lv)
+ETA0, ETA_RATE0 = MBAR * KLV, MBAR * (KLP - 1.0)
+TORQUE0 = ROTOR / STIFFNESS * (-MBAR * KLV + KFV * ETA_RATE0 + KFP * ETA0)  # u_F(0)
 
 
 def robot() -> Robot:
     """One link: point mass m at L, armature J (M̄ = mL² + J), viscous f_d; rotor J, gear 1."""
-    link = Link(joint="R", a=LENGTH, mass=MASS, viscous=VISCOUS, armature=ROTOR,
-                motor_inertia=ROTOR, gear_ratio=1.0, name="link")  # fmt: skip
-    return Robot(
-        links=(link,),
-        gravity=np.array([GRAVITY, 0.0, 0.0]),
-        name="rlfj_single_link",
-        source="book ex. 7.4-2 (7.157): q from the hanging position, g along base x",
-    )
+    return setup.robot("rlfj_single_link",
+                       "book ex. 7.4-2 (7.157): q from the hanging position, g along base x",
+                       armature=ROTOR)  # fmt: skip
 
 
 def model() -> FlexibleJointArm:
@@ -70,152 +70,133 @@ def controller() -> RLFJCorrective:
     return RLFJCorrective.create(model(), KLP, KLV, KFP, KFV)
 
 
-def reference() -> Sinusoid:
-    """q_d = sin t."""
-    return Sinusoid.create([0.0], amplitude=1.0, period=2.0 * math.pi)
-
-
-def windows(duration: float) -> list[tuple[float, float]]:
+def edges(duration: float) -> list[float]:
     """Windows of 2.5 s up to the duration: [0, 2.5], [2.5, 5], …"""
-    edges = list(np.arange(0.0, duration, 2.5)) + [duration]
-    return [(float(a), float(b)) for a, b in zip(edges[:-1], edges[1:], strict=True)]
+    return [float(a) for a in np.arange(0.0, duration, 2.5)] + [duration]
 
 
 def single_link_second_rate(q, qm, qd, qdm, t):
     """ü_L by hand, (7.164) corrected: m̄(q_d⁽⁴⁾ + K_Lv e⃛ + K_Lp ë) + f_d q⃛ + mgL(cos q·q̈ −
     sin q·q̇²), q̈ by (7.162), q⃛ = [K(q̇_m − q̇) − f_d q̈ − mgL cos q·q̇]/m̄, q_d = sin t."""
-    mbar = MASS * LENGTH**2 + ROTOR
-    mgl = MASS * GRAVITY * LENGTH
-    qdd = (STIFFNESS * (qm - q) - VISCOUS * qd - mgl * np.sin(q)) / mbar
-    q3 = (STIFFNESS * (qdm - qd) - VISCOUS * qdd - mgl * np.cos(q) * qd) / mbar
+    qdd = (STIFFNESS * (qm - q) - VISCOUS * qd - MGL * np.sin(q)) / MBAR
+    q3 = (STIFFNESS * (qdm - qd) - VISCOUS * qdd - MGL * np.cos(q) * qd) / MBAR
     e2, e3 = -np.sin(t) - qdd, -np.cos(t) - q3
     return (
-        mbar * (np.sin(t) + KLV * e3 + KLP * e2)
+        MBAR * (np.sin(t) + KLV * e3 + KLP * e2)
         + VISCOUS * q3
-        + mgl * (np.cos(q) * qdd - np.sin(q) * qd**2)
+        + MGL * (np.cos(q) * qdd - np.sin(q) * qd**2)
     )
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    from ..sim import simulate
-
-    duration = 6.0 if quick else 10.0
-    c, ref = controller(), reference()
-    result = simulate(plant(), c, ref, duration, q0=[0.0], output_interval=OUTPUT_INTERVAL,
-                      substeps=SUBSTEPS)  # fmt: skip
-    t, e = result.t, result.error[:, 0]
-    x = result.state
+def measure(m) -> dict:
+    result = m.runs["corrective"]
+    c = controller()
+    t, x = result.t, result.state
     q, qm, qd, qdm = x[:, 0], x[:, 1], x[:, 2], x[:, 3]
-    sig = c.signals(result, ref)
-    eta, eta1 = sig["torque_error"][:, 0], sig["torque_error_rate"][:, 0]
-    torque = result.torque[:, 0]
-    mbar = MASS * LENGTH**2 + ROTOR
-    # by hand at t = 0 (q = q̇ = q_m = q̇_m = 0, q_d(0) = 0, q̇_d(0) = 1, q̈_d(0) = 0, q⃛_d(0) = −1):
-    # q̈(0) = q⃛(0) = 0, u_L(0) = m̄K_Lv, u̇_L(0) = m̄(−1 + K_Lp), ü_L(0) = m̄(−K_Lv)
-    eta0, eta10 = mbar * KLV, mbar * (KLP - 1.0)
-    torque0 = ROTOR / STIFFNESS * (-mbar * KLV + KFV * eta10 + KFP * eta0)
-    A = np.array([[0.0, 1.0], [-KFP, -KFV]])
-    closed = np.array([(expm(A * tk) @ np.array([eta0, eta10]))[0] for tk in t])
-    decay = np.abs(eta - closed).max()
-    peaks = [float(np.abs(e[(t >= a) & (t <= b)]).max()) for a, b in windows(duration)]
-    window_text = ", ".join(
-        f"[{a:g}, {b:g}] s: {p:.3g}" for (a, b), p in zip(windows(duration), peaks, strict=True)
-    )
-    V = c.lyapunov(result, ref)
-    cond = c.gain_condition(mbar)
+    sig = c.signals(result, reference())
+    eta = sig["torque_error"][:, 0]
+    A = np.array([[0.0, 1.0], [-KFP, -KFV]])  # η̈ + K_Fv η̇ + K_Fp η = 0
+    closed = np.array([(expm(A * tk) @ np.array([ETA0, ETA_RATE0]))[0] for tk in t])
     hand = single_link_second_rate(q, qm, qd, qdm, t)
-    rate_error = np.abs(sig["desired_torque_second"][:, 0] - hand).max()
-    statements = [
-        Statement(
-            "the tracking error is asymptotically stable",
-            "book",
-            bool(np.all(np.diff(peaks) < 0) and peaks[-1] < 0.1 * peaks[0]),
-            f"max |e| on {window_text} rad",
-        ),
-        Statement(
-            "the torque error η = u_L − K(q_m − q) obeys η̈ + K_Fv η̇ + K_Fp η = 0 (second order, "
-            f"not the printed (7.142)) from η(0) = m̄K_Lv = {eta0:g}, η̇(0) = m̄(K_Lp − 1) = "
-            f"{eta10:g} N·m/s; so the deflection q_m − q tends to u_L/K, not to 0",
-            "derived",
-            bool(max(abs(eta[0] - eta0), abs(eta1[0] - eta10)) < 1e-12 and decay < 1e-8 * eta0),
-            f"η(0) = {eta[0]:.6g}, η̇(0) = {eta1[0]:.6g}; max |η − closed form| = {decay:.2g} N·m "
-            f"(the book's scaled η_F = η/m̄: {eta[0] / mbar:.4g}, {eta1[0] / mbar:.4g})",
-        ),
-        Statement(
-            f"u_F(0) = (J/K)[ü_L(0) + K_Fv η̇(0) + K_Fp η(0)] = {torque0:.4g} N·m",
-            "derived",
-            bool(abs(torque[0] - torque0) < 1e-12),
-            f"u_F(0) = {torque[0]:.6g} N·m",
-        ),
-        Statement(
-            "ü_L of the Taylor-mode recursion is the hand-differentiated (7.164), corrected",
-            "derived",
-            bool(rate_error < 1e-9 * max(1.0, np.abs(hand).max())),
-            f"max difference {rate_error:.2g} N·m/s² over the run",
-        ),
-        Statement(
-            "V = xᵀP_L x + ξᵀP_F ξ, ξ = [η; η̇] (corrected (7.143)) is non-increasing: "
-            "λ(Q_L)λ(Q_F) > (√5/4m₁)² holds, as do the printed (7.144), (7.151)",
-            "derived",
-            bool(cond.holds and cond.printed and np.diff(V).max() <= 1e-12 * V[0]),
-            f"λ(Q_L) = {cond.link:g}, λ(Q_F) = {cond.actuator:g}, √5/(4m₁) = "
-            f"{cond.coupling:.4g}; V(0) = {V[0]:.5g}, largest step increase "
-            f"{np.diff(V).max():.2g}",
-        ),
-        Statement(
-            "the motor torque stays moderate (the book's figure of u_F is lost)",
-            "own",
-            bool(np.abs(torque).max() < 50),
-            f"max |u_F| = {np.abs(torque).max():.4g} N·m, max |q_m − q| = "
-            f"{np.abs(qm - q).max():.3g} rad",
-        ),
-    ]
-    metrics = [
-        (RUN, "max |e| per window [rad]", ", ".join(f"{p:.3g}" for p in peaks)),
-        (RUN, "u_F(0) [N·m]", f"{torque[0]:.4g}"),
-        (RUN, "max |u_F| [N·m]", f"{np.abs(torque).max():.4g}"),
-        (RUN, "η(0), η̇(0)", f"{eta[0]:.4g}, {eta1[0]:.4g}"),
-    ]
-    out = ExampleResult("7.4-2", TITLE, {RUN: result}, metrics, statements)
-    out.notes.append(
-        "assumed (not printed): g = 9.8 m/s², m̄ = mL² + J = 1.2 kg·m², q from the hanging "
-        "position; the printed (7.159)–(7.164) are replaced by the corrected table 7.4.2"
+    return {
+        **setup.tracking(result, edges(setup.duration(m.quick))),
+        "result": result,
+        "sig": sig,
+        "eta": eta,
+        "eta_rate": sig["torque_error_rate"][:, 0],
+        "decay": float(np.abs(eta - closed).max()),
+        "torque": result.torque[:, 0],
+        "deflection": qm - q,
+        "V": c.lyapunov(result, reference()),
+        "cond": c.gain_condition(MBAR),
+        "actuator": "F",
+        "hand": hand,
+        "rate_error": float(np.abs(sig["desired_torque_second"][:, 0] - hand).max()),
+    }
+
+
+def _torque_error(m):
+    eta0, eta1 = m.eta[0], m.eta_rate[0]
+    holds = max(abs(eta0 - ETA0), abs(eta1 - ETA_RATE0)) < 1e-12 and m.decay < 1e-8 * ETA0
+    return bool(holds), (
+        f"η(0) = {eta0:.6g}, η̇(0) = {eta1:.6g}; max |η − closed form| = {m.decay:.2g} N·m "
+        f"(the book's scaled η_F = η/m̄: {eta0 / MBAR:.4g}, {eta1 / MBAR:.4g})"
     )
-    if out_dir is not None:
-        from pathlib import Path
-
-        from .run_figures import write_run_figures
-
-        out.files = write_run_figures(out.results, out_dir, robot())
-        out.files.append(figure(result, sig, Path(out_dir) / "figure_7_4_6.png"))
-    return out
 
 
-def figure(result, sig, path):
-    """Fig. 7.4.6 and the motor: e(t), u_F(t), q_m(t) against q(t), |η(t)| (log)."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+CLAIMS = (
+    setup.TRACKING,
+    Claim(
+        "torque_error_decay",
+        "the torque error η = u_L − K(q_m − q) obeys η̈ + K_Fv η̇ + K_Fp η = 0 (second order, "
+        f"not the printed (7.142)) from η(0) = m̄K_Lv = {ETA0:g}, η̇(0) = m̄(K_Lp − 1) = "
+        f"{ETA_RATE0:g} N·m/s; so the deflection q_m − q tends to u_L/K, not to 0",
+        "derived",
+        _torque_error,
+    ),
+    Claim(
+        "torque_at_start",
+        f"u_F(0) = (J/K)[ü_L(0) + K_Fv η̇(0) + K_Fp η(0)] = {TORQUE0:.4g} N·m",
+        "derived",
+        lambda m: (bool(abs(m.torque[0] - TORQUE0) < 1e-12), f"u_F(0) = {m.torque[0]:.6g} N·m"),
+    ),
+    Claim(
+        "torque_second_rate",
+        "ü_L of the Taylor-mode recursion is the hand-differentiated (7.164), corrected",
+        "derived",
+        lambda m: (
+            bool(m.rate_error < 1e-9 * max(1.0, np.abs(m.hand).max())),
+            f"max difference {m.rate_error:.2g} N·m/s² over the run",
+        ),
+    ),
+    setup.lyapunov_claim(
+        "V = xᵀP_L x + ξᵀP_F ξ, ξ = [η; η̇] (corrected (7.143)) is non-increasing: "
+        "λ(Q_L)λ(Q_F) > (√5/4m₁)² holds, as do the printed (7.144), (7.151)"
+    ),
+    Claim(
+        "moderate_drive",
+        "the motor torque stays moderate (the book's figure of u_F is lost)",
+        "own",
+        lambda m: (
+            bool(np.abs(m.torque).max() < 50),
+            f"max |u_F| = {np.abs(m.torque).max():.4g} N·m, max |q_m − q| = "
+            f"{np.abs(m.deflection).max():.3g} rad",
+        ),
+    ),
+)
 
-    fig = Figure(figsize=(8.0, 9.0), layout="constrained")
-    FigureCanvasAgg(fig)
-    ax = fig.subplots(4, 1, sharex=True)
-    t = result.t
-    ax[0].plot(t, result.error[:, 0])
-    ax[0].set_ylabel("e = q_d − q [rad]")
-    ax[1].plot(t, result.torque[:, 0])
-    ax[1].set_ylabel("u_F [N·m]")
-    ax[2].plot(t, result.state[:, 1], label="q_m (motor)")
-    ax[2].plot(t, result.state[:, 0], "--", label="q (link)")
-    ax[2].plot(t, result.q_ref[:, 0], ":", label="q_d")
-    ax[2].set_ylabel("position [rad]")
-    ax[2].legend(loc="best", fontsize="small")
-    eta = np.abs(sig["torque_error"][:, 0])
-    ax[3].semilogy(t[eta > 0], eta[eta > 0])
-    ax[3].set_ylabel("|η| = |u_L − K(q_m − q)| [N·m]")
-    ax[3].set_xlabel("t [s]")
-    for a in ax:
-        a.grid(True, alpha=0.3)
-    fig.suptitle("Ex. 7.4-2: RLFJ corrective control (cf. fig. 7.4.6)")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    return path
+
+def figures(m, folder):
+    """The run's figures and fig. 7.4.6 with the motor: e, u_F, q_m against q and q_d, |η|."""
+    res = m.result
+    files = run_figures(m, folder, robot())
+    traces = [(res.state[:, 1], "-", "q_m (motor)"), (res.state[:, 0], "--", "q (link)"),
+              (res.q_ref[:, 0], ":", "q_d")]  # fmt: skip
+    files.append(setup.figure(res, folder / "figure_7_4_6.png",
+                              "Ex. 7.4-2: RLFJ corrective control (cf. fig. 7.4.6)", "u_F [N·m]",
+                              traces, "position [rad]", m.eta,
+                              "|η| = |u_L − K(q_m − q)| [N·m]"))  # fmt: skip
+    return files
+
+
+EXAMPLE = Example(
+    id="7.4-2",
+    title=TITLE,
+    runs=(
+        Run(
+            "corrective", lambda quick: setup.simulate_from_rest(plant(), controller(), quick), RUN
+        ),
+    ),  # fmt: skip
+    measure=measure,
+    claims=CLAIMS,
+    metrics=(
+        Metric(RUN, "max |e| per window [rad]", lambda m: ", ".join(f"{p:.3g}" for p in m.peaks)),
+        Metric(RUN, "u_F(0) [N·m]", lambda m: f"{m.torque[0]:.4g}"),
+        Metric(RUN, "max |u_F| [N·m]", lambda m: f"{np.abs(m.torque).max():.4g}"),
+        Metric(RUN, "η(0), η̇(0)", lambda m: f"{m.eta[0]:.4g}, {m.eta_rate[0]:.4g}"),
+    ),
+    notes=(
+        f"{setup.ASSUMED}; the printed (7.159)–(7.164) are replaced by the corrected table 7.4.2",
+    ),
+    figures=figures,
+)
