@@ -43,6 +43,7 @@ Statements are generated from the runs; "book" marks a claim the chapter makes (
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -56,12 +57,27 @@ from ..model.arms.puma560 import nominal_configuration
 from ..sim import RigidArm, simulate
 from ..trajectory import Sinusoid
 from .chapter4_setup import fmt
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric, Run
 
 TITLE = "Neural-network control, dynamics unknown: two-link arm and PUMA 560 (ch. 8)"
 LAM, KV = 5.0, 20.0
 PERIOD, SUBSTEPS = 1e-3, 5
-NN_NAMES = ("FLNN (RBF)", "two-layer NN", "backprop NN")
+KV_STEPS = (40.0, 80.0)  # the K_v claim's reruns
+NN = ("flnn", "two_layer", "backprop")  # the nets' law keys
+
+#: law key → its label in the table, the figures and the verdict.
+LABELS = {
+    "pd": "PD",
+    "slotine_li": "Slotine–Li",
+    "flnn": "FLNN (RBF)",
+    "two_layer": "two-layer NN",
+    "backprop": "backprop NN",
+}
+
+
+def durations(quick: bool) -> tuple[float, float, float]:
+    """(two-link, no PE, PUMA 560) run lengths [s]."""
+    return (12.0, 20.0, 5.0) if quick else (20.0, 40.0, 10.0)
 
 
 # ---------------------------------------------------------------------------- two-link ----
@@ -80,17 +96,29 @@ def two_layer(n: int = 2, kv=KV, **options) -> TwoLayerNN:
     return TwoLayerNN.create(n, 10, LAM, kv, 50.0, 50.0, 0.05, 0.1, 10.0, seed=1, **options)
 
 
-def two_link_controllers(kv: float = KV) -> dict:
-    """Every law of the two-link comparison at the gains (Λ, K_v) = (5, kv)."""
+def backprop(kv=KV) -> TwoLayerNN:
+    """The same net with direct back-propagation (8.72), corrected."""
+    return TwoLayerNN.backprop(2, 10, LAM, kv, 50.0, 50.0, seed=1)
+
+
+def _flnn(kv):
     grid = RBFGrid.create([input_index(2, "q_d", 0), input_index(2, "q_d", 1)], -1.2, 1.2, 9)
+    return FunctionalLinkNN.create(2, LAM, kv, 2000.0, 0.01, grid=grid)
+
+
+def _slotine_li(kv):
     estimate = LinearParametrisation.link_masses(get("two_link", parameter_set="ex6.2-1-estimate"))
-    return {
-        "PD": PD.create(2, kv * LAM, kv),
-        "Slotine–Li": SlotineLi.create(estimate, LAM, kv, 5.0),
-        "FLNN (RBF)": FunctionalLinkNN.create(2, LAM, kv, 2000.0, 0.01, grid=grid),
-        "two-layer NN": two_layer(kv=kv),
-        "backprop NN": TwoLayerNN.backprop(2, 10, LAM, kv, 50.0, 50.0, seed=1),
-    }
+    return SlotineLi.create(estimate, LAM, kv, 5.0)
+
+
+#: law key → the two-link controller at the gains (Λ, K_v) = (5, kv).
+TWO_LINK: dict[str, Callable] = {
+    "pd": lambda kv: PD.create(2, kv * LAM, kv),
+    "slotine_li": _slotine_li,
+    "flnn": _flnn,
+    "two_layer": lambda kv: two_layer(kv=kv),
+    "backprop": backprop,
+}
 
 
 def set_point_disturbance(t):
@@ -107,8 +135,16 @@ def run_two_link(controller, duration: float, *, reference=None, disturbance=Non
                     q0=list(q0), period=PERIOD, substeps=SUBSTEPS)  # fmt: skip
 
 
+def run_no_pe(controller, duration: float):
+    """The set point q_d = (0.5, 0.8) from q = q_d under the bounded τ_d (no PE)."""
+    set_point = Sinusoid.create([0.5, 0.8], 0.0, 1.0)
+    return run_two_link(controller, duration, reference=set_point,
+                        disturbance=set_point_disturbance, q0=(0.5, 0.8))  # fmt: skip
+
+
 # ---------------------------------------------------------------------------- PUMA 560 ----
 PUMA_PAYLOAD = 2.0
+PUMA = ("pd", "slotine_li", "flnn", "two_layer")
 
 
 def puma_model():
@@ -119,35 +155,73 @@ def puma_reference() -> Sinusoid:
     return Sinusoid.create(nominal_configuration(), 0.5, 5.0)
 
 
-def puma_controllers() -> dict:
-    """PD, Slotine–Li (payload mass), FLNN and the two-layer net on the PUMA 560."""
+def puma_controller(law: str):
+    """The law ``law`` of :data:`PUMA` on the PUMA 560 (module docstring)."""
     model = puma_model()
     qn = nominal_configuration()
     m = np.diag(inertia(model, qn))
     kv = KV * np.diag(m)
-    i1, i2 = input_index(6, "q_d", 1), input_index(6, "q_d", 2)
-    grid = RBFGrid.create(
-        [i1, i2, input_index(6, "qd_d", 1)],
-        [qn[1] - 0.6, qn[2] - 0.6, -0.7],
-        [qn[1] + 0.6, qn[2] + 0.6, 0.7],
-        5,
-    )
-    return {
-        "PD": PD.create(6, kv * LAM, kv),
-        "Slotine–Li": SlotineLi.create(
-            LinearParametrisation.payload(model), LAM, kv, 2.0, theta0=[0.0]
-        ),
-        "FLNN (RBF)": FunctionalLinkNN.create(6, LAM, kv, 200.0, 0.01, grid=grid, H=m),
-        "two-layer NN": TwoLayerNN.create(
-            6, 10, LAM, kv, 50.0, 10.0, 0.01, 0.005 * m, 10.0, H=5 * m, seed=1
-        ),
-    }
+    if law == "pd":
+        return PD.create(6, kv * LAM, kv)
+    if law == "slotine_li":
+        return SlotineLi.create(LinearParametrisation.payload(model), LAM, kv, 2.0, theta0=[0.0])
+    if law == "flnn":
+        grid = RBFGrid.create(
+            [input_index(6, "q_d", 1), input_index(6, "q_d", 2), input_index(6, "qd_d", 1)],
+            [qn[1] - 0.6, qn[2] - 0.6, -0.7],
+            [qn[1] + 0.6, qn[2] + 0.6, 0.7],
+            5,
+        )
+        return FunctionalLinkNN.create(6, LAM, kv, 200.0, 0.01, grid=grid, H=m)
+    if law == "two_layer":
+        return TwoLayerNN.create(6, 10, LAM, kv, 50.0, 10.0, 0.01, 0.005 * m, 10.0, H=5 * m, seed=1)
+    raise KeyError(f"no PUMA 560 law {law!r}; laws: {PUMA}")
 
 
 def run_puma(controller, duration: float):
     plant = RigidArm(puma_model().with_payload(PUMA_PAYLOAD))
     return simulate(plant, controller, puma_reference(), duration, period=PERIOD,
                     substeps=SUBSTEPS)  # fmt: skip
+
+
+# ---------------------------------------------------------------------------- the runs ----
+def _kv_key(law: str, kv: float) -> str:
+    return f"two_link_{law}_kv{kv:g}"
+
+
+def _runs() -> tuple[Run, ...]:
+    runs = [
+        Run(f"two_link_{law}", lambda q, law=law: run_two_link(TWO_LINK[law](KV), durations(q)[0]),
+            f"two-link, {LABELS[law]}")
+        for law in TWO_LINK
+    ]  # fmt: skip
+    for kv in KV_STEPS:
+        runs += [
+            Run(_kv_key(law, kv), lambda q, law=law, kv=kv: run_two_link(TWO_LINK[law](kv),
+                durations(q)[0]), f"two-link, {LABELS[law]}, K_v = {kv:g}")
+            for law in ("pd", "two_layer")
+        ]  # fmt: skip
+    runs += [
+        Run("no_pe_augmented", lambda q: run_no_pe(two_layer(), durations(q)[1]),
+            "no PE, augmented"),
+        Run("no_pe_backprop", lambda q: run_no_pe(backprop(), durations(q)[1]), "no PE, backprop"),
+    ]  # fmt: skip
+    runs += [
+        Run(f"puma_{law}", lambda q, law=law: run_puma(puma_controller(law), durations(q)[2]),
+            f"PUMA 560, {LABELS[law]}")
+        for law in PUMA
+    ]  # fmt: skip
+    return tuple(runs)
+
+
+RUNS = _runs()
+#: the runs whose controller state is a net's weights (a ‖Ẑ‖_F row in the table)
+WEIGHTED = (
+    {f"two_link_{law}" for law in NN}
+    | {_kv_key("two_layer", kv) for kv in KV_STEPS}
+    | {"no_pe_augmented", "no_pe_backprop"}
+    | {f"puma_{law}" for law in PUMA if law in NN}
+)
 
 
 # ---------------------------------------------------------------------------- measures ----
@@ -161,153 +235,187 @@ def weight_norm(result) -> np.ndarray:
     return np.linalg.norm(result.controller_state, axis=1)
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    T2 = 12.0 if quick else 20.0
-    T_pe = 20.0 if quick else 40.0
-    T_puma = 5.0 if quick else 10.0
+def _late_start(m, key: str) -> float:
+    """Where a run's late window starts: the last 5 s of a two-link tracking run, the second
+    half of the others."""
+    if key.startswith("two_link"):
+        return durations(m.quick)[0] - 5.0
+    return float(m.runs[key].t[-1]) / 2
+
+
+def measure(m) -> dict:
+    r = m.runs
+    T2, T_pe, T_puma = durations(m.quick)
     late2 = T2 - 5.0
-    results: dict = {}
-    for name, c in two_link_controllers().items():
-        results[f"two-link, {name}"] = run_two_link(c, T2)
-    for kv in (40.0, 80.0):
-        results[f"two-link, PD, K_v = {kv:g}"] = run_two_link(PD.create(2, kv * LAM, kv), T2)
-        results[f"two-link, two-layer NN, K_v = {kv:g}"] = run_two_link(two_layer(kv=kv), T2)
-    set_point = Sinusoid.create([0.5, 0.8], 0.0, 1.0)
-    no_pe = {
-        "augmented": two_layer(),
-        "backprop": TwoLayerNN.backprop(2, 10, LAM, KV, 50.0, 50.0, seed=1),
-    }
-    for name, c in no_pe.items():
-        results[f"no PE, {name}"] = run_two_link(
-            c, T_pe, reference=set_point, disturbance=set_point_disturbance, q0=(0.5, 0.8)
-        )
-    for name, c in puma_controllers().items():
-        results[f"PUMA 560, {name}"] = run_puma(c, T_puma)
-
-    def err(key, start):
-        return window_max_error(results[key], start)
-
-    def window(key, start, end):
-        res = results[key]
-        return float(np.abs(res.error[(res.t >= start) & (res.t <= end)]).max())
-
-    e2 = {name: err(f"two-link, {name}", late2) for name in two_link_controllers()}
-    early2 = {name: window(f"two-link, {name}", 1.0, 3.0) for name in ("PD", *NN_NAMES)}
-    ep = {name: err(f"PUMA 560, {name}", T_puma / 2) for name in puma_controllers()}
-    kv_nn = [e2["two-layer NN"]] + [
-        err(f"two-link, two-layer NN, K_v = {kv:g}", late2) for kv in (40.0, 80.0)
-    ]
-    kv_pd = [e2["PD"]] + [err(f"two-link, PD, K_v = {kv:g}", late2) for kv in (40.0, 80.0)]
-    z_aug = weight_norm(results["no PE, augmented"])
-    z_bp = weight_norm(results["no PE, backprop"])
-    z_two = {name: weight_norm(results[f"two-link, {name}"]) for name in NN_NAMES}
-    z_puma = {name: weight_norm(results[f"PUMA 560, {name}"]) for name in ("FLNN (RBF)",
-              "two-layer NN")}  # fmt: skip
-    tau0 = {name: results[f"two-link, {name}"].torque[0] for name in ("PD", *NN_NAMES)}
-    first = results["two-link, PD"]
-    r0 = first.error_rate[0] + LAM * first.error[0]
-    nn0 = two_link_controllers()["two-layer NN"]
+    res = r["two_link_pd"]
+    e2 = {law: window_max_error(r[f"two_link_{law}"], late2) for law in TWO_LINK}
+    early = {}
+    for law in ("pd", *NN):
+        run = r[f"two_link_{law}"]
+        early[law] = float(np.abs(run.error[(run.t >= 1.0) & (run.t <= 3.0)]).max())
+    r0 = res.error_rate[0] + LAM * res.error[0]
+    nn0 = two_layer()
     robust0 = float(nn0.kz[0]) * (np.linalg.norm(nn0.initial_state(0, None, None)) + nn0.zb)
-    pd_like = {
-        "PD": KV * r0,
-        "FLNN (RBF)": KV * r0,
-        "backprop NN": KV * r0,
-        "two-layer NN": (KV + robust0) * r0,
+    z_bp = weight_norm(r["no_pe_backprop"])
+    return {
+        "late2": late2,
+        "T_pe": T_pe,
+        "T_puma": T_puma,
+        "e2": e2,
+        "early2": early,
+        "ep": {law: window_max_error(r[f"puma_{law}"], T_puma / 2) for law in PUMA},
+        "kv_nn": [e2["two_layer"]]
+        + [window_max_error(r[_kv_key("two_layer", kv)], late2) for kv in KV_STEPS],
+        "kv_pd": [e2["pd"]] + [window_max_error(r[_kv_key("pd", kv)], late2) for kv in KV_STEPS],
+        "z_aug": weight_norm(r["no_pe_augmented"]),
+        "z_bp": z_bp,
+        "z_two": {law: weight_norm(r[f"two_link_{law}"]) for law in NN},
+        "z_puma": {law: weight_norm(r[f"puma_{law}"]) for law in ("flnn", "two_layer")},
+        "tau0": {law: r[f"two_link_{law}"].torque[0] for law in ("pd", *NN)},
+        "r0": r0,
+        "robust0": robust0,
+        # with Ŵ(0) = 0: K_v r(0), the two-layer net's plus K_z(‖Ẑ(0)‖_F + Z_B) r(0)
+        "pd_like": {
+            law: (KV + (robust0 if law == "two_layer" else 0.0)) * r0 for law in ("pd", *NN)
+        },  # fmt: skip
+        "quarters": [float(z_bp[int(f * (z_bp.size - 1))]) for f in (0.25, 0.5, 0.75, 1.0)],
     }
-    quarters = [float(z_bp[int(f * (z_bp.size - 1))]) for f in (0.25, 0.5, 0.75, 1.0)]
 
-    statements = [
-        Statement(
-            "with Ŵ(0) = 0 the nets' output is zero and each law starts as a PD loop: K_v r, "
-            "the two-layer net's plus its robustifying term K_z(‖Ẑ‖_F + Z_B) r (§8.4, §8.5)",
-            "book",
-            bool(all(np.allclose(tau0[k], pd_like[k], rtol=0, atol=1e-9) for k in pd_like)),
-            "τ(0) = "
-            + ", ".join(f"{k}: {fmt(v)}" for k, v in tau0.items())
-            + f" N·m; K_v r(0) = {fmt(KV * r0)}, K_z(‖Ẑ(0)‖_F + Z_B) = {robust0:.4g}",
-        ),
-        Statement(
-            "as the nets learn f(x) the tracking improves on the PD loop they start as: each NN "
-            "ends below PD at the same (Λ, K_v) on the two-link arm",
-            "book",
-            bool(all(e2[name] < 0.5 * e2["PD"] for name in NN_NAMES)),
-            f"max |e| over the last 5 s: PD {e2['PD']:.3g}, "
-            + ", ".join(f"{k} {e2[k]:.3g}" for k in NN_NAMES)
-            + " rad (over 1–3 s: "
-            + ", ".join(f"{k} {v:.3g}" for k, v in early2.items())
-            + ")",
-        ),
-        Statement(
-            "the tracking error can be made smaller by increasing K_v (Thms 8.4-1, 8.5-1)",
-            "book",
-            bool(kv_nn[0] > kv_nn[1] > kv_nn[2]),
+
+def _labelled(values: dict, digits: int = 3, sep: str = " ") -> str:
+    return ", ".join(f"{LABELS[k]}{sep}{v:.{digits}g}" for k, v in values.items())
+
+
+def _starts_as_pd(m):
+    holds = all(np.allclose(m.tau0[k], m.pd_like[k], rtol=0, atol=1e-9) for k in m.pd_like)
+    return bool(holds), (
+        "τ(0) = "
+        + ", ".join(f"{LABELS[k]}: {fmt(v)}" for k, v in m.tau0.items())
+        + f" N·m; K_v r(0) = {fmt(KV * m.r0)}, K_z(‖Ẑ(0)‖_F + Z_B) = {m.robust0:.4g}"
+    )
+
+
+def _beats_pd(m):
+    e2 = m.e2
+    return bool(all(e2[law] < 0.5 * e2["pd"] for law in NN)), (
+        f"max |e| over the last 5 s: PD {e2['pd']:.3g}, "
+        + _labelled({k: e2[k] for k in NN})
+        + " rad (over 1–3 s: "
+        + _labelled(m.early2)
+        + ")"
+    )
+
+
+def _weights_bounded(m):
+    nets = ("flnn", "two_layer")
+    holds = all(m.z_two[k][-1] <= 1.2 * m.z_two[k][: m.z_two[k].size // 2].max() for k in nets)
+    return bool(holds), ", ".join(
+        f"{LABELS[k]}: max ‖Ẑ‖_F {m.z_two[k].max():.3g}, final {m.z_two[k][-1]:.3g}" for k in nets
+    )
+
+
+def _no_pe(m):
+    q, z_aug, half = m.quarters, m.z_aug, m.z_aug.size // 2
+    holds = (
+        all(np.diff(q) > 0.02 * q[0])
+        and z_aug[half:].max() <= 1.1 * z_aug[:half].max()
+        and m.z_bp[-1] > 1.5 * z_aug.max()
+    )
+    T = m.T_pe
+    return bool(holds), (
+        f"backprop ‖Ẑ‖_F at {T / 4:g}, {T / 2:g}, {3 * T / 4:g}, {T:g} s: "
+        + ", ".join(f"{v:.3g}" for v in q)
+        + f"; augmented: max {z_aug[:half].max():.3g} (first half), "
+        f"{z_aug[half:].max():.3g} (second half)"
+    )
+
+
+def _puma(m):
+    ep = m.ep
+    holds = all(ep[k] < 0.1 * ep["pd"] for k in ("flnn", "two_layer")) and all(
+        np.isfinite(z).all() and z[-1] <= 1.2 * z.max() for z in m.z_puma.values()
+    )
+    return bool(holds), (
+        f"max |e| over the last {m.T_puma / 2:g} s: PD {ep['pd']:.3g}, Slotine–Li "
+        f"{ep['slotine_li']:.3g}, FLNN {ep['flnn']:.3g}, two-layer {ep['two_layer']:.3g} rad; "
+        "final ‖Ẑ‖_F " + _labelled({k: z[-1] for k, z in m.z_puma.items()})
+    )
+
+
+CLAIMS = (
+    Claim(
+        "starts_as_pd",
+        "with Ŵ(0) = 0 the nets' output is zero and each law starts as a PD loop: K_v r, "
+        "the two-layer net's plus its robustifying term K_z(‖Ẑ‖_F + Z_B) r (§8.4, §8.5)",
+        "book",
+        _starts_as_pd,
+    ),
+    Claim(
+        "nets_beat_pd",
+        "as the nets learn f(x) the tracking improves on the PD loop they start as: each NN "
+        "ends below PD at the same (Λ, K_v) on the two-link arm",
+        "book",
+        _beats_pd,
+    ),
+    Claim(
+        "larger_kv_smaller_error",
+        "the tracking error can be made smaller by increasing K_v (Thms 8.4-1, 8.5-1)",
+        "book",
+        lambda m: (
+            bool(m.kv_nn[0] > m.kv_nn[1] > m.kv_nn[2]),
             "two-layer NN, max |e| over the last 5 s at K_v = 20, 40, 80: "
-            + ", ".join(f"{v:.3g}" for v in kv_nn)
+            + ", ".join(f"{v:.3g}" for v in m.kv_nn)
             + " rad (PD: "
-            + ", ".join(f"{v:.3g}" for v in kv_pd)
+            + ", ".join(f"{v:.3g}" for v in m.kv_pd)
             + ")",
         ),
-        Statement(
-            "the NN weights stay bounded along the tracking runs (UUB, no PE needed)",
-            "book",
-            bool(
-                all(
-                    z[-1] <= 1.2 * z[: z.size // 2].max()
-                    for z in (z_two["FLNN (RBF)"], z_two["two-layer NN"])
-                )
-            ),
-            ", ".join(
-                f"{k}: max ‖Ẑ‖_F {z_two[k].max():.3g}, final {z_two[k][-1]:.3g}"
-                for k in ("FLNN (RBF)", "two-layer NN")
-            ),
+    ),
+    Claim(
+        "weights_bounded",
+        "the NN weights stay bounded along the tracking runs (UUB, no PE needed)",
+        "book",
+        _weights_bounded,
+    ),
+    Claim(
+        "no_pe_drift",
+        "without persistent excitation (set point + bounded τ_d) the augmented tuning keeps "
+        "the weights bounded while direct back-propagation drifts (§8.5.1)",
+        "book",
+        _no_pe,
+    ),
+    Claim(
+        "near_slotine_li",
+        "the model-free nets track within a factor 3 of Slotine–Li, which uses the "
+        "rigid-arm regressor (not the friction)",
+        "own",
+        lambda m: (
+            bool(min(m.e2["flnn"], m.e2["two_layer"]) < 3 * m.e2["slotine_li"]),
+            f"max |e| over the last 5 s: Slotine–Li {m.e2['slotine_li']:.3g}, FLNN "
+            f"{m.e2['flnn']:.3g}, two-layer {m.e2['two_layer']:.3g} rad",
         ),
-        Statement(
-            "without persistent excitation (set point + bounded τ_d) the augmented tuning keeps "
-            "the weights bounded while direct back-propagation drifts (§8.5.1)",
-            "book",
-            bool(
-                all(np.diff(quarters) > 0.02 * quarters[0])
-                and z_aug[z_aug.size // 2 :].max() <= 1.1 * z_aug[: z_aug.size // 2].max()
-                and z_bp[-1] > 1.5 * z_aug.max()
-            ),
-            f"backprop ‖Ẑ‖_F at {T_pe / 4:g}, {T_pe / 2:g}, {3 * T_pe / 4:g}, {T_pe:g} s: "
-            + ", ".join(f"{v:.3g}" for v in quarters)
-            + f"; augmented: max {z_aug[: z_aug.size // 2].max():.3g} (first half), "
-            f"{z_aug[z_aug.size // 2 :].max():.3g} (second half)",
-        ),
-        Statement(
-            "the model-free nets track within a factor 3 of Slotine–Li, which uses the "
-            "rigid-arm regressor (not the friction)",
-            "own",
-            bool(min(e2[n] for n in ("FLNN (RBF)", "two-layer NN")) < 3 * e2["Slotine–Li"]),
-            f"max |e| over the last 5 s: Slotine–Li {e2['Slotine–Li']:.3g}, FLNN "
-            f"{e2['FLNN (RBF)']:.3g}, two-layer {e2['two-layer NN']:.3g} rad",
-        ),
-        Statement(
-            "on the PUMA 560 with an unknown 2 kg payload both nets end well below PD at the "
-            "same (Λ, K_v), with bounded weights",
-            "own",
-            bool(
-                all(ep[k] < 0.1 * ep["PD"] for k in ("FLNN (RBF)", "two-layer NN"))
-                and all(np.isfinite(z).all() and z[-1] <= 1.2 * z.max() for z in z_puma.values())
-            ),
-            f"max |e| over the last {T_puma / 2:g} s: PD {ep['PD']:.3g}, Slotine–Li "
-            f"{ep['Slotine–Li']:.3g}, FLNN {ep['FLNN (RBF)']:.3g}, two-layer "
-            f"{ep['two-layer NN']:.3g} rad; final ‖Ẑ‖_F "
-            + ", ".join(f"{k} {z[-1]:.3g}" for k, z in z_puma.items()),
-        ),
-    ]
-    metrics = []
-    for key, res in results.items():
-        start = res.t[-1] / 2 if key.startswith(("PUMA", "no PE")) else late2
-        metrics.append((key, "max |e|, late window [rad]", f"{window_max_error(res, start):.4g}"))
-        metrics.append((key, "peak |τ| [N·m]", f"{np.abs(res.torque).max():.4g}"))
-        if res.controller_state.shape[1] and "Slotine" not in key:
-            metrics.append((key, "final ‖Ẑ‖_F", f"{weight_norm(res)[-1]:.4g}"))
-    out = ExampleResult("8-nn", TITLE, results, metrics, statements)
-    if out_dir is not None:
-        out.files = figures(results, Path(out_dir))
-    return out
+    ),
+    Claim(
+        "puma_nets_beat_pd",
+        "on the PUMA 560 with an unknown 2 kg payload both nets end well below PD at the "
+        "same (Λ, K_v), with bounded weights",
+        "own",
+        _puma,
+    ),
+)
+
+
+def _metrics(run: Run) -> list[Metric]:
+    key = run.key
+    rows = [
+        Metric(run.label, "max |e|, late window [rad]",
+               lambda m: f"{window_max_error(m.runs[key], _late_start(m, key)):.4g}"),
+        Metric(run.label, "peak |τ| [N·m]", lambda m: f"{np.abs(m.runs[key].torque).max():.4g}"),
+    ]  # fmt: skip
+    if key in WEIGHTED:
+        rows.append(
+            Metric(run.label, "final ‖Ẑ‖_F", lambda m: f"{weight_norm(m.runs[key])[-1]:.4g}")
+        )
+    return rows
 
 
 # ----------------------------------------------------------------------------- figures ----
@@ -325,14 +433,27 @@ def _every(res, points: int = 2000) -> slice:
     return slice(None, None, max(1, len(res) // points))
 
 
-def figures(results: dict, folder: Path) -> list[Path]:
+def _weight_figure(runs: dict, title: str, path: Path) -> Path:
+    """‖Ẑ‖_F of each run of ``runs`` (label → result) against t."""
+    fig, axes = _figure(1, 3.5)
+    for name, res in runs.items():
+        k = _every(res)
+        axes[0].plot(res.t[k], weight_norm(res)[k], label=name)
+    axes[0].set(xlabel="t [s]", ylabel="‖Ẑ‖_F")
+    axes[0].grid(True, alpha=0.3)
+    axes[0].legend(fontsize="small")
+    fig.suptitle(title)
+    fig.savefig(path, dpi=120)
+    return path
+
+
+def figures(m, folder: Path) -> list[Path]:
     """errors, torques and weight norms of the two-link and PUMA runs; the no-PE weights
     (plotted at about 2000 samples per line)."""
     folder.mkdir(parents=True, exist_ok=True)
     paths = []
-    for arm in ("two-link", "PUMA 560"):
-        runs = {k.split(", ", 1)[1]: r for k, r in results.items()
-                if k.startswith(arm + ", ") and "K_v =" not in k}  # fmt: skip
+    for arm, prefix, laws in (("two-link", "two_link", TWO_LINK), ("PUMA 560", "puma", PUMA)):
+        runs = {LABELS[law]: m.runs[f"{prefix}_{law}"] for law in laws}
         slug = arm.lower().replace(" ", "").replace("-", "_")
         fig, axes = _figure(1, 4.0)
         for name, res in runs.items():
@@ -357,26 +478,22 @@ def figures(results: dict, folder: Path) -> list[Path]:
         paths.append(folder / f"{slug}_torques.png")
         fig.savefig(paths[-1], dpi=120)
 
-        fig, axes = _figure(1, 3.5)
-        for name, res in runs.items():
-            if name in NN_NAMES:
-                k = _every(res)
-                axes[0].plot(res.t[k], weight_norm(res)[k], label=name)
-        axes[0].set(xlabel="t [s]", ylabel="‖Ẑ‖_F")
-        axes[0].grid(True, alpha=0.3)
-        axes[0].legend(fontsize="small")
-        fig.suptitle(f"{arm}: NN weight norms")
-        paths.append(folder / f"{slug}_weights.png")
-        fig.savefig(paths[-1], dpi=120)
-    fig, axes = _figure(1, 3.5)
-    for key in ("no PE, augmented", "no PE, backprop"):
-        res = results[key]
-        k = _every(res)
-        axes[0].plot(res.t[k], weight_norm(res)[k], label=key.split(", ")[1])
-    axes[0].set(xlabel="t [s]", ylabel="‖Ẑ‖_F")
-    axes[0].grid(True, alpha=0.3)
-    axes[0].legend(fontsize="small")
-    fig.suptitle("two-link, set point + bounded τ_d (no PE): weight drift")
-    paths.append(folder / "no_pe_weights.png")
-    fig.savefig(paths[-1], dpi=120)
+        nets = {LABELS[law]: m.runs[f"{prefix}_{law}"] for law in laws if law in NN}
+        paths.append(
+            _weight_figure(nets, f"{arm}: NN weight norms", folder / f"{slug}_weights.png")
+        )
+    no_pe = {"augmented": m.runs["no_pe_augmented"], "backprop": m.runs["no_pe_backprop"]}
+    paths.append(_weight_figure(no_pe, "two-link, set point + bounded τ_d (no PE): weight drift",
+                                folder / "no_pe_weights.png"))  # fmt: skip
     return paths
+
+
+EXAMPLE = Example(
+    id="8-nn",
+    title=TITLE,
+    runs=RUNS,
+    measure=measure,
+    claims=CLAIMS,
+    metrics=tuple(row for run in RUNS for row in _metrics(run)),
+    figures=figures,
+)
