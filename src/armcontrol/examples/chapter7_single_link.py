@@ -18,7 +18,7 @@ import numpy as np
 from ..model import Link, Robot
 from ..trajectory import Sinusoid
 from .chapter7_setup import windows
-from .declaration import Claim
+from .declaration import Claim, Metric, Run
 
 MASS, LENGTH, VISCOUS, ROTOR, GRAVITY = 1.0, 1.0, 3.0, 0.2, 9.8
 MBAR = MASS * LENGTH**2 + ROTOR  # (7.101), assumed
@@ -52,6 +52,23 @@ def simulate_from_rest(plant, controller, quick: bool):
 
     return simulate(plant, controller, reference(), duration(quick), q0=[0.0],
                     output_interval=OUTPUT_INTERVAL, substeps=SUBSTEPS)  # fmt: skip
+
+
+def corrective_run(plant, controller, label: str) -> Run:
+    """The run ``"corrective"`` of ``controller()`` on ``plant()`` (:func:`simulate_from_rest`)."""
+    return Run("corrective", lambda quick: simulate_from_rest(plant(), controller(), quick), label)
+
+
+def peaks_metric(label: str) -> Metric:
+    """The table's row of :func:`tracking`'s windowed peaks."""
+    return Metric(
+        label, "max |e| per window [rad]", lambda m: ", ".join(f"{p:.3g}" for p in m.peaks)
+    )
+
+
+def assumed(printed: str, table: str) -> str:
+    """The note of both examples: the assumptions and the printed law replaced."""
+    return f"{ASSUMED}; the printed {printed} are replaced by the corrected table {table}"
 
 
 def tracking(result, edges) -> dict:

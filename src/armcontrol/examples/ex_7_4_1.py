@@ -31,7 +31,7 @@ from ..model import Robot
 from ..model.actuators import DCMotors, ThirdOrderArmWithMotors
 from . import chapter7_single_link as setup
 from .chapter7_single_link import GRAVITY, LENGTH, MASS, MBAR, MGL, ROTOR, VISCOUS, reference
-from .declaration import Claim, Example, Metric, Run, run_figures
+from .declaration import Claim, Example, Metric, run_figures
 
 __all__ = ["GRAVITY", "LENGTH", "MASS", "ROTOR", "VISCOUS", "reference"]
 
@@ -191,22 +191,16 @@ def figures(m, folder):
 EXAMPLE = Example(
     id="7.4-1",
     title=TITLE,
-    runs=(
-        Run(
-            "corrective", lambda quick: setup.simulate_from_rest(plant(), controller(), quick), RUN
-        ),
-    ),  # fmt: skip
+    runs=(setup.corrective_run(plant, controller, RUN),),
     measure=measure,
     claims=CLAIMS,
     metrics=(
-        Metric(RUN, "max |e| per window [rad]", lambda m: ", ".join(f"{p:.3g}" for p in m.peaks)),
+        setup.peaks_metric(RUN),
         Metric(RUN, "u_E(0) [V]", lambda m: f"{m.volts[0]:.4g}"),
         Metric(RUN, "max |u_E| [V]", lambda m: f"{np.abs(m.volts).max():.4g}"),
         Metric(RUN, "max |I| [A]", lambda m: f"{np.abs(m.current).max():.4g}"),
         Metric(RUN, "η(0) [A]", lambda m: f"{m.eta[0]:.4g}"),
     ),
-    notes=(
-        f"{setup.ASSUMED}; the printed (7.127)–(7.129) are replaced by the corrected table 7.4.1",
-    ),
+    notes=(setup.assumed("(7.127)–(7.129)", "7.4.1"),),
     figures=figures,
 )

@@ -30,7 +30,7 @@ from ..model import Robot
 from ..model.actuators import DCMotors, FlexibleJointArm
 from . import chapter7_single_link as setup
 from .chapter7_single_link import GRAVITY, LENGTH, MASS, MBAR, MGL, ROTOR, VISCOUS, reference
-from .declaration import Claim, Example, Metric, Run, run_figures
+from .declaration import Claim, Example, Metric, run_figures
 
 __all__ = ["GRAVITY", "LENGTH", "MASS", "ROTOR", "VISCOUS", "reference"]
 
@@ -182,21 +182,15 @@ def figures(m, folder):
 EXAMPLE = Example(
     id="7.4-2",
     title=TITLE,
-    runs=(
-        Run(
-            "corrective", lambda quick: setup.simulate_from_rest(plant(), controller(), quick), RUN
-        ),
-    ),  # fmt: skip
+    runs=(setup.corrective_run(plant, controller, RUN),),
     measure=measure,
     claims=CLAIMS,
     metrics=(
-        Metric(RUN, "max |e| per window [rad]", lambda m: ", ".join(f"{p:.3g}" for p in m.peaks)),
+        setup.peaks_metric(RUN),
         Metric(RUN, "u_F(0) [N·m]", lambda m: f"{m.torque[0]:.4g}"),
         Metric(RUN, "max |u_F| [N·m]", lambda m: f"{np.abs(m.torque).max():.4g}"),
         Metric(RUN, "η(0), η̇(0)", lambda m: f"{m.eta[0]:.4g}, {m.eta_rate[0]:.4g}"),
     ),
-    notes=(
-        f"{setup.ASSUMED}; the printed (7.159)–(7.164) are replaced by the corrected table 7.4.2",
-    ),
+    notes=(setup.assumed("(7.159)–(7.164)", "7.4.2"),),
     figures=figures,
 )
