@@ -189,29 +189,40 @@ def _kv_key(law: str, kv: float) -> str:
     return f"two_link_{law}_kv{kv:g}"
 
 
+def _two_link_run(law: str, kv: float = KV) -> Run:
+    """The two-link tracking run of ``law`` at K_v = ``kv``."""
+    key, label = f"two_link_{law}", f"two-link, {LABELS[law]}"
+    if kv != KV:
+        key, label = _kv_key(law, kv), f"{label}, K_v = {kv:g}"
+
+    def simulate_one(quick: bool):
+        return run_two_link(TWO_LINK[law](kv), durations(quick)[0])
+
+    return Run(key, simulate_one, label)
+
+
+def _no_pe_run(name: str, make: Callable) -> Run:
+    def simulate_one(quick: bool):
+        return run_no_pe(make(), durations(quick)[1])
+
+    return Run(f"no_pe_{name}", simulate_one, f"no PE, {name}")
+
+
+def _puma_run(law: str) -> Run:
+    def simulate_one(quick: bool):
+        return run_puma(puma_controller(law), durations(quick)[2])
+
+    return Run(f"puma_{law}", simulate_one, f"PUMA 560, {LABELS[law]}")
+
+
 def _runs() -> tuple[Run, ...]:
-    runs = [
-        Run(f"two_link_{law}", lambda q, law=law: run_two_link(TWO_LINK[law](KV), durations(q)[0]),
-            f"two-link, {LABELS[law]}")
-        for law in TWO_LINK
-    ]  # fmt: skip
-    for kv in KV_STEPS:
-        runs += [
-            Run(_kv_key(law, kv), lambda q, law=law, kv=kv: run_two_link(TWO_LINK[law](kv),
-                durations(q)[0]), f"two-link, {LABELS[law]}, K_v = {kv:g}")
-            for law in ("pd", "two_layer")
-        ]  # fmt: skip
-    runs += [
-        Run("no_pe_augmented", lambda q: run_no_pe(two_layer(), durations(q)[1]),
-            "no PE, augmented"),
-        Run("no_pe_backprop", lambda q: run_no_pe(backprop(), durations(q)[1]), "no PE, backprop"),
-    ]  # fmt: skip
-    runs += [
-        Run(f"puma_{law}", lambda q, law=law: run_puma(puma_controller(law), durations(q)[2]),
-            f"PUMA 560, {LABELS[law]}")
-        for law in PUMA
-    ]  # fmt: skip
-    return tuple(runs)
+    return (
+        *(_two_link_run(law) for law in TWO_LINK),
+        *(_two_link_run(law, kv) for kv in KV_STEPS for law in ("pd", "two_layer")),
+        _no_pe_run("augmented", two_layer),
+        _no_pe_run("backprop", backprop),
+        *(_puma_run(law) for law in PUMA),
+    )
 
 
 RUNS = _runs()
