@@ -11,7 +11,9 @@ An :class:`Example` says what to simulate and what to check, nothing procedural:
   ``(holds, measured)``, whether the claim holds and the evidence as text (the verdict prints it:
   measured numbers live there, never in docstrings);
 * ``metrics``: :class:`Metric` ``(row, quantity, value)`` rows of the table;
-* ``notes`` and ``figures`` (``figures(m, folder) -> [paths]``).
+* ``notes`` and ``figures`` (``figures(m, folder) -> [paths]``);
+* ``batch`` (optional): ``batch(runs, quick) -> {key: Result}`` runs them all at once, e.g. as
+  one batch on worker processes (:func:`armcontrol.sim.batch.run_batch`), instead of one by one.
 
 :func:`run_example` is the runner: it runs the runs (a progress bar on a terminal), measures,
 judges every claim, writes the figures when given a folder (the CLI has opened it through
@@ -97,6 +99,7 @@ class Example:
     notes: Sequence[str | Callable[[SimpleNamespace], str]] = ()
     figures: Callable[[SimpleNamespace, Path], list[Path]] | None = None
     progress: bool = field(default=True, compare=False)
+    batch: Callable[[Sequence[Run], bool], Mapping[str, Result]] | None = None
 
     def __post_init__(self):
         if not callable(self.claims):
@@ -132,7 +135,12 @@ def run_example(example: Example, out_dir=None, quick: bool = False) -> ExampleR
     """Run ``example``'s runs, measure, judge its claims and (with ``out_dir``) draw its figures."""
     runs = _runs_of(example, quick)
     results: dict[str, Result] = {}
-    if runs:
+    if runs and example.batch is not None:
+        results = dict(example.batch(runs, quick))
+        if set(results) != {r.key for r in runs}:
+            raise ValueError(f"example {example.id}: batch() returned {sorted(results)}, "
+                             f"not the runs {[r.key for r in runs]}")  # fmt: skip
+    elif runs:
         from tqdm.auto import tqdm
 
         # progress on a terminal only (disable=None: off when stderr is not a TTY)
