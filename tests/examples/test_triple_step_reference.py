@@ -13,7 +13,7 @@ pytestmark = [pytest.mark.book, pytest.mark.slow]
 
 @pytest.fixture(scope="module", params=["lemniscate", "helix", "circle"])
 def reference(request):
-    case = S.Case("t", request.param, "fig5" if request.param != "lemniscate" else "fig2")
+    case = S.Case("t", "t", request.param, "fig5" if request.param != "lemniscate" else "fig2")
     return request.param, *S.reference_for(case, 7.0)
 
 
@@ -44,7 +44,7 @@ def test_branch_is_kept_and_starts_nearest_the_initial_joints(reference):
 
 
 def test_off_grid_evaluation_is_exact():
-    ref, _ = S.reference_for(S.Case("t", "circle", "fig5"), 2.0)
+    ref, _ = S.reference_for(S.Case("t", "t", "circle", "fig5"), 2.0)
     t = 1.23456
     p = triple_step_position(ref(t).q)
     np.testing.assert_allclose(p, S.CIRCLE.derivative(t, 0), atol=1e-12)

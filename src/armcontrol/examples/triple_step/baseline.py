@@ -74,7 +74,7 @@ def design_gain(gains: str = "5.116") -> tuple[np.ndarray, float]:
     φ from the sampled boundary-layer condition (module docstring)."""
     if gains not in GAIN_CHOICES:
         raise ValueError(f"sliding-mode gains must be one of {GAIN_CHOICES}, got {gains!r}")
-    reference, _ = S.reference_for(S.Case("design", "circle", "fig5"), 2 * np.pi)
+    reference, _ = S.reference_for(S.Case("design", "design", "circle", "fig5"), 2 * np.pi)
     plant, model = triple_step_arm(payload=S.PAYLOAD), triple_step_arm()
     worst = np.zeros(3)
     row_sums = np.zeros(3)

@@ -9,103 +9,101 @@ its chattering, and rejects the disturbance better.
 
 The paper prints no sliding-mode law: the baseline and its gains are in :mod:`.baseline`
 (Slotine thm 5.3-2, sign and boundary-layer variants, K from the gain condition (5.116)).
-Set-up: :mod:`.setup`. The verdict is computed from the runs. Its comparison lines depend on
-that baseline's gains, a choice the paper leaves open: ``ts-variants`` reruns them under a
-second documented choice (the notes' stronger switching gain) and says which lines flip.
-
-Verdict (``armcontrol example ts-4.3``, 20 s), against this baseline: faster tracking **not
-reproduced** (to 1e-3 rad: TS 3.8 s, both sliding modes 0.4 s: their gain inside the layer is
-far higher, and TS carries the slow integral pole); more accurate **only against the sign
-variant at 0 kg** (TS 2.1e-5 rad vs 7.2e-4; the boundary layer reaches 7.5e-7); with 10 kg
-unknown TS is the least accurate (1.5e-2 rad vs 8.1e-4 and 3.3e-3); less chattering
-**reproduced against sign switching** (total variation 7e2 vs 4e6 N m) but not against the
-boundary layer (5e2); disturbance rejection **not reproduced** (7.2e-3 rad vs 7.3e-4 and
-1.3e-3): d enters the TS error through s/(s³ + 53s² + 576s + 190), |·| = 1.7e-3 at 2 rad/s.
+Set-up: :mod:`.setup`. Every comparison line is judged against both baselines in each
+situation, from the runs (the verdict, ``armcontrol example ts-4.3``, prints the numbers). Those
+lines depend on the baseline's gains, a choice the paper leaves open: ``ts-variants`` reruns
+them under a second documented choice (the notes' stronger switching gain) and says which
+lines flip. d enters the triple-step error through s/(s³ + 53s² + 576s + 190) (derived from
+the gains; ``tests/examples/test_triple_step_examples.py`` checks the runs against it).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
-import numpy as np
-
-from ..result import Statement
+from ..declaration import Claim
 from . import setup as S
-from .verdict import analytic_match, run_example
+from . import verdict as V
 
 TITLE = "Triple-step §4.3: spatial circle, triple-step vs sliding mode, payload, disturbance"
-FIGURE_STEM = "ts_circle"
-CONTROLLERS = ("TS", "SMC-sign", "SMC-BL")
+
+#: Controller key → name (:mod:`.baseline`'s variant names), triple-step first.
+CONTROLLERS = {"ts": "TS", "smc_sign": "SMC-sign", "smc_bl": "SMC-BL"}
+#: Situation key → (label, the case's settings).
 SITUATIONS = {
-    "0 kg": {},
-    "10 kg": {"payload": S.PAYLOAD},
-    "0 kg + d": {"disturbed": True},
+    "0kg": ("0 kg", {}),
+    "10kg": ("10 kg", {"payload": S.PAYLOAD}),
+    "0kg_d": ("0 kg + d", {"disturbed": True}),
 }
+DISTURBED = "0kg_d"
 
-
-def cases() -> list[S.Case]:
-    return [
-        S.Case(f"{c} {label}", "circle", "fig5", controller=c, **kw)
-        for label, kw in SITUATIONS.items()
-        for c in CONTROLLERS
-    ]
-
-
-#: The claims of Figs. 6–8, each judged against both baselines: (claim, measure, unit).
-CLAIMS = (
-    ("tracks faster (settling to 1e-3 rad)", "settle", "s"),
-    ("is more accurate (steady max |e|)", "steady", "rad"),
-    ("chatters less (control total variation)", "tv", "N m"),
-)
-DISTURBANCE_CLAIM = ("rejects the disturbance better (steady max |e|)", "steady", "rad")
-MEASURES = {
-    "settle": lambda o: float(np.max(o.settling[1e-3])),
-    "steady": lambda o: float(np.max(o.steady_error)),
-    "tv": lambda o: float(np.sum(o.total_variation)),
-}
+#: The claims of Figs. 6–8 (key, claim, measure, unit), each judged against both baselines;
+#: the disturbed situation has the last one only.
+CLAIMS_OF = (
+    ("settle", "tracks faster (settling to 1e-3 rad)", V.settle, "s"),
+    ("steady", "is more accurate (steady max |e|)", V.steady, "rad"),
+    ("tv", "chatters less (control total variation)", lambda o: float(o.total_variation.sum()),
+     "N m"),
+)  # fmt: skip
+DISTURBANCE_CLAIM = ("reject", "rejects the disturbance better (steady max |e|)", V.steady, "rad")
 
 
 @dataclass(frozen=True)
-class Comparison:
-    """One line of the verdict: triple-step against a baseline in one situation (smaller is
-    better for every measure)."""
+class Line:
+    """One comparison line of the verdict: triple-step against ``baseline`` in ``situation``
+    (keys of :data:`CONTROLLERS` and :data:`SITUATIONS`); smaller is better for every
+    measure."""
 
-    line: str
+    key: str
+    text: str
+    situation: str
     baseline: str
-    ts: float
-    other: float
+    measure: Callable
     unit: str
 
-    @property
-    def holds(self) -> bool:
-        return self.ts < self.other
+    def judge(self, outcome: Callable[[str, str], S.CaseOutcome]) -> tuple[bool, str]:
+        """(triple-step is better, the numbers); ``outcome(controller, situation)`` gives the
+        run's :class:`~.setup.CaseOutcome` (``ts-variants`` judges the line on its own runs)."""
+        ts = self.measure(outcome("ts", self.situation))
+        other = self.measure(outcome(self.baseline, self.situation))
+        name = CONTROLLERS[self.baseline]
+        return ts < other, f"TS {ts:.3g} {self.unit}, {name} {other:.3g} {self.unit}"
 
-    @property
-    def measured(self) -> str:
-        return f"TS {self.ts:.3g} {self.unit}, {self.baseline} {self.other:.3g} {self.unit}"
 
-
-def comparisons(outcome) -> list[Comparison]:
-    """The comparison lines of §4.3; ``outcome(controller, situation)`` gives the run's
-    :class:`~.setup.CaseOutcome` (``ts-variants`` reruns them with other baseline gains)."""
+def lines() -> list[Line]:
+    """The comparison lines of §4.3, in the verdict's order."""
     out = []
-    for label in SITUATIONS:
-        claims = (DISTURBANCE_CLAIM,) if label == "0 kg + d" else CLAIMS
-        for claim, measure, unit in claims:
-            f = MEASURES[measure]
-            ts = f(outcome("TS", label))
-            for smc in CONTROLLERS[1:]:
-                line = f"{label}: triple-step {claim} than {smc}"
-                out.append(Comparison(line, smc, ts, f(outcome(smc, label)), unit))
+    for situation, (label, _) in SITUATIONS.items():
+        claims = (DISTURBANCE_CLAIM,) if situation == DISTURBED else CLAIMS_OF
+        for key, claim, measure, unit in claims:
+            for smc in list(CONTROLLERS)[1:]:
+                text = f"{label}: triple-step {claim} than {CONTROLLERS[smc]}"
+                out.append(Line(f"{key}_{situation}_{smc}", text, situation, smc, measure, unit))
     return out
 
 
-def statements(outcomes, window) -> list[Statement]:
-    lines = comparisons(lambda controller, label: outcomes[f"{controller} {label}"])
-    out = [Statement(c.line, "book", c.holds, c.measured) for c in lines]
-    out.append(analytic_match(outcomes["TS 0 kg"]))
-    return out
+def case_key(controller: str, situation: str) -> str:
+    return f"{controller}_{situation}"
 
+
+CASES = tuple(
+    S.Case(case_key(c, s), f"{name} {label}", "circle", "fig5", controller=name, **kw)
+    for s, (label, kw) in SITUATIONS.items()
+    for c, name in CONTROLLERS.items()
+)
+
+
+def _line_claim(line: Line):
+    return Claim(
+        line.key,
+        line.text,
+        "book",
+        lambda m: line.judge(lambda c, s: m.outcomes[case_key(c, s)]),
+    )
+
+
+CLAIMS = (*(_line_claim(line) for line in lines()), V.analytic_match(CASES[0]))
 
 GAIN_NOTE = (
     "the comparisons with the sliding-mode baseline depend on its law and gains, which the paper "
@@ -113,9 +111,4 @@ GAIN_NOTE = (
     "documented gain choice and says which of these lines flip"
 )
 
-
-def run(out_dir=None, quick: bool = False):
-    """Simulate §4.3's cases, measure them, judge the paper's claims, write the figures."""
-    return run_example(
-        "ts-4.3", TITLE, cases(), statements, out_dir, quick, FIGURE_STEM, extra_notes=[GAIN_NOTE]
-    )
+EXAMPLE = V.example("ts-4.3", TITLE, CASES, CLAIMS, "ts_circle", notes=(GAIN_NOTE,))

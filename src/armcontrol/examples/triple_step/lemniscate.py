@@ -8,45 +8,63 @@ the payloads (Fig. 2), accuracy independent of the initial value (Figs. 3–4).
 
 Set-up and every choice the paper leaves open: :mod:`.setup` (notes-triple-step §3). The
 payload is run both ways: in the plant only (the controller's model has none: the robustness
-reading) and known to the controller. The verdict is computed from the runs; the error poles
-(−0.340, −14.70, −37.96) of the exact closed loop explain it: the slow pole, created by the
-integral term, decays as e^{−0.34 t}, so an initial error of 0.1–0.6 rad needs ~4–9 s to fall
-below 1e-3 rad and ~15–22 s to fall below 1e-5 rad, whatever the payload.
-
-Verdict (``armcontrol example ts-4.1``, 20 s; the command prints it, computed from the runs):
-
-* steady error within 1e-5 rad: **not reproduced** — 4.3e-5 rad (0 kg) in the last 5 s, still
-  decaying with the slow pole; 2.5e-2 rad with the 10 kg payload unknown to the controller;
-* settling within 1 s: **not reproduced** — to 1e-3 rad after 3.1–6.2 s, to 1e-5 rad after
-  19–20 s (0 kg), exactly as the error poles predict (the derived check);
-* no clear difference between 0 and 10 kg: **reproduced only if the controller knows the
-  payload** (then the errors are identical: the loop is exactly linear); unknown, the payload's
-  dynamics act as a time-varying disturbance the PID loop does not remove (578× larger error);
-* accuracy independent of the initial value: **reproduced** for the steady error (the mismatch
-  dominates it), while the transients and settling times do depend on the start.
+reading) and known to the controller. The error poles (−0.340, −14.70, −37.96, derived from the
+gains) of the exact closed loop explain the timing: the slow pole, created by the integral
+term, decays as e^{−0.34 t}, so an initial error of a few tenths of a radian needs several
+seconds to fall below 1e-3 rad and most of the horizon to fall below 1e-5 rad, whatever the
+payload (the derived claim checks the runs against this). A payload known to the controller
+leaves the loop exactly linear; unknown, its dynamics act as a time-varying disturbance the PID
+loop does not remove. The verdict (``armcontrol example ts-4.1``) prints what holds and the
+measured numbers.
 """
 
 from __future__ import annotations
 
 from . import setup as S
-from .verdict import lemniscate_statements, run_example
+from . import verdict as V
 
 TITLE = "Triple-step §4.1: lemniscate, three initial positions, payload 0 / 10 kg"
-FIGURE_STEM = "ts_lemniscate"
 
+#: Key, label, start, payload known to the controller (every 10 kg payload is in the plant).
+CASES = (
+    S.Case("fig2_0kg", "fig2 0 kg", "lemniscate", "fig2"),
+    S.Case("fig2_10kg_unknown", "fig2 10 kg (plant only)", "lemniscate", "fig2", payload=S.PAYLOAD),
+    S.Case("fig2_10kg_known", "fig2 10 kg (known)", "lemniscate", "fig2", payload=S.PAYLOAD,
+           payload_known=True),
+    S.Case("fig3_10kg_unknown", "fig3 10 kg (plant only)", "lemniscate", "fig3", payload=S.PAYLOAD),
+    S.Case("fig4_10kg_unknown", "fig4 10 kg (plant only)", "lemniscate", "fig4", payload=S.PAYLOAD),
+    S.Case("fig3_10kg_known", "fig3 10 kg (known)", "lemniscate", "fig3", payload=S.PAYLOAD,
+           payload_known=True),
+    S.Case("fig4_10kg_known", "fig4 10 kg (known)", "lemniscate", "fig4", payload=S.PAYLOAD,
+           payload_known=True),
+)  # fmt: skip
+_BY_KEY = {c.key: c for c in CASES}
 
-def cases() -> list[S.Case]:
-    return [
-        S.Case("fig2 0 kg", "lemniscate", "fig2"),
-        S.Case("fig2 10 kg (plant only)", "lemniscate", "fig2", payload=S.PAYLOAD),
-        S.Case("fig2 10 kg (known)", "lemniscate", "fig2", payload=S.PAYLOAD, payload_known=True),
-        S.Case("fig3 10 kg (plant only)", "lemniscate", "fig3", payload=S.PAYLOAD),
-        S.Case("fig4 10 kg (plant only)", "lemniscate", "fig4", payload=S.PAYLOAD),
-        S.Case("fig3 10 kg (known)", "lemniscate", "fig3", payload=S.PAYLOAD, payload_known=True),
-        S.Case("fig4 10 kg (known)", "lemniscate", "fig4", payload=S.PAYLOAD, payload_known=True),
-    ]
+CLAIMS = (
+    *V.claims_1e5_and_1s("Fig. 2 (payload 0 and 10 kg)", ("fig2_0kg", "fig2_10kg_unknown")),
+    V.same(
+        "same_payload_unknown",
+        "Fig. 2: no clear difference between payload 0 and 10 kg, payload unknown to the "
+        "controller",
+        ("fig2_0kg", "fig2_10kg_unknown"),
+    ),
+    V.same(
+        "same_payload_known",
+        "Fig. 2: no clear difference between payload 0 and 10 kg, payload known to the controller",
+        ("fig2_0kg", "fig2_10kg_known"),
+    ),
+    V.same(
+        "start_independent_unknown",
+        "Figs. 3–4: accuracy independent of the initial value (10 kg, unknown)",
+        ("fig2_10kg_unknown", "fig3_10kg_unknown", "fig4_10kg_unknown"),
+    ),
+    V.same(
+        "start_independent_known",
+        "Figs. 3–4: accuracy independent of the initial value (10 kg, known)",
+        ("fig2_10kg_known", "fig3_10kg_known", "fig4_10kg_known"),
+    ),
+    V.poles_explain("poles_settling", _BY_KEY["fig2_0kg"]),
+    V.analytic_match(_BY_KEY["fig2_0kg"]),
+)
 
-
-def run(out_dir=None, quick: bool = False):
-    """Simulate §4.1's cases, measure them, judge the paper's claims, write the figures."""
-    return run_example("ts-4.1", TITLE, cases(), lemniscate_statements, out_dir, quick, FIGURE_STEM)
+EXAMPLE = V.example("ts-4.1", TITLE, CASES, CLAIMS, "ts_lemniscate")

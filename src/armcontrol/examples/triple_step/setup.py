@@ -107,11 +107,12 @@ def triple_step(payload_known: float = 0.0, gains=None, arm_options=None) -> Tri
 
 @dataclass
 class Case:
-    """One simulated case of §4: path, start, controller (and a baseline's gain choice),
-    payload in the plant and in the controller, and the assumptions a variant changes (arm
-    reading, initial IK branch, where the disturbance enters, control period: None for
-    continuous-time control)."""
+    """One simulated case of §4 under a stable ``key`` (the run's key; ``name`` is its label):
+    path, start, controller (and a baseline's gain choice), payload in the plant and in the
+    controller, and the assumptions a variant changes (arm reading, initial IK branch, where the
+    disturbance enters, control period: None for continuous-time control)."""
 
+    key: str
     name: str
     path: str
     start: str
@@ -133,7 +134,6 @@ class CaseOutcome:
 
     case: Case
     result: object
-    q0: np.ndarray
     steady_error: np.ndarray  # max |e_i| over the steady window, rad
     settling: dict  # tolerance -> per-joint settling time, s (inf: never)
     tip_error_steady: float  # max tip position error over the steady window, m
@@ -149,14 +149,25 @@ def reference_for(case: Case, duration: float) -> tuple[PaperReference, np.ndarr
     return PaperReference.create(PATHS[case.path], q0, duration, grid), q0
 
 
-def run_case(case: Case, controller, duration: float, steady_window: float) -> CaseOutcome:
-    """Simulate one case and measure it; a diverged run keeps its partial result and reason."""
+def controller_for(case: Case):
+    """The case's controller: the triple-step law, or the sliding-mode baseline (:mod:`.baseline`)
+    with the case's gain choice; its model has the payload only when the case says it is known."""
+    known = case.payload if case.payload_known else 0.0
+    if case.controller == "TS":
+        return triple_step(payload_known=known, arm_options=case.arm)
+    from .baseline import sliding_mode
+
+    return sliding_mode(case.controller, payload_known=known, gains=case.smc_gains)
+
+
+def simulate_case(case: Case, duration: float):
+    """Simulate one case; a diverged run keeps its partial result, the reason in
+    ``info["failed"]``."""
     reference, q0 = reference_for(case, duration)
-    failed = ""
     try:
-        result = simulate(
+        return simulate(
             plant(case.payload, case.disturbed, case.arm, case.disturbance_on),
-            controller,
+            controller_for(case),
             reference,
             duration,
             q0=q0,
@@ -165,7 +176,12 @@ def run_case(case: Case, controller, duration: float, steady_window: float) -> C
             output_interval=None if case.period else PERIOD,
         )
     except SimulationError as exc:
-        result, failed = exc.result, str(exc)
+        exc.result.info["failed"] = str(exc)
+        return exc.result
+
+
+def measure_case(case: Case, result, steady_window: float) -> CaseOutcome:
+    """The metrics of one case's run, the steady state being the last ``steady_window`` s."""
     t = result.t
     steady = t >= t[-1] - steady_window
     e = np.abs(result.error)
@@ -173,35 +189,16 @@ def run_case(case: Case, controller, duration: float, steady_window: float) -> C
     return CaseOutcome(
         case=case,
         result=result,
-        q0=q0,
         steady_error=e[steady].max(axis=0),
         settling={tol: settling_time(result, tol) for tol in TOLERANCES},
         tip_error_steady=float(tip[steady].max()),
         tip_error_max=float(tip.max()),
         peak_torque=np.abs(result.torque).max(axis=0),
         total_variation=control_total_variation(result),
-        failed=failed,
+        failed=str(result.info.get("failed", "")),
     )
 
 
 def tip_path(result) -> tuple[np.ndarray, np.ndarray]:
     """(actual, reference) tip positions (N, 3) of a result (eq. (3), corrected)."""
     return triple_step_position(result.q), triple_step_position(result.q_ref)
-
-
-def metric_rows(outcome: CaseOutcome) -> list[tuple[str, str, str]]:
-    """The per-case metrics table rows (run, quantity, value)."""
-    name = outcome.case.name
-    rows = [
-        (name, "steady max |e_i| (rad)", fmt(outcome.steady_error)),
-        *(
-            (name, f"settling time to {tol:g} rad (s)", fmt(outcome.settling[tol]))
-            for tol in TOLERANCES
-        ),
-        (name, "steady max tip error (m)", f"{outcome.tip_error_steady:.3g}"),
-        (name, "peak |τ_i| (N m)", fmt(outcome.peak_torque)),
-        (name, "control total variation (N m)", fmt(outcome.total_variation)),
-    ]
-    if outcome.failed:
-        rows.append((name, "FAILED", outcome.failed))
-    return rows
