@@ -12,14 +12,16 @@ still falling, so the ratio grows with the payload).
 import numpy as np
 import pytest
 
-from armcontrol.examples import EXAMPLES, get
+from armcontrol.examples import EXAMPLES
+from armcontrol.examples import mismatch_comparison as mc
+from armcontrol.examples.declaration import run_example
 
 pytestmark = [pytest.mark.book, pytest.mark.slow]
 
 
 @pytest.fixture(scope="module")
 def outcome():
-    return get("ch5-6-mismatch").run(quick=True, workers=2)
+    return run_example(mc.example(workers=2), quick=True)
 
 
 def test_registered():
@@ -27,19 +29,35 @@ def test_registered():
 
 
 def test_robust_and_adaptive_beat_fixed_computed_torque(outcome):
-    assert outcome.statement("SMC-BL tracks better").reproduced
-    assert outcome.statement("Slotine–Li tracks better").reproduced
-    assert outcome.statement("fixed computed torque degrades").reproduced
-    assert outcome.statement("the adaptive law's mass estimates").reproduced
+    for key in ("smc_bl_beats_ct", "slotine_li_beats_ct", "ct_degrades", "adaptive_error_flat"):
+        assert outcome.statement(key).reproduced
     assert "one batch: 12 runs on 2 processes" in outcome.notes[0]
 
 
+KEYS = {"CT": "ct", "SMC-BL": "smc_bl", "Slotine–Li": "slotine_li"}
+PAYLOAD_KEYS = {0.0: "0kg", 0.5: "0_5kg", 1.0: "1kg", 2.0: "2kg"}
+
+
 def _late_error(outcome, controller, payload) -> float:
-    r = outcome.results[f"{controller}, payload {payload:g} kg"]
+    r = outcome.results[f"{KEYS[controller]}_{PAYLOAD_KEYS[payload]}"]
     return float(np.abs(r.error[r.t >= r.t[-1] - 4.0]).max())
 
 
+def test_the_adaptive_law_learns_the_payload(outcome):
+    """θ* = (m₁, m₂ + payload) = (0.8, 2.3 + p) (the payload is a point mass where m₂ sits): m̂₂
+    within 5 % of the heaviest true m₂ (the claim's threshold), and the error hardly grows:
+    the largest within 10× of the smallest (the claim's threshold; the README's ~1000× gain
+    over CT is asserted below)."""
+    for p, key in PAYLOAD_KEYS.items():
+        theta = outcome.results[f"slotine_li_{key}"].controller_state[-1]
+        assert abs(theta[1] - (2.3 + p)) < 0.05 * (2.3 + 2.0)
+    errors = [_late_error(outcome, "Slotine–Li", p) for p in PAYLOAD_KEYS]
+    assert max(errors) < 10 * min(errors)
+    assert outcome.statement("mass_estimates").reproduced
+
+
 def test_the_magnitudes_the_readme_states(outcome):
+    """The README's numbers (the source of each expected value), with this file's tolerances."""
     ct = {p: _late_error(outcome, "CT", p) for p in (0.5, 1.0, 2.0)}
     assert ct[0.5] == pytest.approx(0.035, rel=0.1) and ct[2.0] == pytest.approx(0.14, rel=0.1)
     for p, e in ct.items():
@@ -49,11 +67,9 @@ def test_the_magnitudes_the_readme_states(outcome):
 
 
 def test_one_run_of_the_batch_equals_the_same_run_alone(outcome):
-    """A worker process's run is bitwise the run made here, alone."""
-    from armcontrol.examples import mismatch_comparison as m
-
-    scenario = m.scenarios(m.QUICK_DURATION)[-1]  # Slotine–Li, 2 kg
-    alone = m.run_scenario(scenario)
-    batch = outcome.results["Slotine–Li, payload 2 kg"]
+    """A worker process's run is bitwise the run made here, alone (the declared run)."""
+    (run,) = [r for r in mc.EXAMPLE.runs if r.key == "slotine_li_2kg"]
+    alone = run.simulate(True)
+    batch = outcome.results["slotine_li_2kg"]
     np.testing.assert_array_equal(batch.error, alone.error)
     np.testing.assert_array_equal(batch.controller_state, alone.controller_state)

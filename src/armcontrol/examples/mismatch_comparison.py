@@ -15,32 +15,36 @@ about −10 1/s):
   with the element-wise bounds (5.118) of the 2 kg plant against the nominal arm over joint
   space (:func:`~armcontrol.control.robust.sliding_mode.design_switching_gain`, |e| ≤ 0.2,
   |ė| ≤ 1), sat(s/φ) with φ from the sampled boundary layer's stability, K T/(φ μ_min) = 0.6
-  (a thinner layer chatters at 1 kHz: total variation 5e6 N m with φ = 0.05);
+  (a thinner layer chatters at 1 kHz);
 * ``Slotine–Li``: the adaptive law of table 6.2 estimating the link masses (θ = (m₁, m₂); the
   tip payload is a point mass where m₂ sits, so θ* = (0.8, 2.3 + payload)), Λ = 10,
   K_v = 20, Γ = 20 I, θ̂(0) the nominal masses.
 
 Dawson's saturation-type law (thm 5.3-5) is left out: with ρ from the same worst-case bounds
-(ρ ≈ 68 + 1158‖x‖ + 366‖x‖² N m) its robust term starts at ~1.6 kN m on this 3 kg arm and the
-1 kHz loop diverges within 5 ms for every ε tried (0.1 to 5); ex. 5.3-6 runs it at 0.5 ms.
+its robust term starts in the kN m range on this 3 kg arm and the 1 kHz loop diverges within a
+few milliseconds for every ε tried (0.1 to 5); ex. 5.3-6 runs it at 0.5 ms.
 
-Statements ("own": the book poses the question but gives no such experiment) are generated from
-the batch's per-run metrics.
+The claims ("own": the book poses the question but gives no such experiment) are judged from
+the runs' metrics over the last 4 s; the verdict (``armcontrol example ch5-6-mismatch``) prints
+the numbers. :func:`example` declares it, the twelve runs made as one batch.
 """
 
 from __future__ import annotations
 
-from functools import cache
+from collections.abc import Sequence
+from functools import cache, partial
 from pathlib import Path
 
 import numpy as np
 
 from ..sim.batch import Scenario, run_batch
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric, Run
 
 TITLE = "Robust and adaptive vs fixed computed torque, payload unknown to every controller"
-PAYLOADS = (0.0, 0.5, 1.0, 2.0)
-CONTROLLERS = ("CT", "SMC-BL", "Slotine–Li")
+#: Payload (kg) → its key in run keys.
+PAYLOADS = {0.0: "0kg", 0.5: "0_5kg", 1.0: "1kg", 2.0: "2kg"}
+#: Controller key → name.
+CONTROLLERS = {"ct": "CT", "smc_bl": "SMC-BL", "slotine_li": "Slotine–Li"}
 DURATION, QUICK_DURATION, WINDOW = 12.0, 8.0, 4.0
 PERIOD = 1e-3
 
@@ -59,7 +63,8 @@ def reference():
 
 @cache
 def controller(name: str):
-    """The controller ``name`` of :data:`CONTROLLERS`, on the nominal arm (module docstring).
+    """The controller ``name`` (a name of :data:`CONTROLLERS`), on the nominal arm (module
+    docstring).
 
     Built once per process (controllers are immutable values): the sliding mode's gain comes
     from element-wise bounds sampled over joint space, which every run would otherwise redo."""
@@ -94,22 +99,29 @@ def controller(name: str):
         from ..control.adaptive import LinearParametrisation, SlotineLi
 
         return SlotineLi.create(LinearParametrisation.link_masses(model), 10.0, 20.0, 20.0)
-    raise ValueError(f"controller must be one of {CONTROLLERS}, got {name!r}")
+    raise ValueError(f"controller must be one of {tuple(CONTROLLERS.values())}, got {name!r}")
 
 
-def scenarios(duration: float) -> list[Scenario]:
-    out = []
-    for payload in PAYLOADS:
-        for name in CONTROLLERS:
-            out.append(
-                Scenario(
-                    index=len(out),
-                    label=name,
-                    payload_mass=payload,
-                    settings={"duration": duration},
-                )
-            )
-    return out
+def _duration(quick: bool) -> float:
+    return QUICK_DURATION if quick else DURATION
+
+
+def run_key(controller: str, payload: float) -> str:
+    """The key of the run of ``controller`` (a key of :data:`CONTROLLERS`) at ``payload`` kg."""
+    return f"{controller}_{PAYLOADS[payload]}"
+
+
+#: Run key → (controller name, payload), in the batch's order (payload by payload).
+PLAN = {
+    run_key(c, p): (name, p) for p in PAYLOADS for c, name in CONTROLLERS.items()
+}  # fmt: skip
+
+
+def scenario(key: str, quick: bool) -> Scenario:
+    """The batch scenario of run ``key``."""
+    name, payload = PLAN[key]
+    return Scenario(index=list(PLAN).index(key), label=name, payload_mass=payload,
+                    settings={"duration": _duration(quick)})  # fmt: skip
 
 
 def run_scenario(scenario: Scenario):
@@ -129,6 +141,30 @@ def run_scenario(scenario: Scenario):
     )
 
 
+def _run(key: str) -> Run:
+    name, payload = PLAN[key]
+    label = f"{name}, payload {payload:g} kg"
+    return Run(key, lambda quick: run_scenario(scenario(key, quick)), label)
+
+
+def batch(runs: Sequence[Run], quick: bool, workers: int | None = None) -> dict:
+    """Every run as one batch (:func:`~armcontrol.sim.batch.run_batch`, ``workers`` local
+    processes, default every core); each result's ``info["batch"]`` says how it ran, a run the
+    batch did not complete its status in ``info["batch_status"]``."""
+    done = run_batch(run_scenario, [scenario(r.key, quick) for r in runs], workers=workers,
+                     progress=False, metrics=window_metrics, keep_results=True)  # fmt: skip
+    how = f"{len(done.runs)} runs on {done.workers} {done.backend} worker(s)"
+    out = {}
+    for run, record in zip(runs, done.runs, strict=True):
+        if record.result is None:
+            raise RuntimeError(f"{run.label}: {record.status}: {record.message}")
+        record.result.info["batch"] = how
+        if record.status != "completed":
+            record.result.info["batch_status"] = f"{record.status}: {record.message}"
+        out[run.key] = record.result
+    return out
+
+
 def window_metrics(result) -> dict[str, float]:
     """Max and RMS |e| over the last :data:`WINDOW` s, peak |τ|, torque total variation."""
     t = result.t
@@ -142,93 +178,103 @@ def window_metrics(result) -> dict[str, float]:
     }
 
 
-def run(out_dir=None, quick: bool = False, workers: int | None = None) -> ExampleResult:
-    """Run the whole comparison as one batch and judge it."""
-    duration = QUICK_DURATION if quick else DURATION
-    batch = run_batch(
-        run_scenario,
-        scenarios(duration),
-        workers=workers,
-        progress=False,
-        metrics=window_metrics,
-        keep_results=True,
-    )
-    table = {}
-    rows = []
-    results = {}
-    for record in batch.runs:
-        m = record.metrics
-        key = (record.scenario.label, record.scenario.payload_mass)
-        table[key] = m
-        run_name = f"{key[0]}, payload {key[1]:g} kg"
-        results[run_name] = record.result
-        if record.status != "completed":
-            rows.append((run_name, "status", f"{record.status}: {record.message}"))
-        rows += [
-            (run_name, f"max |e| last {WINDOW:g} s (rad)", f"{m['max_error']:.3g}"),
-            (run_name, "peak |τ| (N m)", f"{m['peak_torque']:.3g}"),
-            (run_name, "control total variation (N m)", f"{m['control_total_variation']:.3g}"),
-        ]
-    statements = []
-    for name in CONTROLLERS[1:]:
-        ratios = [
-            table[("CT", p)]["max_error"] / table[(name, p)]["max_error"] for p in PAYLOADS[1:]
-        ]
-        statements.append(
-            Statement(
-                f"{name} tracks better than fixed computed torque at every unknown payload "
-                f"({', '.join(f'{p:g}' for p in PAYLOADS[1:])} kg)",
-                "own",
-                all(r > 1.0 for r in ratios),
-                "max |e| ratio CT / " + name + ": " + ", ".join(f"{r:.3g}" for r in ratios),
-            )
+def measure(m) -> dict:
+    """Each run's :func:`window_metrics` (``m.table[key]``) and the largest error by controller
+    and payload (``m.error[controller][payload]``)."""
+    table = {key: window_metrics(result) for key, result in m.runs.items()}
+    error = {c: {p: table[run_key(c, p)]["max_error"] for p in PAYLOADS} for c in CONTROLLERS}
+    return {"table": table, "error": error}
+
+
+UNKNOWN = tuple(p for p in PAYLOADS if p > 0)
+
+
+def _beats_ct(controller: str) -> Claim:
+    name = CONTROLLERS[controller]
+
+    def predicate(m):
+        ratios = [m.error["ct"][p] / m.error[controller][p] for p in UNKNOWN]
+        return all(r > 1.0 for r in ratios), (
+            f"max |e| ratio CT / {name}: " + ", ".join(f"{r:.3g}" for r in ratios)
         )
-    ct = [table[("CT", p)]["max_error"] for p in PAYLOADS]
-    statements.append(
-        Statement(
-            "fixed computed torque degrades as the unknown payload grows",
-            "own",
-            bool(np.all(np.diff(ct) > 0)),
-            "CT max |e|: " + ", ".join(f"{e:.3g}" for e in ct) + " rad",
-        )
+
+    return Claim(
+        f"{controller}_beats_ct",
+        f"{name} tracks better than fixed computed torque at every unknown payload "
+        f"({', '.join(f'{p:g}' for p in UNKNOWN)} kg)",
+        "own",
+        predicate,
     )
-    sl = [table[("Slotine–Li", p)]["max_error"] for p in PAYLOADS]
-    statements.append(
-        Statement(
-            "the adaptive law's error does not grow with the payload (it learns it)",
-            "own",
-            max(sl) < 10 * min(sl) + 1e-6,
-            "Slotine–Li max |e|: " + ", ".join(f"{e:.3g}" for e in sl) + " rad",
-        )
+
+
+def _ct_degrades(m):
+    ct = list(m.error["ct"].values())
+    return bool(np.all(np.diff(ct) > 0)), (
+        "CT max |e|: " + ", ".join(f"{e:.3g}" for e in ct) + " rad"
     )
-    final = {}
-    for record in batch.runs:
-        if record.scenario.label == "Slotine–Li" and record.result is not None:
-            final[record.scenario.payload_mass] = record.result.controller_state[-1]
+
+
+def _adaptive_flat(m):
+    sl = list(m.error["slotine_li"].values())
+    return max(sl) < 10 * min(sl) + 1e-6, (
+        "Slotine–Li max |e|: " + ", ".join(f"{e:.3g}" for e in sl) + " rad"
+    )
+
+
+def _mass_estimates(m):
+    final = {p: m.runs[run_key("slotine_li", p)].controller_state[-1] for p in PAYLOADS}
     errors = [abs(final[p][1] - (2.3 + p)) for p in PAYLOADS]
-    statements.append(
-        Statement(
-            "the adaptive law's mass estimates approach the true ones, m̂₂ → 2.3 kg + payload",
-            "own",
-            max(errors) < 0.05 * (2.3 + max(PAYLOADS)),
-            ", ".join(f"{p:g} kg: m̂ = ({final[p][0]:.3f}, {final[p][1]:.3f})" for p in PAYLOADS),
+    return max(errors) < 0.05 * (2.3 + max(PAYLOADS)), ", ".join(
+        f"{p:g} kg: m̂ = ({final[p][0]:.3f}, {final[p][1]:.3f})" for p in PAYLOADS
+    )
+
+
+CLAIMS = (
+    _beats_ct("smc_bl"),
+    _beats_ct("slotine_li"),
+    Claim(
+        "ct_degrades", "fixed computed torque degrades as the unknown payload grows", "own",
+        _ct_degrades,
+    ),
+    Claim(
+        "adaptive_error_flat",
+        "the adaptive law's error does not grow with the payload (it learns it): its largest "
+        "within 10× of its smallest",
+        "own",
+        _adaptive_flat,
+    ),
+    Claim(
+        "mass_estimates",
+        "the adaptive law's mass estimates approach the true ones, m̂₂ → 2.3 kg + payload",
+        "own",
+        _mass_estimates,
+    ),
+)  # fmt: skip
+
+
+def _metrics() -> list[Metric]:
+    def row(key, quantity, name):
+        return Metric(_run(key).label, quantity, lambda m: f"{m.table[key][name]:.3g}")
+
+    return [
+        r
+        for key in PLAN
+        for r in (
+            row(key, f"max |e| last {WINDOW:g} s (rad)", "max_error"),
+            row(key, "peak |τ| (N m)", "peak_torque"),
+            row(key, "control total variation (N m)", "control_total_variation"),
         )
-    )
-    files = []
-    if out_dir is not None:
-        files = _figure(batch, Path(out_dir))
-    return ExampleResult(
-        example="ch5-6-mismatch",
-        title=TITLE,
-        results=results,
-        metrics=rows,
-        statements=statements,
-        files=files,
-        notes=[f"one batch: {len(batch.runs)} runs on {batch.workers} {batch.backend} worker(s)"],
-    )
+    ]
 
 
-def _figure(batch, folder: Path) -> list[Path]:
+def _batch_note(m) -> str:
+    (how,) = {r.info["batch"] for r in m.runs.values()}
+    unfinished = [f"{m.labels[k]}: {r.info['batch_status']}" for k, r in m.runs.items()
+                  if "batch_status" in r.info]  # fmt: skip
+    return f"one batch: {how}" + ("; not completed: " + "; ".join(unfinished) if unfinished else "")
+
+
+def _figure(m, folder: Path) -> list[Path]:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -236,14 +282,8 @@ def _figure(batch, folder: Path) -> list[Path]:
     fig = Figure(figsize=(8, 4.5), layout="constrained")
     FigureCanvasAgg(fig)
     ax = fig.subplots()
-    for name in CONTROLLERS:
-        runs = [r for r in batch.runs if r.scenario.label == name]
-        ax.semilogy(
-            [r.scenario.payload_mass for r in runs],
-            [r.metrics["max_error"] for r in runs],
-            "o-",
-            label=name,
-        )
+    for c, name in CONTROLLERS.items():
+        ax.semilogy(list(PAYLOADS), list(m.error[c].values()), "o-", label=name)
     ax.set_xlabel("payload unknown to the controller (kg)")
     ax.set_ylabel(f"max |e| over the last {WINDOW:g} s (rad)")
     ax.set_title(TITLE, fontsize=9)
@@ -251,3 +291,22 @@ def _figure(batch, folder: Path) -> list[Path]:
     path = folder / "mismatch_comparison.png"
     fig.savefig(path, dpi=110)
     return [path]
+
+
+def example(workers: int | None = None) -> Example:
+    """The comparison as a declaration, its runs made as one batch on ``workers`` processes
+    (default every core)."""
+    return Example(
+        id="ch5-6-mismatch",
+        title=TITLE,
+        runs=tuple(_run(key) for key in PLAN),
+        claims=CLAIMS,
+        measure=measure,
+        metrics=_metrics(),
+        notes=(_batch_note,),
+        figures=_figure,
+        batch=partial(batch, workers=workers),
+    )
+
+
+EXAMPLE = example()
