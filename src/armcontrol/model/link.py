@@ -5,8 +5,10 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass, field, fields, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 
 class ModelError(ValueError):
@@ -78,7 +80,33 @@ class Link:
     name: str = ""
     check_inertia: bool = True
 
-    def __post_init__(self):
+    if TYPE_CHECKING:  # the signature for type checkers: array fields take any array-like
+
+        def __init__(
+            self,
+            joint: str = "R",
+            a: float = 0.0,
+            alpha: float = 0.0,
+            d: float = 0.0,
+            theta: float = 0.0,
+            mass: float = 0.0,
+            com: ArrayLike = ...,
+            inertia: ArrayLike = ...,
+            armature: float = 0.0,
+            viscous: float = 0.0,
+            coulomb: float = 0.0,
+            qlim: tuple[float, float] = (-math.inf, math.inf),
+            qdlim: float = math.inf,
+            taulim: float = math.inf,
+            motor_inertia: float = 0.0,
+            gear_ratio: float = 1.0,
+            placement: ArrayLike = ...,
+            axis: ArrayLike = ...,
+            name: str = "",
+            check_inertia: bool = True,
+        ) -> None: ...
+
+    def __post_init__(self) -> None:
         self.validate("link")
 
     def validate(self, where: str) -> None:

@@ -196,7 +196,8 @@ def _check_tree(model: _urdf.Robot, where: str) -> None:
 
 def _subtree_leaves(model: _urdf.Robot, link: str) -> list[str]:
     """The leaf links below ``link``; a URDFError when a joint leads back to a link above."""
-    leaves, path, stack = [], [], [(link, 0)]
+    leaves, stack = [], [(link, 0)]
+    path: list[str] = []
     while stack:  # depth first, without recursion: a loop is found, not overflowed
         name, depth = stack.pop()
         del path[depth:]
@@ -495,7 +496,7 @@ def load_urdf(
     dropped: dict[str, list] = {}
     base = np.eye(4)
     pending = np.eye(4)  # fixed transforms since the last moving joint's child link
-    links = []
+    links: list[Link] = []
     for joint in joints:
         fixed = _fixed_transform(joint, locked)
         if fixed is not None:

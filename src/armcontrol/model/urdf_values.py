@@ -17,7 +17,7 @@ import re
 from lxml import etree
 
 #: tag → {attribute: (entries, finite)}; ``entries`` None for one number.
-_NUMBERS = {
+_NUMBERS: dict[str, dict[str, tuple[int | None, bool]]] = {
     "origin": {"xyz": (3, True), "rpy": (3, True)},
     "axis": {"xyz": (3, True)},
     "mass": {"value": (None, True)},
@@ -112,7 +112,8 @@ def describe_parser_error(message: str) -> str:
     if match is None:
         return " ".join(message.split())
     path, what = match.groups()
-    owner, tags, attribute = "", [], None
+    owner, attribute = "", None
+    tags: list[str] = []
     for step in path.strip("/").split("/"):
         m = _STEP.fullmatch(step)
         if m is None:

@@ -16,8 +16,10 @@ holds the rest.
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..link import ModelError
 
@@ -52,11 +54,24 @@ class DCMotors:
     torque_constant: np.ndarray
     back_emf: np.ndarray
     resistance: np.ndarray
-    inductance: np.ndarray = 0.0
-    damping: np.ndarray = 0.0
-    coulomb: np.ndarray = 0.0
+    # stored as arrays by __post_init__; the float defaults are the constructor's
+    inductance: np.ndarray = 0.0  # type: ignore[assignment]
+    damping: np.ndarray = 0.0  # type: ignore[assignment]
+    coulomb: np.ndarray = 0.0  # type: ignore[assignment]
 
-    def __post_init__(self):
+    if TYPE_CHECKING:  # the signature for type checkers: every field takes an array-like
+
+        def __init__(
+            self,
+            torque_constant: ArrayLike,
+            back_emf: ArrayLike,
+            resistance: ArrayLike,
+            inductance: ArrayLike = 0.0,
+            damping: ArrayLike = 0.0,
+            coulomb: ArrayLike = 0.0,
+        ) -> None: ...
+
+    def __post_init__(self) -> None:
         values = {}
         for f in fields(self):
             raw = getattr(self, f.name)
@@ -117,16 +132,18 @@ class DCMotors:
             return DCMotors(**{f.name: np.repeat(getattr(self, f.name), n) for f in fields(self)})
         raise ModelError(f"{where}: motors has {self.n} entries but the robot has {n} joints")
 
-    def rotor_friction(self, motor_velocity) -> np.ndarray:
+    def rotor_friction(self, motor_velocity: ArrayLike) -> np.ndarray:
         """B_M q̇_M + F_M(q̇_M), with F_M = coulomb·sgn(q̇_M) (3.258), (3.261)."""
         w = np.asarray(motor_velocity, dtype=float)
         return self.damping * w + self.coulomb * np.sign(w)
 
-    def steady_current(self, voltage, motor_velocity) -> np.ndarray:
+    def steady_current(self, voltage: ArrayLike, motor_velocity: ArrayLike) -> np.ndarray:
         """I = R_a⁻¹ (v − K_b q̇_M): (3.266) with L = 0."""
         return (np.asarray(voltage, dtype=float) - self.back_emf * motor_velocity) / self.resistance
 
-    def current_rate(self, current, voltage, motor_velocity) -> np.ndarray:
+    def current_rate(
+        self, current: ArrayLike, voltage: ArrayLike, motor_velocity: ArrayLike
+    ) -> np.ndarray:
         """İ = L⁻¹ (v − R_a I − K_b q̇_M) (3.266); needs every L_i > 0."""
         if np.any(self.inductance <= 0):
             raise ModelError(

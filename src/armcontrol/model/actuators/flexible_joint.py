@@ -21,8 +21,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import dynamics as dyn
 from ..link import ModelError
@@ -58,9 +60,19 @@ class FlexibleJointArm:
     robot: Robot
     motors: DCMotors
     stiffness: np.ndarray
-    shaft_damping: np.ndarray = 0.0
+    shaft_damping: np.ndarray = 0.0  # type: ignore[assignment]  # an array after __post_init__
 
-    def __post_init__(self):
+    if TYPE_CHECKING:  # the signature for type checkers: K_s and B_s take an array-like
+
+        def __init__(
+            self,
+            robot: Robot,
+            motors: DCMotors,
+            stiffness: ArrayLike,
+            shaft_damping: ArrayLike = 0.0,
+        ) -> None: ...
+
+    def __post_init__(self) -> None:
         n = self.robot.n
         object.__setattr__(self, "motors", self.motors.for_joints(n, "FlexibleJointArm"))
         if np.any(self.motors.inductance > 0):

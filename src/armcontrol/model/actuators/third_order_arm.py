@@ -65,7 +65,7 @@ class ThirdOrderArmWithMotors:
 
     def reduced(self) -> ArmWithMotors:
         """The L → 0 limit (§3.6.1): the same arm and motors with the current algebraic."""
-        return ArmWithMotors(self.robot, replace(self.motors, inductance=0.0))
+        return ArmWithMotors(self.robot, replace(self.motors, inductance=np.zeros(self.motors.n)))
 
     def inertia(self, q) -> np.ndarray:
         """M_total(q) = M(q) + R⁻²J_M."""

@@ -110,7 +110,7 @@ def stanford(
             joint="P",
             mass=m3,
             inertia=np.diag([I["Ixx3"], I["Izz3"], I["Iyy3"]]),
-            qlim=tuple(q3lim),
+            qlim=(q3lim[0], q3lim[1]),
             name="boom",
         ),
     )

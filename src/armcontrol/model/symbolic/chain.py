@@ -16,6 +16,7 @@ prismatic joint variable as the ordinary derivative.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import sympy as sp
@@ -73,15 +74,15 @@ class PolynomialChain:
         self,
         arm: SymbolicArm,
         q: list[sp.Symbol],
-        extra: list[sp.Symbol] = (),
-        extra_exprs: list[sp.Expr] = (),
+        extra: Sequence[sp.Symbol] = (),
+        extra_exprs: Sequence[sp.Expr] = (),
     ):
         self.arm = arm
         self.q = q
         pairs: list[_Pair] = []
-        self._angle_of: dict[tuple[int, str], object] = {}
+        self._angle_of: dict[tuple[int, str], int | tuple[sp.Expr, sp.Expr]] = {}
         for i, link in enumerate(arm.links):
-            specs = {"alpha": (link.alpha, None)}
+            specs: dict[str, tuple[sp.Expr, int | None]] = {"alpha": (link.alpha, None)}
             if link.joint == "R":
                 specs["theta"] = (link.theta, i)
             else:
@@ -99,14 +100,14 @@ class PolynomialChain:
                 pairs.append(_Pair(sp.Dummy(f"c{k}"), sp.Dummy(f"s{k}"), cos, sin, joint))
                 self._angle_of[(i, name)] = k
         self.pairs = pairs
-        lengths = set()
+        lengths: set[sp.Symbol] = set()
         for link in arm.links:
             lengths |= link.a.free_symbols | link.d.free_symbols
         prismatic = [q[i] for i, link in enumerate(arm.links) if link.joint == "P"]
-        others = set(extra)
+        extra_symbols = set(extra)
         for e in extra_exprs:
-            others |= e.free_symbols
-        others = sorted((lengths | others) - set(prismatic), key=lambda s: s.name)
+            extra_symbols |= e.free_symbols
+        others = sorted((lengths | extra_symbols) - set(prismatic), key=lambda s: s.name)
         gens = [p.s for p in pairs] + [p.c for p in pairs] + prismatic + others
         exprs = [link.a for link in arm.links] + [link.d for link in arm.links] + list(extra_exprs)
         domain = QQ

@@ -111,7 +111,7 @@ class SymbolicLink:
             object.__setattr__(self, name, value)
         com = self.com
         if isinstance(com, sp.MatrixBase):
-            com = list(com)
+            com = tuple(com)
         try:
             com = tuple(com)
         except TypeError as exc:

@@ -24,6 +24,7 @@ Gravity is first turned into frame 0 (g₀ = R_baseᵀ g); the base translation 
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import sympy as sp
 from sympy.simplify.fu import TR10i
@@ -72,7 +73,7 @@ def _coefficients(chain: PolynomialChain, n: int):
     """
     R = chain.ring
     zero = R(0)
-    D = [[None] * n for _ in range(n)]
+    D: list[list[Any]] = [[None] * n for _ in range(n)]
     for i in range(n):
         T = chain.frames[i]
         for j in range(i + 1):
@@ -82,7 +83,7 @@ def _coefficients(chain: PolynomialChain, n: int):
         for j in range(i + 1):
             for k in range(j, i + 1):
                 Dj, Dk = D[i][j], D[i][k]
-                gram = {}
+                gram: dict[tuple[int, int], Any] = {}
                 for p in range(4):
                     for r in range(4):
                         if j == k and r < p:
