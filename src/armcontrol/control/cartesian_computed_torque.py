@@ -208,6 +208,7 @@ class TaskSinusoid:
         T = np.eye(4)
         T[:3, :3] = self.orientation
         T[:3, 3] = self._position(t, 0)
+        assert self.rows is not None  # create() sets the rows of a pose reference
         rows = list(self.rows)
         rates = [np.concatenate([self._position(t, k), np.zeros(3)])[rows] for k in (1, 2)]
         return T, rates[0], rates[1]

@@ -229,7 +229,8 @@ class ComputedTorqueLike(Controller):
             ff = two_velocity(self.model, qr, qdr, qdr, reference.qdd)
             return eye, ff - reference.qdd
         if law == "fixed_inertia":
-            return self.inertia_estimate, two_velocity(self.model, q, qd, qd, zero)
+            m0 = np.zeros((n, n)) if self.inertia_estimate is None else self.inertia_estimate
+            return m0, two_velocity(self.model, q, qd, qd, zero)  # M̂₀ as compiled_law packs it
         if law == "pd_gravity_acceleration":
             return eye, gravity(self.model, q)
         if law == "pd_gravity":

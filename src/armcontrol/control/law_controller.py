@@ -82,13 +82,13 @@ class LawController(Controller):
 
     @property
     def continuous(self) -> bool:  # type: ignore[override]
-        return self.law.continuous
+        return bool(self.law.continuous)  # a bool after Law.__post_init__
 
     def state_size(self) -> int:
         return self.law.state_size
 
     def state_names(self) -> list[str]:
-        return list(self.names) or [f"z{i}" for i in range(self.law.logged_state)]
+        return list(self.names) or [f"z{i}" for i in range(int(self.law.logged_state or 0))]
 
     def initial_state(self, t0: float, measurement: Measurement, reference: Reference):
         return self.state0.copy()

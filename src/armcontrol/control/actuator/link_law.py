@@ -167,7 +167,7 @@ class _Corrective(Controller):
     order = 1
 
     @property
-    def reference_order(self) -> int:  # the law's own derivatives, plus ``order`` for the jets
+    def reference_order(self) -> int:  # type: ignore[override]  # the law's own derivatives, plus ``order`` for the jets
         return self.link_law.reference_order + self.order
 
     def state_size(self) -> int:

@@ -287,7 +287,7 @@ class AdaptiveComputedTorque(Controller):
         return self.parametrisation.model.n
 
     @property
-    def needs_acceleration(self) -> bool:
+    def needs_acceleration(self) -> bool:  # type: ignore[override]
         """The book's law reads the measured q̈ (``acceleration="measured"``)."""
         return self.acceleration == "measured"
 

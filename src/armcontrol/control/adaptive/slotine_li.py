@@ -374,7 +374,7 @@ class ModifiedSlotineLi(SlotineLi):
     projection: BoxProjection | None = None
 
     @classmethod
-    def create(
+    def create(  # type: ignore[override]  # named options instead of the base's **extra
         cls,
         parametrisation: LinearParametrisation,
         lam,

@@ -231,9 +231,7 @@ class TaskFrame:
             model.kin.chain, self.packed(), q, qd, f, out["x"], out["e_o"], out["xdot"], J,
             out["jdqd"], out["f_task"],
         )  # fmt: skip
-        out["J"] = J
-        out["Jp"] = np.array(Jp)
-        return out
+        return {**out, "J": J, "Jp": np.array(Jp)}
 
 
 def _axes(axes) -> np.ndarray:

@@ -302,7 +302,7 @@ class FunctionalLinkNN(Controller):
         if basis == "rbf":
             if not isinstance(grid, RBFGrid):
                 raise ValueError('basis "rbf" needs grid=RBFGrid.create(...)')
-            spec = grid
+            spec: RBFGrid | RandomFeatures = grid
         else:
             if grid is not None:
                 raise ValueError(f'grid is for basis "rbf", not {basis!r}')
@@ -348,6 +348,7 @@ class FunctionalLinkNN(Controller):
         """φ̄(x̄) = [1, φ(x̄)] for an augmented input x̄ (5n+1,) or rows of them (N, 5n+1),
         evaluated by the law's own kernel :func:`basis_features`."""
         law = self.built_law()
+        assert law is not None  # compiled_law always builds one
         xs = np.ascontiguousarray(np.atleast_2d(np.asarray(x, dtype=float)))
         out = np.empty((xs.shape[0], self.hidden + 1))
         scratch = np.zeros(max(1, self.basis.scratch()))

@@ -42,6 +42,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ..base import Controller, Measurement, Reference, check_gain
@@ -185,7 +186,7 @@ class TwoLayerNN(Controller):
         F,
         G,
         kappa: float,
-        kz: float,
+        kz: ArrayLike,
         zb: float,
         *,
         activation: str = "sigmoid",
@@ -208,11 +209,11 @@ class TwoLayerNN(Controller):
         lam, kv = check_gain(lam, n, "lam"), check_gain(kv, n, "kv")
         F, G, H = tuning_gain(F, L1, "F"), tuning_gain(G, nx, "G"), tuning_gain(H, n, "H")
         kappa, zb = check_scalar(kappa, "kappa"), check_scalar(zb, "zb")
-        kz = np.asarray(kz, dtype=float)
-        if kz.shape not in ((), (n,)):
-            raise ValueError(f"kz must be a scalar or {n} numbers, got shape {kz.shape}")
-        kz = np.array([check_scalar(k, "kz") for k in np.broadcast_to(kz, (n,))])
-        kz.setflags(write=False)
+        kz_given = np.asarray(kz, dtype=float)
+        if kz_given.shape not in ((), (n,)):
+            raise ValueError(f"kz must be a scalar or {n} numbers, got shape {kz_given.shape}")
+        kz_joint = np.array([check_scalar(k, "kz") for k in np.broadcast_to(kz_given, (n,))])
+        kz_joint.setflags(write=False)
         if V0 is None:
             V0 = np.random.default_rng(seed).uniform(-scale, scale, size=(nx, hidden))
         if W0 is None:
@@ -222,7 +223,7 @@ class TwoLayerNN(Controller):
             if a.shape != shape or not np.all(np.isfinite(a)):
                 raise ValueError(f"{name} must be finite, shape {shape}, got {a.shape}")
             a.setflags(write=False)
-        return cls(n, hidden, activation, tuning, lam, kv, F, G, H, kappa, kz, zb, W0, V0)
+        return cls(n, hidden, activation, tuning, lam, kv, F, G, H, kappa, kz_joint, zb, W0, V0)
 
     @classmethod
     def backprop(cls, n: int, hidden: int, lam, kv, F, G, **options) -> TwoLayerNN:

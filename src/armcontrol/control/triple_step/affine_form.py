@@ -87,7 +87,7 @@ class RigidArmForm(AffineForm):
     extra_friction: Callable | None = None
 
     @property
-    def n(self) -> int:
+    def n(self) -> int:  # type: ignore[override]
         return self.model.n
 
     def nonlinear(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
