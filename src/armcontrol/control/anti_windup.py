@@ -35,6 +35,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..jit import kernel
 from .base import Controller
@@ -121,9 +122,9 @@ class AntiWindupPID(Controller):
     def create(
         cls,
         n: int,
-        kp,
-        kv,
-        ki,
+        kp: ArrayLike,
+        kv: ArrayLike,
+        ki: ArrayLike,
         torque_limit,
         observer_pole: float = 0.0,
         anti_windup: bool = True,

@@ -38,6 +38,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..jit import kernel
 from ..model import Robot, fkine
@@ -168,7 +169,13 @@ class TaskSinusoid:
 
     @classmethod
     def create(
-        cls, center, amplitude=0.0, period=1.0, phase=0.0, orientation=None, rows=None
+        cls,
+        center: ArrayLike,
+        amplitude: ArrayLike = 0.0,
+        period=1.0,
+        phase: ArrayLike = 0.0,
+        orientation=None,
+        rows=None,
     ) -> TaskSinusoid:
         c = np.array(center, dtype=float).reshape(-1)
         m = c.shape[0]
@@ -235,7 +242,7 @@ class CartesianComputedTorque(Controller):
 
     @classmethod
     def create(
-        cls, model: Robot, kp, kv, cartesian_reference: Callable, rows=None
+        cls, model: Robot, kp: ArrayLike, kv: ArrayLike, cartesian_reference: Callable, rows=None
     ) -> CartesianComputedTorque:
         rows_ = tuple(range(6)) if rows is None else tuple(int(r) for r in rows)
         if len(set(rows_)) != len(rows_) or any(not 0 <= r < 6 for r in rows_):

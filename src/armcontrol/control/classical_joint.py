@@ -29,6 +29,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..jit import kernel
 from .base import Controller
@@ -103,7 +104,7 @@ def pid_characteristic_polynomial(
     return np.array([inertia, damping + kv, kp, ki], dtype=float)
 
 
-def routh_ki_limit(kp, kv, inertia, damping=0.0) -> np.ndarray:
+def routh_ki_limit(kp: ArrayLike, kv: ArrayLike, inertia, damping=0.0) -> np.ndarray:
     """The Routh bound of (4.102): the PID loop is stable iff 0 < k_i < (B + k_v) k_p / J.
 
     Motor-side numbers (J, B of (4.93)); arrays broadcast per joint.
@@ -120,7 +121,9 @@ def routh_ki_limit(kp, kv, inertia, damping=0.0) -> np.ndarray:
     return (B + kv) * kp / J
 
 
-def require_stable_ki(ki, kp, kv, inertia, damping=0.0) -> np.ndarray:
+def require_stable_ki(
+    ki: ArrayLike, kp: ArrayLike, kv: ArrayLike, inertia, damping=0.0
+) -> np.ndarray:
     """Return k_i (per joint) if 0 < k_i < (B + k_v) k_p / J (4.102) on every joint, else raise.
 
     The error names the joint, its k_i and the limit.
@@ -149,7 +152,7 @@ class ClassicalJointPD(Controller):
     n: int
 
     @classmethod
-    def create(cls, n: int, kp, kv, gear_ratio=1.0) -> ClassicalJointPD:
+    def create(cls, n: int, kp: ArrayLike, kv: ArrayLike, gear_ratio=1.0) -> ClassicalJointPD:
         return cls(
             kp=_per_joint(kp, n, "kp", positive=True),
             kv=_per_joint(kv, n, "kv"),
@@ -184,7 +187,14 @@ class ClassicalJointPID(Controller):
 
     @classmethod
     def create(
-        cls, n: int, kp, kv, ki, gear_ratio=1.0, inertia=None, damping=0.0
+        cls,
+        n: int,
+        kp: ArrayLike,
+        kv: ArrayLike,
+        ki: ArrayLike,
+        gear_ratio=1.0,
+        inertia=None,
+        damping=0.0,
     ) -> ClassicalJointPID:
         kp_ = _per_joint(kp, n, "kp", positive=True)
         kv_ = _per_joint(kv, n, "kv")

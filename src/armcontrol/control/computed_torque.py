@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..jit import kernel
 from ..model import Robot
@@ -55,7 +56,9 @@ class ComputedTorquePD(Controller):
     kv: np.ndarray
 
     @classmethod
-    def create(cls, model: Robot, kp, kv, *, allow_unstable: bool = False) -> ComputedTorquePD:
+    def create(
+        cls, model: Robot, kp: ArrayLike, kv: ArrayLike, *, allow_unstable: bool = False
+    ) -> ComputedTorquePD:
         """Outer-loop gains K_p, K_v > 0 (:data:`~.base.POSITIVE_GAIN`); ``allow_unstable=True``
         accepts any finite gains."""
         n = model.n

@@ -60,6 +60,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..jit import kernel
 from ..model import Robot, gravity, inertia, two_velocity
@@ -164,7 +165,14 @@ class ComputedTorqueLike(Controller):
 
     @classmethod
     def create(
-        cls, model: Robot, kp, kv, law: str = "computed_torque", *, inertia_estimate=None, at=None
+        cls,
+        model: Robot,
+        kp: ArrayLike,
+        kv: ArrayLike,
+        law: str = "computed_torque",
+        *,
+        inertia_estimate=None,
+        at=None,
     ) -> ComputedTorqueLike:
         """Build one law of :data:`LAWS`.
 

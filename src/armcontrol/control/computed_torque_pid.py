@@ -20,6 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..jit import kernel
 from ..model import Robot
@@ -58,7 +59,9 @@ def computed_torque_pid_law(t, period, measured, reference, state, params, work)
     return tau, rate
 
 
-def pid_law(model: Robot, kp, kv, ki, friction_table=None, name="") -> Law:
+def pid_law(
+    model: Robot, kp: ArrayLike, kv: ArrayLike, ki: ArrayLike, friction_table=None, name=""
+) -> Law:
     """The computed-torque PID law on ``model`` (gains n × n; ``friction_table`` (n, 2))."""
     fr = np.zeros((0, 2)) if friction_table is None else np.asarray(friction_table, dtype=float)
     params = pack(kp, kv, ki, model.kin.chain, fr.shape[0], fr)
@@ -81,7 +84,14 @@ class ComputedTorquePID(Controller):
 
     @classmethod
     def create(
-        cls, model: Robot, kp, kv, ki, integral0=None, *, allow_unstable: bool = False
+        cls,
+        model: Robot,
+        kp: ArrayLike,
+        kv: ArrayLike,
+        ki: ArrayLike,
+        integral0=None,
+        *,
+        allow_unstable: bool = False,
     ) -> ComputedTorquePID:
         """Gains K_p, K_v, K_i > 0 (:data:`~.base.POSITIVE_GAIN`); ``allow_unstable=True``
         accepts any finite gains."""

@@ -66,6 +66,7 @@ from typing import Any
 import numpy as np
 from numba import types
 from numba.core.errors import NumbaError
+from numpy.typing import ArrayLike
 
 from ..jit import kernel
 
@@ -261,7 +262,7 @@ class Law:
         return np.array(tau), np.array(out)
 
 
-def check_outputs(label: str, tau, out, n: int, p: int) -> None:
+def check_outputs(label: str, tau: ArrayLike, out, n: int, p: int) -> None:
     """Refuse returned arrays of the wrong length, naming the law and the output."""
     if np.shape(tau) != (n,):
         raise LawError(

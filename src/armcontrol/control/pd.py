@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..jit import kernel
 from .base import Controller, check_gain
@@ -40,7 +41,7 @@ class PD(Controller):
     n: int
 
     @classmethod
-    def create(cls, n: int, kp, kv, *, allow_unstable: bool = False) -> PD:
+    def create(cls, n: int, kp: ArrayLike, kv: ArrayLike, *, allow_unstable: bool = False) -> PD:
         """Gains K_p, K_v > 0 (:data:`~.base.POSITIVE_GAIN`); ``allow_unstable=True`` accepts
         any finite gains (a loop made to diverge)."""
         return cls(

@@ -19,6 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..jit import kernel
 from ..model import Robot, inertia
@@ -69,7 +70,7 @@ class PDGravity(Controller):
     kv: np.ndarray
 
     @classmethod
-    def create(cls, model: Robot, kp, kv) -> PDGravity:
+    def create(cls, model: Robot, kp: ArrayLike, kv: ArrayLike) -> PDGravity:
         kp_, kv_ = as_gain(kp, model.n, "kp"), as_gain(kv, model.n, "kv")
         for name, k in (("kp", kp_), ("kv", kv_)):
             _require_positive_definite(name, k)
@@ -84,7 +85,7 @@ class PDGravity(Controller):
         params = pack(self.kp, self.kv, self.model.kin.chain)
         return Law(pd_gravity_law, params, work_size=self.n, name="PDGravity")
 
-    def lyapunov(self, q, qd, q_desired) -> float:
+    def lyapunov(self, q: ArrayLike, qd: ArrayLike, q_desired) -> float:
         """V = ½ q̇ᵀ M(q) q̇ + ½ eᵀ K_p e (4.81), M from the controller's model."""
         q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
         e = np.asarray(q_desired, dtype=float) - q

@@ -15,6 +15,7 @@ from functools import cached_property
 from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..ranges import number_problem
 from .kernels import chain_array
@@ -187,7 +188,7 @@ class Robot:
                 )
         return ""
 
-    def check_q(self, q, name: str = "q") -> np.ndarray:
+    def check_q(self, q: ArrayLike, name: str = "q") -> np.ndarray:
         """q as a float array of shape (n,) or (batch, n); a clear error otherwise."""
         arr = np.asarray(q, dtype=float)
         if arr.shape[-1:] != (self.n,):
@@ -266,7 +267,7 @@ class Robot:
         links[index] = links[index].replace(**changes)
         return self.replace(links=tuple(links))
 
-    def with_payload(self, mass: float, com=(0.0, 0.0, 0.0), inertia=None) -> Robot:
+    def with_payload(self, mass: float, com: ArrayLike = (0.0, 0.0, 0.0), inertia=None) -> Robot:
         """The arm carrying a rigid payload fixed to the tool.
 
         ``com`` is the payload's centre of mass in the tool frame and ``inertia`` its inertia

@@ -6,6 +6,7 @@ Plain numpy; used when a model is built, never in an inner loop.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 
 def rotx(angle: float) -> np.ndarray:
@@ -90,14 +91,14 @@ def dh_modified(a: float, alpha: float, d: float, theta: float) -> np.ndarray:
 PARAMETER_NAMES = ("m", "mcx", "mcy", "mcz", "Ixx", "Ixy", "Ixz", "Iyy", "Iyz", "Izz")
 
 
-def inertia_about_origin(mass: float, com, inertia_com) -> np.ndarray:
+def inertia_about_origin(mass: float, com: ArrayLike, inertia_com) -> np.ndarray:
     """Parallel-axis theorem: Ī_O = I_c + m([c]×)ᵀ[c]×."""
     c = np.asarray(com, dtype=float)
     S = skew(c)
     return np.asarray(inertia_com, dtype=float) + mass * S.T @ S
 
 
-def parameters_from_body(mass: float, com, inertia_com) -> np.ndarray:
+def parameters_from_body(mass: float, com: ArrayLike, inertia_com) -> np.ndarray:
     """The 10-vector φ of a body from mass, centre of mass and inertia about the centre of mass."""
     I = inertia_about_origin(mass, com, inertia_com)
     h = mass * np.asarray(com, dtype=float)

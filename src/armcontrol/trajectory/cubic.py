@@ -53,7 +53,7 @@ def via_velocities(times, positions, rule: str) -> np.ndarray:
     )
 
 
-def cubic_segment(h: float, q0, q1, v0, v1) -> np.ndarray:
+def cubic_segment(h: float, q0: ArrayLike, q1, v0, v1) -> np.ndarray:
     """Local coefficients (4, n) of the cubic matching (q0, v0) at s = 0 and (q1, v1) at s = h."""
     dq = np.asarray(q1) - np.asarray(q0)
     v0, v1 = np.asarray(v0), np.asarray(v1)

@@ -37,7 +37,7 @@ from .piecewise import PiecewisePolynomial, merge_joints, taylor_shift
 from .validation import finite_scalar, joint_vector, positive_vector
 
 
-def book_coefficients(q_start, q_end, velocity, blend_time, final_time):
+def book_coefficients(q_start: ArrayLike, q_end: ArrayLike, velocity, blend_time, final_time):
     """The corrected (4.16) coefficients, each (n,) array, local time t ∈ [0, t_f].
 
     Returns
@@ -164,7 +164,9 @@ class LSPB(PiecewisePolynomial):
         return cls._build(qk, qk1, np.sign(dq) * speed, tb, t0)
 
     @classmethod
-    def with_duration(cls, q_start, q_end, duration: float, blend_time, t0: float = 0.0) -> LSPB:
+    def with_duration(
+        cls, q_start: ArrayLike, q_end: ArrayLike, duration: float, blend_time, t0: float = 0.0
+    ) -> LSPB:
         """LSPB arriving at t_0 + t_f for every joint: v_i = Δq_i/(t_f − t_b).
 
         Raises

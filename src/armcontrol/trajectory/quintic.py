@@ -26,7 +26,7 @@ from .piecewise import PiecewisePolynomial
 from .validation import increasing_times, via_points
 
 
-def quintic_segment(h: float, q0, q1, v0, v1, a0, a1) -> np.ndarray:
+def quintic_segment(h: float, q0: ArrayLike, q1, v0, v1, a0, a1) -> np.ndarray:
     """Local coefficients (6, n) matching (q0, v0, a0) at s = 0 and (q1, v1, a1) at s = h."""
     q0, q1, v0, v1, a0, a1 = (np.asarray(x, dtype=float) for x in (q0, q1, v0, v1, a0, a1))
     dq = q1 - q0

@@ -43,7 +43,7 @@ class Sinusoid(Trajectory):
     def n(self) -> int:
         return self.center.shape[0]
 
-    def derivative(self, t: float, k: int) -> np.ndarray:
+    def derivative(self, t: float | np.ndarray, k: int) -> np.ndarray:
         w = 2.0 * math.pi / self.period
         value = self.amplitude * w**k * np.sin(w * t + self.phase + 0.5 * k * math.pi)
         return self.center + value if k == 0 else value

@@ -42,7 +42,9 @@ class SynchronisedLSPB(LSPB):
     max_acceleration: np.ndarray = None  # type: ignore[assignment]
 
     @staticmethod
-    def minimum_duration(q_start, q_end, max_velocity, max_acceleration) -> float:
+    def minimum_duration(
+        q_start: ArrayLike, q_end: ArrayLike, max_velocity, max_acceleration
+    ) -> float:
         """t_f,min = c* + α/c* (module docstring); 0 when no joint moves."""
         qk = joint_vector("q_start", q_start)
         n = qk.shape[0]

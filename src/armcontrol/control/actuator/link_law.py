@@ -46,6 +46,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...model.actuators import FlexibleJointArm, ThirdOrderArmWithMotors
 from ..base import Controller, Measurement, Reference, check_diagonal_gain, check_number
@@ -295,7 +296,16 @@ class RLFJLinkLaw(_Corrective):
     order = 2
 
     @classmethod
-    def create(cls, model, link_law, kfp, kfv, *, step: float = 3e-5, allow_unstable=False):
+    def create(
+        cls,
+        model,
+        link_law,
+        kfp: ArrayLike,
+        kfv: ArrayLike,
+        *,
+        step: float = 3e-5,
+        allow_unstable=False,
+    ):
         from .rlfj import RLFJCorrective
 
         _check_link_law(link_law, 2)

@@ -30,6 +30,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 
 def _diag(value, n: int | None = None) -> np.ndarray:
@@ -41,7 +42,7 @@ def _diag(value, n: int | None = None) -> np.ndarray:
     return a
 
 
-def error_system_matrices(kp, kd) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def error_system_matrices(kp: ArrayLike, kd) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(A, P, Q) of ẋ = Ax, A = [[0, I], [−K_p, −K_d]], P = ½[[K_p + ½K_d, ½I], [½I, I]],
     Q = −(AᵀP + PA) (= diag(½K_p, K_d − ½I)); gains diagonal (scalars or vectors)."""
     kp = _diag(kp)
@@ -55,7 +56,9 @@ def error_system_matrices(kp, kd) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return A, P, Q
 
 
-def link_lyapunov_matrices(klp, klv) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def link_lyapunov_matrices(
+    klp: ArrayLike, klv: ArrayLike
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(A_L, P_L, Q_L) of the link error system (7.109), A_L corrected, P_L of (7.115)."""
     return error_system_matrices(klp, klv)
 
@@ -72,7 +75,9 @@ def _quadratic(P: np.ndarray, x: np.ndarray) -> np.ndarray:
     return np.einsum("ki,ij,kj->k", x, P, x)
 
 
-def rled_lyapunov(e, ed, eta_torque, klp, klv, p_e) -> np.ndarray:
+def rled_lyapunov(
+    e: ArrayLike, ed: ArrayLike, eta_torque, klp: ArrayLike, klv: ArrayLike, p_e
+) -> np.ndarray:
     """V = xᵀP_L x + η_EᵀP_E η_E (7.115) at every row of e, ė, η_E (arrays (N, n)).
 
     ``p_e``: the diagonal of P_E (the book's ½J: half the actuator inertias at the joints).
@@ -84,7 +89,17 @@ def rled_lyapunov(e, ed, eta_torque, klp, klv, p_e) -> np.ndarray:
     return _quadratic(P, x) + np.einsum("ki,i,ki->k", eta, _diag(p_e, e.shape[1]), eta)
 
 
-def rlfj_lyapunov(e, ed, eta, eta_rate, klp, klv, kfp, kfv, weight: float = 1.0) -> np.ndarray:
+def rlfj_lyapunov(
+    e: ArrayLike,
+    ed: ArrayLike,
+    eta,
+    eta_rate,
+    klp: ArrayLike,
+    klv: ArrayLike,
+    kfp: ArrayLike,
+    kfv: ArrayLike,
+    weight: float = 1.0,
+) -> np.ndarray:
     """V = xᵀP_L x + w ξᵀP_F ξ, ξ = [η_F; η̇_F] (the corrected (7.143)), at every row."""
     e = np.atleast_2d(np.asarray(e, dtype=float))
     _, PL, _ = link_lyapunov_matrices(klp, klv)
@@ -124,7 +139,7 @@ def _min_eig(a: np.ndarray) -> float:
     return float(np.linalg.eigvalsh(0.5 * (a + a.T)).min())
 
 
-def rled_gain_condition(klp, klv, kep, p_e, m1: float) -> GainCondition:
+def rled_gain_condition(klp: ArrayLike, klv: ArrayLike, kep, p_e, m1: float) -> GainCondition:
     """The condition of the RLED proof for diagonal gains, P_E = diag(p_e), λ_min(M̄) ≥ m₁."""
     kep = _diag(kep)
     n = max(kep.size, _diag(klp).size, _diag(klv).size, _diag(p_e).size)
@@ -138,7 +153,9 @@ def rled_gain_condition(klp, klv, kep, p_e, m1: float) -> GainCondition:
     )  # fmt: skip
 
 
-def rlfj_gain_condition(klp, klv, kfp, kfv, m1: float, weight: float = 1.0) -> GainCondition:
+def rlfj_gain_condition(
+    klp: ArrayLike, klv: ArrayLike, kfp: ArrayLike, kfv: ArrayLike, m1: float, weight: float = 1.0
+) -> GainCondition:
     """The condition of the corrected RLFJ proof for diagonal gains, λ_min(M̄) ≥ m₁."""
     n = max(_diag(g).size for g in (klp, klv, kfp, kfv))
     _, PL, QL = link_lyapunov_matrices(_diag(klp, n), _diag(klv, n))

@@ -40,6 +40,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ...model import kernels as mk
@@ -159,7 +160,13 @@ class RLEDCorrective(Controller):
 
     @classmethod
     def create(
-        cls, model: ThirdOrderArmWithMotors, klp, klv, kep, *, allow_unstable: bool = False
+        cls,
+        model: ThirdOrderArmWithMotors,
+        klp: ArrayLike,
+        klv: ArrayLike,
+        kep,
+        *,
+        allow_unstable: bool = False,
     ) -> RLEDCorrective:
         """Diagonal gains, > 0 unless ``allow_unstable``."""
         n = model.robot.n

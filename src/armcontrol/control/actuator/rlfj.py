@@ -43,6 +43,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ...model import kernels as mk
@@ -182,7 +183,14 @@ class RLFJCorrective(Controller):
 
     @classmethod
     def create(
-        cls, model: FlexibleJointArm, klp, klv, kfp, kfv, *, allow_unstable: bool = False
+        cls,
+        model: FlexibleJointArm,
+        klp: ArrayLike,
+        klv: ArrayLike,
+        kfp: ArrayLike,
+        kfv: ArrayLike,
+        *,
+        allow_unstable: bool = False,
     ) -> RLFJCorrective:
         """Diagonal gains, > 0 unless ``allow_unstable``; a model with shaft damping is refused."""
         n = model.robot.n

@@ -48,6 +48,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.linalg import solve_continuous_lyapunov
 
 from ...jit import kernel
@@ -312,7 +313,7 @@ class AdaptiveComputedTorque(Controller):
         theta = state[: self.parametrisation.size]
         return theta if self.projection is None else self.projection.clip(theta)
 
-    def inertia_estimate(self, q, theta) -> np.ndarray:
+    def inertia_estimate(self, q: ArrayLike, theta: ArrayLike) -> np.ndarray:
         """M̂(q; θ̂) from the regressor: column j = Y(q, 0, 0, e_j)φ(θ̂) − Y(q, 0, 0, 0)φ(θ̂)."""
         n, zero = self.n, np.zeros(self.n)
         Y0, t0 = self.parametrisation.regressor(q, zero, zero, zero)

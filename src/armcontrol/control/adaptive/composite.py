@@ -42,6 +42,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ..base import Controller, Measurement, as_gain, tracking_error
@@ -274,7 +275,7 @@ class CompositeAdaptive(Controller):
         return tf - w0 - W @ theta
 
     # -- analysis -------------------------------------------------------------------------
-    def lyapunov(self, measurement: Measurement, reference, state, theta_true) -> float:
+    def lyapunov(self, measurement: Measurement, reference, state, theta_true: ArrayLike) -> float:
         """V = ½ rᵀ M r + ½ θ̃ᵀ P⁻¹ θ̃ (6.159), with M of the model at the true θ."""
         theta, P, _ = self.split(state)
         e, ed = tracking_error(measurement, reference)

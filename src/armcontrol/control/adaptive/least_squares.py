@@ -30,6 +30,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ..law import pack
@@ -65,7 +66,7 @@ class LeastSquares:
     reset_below: float = 0.0
 
     @classmethod
-    def create(cls, p: int, P0=1.0, forgetting: float = 0.0, reset_below: float = 0.0):
+    def create(cls, p: int, P0: ArrayLike = 1.0, forgetting: float = 0.0, reset_below: float = 0.0):
         if not (np.isfinite(forgetting) and forgetting >= 0):
             raise ValueError(f"forgetting must be >= 0 1/s, got {forgetting!r}")
         if not (np.isfinite(reset_below) and reset_below >= 0):
@@ -79,7 +80,7 @@ class LeastSquares:
     def size(self) -> int:
         return self.P0.shape[0]
 
-    def rates(self, theta, P, W_f, residual) -> tuple[np.ndarray, np.ndarray]:
+    def rates(self, theta: ArrayLike, P, W_f, residual) -> tuple[np.ndarray, np.ndarray]:
         """(θ̂̇, Ṗ) for the prediction error ``residual`` = W_f θ̂ + w_f0 − τ_f."""
         PWt = P @ W_f.T
         dP = -PWt @ PWt.T

@@ -20,6 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...model import Robot, parameter_names, parameters, regressor
 from ...model.link import ModelError
@@ -106,7 +107,7 @@ class LinearParametrisation:
         return cls(model, basis, offset, tuple(names[c] for c in cols))
 
     @classmethod
-    def payload(cls, model: Robot, com=(0.0, 0.0, 0.0)) -> LinearParametrisation:
+    def payload(cls, model: Robot, com: ArrayLike = (0.0, 0.0, 0.0)) -> LinearParametrisation:
         """θ = (payload mass): a point mass at ``com`` in the tool frame, the arm known (φ₀)."""
         unit = parameters_from_body(1.0, com, np.zeros((3, 3)))
         column = np.zeros(_P * model.n)
@@ -115,7 +116,7 @@ class LinearParametrisation:
         return cls(model, column[:, None], parameters(model), ("m_payload",))
 
     # -- use ------------------------------------------------------------------------------
-    def phi(self, theta) -> np.ndarray:
+    def phi(self, theta: ArrayLike) -> np.ndarray:
         """φ₀ + B θ."""
         return self.offset + self.basis @ np.asarray(theta, dtype=float)
 
@@ -141,7 +142,7 @@ class LinearParametrisation:
         kin = self.model.kin
         return pack(self.basis, self.offset, kin.chain, kin.param_map)
 
-    def regressor(self, q, qd, v, a) -> tuple[np.ndarray, np.ndarray]:
+    def regressor(self, q: ArrayLike, qd: ArrayLike, v, a) -> tuple[np.ndarray, np.ndarray]:
         """(Y_θ, τ₀) = (Y B, Y φ₀) with Y = Y(q, q̇, v, a) of the model (3.158)."""
         Y = regressor(self.model, q, qd, v, a)
         return Y @ self.basis, Y @ self.offset

@@ -26,6 +26,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ..law import pack
@@ -56,7 +57,7 @@ class BoxProjection:
         return cls(lo, hi)
 
     @classmethod
-    def around(cls, centre, half_width) -> BoxProjection:
+    def around(cls, centre: ArrayLike, half_width) -> BoxProjection:
         """The box centre ± half_width (e.g. ex. 6.2-1: (0.8, 2.3) ± (0.05, 0.1))."""
         c = np.asarray(centre, dtype=float)
         w = np.abs(np.asarray(half_width, dtype=float))
@@ -70,15 +71,15 @@ class BoxProjection:
         if self.size != p:
             raise ValueError(f"projection has {self.size} bounds but the law estimates {p}")
 
-    def contains(self, theta) -> bool:
+    def contains(self, theta: ArrayLike) -> bool:
         theta = np.asarray(theta, dtype=float)
         return bool(np.all(theta >= self.lower) and np.all(theta <= self.upper))
 
-    def clip(self, theta) -> np.ndarray:
+    def clip(self, theta: ArrayLike) -> np.ndarray:
         """The nearest point of the box (parameter resetting)."""
         return np.clip(np.asarray(theta, dtype=float), self.lower, self.upper)
 
-    def project_rate(self, theta, rate) -> np.ndarray:
+    def project_rate(self, theta: ArrayLike, rate) -> np.ndarray:
         """Proj ρ: the components of ``rate`` that push θ̂ out of the box set to zero."""
         theta = np.asarray(theta, dtype=float)
         rate = np.array(rate, dtype=float)

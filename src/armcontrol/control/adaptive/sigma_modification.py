@@ -22,6 +22,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ..law import pack
@@ -45,12 +46,12 @@ class SwitchingSigma:
                 raise ValueError(f"SwitchingSigma.{name} must be a finite number > 0, got {v!r}")
             object.__setattr__(self, name, float(v))
 
-    def sigma(self, theta) -> float:
+    def sigma(self, theta: ArrayLike) -> float:
         """σ_s(θ̂) (6.190)."""
         ratio = float(np.linalg.norm(theta)) / self.phi0
         return self.sigma0 * min(max(ratio - 1.0, 0.0), 1.0)
 
-    def leakage(self, theta, gamma: np.ndarray) -> np.ndarray:
+    def leakage(self, theta: ArrayLike, gamma: np.ndarray) -> np.ndarray:
         """σ_s Γ θ̂, the term (6.189) subtracts from the gradient law."""
         theta = np.asarray(theta, dtype=float)
         return self.sigma(theta) * (gamma @ theta)

@@ -29,6 +29,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ...model import Robot, inertia
@@ -75,7 +76,7 @@ def check_positive_definite(m: np.ndarray, name: str) -> None:
         raise GainError(name, m, SYMMETRIC_GAIN)
 
 
-def adaptation_gain(gamma, p: int) -> np.ndarray:
+def adaptation_gain(gamma: ArrayLike, p: int) -> np.ndarray:
     """Γ (p×p): a number γ > 0 (Γ = γI, judged as a job file judges ``gamma``), p numbers > 0
     or a symmetric positive definite matrix."""
     if np.ndim(gamma) == 0:

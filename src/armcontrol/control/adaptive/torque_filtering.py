@@ -35,6 +35,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ...model import kernels as mk
@@ -82,7 +83,7 @@ class TorqueFilter:
         """[B | φ₀] (13n × (p+1)): maps a raw regressor to [Y B | Y φ₀]."""
         return np.column_stack([self.parametrisation.basis, self.parametrisation.offset])
 
-    def filter_inputs(self, q, qd) -> tuple[np.ndarray, np.ndarray]:
+    def filter_inputs(self, q: ArrayLike, qd: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """([Y_p B | Y_p φ₀], [Y_g B | Y_g φ₀]), each n × (p+1): Y_p φ = M(q)q̇ (the generalised
         momentum) and Y_g φ = G(q) + F(q̇) − V_m(q, q̇)ᵀq̇, from n + 3 regressor evaluations."""
         model = self.parametrisation.model
@@ -102,7 +103,7 @@ class TorqueFilter:
         cols = self._columns
         return Yp @ cols, Yg @ cols
 
-    def momentum_regressor(self, q, qd) -> np.ndarray:
+    def momentum_regressor(self, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
         """[Y_p B | Y_p φ₀] (n × (p+1)) with Y_p φ = M(q) q̇."""
         model = self.parametrisation.model
         z = np.zeros(self.n)
@@ -111,7 +112,7 @@ class TorqueFilter:
         return Yp @ self._columns
 
     # -- state ---------------------------------------------------------------------------
-    def initial_state(self, q0, qd0) -> np.ndarray:
+    def initial_state(self, q0: ArrayLike, qd0: ArrayLike) -> np.ndarray:
         """z_p(0) = Y_p(q(0), q̇(0)) (absorbs f(t)M(q(0))q̇(0)), z_g(0) = 0, τ_f(0) = 0."""
         n, k = self.n, self.parametrisation.size + 1
         x = np.zeros(self.size)
@@ -130,7 +131,7 @@ class TorqueFilter:
             x[2 * n * k :],
         )
 
-    def rate(self, x, q, qd, tau, inputs=None) -> np.ndarray:
+    def rate(self, x, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, inputs=None) -> np.ndarray:
         """ż_p = a(Y_p − z_p), ż_g = a(Y_g − z_g), τ̇_f = a(τ − τ_f).
 
         ``inputs`` = :meth:`filter_inputs` (q, q̇) when the caller has them already.
@@ -142,7 +143,9 @@ class TorqueFilter:
             [(a * (Yp - zp)).ravel(), (a * (Yg - zg)).ravel(), a * (np.asarray(tau) - tf)]
         )
 
-    def outputs(self, x, q, qd, inputs=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def outputs(
+        self, x, q: ArrayLike, qd: ArrayLike, inputs=None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(W_f, w_f0, τ_f) with W_f = a(Y_p − z_p) + z_g: W_f θ + w_f0 = f*τ for the true θ."""
         zp, zg, tf = self.split(x)
         Yp = self.momentum_regressor(q, qd) if inputs is None else inputs[0]
@@ -150,7 +153,7 @@ class TorqueFilter:
         return full[:, :-1], full[:, -1], tf
 
     # -- offline -------------------------------------------------------------------------
-    def filter_samples(self, times, q, qd, tau):
+    def filter_samples(self, times, q: ArrayLike, qd: ArrayLike, tau: ArrayLike):
         """Filter a logged record (N samples of q, q̇ and the applied τ).
 
         Each filter input is taken piecewise linear between samples (first-order hold), for

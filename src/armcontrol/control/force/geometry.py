@@ -25,6 +25,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 
@@ -107,7 +108,7 @@ def plane(point, normal) -> Surface:
     return Surface(np.zeros((3, 3)), n, -float(n @ p0))
 
 
-def ellipse(center, semi_axes, *, environment: str = "outside") -> Surface:
+def ellipse(center: ArrayLike, semi_axes, *, environment: str = "outside") -> Surface:
     """The ellipse ((x − x_c)/a)² + ((y − y_c)/b)² = 1 in the x–y plane (an elliptic cylinder
     along z), the environment ``"outside"`` it (the arm works inside) or ``"inside"``.
 
@@ -127,7 +128,7 @@ def ellipse(center, semi_axes, *, environment: str = "outside") -> Surface:
     return Surface(sign * Q, sign * b, sign * const)
 
 
-def sphere(center, radius: float, *, environment: str = "inside") -> Surface:
+def sphere(center: ArrayLike, radius: float, *, environment: str = "inside") -> Surface:
     """|p − p_c|² = r², the environment ``"inside"`` (a solid ball) or ``"outside"``."""
     c = _vector3(center, "center", "sphere")
     if not (math.isfinite(radius) and radius > 0):

@@ -37,6 +37,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ...model import Robot
@@ -224,7 +225,9 @@ class ReducedStatePositionForce(Controller):
     kf: np.ndarray
 
     @classmethod
-    def create(cls, model: Robot, constraint: HolonomicConstraint, kp, kv, kf):
+    def create(
+        cls, model: Robot, constraint: HolonomicConstraint, kp: ArrayLike, kv: ArrayLike, kf
+    ):
         if not isinstance(constraint, HolonomicConstraint):
             raise ValueError(
                 f"constraint must be a HolonomicConstraint, got {type(constraint).__name__}"

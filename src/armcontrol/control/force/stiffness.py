@@ -32,6 +32,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ...model import Robot
@@ -92,7 +93,9 @@ class StiffnessControl(Controller):
     kv: np.ndarray
 
     @classmethod
-    def create(cls, model: Robot, task: TaskFrame, kp, kv) -> StiffnessControl:
+    def create(
+        cls, model: Robot, task: TaskFrame, kp: ArrayLike, kv: ArrayLike
+    ) -> StiffnessControl:
         if not isinstance(task, TaskFrame):
             raise ValueError(f"task must be a TaskFrame, got {type(task).__name__}")
         task.check(model, "StiffnessControl")

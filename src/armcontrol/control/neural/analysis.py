@@ -36,6 +36,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...model import inertia, two_velocity
 from .common import activation
@@ -43,7 +44,7 @@ from .functional_link import FunctionalLinkNN
 from .two_layer import TwoLayerNN
 
 
-def filtered_error(lam, result) -> np.ndarray:
+def filtered_error(lam: ArrayLike, result) -> np.ndarray:
     """r = ė + Λe (8.23) at every sample, (N, n)."""
     return result.error_rate + result.error @ np.asarray(lam).T
 
@@ -56,7 +57,7 @@ def nn_inputs(result) -> np.ndarray:
     )
 
 
-def robot_function(robot, lam, result) -> np.ndarray:
+def robot_function(robot, lam: ArrayLike, result) -> np.ndarray:
     """f(x) (8.25) of the arm ``robot`` at every sample (friction included), (N, n)."""
     lam = np.asarray(lam)
     e, ed = result.error, result.error_rate
@@ -110,7 +111,9 @@ def flnn_lyapunov(controller: FunctionalLinkNN, robot, result, W: np.ndarray) ->
     return 0.5 * np.einsum("ki,kij,kj->k", r, M, r) + storage
 
 
-def flnn_lyapunov_rate(controller: FunctionalLinkNN, result, W, epsilon, td) -> np.ndarray:
+def flnn_lyapunov_rate(
+    controller: FunctionalLinkNN, result, W, epsilon: ArrayLike, td
+) -> np.ndarray:
     """L̇ = −rᵀK_v r + κ‖r‖tr{W̃ᵀŴ} + rᵀ(τ_d + ε) (8.44), ε = f − Wᵀφ̄ and τ_d (N, n)."""
     r = filtered_error(controller.lam, result)
     W_hat = controller.weights(result.controller_state)
@@ -211,7 +214,7 @@ def flnn_residual_bounds(kv_min, kappa, w_bound, disturbance_bound, approximatio
     return float(b_r), float(b_w)
 
 
-def two_layer_residual_bounds(kv_min, kappa, kz, z_bound, c0, c1=0.0, c2=0.0,
+def two_layer_residual_bounds(kv_min, kappa, kz: ArrayLike, z_bound, c0, c1=0.0, c2=0.0,
                               *, printed: bool = False) -> tuple[float, float]:  # fmt: skip
     """(b_r, b_Z) of Theorem 8.5-1 for ‖w + τ_d‖ ≤ C₀ + C₁‖Z̃‖_F + C₂‖Z̃‖_F‖r‖, K_z ≥ C₂.
 

@@ -226,7 +226,9 @@ class TwoLayerNN(Controller):
         return cls(n, hidden, activation, tuning, lam, kv, F, G, H, kappa, kz_joint, zb, W0, V0)
 
     @classmethod
-    def backprop(cls, n: int, hidden: int, lam, kv, F, G, **options) -> TwoLayerNN:
+    def backprop(
+        cls, n: int, hidden: int, lam: ArrayLike, kv: ArrayLike, F, G, **options
+    ) -> TwoLayerNN:
         """Direct back-propagation tuning (8.72), corrected: Ŵ̇ = Fσ̂rᵀ, V̂̇ = Gx̄(σ̂'ᵀŴr)ᵀ,
         no e-modification, no robustifying term (κ = K_z = Z_B = 0)."""
         return cls.create(n, hidden, lam, kv, F, G, 0.0, 0.0, 0.0, tuning="backprop", **options)

@@ -63,6 +63,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ...model import Robot, friction, inertia, two_velocity
@@ -224,7 +225,12 @@ class AdaptiveRobust(Controller):
         return float(state[0] + state[1] * np.linalg.norm(e) + state[2] * self.r_norm(r))
 
     def lyapunov(
-        self, true_robot: Robot, theta, measurement: Measurement, reference: Reference, state
+        self,
+        true_robot: Robot,
+        theta: ArrayLike,
+        measurement: Measurement,
+        reference: Reference,
+        state,
     ) -> float:
         """V = ½rᵀMr + ½θ̃ᵀθ̃/γ + ε/k_ε (7.82 corrected), θ̃ = θ − θ̂, θ the bound constants."""
         _, r, _, _ = self.signals(measurement, reference)
@@ -262,7 +268,7 @@ def arc_signals(controller: AdaptiveRobust, true_robot: Robot, result, disturban
     return out, (m1, m2)
 
 
-def arc_lyapunov_history(controller: AdaptiveRobust, true_robot: Robot, theta, result):
+def arc_lyapunov_history(controller: AdaptiveRobust, true_robot: Robot, theta: ArrayLike, result):
     """V(t_k) of (7.82 corrected) along ``result`` for the bound constants ``theta``."""
     out = np.empty(result.t.size)
     for i in range(result.t.size):

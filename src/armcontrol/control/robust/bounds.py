@@ -35,6 +35,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ...model import Robot
@@ -127,16 +128,16 @@ class _ZeroModel(NominalModel):
     def __init__(self, n: int):
         self.n = n
 
-    def inertia(self, q):
+    def inertia(self, q: ArrayLike):
         return np.zeros((self.n, self.n))
 
-    def coriolis(self, q, qd):
+    def coriolis(self, q: ArrayLike, qd: ArrayLike):
         return np.zeros((self.n, self.n))
 
-    def gravity(self, q):
+    def gravity(self, q: ArrayLike):
         return np.zeros(self.n)
 
-    def friction(self, qd):
+    def friction(self, qd: ArrayLike):
         return np.zeros(self.n)
 
     def friction_coefficients(self):
@@ -272,11 +273,11 @@ class ElementwiseBounds:
     def n(self) -> int:
         return self.gravity.shape[0]
 
-    def coriolis_at(self, qd) -> np.ndarray:
+    def coriolis_at(self, qd: ArrayLike) -> np.ndarray:
         """V̄_ij = Σ_k coriolis[i, j, k]·|q̇_k| (n × n), the bound (5.118) at velocity |q̇|."""
         return self.coriolis @ np.abs(np.asarray(qd, dtype=float))
 
-    def uncertainty(self, qd, qr_dot, qr_ddot) -> np.ndarray:
+    def uncertainty(self, qd: ArrayLike, qr_dot, qr_ddot) -> np.ndarray:
         """Per joint bound of |ΔM q̈_r + ΔV_m(q, q̇) q̇_r + ΔG + ΔF(q̇) + τ_d| (the sliding
         condition (5.116) with element-wise bounds (5.118)); arguments may be |·| maxima."""
         qd = np.abs(np.asarray(qd, dtype=float))
@@ -442,7 +443,7 @@ def dawson_bounding_function(
     robot: Robot,
     nominal,
     reference: ReferenceBounds,
-    lam,
+    lam: ArrayLike,
     *,
     disturbance: float = 0.0,
     book_factor: bool = False,

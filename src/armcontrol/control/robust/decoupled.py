@@ -24,6 +24,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ...model import Robot, coriolis, gravity, inertia
@@ -84,7 +85,7 @@ class DecoupledPD(Controller):
     model: Robot | None = None
 
     @classmethod
-    def create(cls, mass, gravity_term: Callable, kp, kv) -> DecoupledPD:
+    def create(cls, mass, gravity_term: Callable, kp: ArrayLike, kv: ArrayLike) -> DecoupledPD:
         m = np.asarray(mass, dtype=float)
         if m.ndim == 2:
             if np.max(np.abs(m - np.diag(np.diag(m)))) > 0:
@@ -98,7 +99,7 @@ class DecoupledPD(Controller):
         return cls(m, gravity_term, as_gain(kp, n, "kp"), as_gain(kv, n, "kv"))
 
     @classmethod
-    def for_robot(cls, robot: Robot, kp, kv, samples=None) -> DecoupledPD:
+    def for_robot(cls, robot: Robot, kp: ArrayLike, kv: ArrayLike, samples=None) -> DecoupledPD:
         """From a Robot checked by :func:`require_decoupled` (default samples: 50 random q in
         the joint limits, seed 0), with G(q) = ``gravity(robot, q)``."""
         if samples is None:

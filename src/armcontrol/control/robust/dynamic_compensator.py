@@ -62,6 +62,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.polynomial import Polynomial
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ..base import Controller, Measurement, Reference, python_fallback, tracking_error
@@ -242,7 +243,9 @@ def is_hurwitz(poly: Polynomial, tol: float = 1e-9) -> bool:
     return bool(np.all(_roots(poly).real < -tol))
 
 
-def youla_controller(x: Rational, y: Rational, n: Rational, d: Rational, q=0.0) -> Rational:
+def youla_controller(
+    x: Rational, y: Rational, n: Rational, d: Rational, q: ArrayLike = 0.0
+) -> Rational:
     """C = (X + Q D)/(Y − Q N) (5.73, scalar per joint); Q stable (checked), Bezout checked."""
     q_ = as_rational(q)
     if not q_.is_stable():
@@ -266,7 +269,7 @@ class BezoutFamily:
     x: Rational
     y: Rational
 
-    def controller(self, q=0.0) -> Rational:
+    def controller(self, q: ArrayLike = 0.0) -> Rational:
         """Youla controller for the stable parameter Q (0: the central controller X/Y)."""
         return youla_controller(self.x, self.y, self.n, self.d, q)
 

@@ -42,6 +42,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ...model import Robot, inertia, two_velocity
@@ -69,7 +70,7 @@ def as_nominal(nominal, n: int | None = None) -> NominalModel:
     return nom
 
 
-def nominal_torque(nominal: NominalModel, q, qd, nu) -> np.ndarray:
+def nominal_torque(nominal: NominalModel, q: ArrayLike, qd: ArrayLike, nu) -> np.ndarray:
     """M̂(q)ν + N̂(q, q̇), N̂ = V̂_m(q, q̇)q̇ + Ĝ(q) + F̂(q̇) (5.11)."""
     return nominal.two_velocity(q, qd, qd, nu)
 
@@ -107,7 +108,9 @@ class RobustFeedbackLinearisation(Controller):
     kv: np.ndarray
 
     @classmethod
-    def create(cls, nominal, kp, kv, n: int | None = None) -> RobustFeedbackLinearisation:
+    def create(
+        cls, nominal, kp: ArrayLike, kv: ArrayLike, n: int | None = None
+    ) -> RobustFeedbackLinearisation:
         """``nominal``: a Robot, a :class:`NominalModel` or a constant M̂ (N̂ = 0)."""
         nom = as_nominal(nominal, n)
         return cls(nominal=nom, kp=as_gain(kp, nom.n, "kp"), kv=as_gain(kv, nom.n, "kv"))
@@ -121,7 +124,7 @@ class RobustFeedbackLinearisation(Controller):
         return cls.create(nom, 4.0 * a * a, 2.0 * a)
 
     @classmethod
-    def input_output_design(cls, nominal, kp, n: int | None = None):
+    def input_output_design(cls, nominal, kp: ArrayLike, n: int | None = None):
         """Thm 5.2-2 (Craig): K_v = 2√K_p, critical damping (5.54). ``kp`` scalar or diagonal."""
         nom = as_nominal(nominal, n)
         kp_ = as_gain(kp, nom.n, "kp")
@@ -213,7 +216,9 @@ def inertia_uncertainty(robot: Robot, nominal, samples, ord=2) -> float:
     return worst
 
 
-def perturbation(robot: Robot, nominal, q, qd, nu, disturbance=None) -> np.ndarray:
+def perturbation(
+    robot: Robot, nominal, q: ArrayLike, qd: ArrayLike, nu, disturbance=None
+) -> np.ndarray:
     """η = M⁻¹[ΔM ν + ΔN] + M⁻¹τ_d (5.13), ΔM = M − M̂, ΔN = N − N̂, exact for the plant
     M q̈ + N = τ − τ_d: with τ = M̂ν + N̂, q̈ = ν − η (so ë = q̈_d − ν + η)."""
     nom = as_nominal(nominal, robot.n)
@@ -244,8 +249,8 @@ def perturbation_bounds(
     nominal,
     reference,
     times,
-    kp,
-    kv,
+    kp: ArrayLike,
+    kv: ArrayLike,
     radius: float,
     errors: int = 200,
     seed: int = 0,

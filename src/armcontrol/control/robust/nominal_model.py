@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ...model import Robot, coriolis, friction, gravity, inertia, two_velocity
@@ -40,23 +41,23 @@ class NominalModel:
         @property
         def n(self) -> int: ...
 
-    def inertia(self, q) -> np.ndarray:
+    def inertia(self, q: ArrayLike) -> np.ndarray:
         raise NotImplementedError
 
-    def coriolis(self, q, qd) -> np.ndarray:
+    def coriolis(self, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
         raise NotImplementedError
 
-    def gravity(self, q) -> np.ndarray:
+    def gravity(self, q: ArrayLike) -> np.ndarray:
         raise NotImplementedError
 
-    def friction(self, qd) -> np.ndarray:
+    def friction(self, qd: ArrayLike) -> np.ndarray:
         raise NotImplementedError
 
     def friction_coefficients(self) -> tuple[np.ndarray, np.ndarray]:
         """(viscous, Coulomb) per joint of F̂(q̇) = F_v q̇ + F_c sgn(q̇)."""
         raise NotImplementedError
 
-    def two_velocity(self, q, qd, v, a) -> np.ndarray:
+    def two_velocity(self, q: ArrayLike, qd: ArrayLike, v, a) -> np.ndarray:
         """M̂(q)a + V̂_m(q, q̇)v + Ĝ(q) + F̂(q̇)."""
         return self.inertia(q) @ a + self.coriolis(q, qd) @ v + self.gravity(q) + self.friction(qd)
 
@@ -79,16 +80,16 @@ class RobotNominal(NominalModel):
     def n(self) -> int:
         return self.robot.n
 
-    def inertia(self, q) -> np.ndarray:
+    def inertia(self, q: ArrayLike) -> np.ndarray:
         return inertia(self.robot, q)
 
-    def coriolis(self, q, qd) -> np.ndarray:
+    def coriolis(self, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
         return coriolis(self.robot, q, qd)
 
-    def gravity(self, q) -> np.ndarray:
+    def gravity(self, q: ArrayLike) -> np.ndarray:
         return gravity(self.robot, q)
 
-    def friction(self, qd) -> np.ndarray:
+    def friction(self, qd: ArrayLike) -> np.ndarray:
         out = friction(self.robot, qd)
         return out if self.smooth_friction is None else out + self.smooth_friction(qd)
 
@@ -97,7 +98,7 @@ class RobotNominal(NominalModel):
             self.robot.coulomb, dtype=float
         )
 
-    def two_velocity(self, q, qd, v, a) -> np.ndarray:
+    def two_velocity(self, q: ArrayLike, qd: ArrayLike, v, a) -> np.ndarray:
         # one Newton–Euler pass (model.two_velocity)
         out = two_velocity(self.robot, q, qd, v, a)
         return out if self.smooth_friction is None else out + self.smooth_friction(qd)
@@ -139,22 +140,22 @@ class ConstantInertiaNominal(NominalModel):
     def n(self) -> int:
         return self.matrix.shape[0]
 
-    def inertia(self, q) -> np.ndarray:
+    def inertia(self, q: ArrayLike) -> np.ndarray:
         return self.matrix.copy()
 
-    def coriolis(self, q, qd) -> np.ndarray:
+    def coriolis(self, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
         return np.zeros((self.n, self.n))
 
-    def gravity(self, q) -> np.ndarray:
+    def gravity(self, q: ArrayLike) -> np.ndarray:
         return np.zeros(self.n)
 
-    def friction(self, qd) -> np.ndarray:
+    def friction(self, qd: ArrayLike) -> np.ndarray:
         return np.zeros(self.n)
 
     def friction_coefficients(self) -> tuple[np.ndarray, np.ndarray]:
         return np.zeros(self.n), np.zeros(self.n)
 
-    def two_velocity(self, q, qd, v, a) -> np.ndarray:
+    def two_velocity(self, q: ArrayLike, qd: ArrayLike, v, a) -> np.ndarray:
         return self.matrix @ np.asarray(a, dtype=float)
 
     def packed(self) -> np.ndarray:

@@ -27,6 +27,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ...model import Robot, inertia, two_velocity
@@ -71,20 +72,22 @@ class PassiveController(Controller):
     u2: Callable | None = None
 
     @classmethod
-    def create(cls, model: Robot, kp, kv, u2: Callable | None = None) -> PassiveController:
+    def create(
+        cls, model: Robot, kp: ArrayLike, kv: ArrayLike, u2: Callable | None = None
+    ) -> PassiveController:
         if u2 is not None and not callable(u2):
             raise ValueError(f"u2 must be a callable (t, e, ed, reference) -> (n,), got {u2!r}")
         return cls(model, as_gain(kp, model.n, "kp"), as_gain(kv, model.n, "kv"), u2)
 
     @classmethod
-    def from_filter(cls, model: Robot, lam: float, kv, u2=None) -> PassiveController:
+    def from_filter(cls, model: Robot, lam: float, kv: ArrayLike, u2=None) -> PassiveController:
         """K_p = λK_v, so K_p e + K_v ė = K_v F⁻¹(s)e with the SPR F(s) = 1/(s + λ) (5.100)."""
         if not (math.isfinite(lam) and lam > 0):
             raise ValueError(f"filter pole lam must be > 0 (F(s) = 1/(s+λ) SPR), got {lam!r}")
         kv_ = as_gain(kv, model.n, "kv")
         return cls.create(model, lam * kv_, kv_, u2)
 
-    def extra_input(self, t, e, ed, reference) -> np.ndarray:
+    def extra_input(self, t, e: ArrayLike, ed: ArrayLike, reference) -> np.ndarray:
         if self.u2 is None:
             return np.zeros(self.model.n)
         return np.asarray(self.u2(t, e, ed, reference), dtype=float)
@@ -117,6 +120,6 @@ class PassiveController(Controller):
         return float(0.5 * ed @ inertia(self.model, q) @ ed + 0.5 * e @ self.kp @ e)
 
 
-def desired_velocity_term(t, e, ed, reference) -> np.ndarray:
+def desired_velocity_term(t, e: ArrayLike, ed: ArrayLike, reference) -> np.ndarray:
     """u2 = q̇_d (Ex 5.3-1; not in L2 for a sinusoid — the theorem is only sufficient)."""
     return np.asarray(reference.qd, dtype=float)

@@ -32,6 +32,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.linalg import solve_continuous_lyapunov
 
 from ...jit import kernel
@@ -262,7 +263,9 @@ class DawsonSaturation(Controller):
     epsilon: float
 
     @classmethod
-    def create(cls, model, lam, kp, kv, rho, epsilon) -> DawsonSaturation:
+    def create(
+        cls, model, lam: ArrayLike, kp: ArrayLike, kv: ArrayLike, rho, epsilon: ArrayLike
+    ) -> DawsonSaturation:
         m = nominal_model(model)
         return cls(
             m,

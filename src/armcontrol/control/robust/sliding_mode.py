@@ -32,6 +32,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ..base import (
@@ -77,7 +78,9 @@ class SlidingVariables:
     qr_ddot: np.ndarray
 
 
-def sliding_variables(measurement: Measurement, reference: Reference, lam) -> SlidingVariables:
+def sliding_variables(
+    measurement: Measurement, reference: Reference, lam: ArrayLike
+) -> SlidingVariables:
     """The sliding variables of the library convention; ``lam`` is the diagonal of Λ."""
     e, ed = tracking_error(measurement, reference)
     return SlidingVariables(
@@ -329,7 +332,7 @@ class YoungSetPointVSS(Controller):
 def design_switching_gain(
     bounds: ElementwiseBounds,
     reference: ReferenceBounds,
-    lam,
+    lam: ArrayLike,
     beta,
     *,
     error_bound,

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from typing import ClassVar, cast
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ..base import check_entries, check_number
@@ -116,7 +117,7 @@ class Tanh(Switching):
     continuous: ClassVar[bool] = True
 
     @classmethod
-    def create(cls, gain) -> Tanh:
+    def create(cls, gain: ArrayLike) -> Tanh:
         return cls(gain=_positive(gain, "gain"))
 
     def __call__(self, s) -> np.ndarray:

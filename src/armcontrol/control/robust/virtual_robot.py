@@ -25,6 +25,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ...model import Robot, fkine, jacobian, jacobian_dot_qd, two_velocity
@@ -165,7 +166,7 @@ class VirtualRobot(Controller):
 
     @classmethod
     def create(
-        cls, nominal, model: Robot, task: TaskMap, kp, kv, task_reference=None
+        cls, nominal, model: Robot, task: TaskMap, kp: ArrayLike, kv: ArrayLike, task_reference=None
     ) -> VirtualRobot:
         if task_reference is not None and not callable(task_reference):
             raise ValueError(
@@ -192,7 +193,9 @@ class VirtualRobot(Controller):
             jac @ reference.qdd + self.task.jacobian_dot_qd(reference.q, reference.qd),
         )
 
-    def task_error(self, t: float, q, qd, reference=None) -> tuple[np.ndarray, np.ndarray]:
+    def task_error(
+        self, t: float, q: ArrayLike, qd: ArrayLike, reference=None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """e_y = y_d − h(q), ė_y = ẏ_d − J q̇ (``reference``: the joint reference at t, needed
         when the task reference is its image)."""
         yd, yd_dot, _ = self.desired_task_motion(t, reference)
@@ -234,7 +237,7 @@ class VirtualRobot(Controller):
         return self.nominal.inertia(q) @ qdd + n_term
 
 
-def virtual_robot_condition(a: float, alpha0: float, kp) -> bool:
+def virtual_robot_condition(a: float, alpha0: float, kp: ArrayLike) -> bool:
     """Thm 5.4-1: a < 1 (5.162) and ‖K_p‖₂ ≥ α0/(1 − a) (5.164)."""
     k = np.atleast_2d(np.asarray(kp, dtype=float))
     return bool(a < 1.0 and np.linalg.norm(k, 2) >= alpha0 / (1.0 - a))

@@ -42,6 +42,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ...model import kernels as mk
@@ -157,9 +158,9 @@ class TripleStep(Controller):
     def create(
         cls,
         form: AffineForm,
-        k0=PAPER_GAINS["k0"],
-        k1=PAPER_GAINS["k1"],
-        k2=PAPER_GAINS["k2"],
+        k0: ArrayLike = PAPER_GAINS["k0"],
+        k1: ArrayLike = PAPER_GAINS["k1"],
+        k2: ArrayLike = PAPER_GAINS["k2"],
         integral0=None,
         reduced: bool = False,
     ) -> TripleStep:

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.linalg
+from numpy.typing import ArrayLike
 
 
 def _gains(k0, k1, k2) -> tuple[float, float, float]:
@@ -29,31 +30,31 @@ def _gains(k0, k1, k2) -> tuple[float, float, float]:
     return k0, k1, k2
 
 
-def pid_gains(k0, k1, k2) -> tuple[float, float, float]:
+def pid_gains(k0: ArrayLike, k1: ArrayLike, k2: ArrayLike) -> tuple[float, float, float]:
     """(K_p, K_i, K_d) = (1 + k₀ + k₁k₂, k₀k₂, k₁ + k₂), eq. (17)."""
     k0, k1, k2 = _gains(k0, k1, k2)
     return 1.0 + k0 + k1 * k2, k0 * k2, k1 + k2
 
 
-def error_system_matrix(k0, k1, k2) -> np.ndarray:
+def error_system_matrix(k0: ArrayLike, k1: ArrayLike, k2: ArrayLike) -> np.ndarray:
     """The 3 × 3 matrix of one joint's error system acting on (χ, e₁, ė₁)."""
     kp, ki, kd = pid_gains(k0, k1, k2)
     return np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-ki, -kp, -kd]])
 
 
-def characteristic_polynomial(k0, k1, k2) -> np.ndarray:
+def characteristic_polynomial(k0: ArrayLike, k1: ArrayLike, k2: ArrayLike) -> np.ndarray:
     """Coefficients [1, K_d, K_p, K_i] of s³ + K_d s² + K_p s + K_i (corrected (31))."""
     kp, ki, kd = pid_gains(k0, k1, k2)
     return np.array([1.0, kd, kp, ki])
 
 
-def error_poles(k0, k1, k2) -> np.ndarray:
+def error_poles(k0: ArrayLike, k1: ArrayLike, k2: ArrayLike) -> np.ndarray:
     """The three closed-loop error poles, sorted from the slowest (largest real part)."""
     poles = np.roots(characteristic_polynomial(k0, k1, k2))
     return poles[np.argsort(-poles.real)]
 
 
-def analytic_error(t, k0, k1, k2, e0, ed0, chi0=0.0) -> np.ndarray:
+def analytic_error(t, k0: ArrayLike, k1: ArrayLike, k2: ArrayLike, e0, ed0, chi0=0.0) -> np.ndarray:
     """e₁(t) of the exact closed loop from e₁(0) = e0, ė₁(0) = ed0, χ(0) = chi0.
 
     ``e0``, ``ed0``, ``chi0`` may be per-joint arrays (n,); returns shape (len(t), n).
@@ -67,7 +68,9 @@ def analytic_error(t, k0, k1, k2, e0, ed0, chi0=0.0) -> np.ndarray:
     return out
 
 
-def settling_time_estimate(k0, k1, k2, e0, ed0, tolerance: float, chi0=0.0, horizon=60.0):
+def settling_time_estimate(
+    k0: ArrayLike, k1: ArrayLike, k2: ArrayLike, e0, ed0, tolerance: float, chi0=0.0, horizon=60.0
+):
     """The last time |e₁(t)| of the exact closed loop exceeds ``tolerance`` (per joint), found on
     a 1 ms grid up to ``horizon`` s (inf if still outside at the horizon, as
     ``sim.metrics.settling_time``): what the poles predict for a settling claim."""

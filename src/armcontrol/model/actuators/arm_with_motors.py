@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import dynamics as dyn
 from ..robot import Robot
@@ -69,21 +70,21 @@ class ArmWithMotors:
         return self.gear * self.motors.motor_gain
 
     # --- the matrices of M_total q̈ + V_m q̇ + D q̇ + F'(q̇) + G + τ_d = K' v --------------------
-    def inertia(self, q) -> np.ndarray:
+    def inertia(self, q: ArrayLike) -> np.ndarray:
         """M_total(q) = M(q) + R⁻²J_M, symmetric positive definite."""
         M = dyn.inertia(self.robot, q)
         M[np.diag_indices_from(M)] += self.reflected_inertia
         return M
 
-    def coriolis(self, q, qd) -> np.ndarray:
+    def coriolis(self, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
         """V_m(q, q̇): unchanged by the (constant) rotor inertia, so Ṁ_total − 2V_m is skew."""
         return dyn.coriolis(self.robot, q, qd)
 
-    def gravity(self, q) -> np.ndarray:
+    def gravity(self, q: ArrayLike) -> np.ndarray:
         """G(q)."""
         return dyn.gravity(self.robot, q)
 
-    def friction(self, qd) -> np.ndarray:
+    def friction(self, qd: ArrayLike) -> np.ndarray:
         """F'(q̇) = F(q̇) + R⁻²(B_M + K_M K_b) q̇ + R⁻¹F_M(R⁻¹q̇): all joint-side dissipation."""
         qd = np.asarray(qd, dtype=float)
         return (
@@ -97,7 +98,7 @@ class ArmWithMotors:
         return out if disturbance is None else out + disturbance
 
     # --- dynamics ----------------------------------------------------------------------------
-    def acceleration(self, q, qd, v, disturbance=None) -> np.ndarray:
+    def acceleration(self, q: ArrayLike, qd: ArrayLike, v, disturbance=None) -> np.ndarray:
         """q̈ = M_total⁻¹ [R⁻¹K_M v − V_m q̇ − F'(q̇) − G − τ_d]."""
         rhs = self.input_gain * np.asarray(v, dtype=float) - self._rest(q, qd, disturbance)
         return np.linalg.solve(self.inertia(q), rhs)
@@ -111,18 +112,22 @@ class ArmWithMotors:
         q, qd = x[:n], x[n:]
         return np.concatenate([qd, self.acceleration(q, qd, v, disturbance)])
 
-    def voltage(self, q, qd, qdd, disturbance=None) -> np.ndarray:
+    def voltage(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, disturbance=None) -> np.ndarray:
         """Inverse dynamics: the v that produces q̈ at (q, q̇)."""
         tau = self.inertia(q) @ np.asarray(qdd, dtype=float) + self._rest(q, qd, disturbance)
         return tau / self.input_gain
 
-    def joint_torque(self, q, qd, qdd, disturbance=None) -> np.ndarray:
+    def joint_torque(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, disturbance=None
+    ) -> np.ndarray:
         """τ delivered by the gears to the links: M q̈ + V_m q̇ + F(q̇) + G + τ_d (3.257)."""
         tau = dyn.two_velocity(self.robot, q, qd, qd, qdd)
         return tau if disturbance is None else tau + disturbance
 
     # --- independent-joint view (3.264)–(3.265), corrected -----------------------------------
-    def independent_joint_coefficients(self, q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def independent_joint_coefficients(
+        self, q: ArrayLike
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(a, b, k) of  a_i q̈_i + b_i q̇_i + r_i F_Mi + r_i² d_i = k_i v_i  (motor-side row i).
 
         This is row i of the divided form times r_i² (3.264), corrected (notes T3.17):
@@ -137,7 +142,9 @@ class ArmWithMotors:
         b = self.motors.damping + self.motors.back_emf_damping
         return a, b, r * self.motors.motor_gain
 
-    def coupling_disturbance(self, q, qd, qdd, disturbance=None) -> np.ndarray:
+    def coupling_disturbance(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, disturbance=None
+    ) -> np.ndarray:
         """d_i = Σ_{j≠i} m_ij q̈_j + (V_m q̇)_i + g_i + f_i(q̇_i) + τ_d,i (3.265)."""
         qdd = np.asarray(qdd, dtype=float)
         M = dyn.inertia(self.robot, q)

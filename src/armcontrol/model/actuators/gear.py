@@ -16,6 +16,7 @@ A prismatic joint has r_i in m/rad (N_i in rad/m); nothing below depends on the 
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..robot import Robot
 
@@ -25,7 +26,7 @@ def gear_ratios(robot: Robot) -> np.ndarray:
     return np.asarray(robot.gear_ratio, dtype=float)
 
 
-def motor_coordinates(robot: Robot, q) -> np.ndarray:
+def motor_coordinates(robot: Robot, q: ArrayLike) -> np.ndarray:
     """q_M = N q = R⁻¹ q (3.260); also maps joint velocities to motor velocities."""
     return gear_ratios(robot) * np.asarray(q, dtype=float)
 

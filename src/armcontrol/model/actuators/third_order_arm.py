@@ -22,6 +22,7 @@ from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import dynamics as dyn
 from ..link import ModelError
@@ -67,13 +68,15 @@ class ThirdOrderArmWithMotors:
         """The L → 0 limit (§3.6.1): the same arm and motors with the current algebraic."""
         return ArmWithMotors(self.robot, replace(self.motors, inductance=np.zeros(self.motors.n)))
 
-    def inertia(self, q) -> np.ndarray:
+    def inertia(self, q: ArrayLike) -> np.ndarray:
         """M_total(q) = M(q) + R⁻²J_M."""
         M = dyn.inertia(self.robot, q)
         M[np.diag_indices_from(M)] += self.reflected_inertia
         return M
 
-    def mechanical_load(self, q, qd, qdd, disturbance=None) -> np.ndarray:
+    def mechanical_load(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, disturbance=None
+    ) -> np.ndarray:
         """g(q, q̇, q̈) = M_total q̈ + R⁻²B_M q̇ + V_m q̇ + F + R⁻¹F_M + G + τ_d = R⁻¹K_T I."""
         qd = np.asarray(qd, dtype=float)
         w = self.gear * qd
@@ -84,7 +87,7 @@ class ThirdOrderArmWithMotors:
         )
         return out if disturbance is None else out + disturbance
 
-    def slow_current(self, qd, v) -> np.ndarray:
+    def slow_current(self, qd: ArrayLike, v) -> np.ndarray:
         """I on the slow manifold (L → 0): R_a⁻¹(v − K_b R⁻¹ q̇)."""
         return self.motors.steady_current(v, self.gear * np.asarray(qd, dtype=float))
 
@@ -101,13 +104,13 @@ class ThirdOrderArmWithMotors:
         return np.concatenate([qd, qdd, di])
 
     # --- the third-order form (3.269), corrected ----------------------------------------------
-    def jerk_coefficient(self, q) -> np.ndarray:
+    def jerk_coefficient(self, q: ArrayLike) -> np.ndarray:
         """L K_T⁻¹ R M_total(q): the q⃛ coefficient of the corrected (3.269)–(3.270)."""
         scale = self.motors.inductance / self.current_gain
         return scale[:, None] * self.inertia(q)
 
     def third_order_remainder(
-        self, q, qd, qdd, disturbance=None, disturbance_rate=None
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, disturbance=None, disturbance_rate=None
     ) -> np.ndarray:
         """D(q, q̇, q̈) of v = jerk_coefficient(q) q⃛ + D (corrected (3.269)).
 
@@ -129,7 +132,15 @@ class ThirdOrderArmWithMotors:
             + self.motors.back_emf * self.gear * qd
         )
 
-    def voltage(self, q, qd, qdd, qddd, disturbance=None, disturbance_rate=None) -> np.ndarray:
+    def voltage(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        qdd: ArrayLike,
+        qddd,
+        disturbance=None,
+        disturbance_rate=None,
+    ) -> np.ndarray:
         """Inverse third-order dynamics: v = L K_T⁻¹ R M_total q⃛ + D(q, q̇, q̈)."""
         return self.jerk_coefficient(q) @ np.asarray(
             qddd, dtype=float

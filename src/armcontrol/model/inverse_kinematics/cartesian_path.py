@@ -22,6 +22,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..kinematics import jacobian, jacobian_dot, manipulability
 from ..robot import Robot
@@ -69,7 +70,7 @@ def cartesian_to_joint(
     p,
     pd,
     pdd,
-    q0,
+    q0: ArrayLike,
     *,
     ik: Callable | None = None,
     rows=None,

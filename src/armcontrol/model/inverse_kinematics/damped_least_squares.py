@@ -25,6 +25,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
 from ..kinematics import fkine, jacobian, orientation_error
@@ -98,7 +99,9 @@ def task_rows(target, rows=None) -> tuple[np.ndarray, tuple[int, ...]]:
     return t, rows
 
 
-def pose_error(robot: Robot, q, target, rows=None, orientation: str = "log") -> np.ndarray:
+def pose_error(
+    robot: Robot, q: ArrayLike, target, rows=None, orientation: str = "log"
+) -> np.ndarray:
     """The task error e = [p_d − p; e_o][rows] at q (world frame).
 
     Parameters
@@ -141,7 +144,7 @@ def _damped_step(J, e, lam, q, lo, hi) -> np.ndarray:
 def damped_least_squares_ik(
     robot: Robot,
     target,
-    q0,
+    q0: ArrayLike,
     *,
     rows=None,
     damping: float = 1e-2,

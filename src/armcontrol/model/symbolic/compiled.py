@@ -10,6 +10,7 @@ from collections.abc import Mapping
 
 import numpy as np
 import sympy as sp
+from numpy.typing import ArrayLike
 
 from .result import SymbolicDynamics, state_symbols
 
@@ -72,27 +73,27 @@ class CompiledDynamics:
         out = self._f[which](q, qd, v, a, self._params(params))
         return np.array(out, dtype=float)
 
-    def inertia(self, q, params=None) -> np.ndarray:
+    def inertia(self, q: ArrayLike, params=None) -> np.ndarray:
         """M(q), n×n."""
         z = np.zeros(self.n)
         return self._call("inertia", self._vec(q, "q"), z, z, z, params)
 
-    def coriolis(self, q, qd, params=None) -> np.ndarray:
+    def coriolis(self, q: ArrayLike, qd: ArrayLike, params=None) -> np.ndarray:
         """V_m(q, q̇), n×n."""
         z = np.zeros(self.n)
         return self._call("coriolis", self._vec(q, "q"), self._vec(qd, "qd"), z, z, params)
 
-    def gravity(self, q, params=None) -> np.ndarray:
+    def gravity(self, q: ArrayLike, params=None) -> np.ndarray:
         """G(q), (n,)."""
         z = np.zeros(self.n)
         return self._call("gravity", self._vec(q, "q"), z, z, z, params).reshape(self.n)
 
-    def friction(self, qd, params=None) -> np.ndarray:
+    def friction(self, qd: ArrayLike, params=None) -> np.ndarray:
         """F(q̇), (n,)."""
         z = np.zeros(self.n)
         return self._call("friction", z, self._vec(qd, "qd"), z, z, params).reshape(self.n)
 
-    def regressor(self, q, qd, v, a, params=None) -> np.ndarray:
+    def regressor(self, q: ArrayLike, qd: ArrayLike, v, a, params=None) -> np.ndarray:
         """Y(q, q̇, v, a), n × 13n."""
         return self._call(
             "regressor",
@@ -108,7 +109,7 @@ class CompiledDynamics:
         z = np.zeros(self.n)
         return self._call("parameters", z, z, z, z, params).reshape(-1)
 
-    def two_velocity(self, q, qd, v, a, params=None) -> np.ndarray:
+    def two_velocity(self, q: ArrayLike, qd: ArrayLike, v, a, params=None) -> np.ndarray:
         """M(q)a + V_m(q, q̇)v + G(q) + F(q̇)."""
         a = self._vec(a, "a")
         v = self._vec(v, "v")
