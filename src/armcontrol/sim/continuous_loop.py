@@ -386,8 +386,9 @@ def _solve(f, X, duration, times, method, rtol, atol, bound):
     def escape(t, Y):
         return bound - np.max(np.abs(Y)) if np.all(np.isfinite(Y)) else -1.0
 
-    escape.terminal = True
-    asked = []  # Ctrl-C: the step at which it was seen ends the run (a root at that instant)
+    escape.terminal = True  # type: ignore[attr-defined]  # solve_ivp's event attributes
+    # Ctrl-C: the step at which it was seen ends the run (a root at that instant)
+    asked: list[float] = []
 
     def stop(t, Y):
         if not stop_requested():
@@ -396,7 +397,7 @@ def _solve(f, X, duration, times, method, rtol, atol, bound):
             asked.append(t)
         return asked[0] - t
 
-    stop.terminal = True
+    stop.terminal = True  # type: ignore[attr-defined]
     failed = None
     try:
         sol = solve_ivp(

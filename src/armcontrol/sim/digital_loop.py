@@ -181,7 +181,7 @@ def _run_samples(
     return OK, k1
 
 
-_compiled = []
+_compiled: list = []
 
 
 def run_samples():

@@ -95,7 +95,7 @@ class ForceSensor:
 
     @property
     def omega(self) -> float:
-        return 2.0 * math.pi * self.bandwidth if self.filtered else math.inf
+        return 2.0 * math.pi * self.bandwidth if self.bandwidth is not None else math.inf
 
     def input_deviation(self) -> float:
         """σ_w of the noise ahead of the filter that gives the reading a deviation ``noise``."""

@@ -12,6 +12,7 @@ state is a long delay line logs what it applies, not the line (:func:`state_logg
 from __future__ import annotations
 
 from collections import namedtuple
+from typing import Any
 
 import numpy as np
 from numba import types
@@ -86,8 +87,8 @@ def new_log(rows: int, n: int, m: int, p: int, trace_rows: int = 0) -> Log:
 
 def log_result(log: Log, count: int, state_names, info: dict, plant=None) -> Result:
     """The first ``count`` rows of a log as a :class:`Result`."""
-    arrays = {name: getattr(log, name)[:count] for name in Log._fields if name != "trace"}
-    extra = {}
+    arrays: dict[str, Any] = {n: getattr(log, n)[:count] for n in Log._fields if n != "trace"}
+    extra: dict[str, Any] = {}
     if log.trace.shape[0]:
         substeps = int(info["substeps"])
         rows = max(0, (count - 1) * substeps)
@@ -98,7 +99,7 @@ def log_result(log: Log, count: int, state_names, info: dict, plant=None) -> Res
             t_substeps=np.concatenate([[0.0], t_steps]),
             state_substeps=np.vstack([arrays["state"][:1], log.trace[:rows]]),
         )
-    names = {}
+    names: dict[str, Any] = {}
     if plant is not None:
         names = dict(plant_state_names=list(plant.state_names()))
     return Result(**arrays, **extra, **names, state_names=list(state_names), info=info)

@@ -134,7 +134,7 @@ class SampleLog:
             )
         self.history = max(1, int(delay))
         self.chunk = max(int(chunk), self.history)
-        self.stats = None
+        self.stats: EverySample | None = None
         if self.whole:
             self.log = new_log(self.samples, n, m, p, trace_rows)
             return
@@ -143,7 +143,7 @@ class SampleLog:
         self.log.torque_commanded[: self.history] = 0.0
         self.stats = EverySample(n, DEFAULT_TOLERANCE, period)
         self.kept = 0  # rows kept so far (samples 0, every, 2·every, …)
-        self.last = None  # the newest sample's row (kept at the end when off the grid)
+        self.last: dict | None = None  # the newest sample's row (kept at the end when off the grid)
         self.last_k = -1
         if writer is None:
             rows = kept_rows(self.samples, self.every)
@@ -166,13 +166,15 @@ class SampleLog:
             return
         H, c = self.history, done - k0
         rows = slice(H, H + c)
-        log = self.log
+        log, stats = self.log, self.stats
+        assert stats is not None  # set unless whole
         if self.every > 1:  # (all samples are kept otherwise: the metrics see them)
-            self.stats.add(k0, log.q[rows], log.q_ref[rows], log.torque[rows],
+            stats.add(k0, log.q[rows], log.q_ref[rows], log.torque[rows],
                            log.torque_commanded[rows])  # fmt: skip
         first = -(-k0 // self.every) * self.every  # the first kept sample ≥ k0
         pick = slice(H, H + c) if self.every == 1 else np.arange(first, done, self.every) - k0 + H
-        if self.every == 1 or pick.size:  # (views of the chunk: _put copies them)
+        # (a slice when every == 1; views of the chunk: _put copies them)
+        if isinstance(pick, slice) or pick.size:
             self._put({name: getattr(log, name)[pick] for name in SAMPLE_ARRAYS})
         self.last_k = done - 1
         self.last = {name: getattr(log, name)[H + c - 1 : H + c].copy() for name in SAMPLE_ARRAYS}
@@ -196,9 +198,11 @@ class SampleLog:
         if self.whole:
             return
         if count > 0 and (count - 1) % self.every and self.last_k == count - 1:
+            assert self.last is not None  # set with last_k
             self._put(self.last)
         info["logged_every"] = self.every
         info["samples_run"] = count
+        assert self.stats is not None  # set unless whole
         if self.stats.count:
             info["every_sample"] = self.stats.as_info()
 

@@ -152,8 +152,10 @@ class BatchResult:
             for m in metrics:
                 vals = "  ".join(f"{pct[m][float(p)]:>11.4g}" for p in q)
                 worst = self.worst(m)
+                assert worst is not None  # some run completed
                 lines.append(f"{m:<{width}}  {vals}  {worst.index:>11d}")
             w = self.worst("max_error" if "max_error" in metrics else metrics[0])
+            assert w is not None
             lines.append(f"worst case: run {w.index} ({w.scenario.describe()})")
         for r in self.failures:
             lines.append(f"run {r.index} {r.status} ({r.scenario.describe()}): {r.message}")

@@ -26,7 +26,7 @@ def gain_sweep(
             raise ValueError(f"grid[{name!r}] must be a non-empty list of values, got {values!r}")
         axes[name] = [_gain_value(name, v) for v in values]
     bases = [Scenario()] if base is None else [base] if isinstance(base, Scenario) else list(base)
-    out = []
+    out: list[Scenario] = []
     for b in bases:
         for point in itertools.product(*axes.values()):
             gains = dict(zip(axes, point, strict=True))

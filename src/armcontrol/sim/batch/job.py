@@ -101,6 +101,7 @@ class BatchJob:
     def plant_robot(self, scenario: Scenario) -> Robot:
         """The true arm of the run: parameter errors first, then the payload."""
         robot = self.robot
+        assert isinstance(robot, Robot)  # a name became the Robot in __post_init__
         if scenario.parameter_error:
             robot = robot.perturbed(scenario.parameter_error, scenario.parameter_seed)
         if scenario.payload_mass:
@@ -126,6 +127,7 @@ class BatchJob:
                 )
         if scenario.initial_offset:
             offset = np.asarray(scenario.initial_offset)
+            assert isinstance(self.robot, Robot)  # a name became the Robot in __post_init__
             if offset.shape != (self.robot.n,):
                 raise ValueError(
                     f"scenario {scenario.index}: initial_offset has {offset.size} entries, "

@@ -14,6 +14,7 @@ import pickle
 import time
 import uuid
 from collections.abc import Callable, Iterable
+from typing import cast
 
 from ..result import Result
 from .batch_result import BatchResult
@@ -179,7 +180,7 @@ def _in_processes(make_run, scenarios, count, metrics, keep, bar) -> list[RunRec
         except BaseException:
             pool.shutdown(wait=False, cancel_futures=True)
             raise
-    return records
+    return cast("list[RunRecord]", records)  # every index filled
 
 
 def _on_dask(make_run, scenarios, client, metrics, keep, bar) -> tuple[list[RunRecord], int]:
@@ -218,7 +219,7 @@ def _on_dask(make_run, scenarios, client, metrics, keep, bar) -> tuple[list[RunR
         except BaseException:
             c.cancel(futures)
             raise
-        return records, count
+        return cast("list[RunRecord]", records), count  # every index filled
     finally:
         if own:
             c.close()

@@ -97,7 +97,7 @@ class Scenario:
 
     def with_gains(self, **gains) -> Scenario:
         """A copy whose gains are these merged over the current ones."""
-        return replace(self, gains={**self.gain_values, **gains})
+        return replace(self, gains=tuple({**self.gain_values, **gains}.items()))
 
     def describe(self) -> str:
         """One line naming every field that differs from the nominal job."""

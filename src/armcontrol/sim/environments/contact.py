@@ -33,8 +33,10 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...control.force.geometry import SURFACE_WIDTH, Surface, ellipse, plane
 from ...jit import kernel
@@ -111,10 +113,14 @@ class ViscousMedium:
     """f = B ṗ everywhere (a fluid, the resistive Z_e = b of (9.86)); ``damping`` a number
     (isotropic) or a 3×3 positive semidefinite matrix."""
 
-    damping: object
+    damping: np.ndarray  # 3×3 after __post_init__
     name: str = "medium"
 
-    def __post_init__(self):
+    if TYPE_CHECKING:  # the signature for type checkers: damping takes a number or a 3×3
+
+        def __init__(self, damping: ArrayLike, name: str = "medium") -> None: ...
+
+    def __post_init__(self) -> None:
         B = np.asarray(self.damping, dtype=float)
         if B.ndim == 0:
             B = _nonnegative(float(B), "ViscousMedium.damping") * np.eye(3)

@@ -32,6 +32,7 @@ and spheres, first order for the ellipse), and the clamp f ≥ 0 acting on the w
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -93,8 +94,8 @@ class MujocoScene:
     """A compiled scene: the MJCF, the MuJoCo model and data, and the ids of the tool."""
 
     xml: str
-    model: object
-    data: object
+    model: Any  # mujoco.MjModel, mujoco.MjData (mujoco ships no type stubs)
+    data: Any
     tool_geom: int
     tool_body: int
     environment_geoms: list = field(default_factory=list)
@@ -137,8 +138,8 @@ def mujoco_scene(
     model = mujoco.MjModel.from_xml_string(xml)
     data = mujoco.MjData(model)
     tool = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "tool")
-    body = int(model.geom_bodyid[tool])
-    diag = float(model.body_invweight0[body, 0])
+    tool_body = int(model.geom_bodyid[tool])
+    diag = float(model.body_invweight0[tool_body, 0])
     ids = []
     for j, env in enumerate(envs):
         gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"env{j}")
@@ -153,7 +154,7 @@ def mujoco_scene(
     if any(env.friction > 0 for env in envs):
         model.geom_condim[tool] = 3
         model.geom_friction[tool] = (max(env.friction for env in envs), 0.0, 0.0)
-    return MujocoScene(xml, model, data, tool, body, ids, float(impedance))
+    return MujocoScene(xml, model, data, tool, tool_body, ids, float(impedance))
 
 
 def contact_force(scene: MujocoScene) -> tuple[np.ndarray, np.ndarray]:

@@ -238,7 +238,7 @@ class ArmInContact(Plant):
         self.sensor.bias_vector(3)  # checks the bias's length
 
     @property
-    def n(self) -> int:
+    def n(self) -> int:  # type: ignore[override]  # Plant.n: int, here the robot's
         return self.robot.n
 
     def state_size(self) -> int:

@@ -21,7 +21,9 @@ of the same arithmetic (the rigid arm's fuses its stages). The Python methods of
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numba import types
@@ -50,9 +52,9 @@ class PlantKernels:
     measured acceleration; ``input_size`` the length of u.
     """
 
-    derivative: object
-    advance: object
-    outputs: object
+    derivative: Any  # numba dispatchers (numba ships no type stubs)
+    advance: Any
+    outputs: Any
     params: np.ndarray
     work_size: int
     acceleration_offset: int
@@ -188,7 +190,7 @@ class Plant:
     """
 
     n: int
-    disturbance = None
+    disturbance: Callable | None = None
     #: What u is: "torque" (N m or N) or "voltage" (V).
     input_name: str = "torque"
 

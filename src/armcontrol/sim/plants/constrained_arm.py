@@ -172,7 +172,7 @@ class ConstrainedArm(Plant):
         self.sensor.bias_vector(len(s))
 
     @property
-    def n(self) -> int:
+    def n(self) -> int:  # type: ignore[override]  # Plant.n: int, here the robot's
         return self.robot.n
 
     @property

@@ -47,7 +47,7 @@ class MotorDrivenArm(Plant):
     input_name = "voltage"
 
     @property
-    def n(self) -> int:
+    def n(self) -> int:  # type: ignore[override]  # Plant.n: int, here the robot's
         return self.model.robot.n
 
     def state_size(self) -> int:

@@ -79,7 +79,7 @@ class RigidArm(Plant):
             )
 
     @property
-    def n(self) -> int:
+    def n(self) -> int:  # type: ignore[override]  # Plant.n: int, here the robot's
         return self.robot.n
 
     def state_size(self) -> int:
