@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import sys
 import warnings
+from typing import Any
 
 EXIT_OK = 0
 EXIT_DIVERGED = 1
@@ -84,7 +85,7 @@ def _load_robot(name: str, args=None):
     from .model.arms import ARMS, get
     from .model.link import ModelError
 
-    urdf_options = {
+    urdf_options: dict[str, Any] = {
         "base_link": getattr(args, "base_link", None),
         "tip_link": getattr(args, "tip_link", None),
         "gravity": getattr(args, "gravity", None),
@@ -467,6 +468,7 @@ def entry() -> None:
     import os
     import threading
 
+    code: str | int | None
     try:
         code = main()
     except SystemExit as exc:  # argparse (--help, a bad argument) and Refused

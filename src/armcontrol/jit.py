@@ -175,7 +175,7 @@ class _ImportIndex:
         import json
         import tempfile
 
-        if not self.changed:
+        if not self.changed or self.location is None:  # (changed: a location was read)
             return
         self.changed = False
         text = json.dumps({"version": self.VERSION, "files": self.entries})
@@ -269,7 +269,7 @@ class _Stamp:
 
     def __init__(self, path: str):
         self.path = path
-        self._value = None
+        self._value: str | None = None
 
     @property
     def value(self) -> str:

@@ -166,7 +166,7 @@ def _link_law_table(ctx: BuildContext):
         path,
         ctx.issues,
     )
-    if "type" not in head:
+    if head is INVALID or "type" not in head:  # (a table is given: never INVALID)
         return None
     kind = CONTROLLERS[head["type"]]
     spec = {"type": CONTROLLER_COMMON["type"], "model": CONTROLLER_COMMON["model"]} | kind.fields
@@ -215,8 +215,9 @@ def _build(kind: str, link: tuple[str, ...], own: tuple[str, ...]):
                 ctx.issue(key, MISSING, f"required without controller.link_law: "
                           f"{kind.upper()}'s computed-torque u_L gain")  # fmt: skip
         checked = _link_law_table(ctx) if general else None
-        gains = [ctx.gain(k) for k in (own if general else link + own)]
-        if any(g is None for g in gains) or plant_kind(robot_table) != kind:
+        maybe = [ctx.gain(k) for k in (own if general else link + own)]
+        gains = [g for g in maybe if g is not None]
+        if len(gains) < len(maybe) or plant_kind(robot_table) != kind:
             return None
         if any(i.path.startswith((ctx.section, "robot.motors")) for i in ctx.issues):
             return None  # (the drives' issues are recorded once, by the robot section)

@@ -35,8 +35,8 @@ class BuildContext:
 
     section: str
     params: dict
-    n: int | None
-    nominal: np.ndarray
+    n: int | None  # None: no arm (only the gains' signs are checked)
+    nominal: np.ndarray | None
     issues: Issues
     allow_unstable: bool = False
     config: dict = field(default_factory=dict)
@@ -54,6 +54,7 @@ class BuildContext:
             return None if default is None else np.array(default, dtype=float)
         value = self.params[key]
         a = np.asarray(value, dtype=float)
+        assert self.n is not None  # vectors are built for an arm
         if a.ndim == 0 and scalar:
             return np.full(self.n, float(a))
         if a.shape != (self.n,):

@@ -56,6 +56,7 @@ def _build_pd(model, ctx: BuildContext):
     from ..control.pd import PD
 
     gains = _gains(ctx, "kp", "kv")
+    assert ctx.n is not None  # controllers are built for an arm
     return None if gains is None else PD.create(ctx.n, *gains, allow_unstable=ctx.allow_unstable)
 
 

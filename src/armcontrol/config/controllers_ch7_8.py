@@ -127,6 +127,7 @@ def _build_adaptive_robust(model, ctx: BuildContext):
         return None
     lam, kv = gains
     gamma, k_eps, eps0, theta0, per_joint = options
+    assert ctx.n is not None  # controllers are built for an arm
     return AdaptiveRobust.create(
         ctx.n, kv, gamma, k_eps, eps0, lam=lam, theta0=theta0, per_joint=per_joint
     )

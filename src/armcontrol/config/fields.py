@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import difflib
+import enum
 from collections.abc import Callable, Sequence
 
 from ..ranges import entries_problem, number_problem
@@ -20,12 +21,18 @@ from ..ranges import within as _within
 from .issues import MISSING, Issues
 
 
-class _Invalid:
+class _Invalid(enum.Enum):
+    """The one value of a refused entry (an enum member, so type checkers narrow on ``is``)."""
+
+    INVALID = "INVALID"
+
     def __repr__(self) -> str:
         return "INVALID"
 
+    __str__ = __repr__
 
-INVALID = _Invalid()
+
+INVALID = _Invalid.INVALID
 
 
 class Field:

@@ -15,6 +15,7 @@ import re
 from dataclasses import dataclass, field
 from importlib import import_module
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -24,6 +25,11 @@ from .context import BuildContext
 from .fields import INVALID, Gain, check_table, unknown_key
 from .issues import ConfigError, Issue, Issues
 from .schema import CONTROLLER_COMMON, REFERENCE_COMMON, SENSORS, TOP
+
+if TYPE_CHECKING:
+    from ..control.base import Controller
+    from ..model.robot import Robot
+    from ..sim.plants.base import Plant
 
 
 @dataclass(frozen=True)
@@ -47,11 +53,11 @@ class Job:
     """
 
     config: dict
-    robot: object
-    model: object
-    plant: object
-    controller: object
-    reference: object
+    robot: Robot
+    model: Robot
+    plant: Plant
+    controller: Controller
+    reference: Any  # a trajectory: t ↦ (q_d, q̇_d, q̈_d)
     settings: dict
     outputs: Outputs
     source: str | None = None
@@ -153,6 +159,9 @@ def build_job(data: dict, *, source: str | None = None, base_dir=None) -> Job:
         result=out["result"],
         summary=out["summary"],
     )
+    # no issues: every part was built
+    assert robot is not None and model is not None and plant is not None and controller is not None
+    assert settings is not None and sim is not INVALID
     _check_budget(sim, settings, robot.n, plant.state_size(), state_logging(controller)[0], source)
     return Job(
         config=config,
@@ -202,8 +211,9 @@ def _reference_fields(kind: str) -> dict:
 
 def _check_typed(table: dict, path: str, common: dict, fields_of, issues: Issues):
     """A table whose keys depend on its ``type``: check ``type`` first, then the rest."""
-    head = check_table({"type": table["type"]} if "type" in table else {}, common, path, issues)
-    head = {k: v for k, v in head.items() if k == "type"}
+    checked = check_table({"type": table["type"]} if "type" in table else {}, common, path, issues)
+    assert checked is not INVALID  # (a table is given)
+    head = {k: v for k, v in checked.items() if k == "type"}
     if "type" not in head:
         return {}  # the type's issue is recorded; its other keys cannot be judged
     spec = dict(common) | dict(fields_of(head["type"]))

@@ -22,6 +22,7 @@ import os
 import shutil
 import tomllib
 from pathlib import Path
+from typing import Literal
 
 #: Name of the configuration, written first: it lists the run's other files.
 CONFIG_NAME = "config.toml"
@@ -102,7 +103,7 @@ class OutputFolder:
         self.names = list(dict.fromkeys(names))
         self.need_bytes = need_bytes
         self.folder = check_location(folder, self.names, need_bytes)
-        self._fd = None
+        self._fd: int | None = None
         self._parts: dict[str, Path] = {}
 
     def open(self) -> OutputFolder:
@@ -152,7 +153,7 @@ class OutputFolder:
     def __enter__(self) -> OutputFolder:
         return self.open()
 
-    def __exit__(self, *exc) -> bool:
+    def __exit__(self, *exc) -> Literal[False]:
         self.close()
         return False
 
@@ -197,7 +198,7 @@ class OutputFolder:
             out = tomllib.loads((self.folder / CONFIG_NAME).read_text("utf-8"))["outputs"]
         except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError, KeyError, TypeError):
             return set()
-        names = set()
+        names: set[str] = set()
         if not isinstance(out, dict):
             return names
         for key in ("result", "summary"):

@@ -23,8 +23,10 @@ import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from ..sim.loop_parts import state_logging
+from ..sim.result import Result, StoredResult
 from .job import Job
 from .load import dumps
 from .output import CONFIG_NAME, OutputError, OutputFolder
@@ -47,7 +49,7 @@ class RunOutcome:
     (Ctrl-C); ``write_errors`` lists the files that could not be written, with why.
     """
 
-    result: object
+    result: Result
     completed: bool
     reason: str
     summary: str
@@ -67,7 +69,7 @@ class _Progress:
     def __init__(self, stream, enabled: bool):
         self.stream = stream
         self.enabled = enabled
-        self.bar = None
+        self.bar: Any = None  # a tqdm bar, made when the loop starts
         self.every = 1
         self.lines = False
         self.t0 = time.perf_counter()
@@ -273,6 +275,7 @@ def _simulate_and_write(job: Job, out: OutputFolder, bar, workers, stream, progr
         saved = attempt(job.outputs.result, result.save)  # (streamed: its info, then renamed)
     if from_file:  # the workers read the file once it is complete under its own name
         if saved is not None:
+            assert isinstance(result, StoredResult)  # (what has ``moved``)
             result.moved(saved)
         workers.submit(tasks)
     summary = _summary(job, result)
@@ -420,8 +423,8 @@ def _serve(conn, drawers: int) -> None:
     for i in shares[0]:
         problems[i] = _draw(tasks[i])
     for share, r, pid in pipes:
-        with os.fdopen(r, "rb") as fh:
-            data = fh.read()
+        with os.fdopen(r, "rb") as fr:
+            data = fr.read()
         os.waitpid(pid, 0)
         try:
             outcomes = pickle.loads(data)
@@ -445,7 +448,9 @@ class FigureWorkers:
     """
 
     def __init__(self, count: int):
-        self.process = self.conn = None
+        # the worker and its end of the pipe, while it runs
+        self.process: Any = None
+        self.conn: Any = None
         self.pending: list = []
         cpus = os.cpu_count() or 1
         if count >= 1 and cpus > 1 and "fork" in multiprocessing.get_all_start_methods():

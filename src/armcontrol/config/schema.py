@@ -7,7 +7,7 @@ Registries are read when a file is checked, so names added later are accepted.
 
 from __future__ import annotations
 
-from .fields import AnyTable, Choice, Flag, Integer, Names, Numbers, Real, Table, Text
+from .fields import AnyTable, Choice, Field, Flag, Integer, Names, Numbers, Real, Table, Text
 from .issues import MISSING
 
 
@@ -35,7 +35,7 @@ def reference_types() -> list[str]:
     return list(REFERENCES)
 
 
-PAYLOAD = {
+PAYLOAD: dict[str, Field] = {
     "mass": Real(MISSING, "payload mass [kg], >= 0", ge=0),
     "com": Numbers([0.0, 0.0, 0.0], "centre of mass in the tool frame [m]", ranks=(1,), length=3),
     "inertia": Numbers(
@@ -51,7 +51,7 @@ ERRORS = {
 
 #: ``[robot.motors]``: DC motors at the joints (the plant then takes voltages, book §7.4;
 #: :mod:`~armcontrol.config.actuators`).
-MOTORS = {
+MOTORS: dict[str, Field] = {
     "torque_constant": Numbers(MISSING, "K_T [N m/A]: a number or n numbers, > 0", gt=0),
     "resistance": Numbers(MISSING, "armature resistance R_a [Ω]: a number or n numbers", gt=0),
     "back_emf": Numbers(0.0, "back-emf constant K_b [V s/rad], >= 0", ge=0),
