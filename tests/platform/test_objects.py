@@ -79,6 +79,23 @@ def test_configuration_errors_name_field_and_value():
     assert "c.rate = -5" in text and "c.q0 = [1.0]: must have 2 entries" in text
 
 
+def test_a_reference_to_an_object_of_the_wrong_class_is_a_configuration_error():
+    """A ``manipulator`` / ``trajectory_generator`` key naming an object of another class is
+    refused with the field and the value (it crashed with an AttributeError in _connect)."""
+    with pytest.raises(ConfigError) as err:
+        ObjectManager.from_config({
+            "arm": {"class": "Puma560", "trajectory_generator": "other"},
+            "other": {"class": "TwoLink"},
+            "tg": {"class": "DefaultTrajectoryGenerator", "manipulator": "hand"},
+            "hand": {"class": "DefaultGripper", "manipulator": "tg"},
+        })  # fmt: skip
+    text = str(err.value)
+    assert 'arm.trajectory_generator = "other": is a TwoLink, not a TrajectoryGenerator' in text
+    assert 'tg.manipulator = "hand": is a DefaultGripper, not a Manipulator' in text
+    assert 'hand.manipulator = "tg": is a DefaultTrajectoryGenerator, not a Manipulator' in text
+    assert "the Manipulator objects: arm, other" in text
+
+
 def test_the_same_program_drives_whichever_arm_the_file_names():
     """Listing 10.1: ``get("leader", Manipulator)`` returns the arm the file names."""
     sizes = {}

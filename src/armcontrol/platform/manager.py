@@ -97,14 +97,28 @@ class ObjectManager:
             body = {k: v for k, v in table.items() if k != "class"}
             checked[name] = obj.check_config(body, issues)
             manager.objects[name] = obj
+        from .manipulator import Manipulator
+        from .motion import TrajectoryGenerator
+
+        kinds = {"manipulator": Manipulator, "trajectory_generator": TrajectoryGenerator}
         for name in manager.objects:  # references between objects
-            for key in ("manipulator", "trajectory_generator"):
+            for key, kind in kinds.items():
                 ref = checked.get(name, {}).get(key)
-                if ref is not None and ref not in manager.objects:
+                if ref is None:
+                    continue
+                if ref not in manager.objects:
                     issues.add(
                         f"{name}.{key}",
                         ref,
                         f"no object of that name; objects: {', '.join(manager.objects)}",
+                    )
+                elif not isinstance(manager.objects[ref], kind):
+                    fit = [k for k, o in manager.objects.items() if isinstance(o, kind)]
+                    issues.add(
+                        f"{name}.{key}",
+                        ref,
+                        f"is a {data[ref]['class']}, not a {kind.__name__}; "
+                        f"the {kind.__name__} objects: {', '.join(fit) or 'none'}",
                     )
         if issues:
             raise ConfigError(list(issues), source)
@@ -120,10 +134,13 @@ class ObjectManager:
 
         for obj in list(self.objects.values()):
             if isinstance(obj, Manipulator) and obj.config.get("trajectory_generator"):
-                obj.set_trajectory_generator(self.objects[obj.config["trajectory_generator"]])
+                tg = self.objects[obj.config["trajectory_generator"]]
+                assert isinstance(tg, TrajectoryGenerator)  # checked by from_config
+                obj.set_trajectory_generator(tg)
         for obj in list(self.objects.values()):
             if isinstance(obj, TrajectoryGenerator) and obj.config.get("manipulator"):
                 arm = self.objects[obj.config["manipulator"]]
+                assert isinstance(arm, Manipulator)  # checked by from_config
                 old = arm.tragen
                 if old is None or getattr(old, "default_for", None) == arm.name:
                     arm.set_trajectory_generator(obj)
