@@ -79,7 +79,7 @@ class Steps(Field):
         return [dict(v) for v in value]
 
 
-PROGRAM = {"steps": Steps([], "the steps, run in order")}
+PROGRAM: dict[str, Field] = {"steps": Steps([], "the steps, run in order")}
 STEP = {
     "object": Text(None, "the object"),
     "command": Text(None, "its command"),
@@ -158,7 +158,7 @@ def build_platform(
     prog = check_table(data.get("program", {}), PROGRAM, "program", issues)
     settings = {} if settings is INVALID else settings
     prog = {} if prog is INVALID else prog
-    manager = None
+    manager: ObjectManager | None = None
     try:
         manager = ObjectManager.from_config(data, simulation=simulation, source=source)
     except ConfigError as exc:
@@ -179,6 +179,7 @@ def build_platform(
         steps = _check_program(prog.get("steps", []), manager, issues)
     if issues:
         raise ConfigError(list(issues), source)
+    assert manager is not None  # (its failure is an issue)
     if settings.get("log"):
         from .log import DataLogger
 

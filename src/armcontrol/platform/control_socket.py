@@ -152,7 +152,8 @@ class ControlSocket:
         handler = _make_handler(self)
         self.server = ThreadingHTTPServer((host, int(port)), handler)
         self.server.daemon_threads = True
-        self.host, self.port = self.server.server_address[:2]
+        bound_host, bound_port = self.server.server_address[:2]
+        self.host, self.port = str(bound_host), int(bound_port)
         self._thread: threading.Thread | None = None
 
     @property
@@ -469,7 +470,7 @@ class Client:
 def server_sent_events(stream, stop: threading.Event | None = None):
     """(event, JSON payload) of each server-sent event read from ``stream`` (lines of bytes),
     until it ends or ``stop`` is set."""
-    event, data = "message", []
+    event, data = "message", list[str]()
     for raw in stream:
         if stop is not None and stop.is_set():
             return

@@ -40,6 +40,7 @@ import threading
 import time
 from collections import deque
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -307,6 +308,7 @@ class TrajectoryGenerator(FunctionalObject):
             t = k * T
             seg = self._current
             if seg is None:
+                assert self._hold_q is not None  # set when the loop attached
                 seg = self._current = Segment(_Hold(self._hold_q), t, t, "hold")
             if t > seg.end + 1e-12 or (seg.label == "hold" and self._queue):
                 state = self._state_at(seg, t)
@@ -356,6 +358,7 @@ class TrajectoryGenerator(FunctionalObject):
         goal = self._queue.popleft()
         if goal.kind == "trajectory":
             traj = goal.traj
+            assert traj is not None  # (what a "trajectory" goal holds)
             start = goal.duration  # the requested start time, or None: now
             t0 = float(getattr(traj, "t0", 0.0))  # a trajectory without a start starts at 0
             shift = t - t0 if start is None else start - t0
@@ -363,7 +366,7 @@ class TrajectoryGenerator(FunctionalObject):
             end = float(getattr(traj, "tf", np.inf)) + shift  # without an end: forever
             return Segment(inner, t, end, goal.label or "follow")
         if goal.kind == "joint":
-            points = [goal.q]
+            points: list[Any] = [goal.q]  # (what a "joint" goal holds)
             while (
                 self.blend
                 and self._queue
@@ -373,6 +376,7 @@ class TrajectoryGenerator(FunctionalObject):
             ):
                 points.append(self._queue.popleft().q)
         else:
+            assert goal.points is not None  # (what a "points" goal holds)
             points = list(goal.points)
         path = np.vstack([q0, *points])
         legs = [self._duration(path[k + 1] - path[k]) for k in range(len(points))]

@@ -269,6 +269,7 @@ class RoboticObject:
         )
         if issues:
             raise CommandError("; ".join(str(i) for i in issues))
+        assert args is not INVALID  # (a table was checked)
         try:
             return cmd.func(**args)
         except CommandError:

@@ -131,7 +131,7 @@ class Walls(Field):
         return out
 
 
-BOX = {
+BOX: dict[str, Field] = {
     "min": Numbers(None, "lower corner [x, y, z] of the allowed box [m]", ranks=(1,), length=3),
     "max": Numbers(None, "upper corner [x, y, z] of the allowed box [m]", ranks=(1,), length=3),
 }

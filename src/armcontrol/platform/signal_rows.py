@@ -47,7 +47,9 @@ def select(ring_fields, names: list[str] | None) -> tuple[np.ndarray | None, lis
     bad = [n for n in wanted if n not in known]
     if bad:
         raise ValueError(f"fields: no signal {bad[0]!r}; the signals: {', '.join(known)}")
-    cols, out, k = [], [], 0
+    cols: list[int] = []
+    out: list[list] = []
+    k = 0
     for name in wanted:
         o, w = known[name]
         cols.extend(range(o, o + w))
@@ -88,7 +90,8 @@ def json_rows(block: np.ndarray) -> str:
     for i in range(0, block.shape[0], per):
         piece = block[i : i + per]
         if bad and not np.isfinite(piece).all():
-            piece = np.where(np.isfinite(piece), piece, None)  # object array: null in JSON
+            # an object array: null in JSON (numpy's stubs do not allow the None)
+            piece = np.where(np.isfinite(piece), piece, None)  # type: ignore[call-overload]
         parts.append(json.dumps(piece.tolist(), separators=(",", ":"))[1:-1])
     return "[" + ",".join(parts) + "]"
 

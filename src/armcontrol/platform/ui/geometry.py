@@ -31,6 +31,7 @@ import os
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -64,7 +65,7 @@ class Part:
     size: tuple[float, ...] = ()
     colour: tuple[int, int, int] = URDF_COLOUR
     opacity: float | None = None
-    mesh: object = None
+    mesh: Any = None  # a trimesh.Trimesh for kind "mesh"
 
 
 @dataclass(eq=False)
@@ -236,7 +237,8 @@ def _material_colour(visual, materials: dict) -> tuple[tuple[int, int, int], flo
             rgba = materials[material.name].color.rgba
     if rgba is None:
         return URDF_COLOUR, None
-    colour = tuple(int(round(255 * float(c))) for c in rgba[:3])
+    r, g, b = (int(round(255 * float(c))) for c in rgba[:3])
+    colour = (r, g, b)
     alpha = float(rgba[3]) if len(rgba) > 3 else 1.0
     return colour, (alpha if alpha < 1.0 else None)
 

@@ -35,6 +35,7 @@ class PageProcess:
             raise RuntimeError("the page did not start: " + " / ".join(self.lines[-5:]))
 
     def _read(self) -> None:
+        assert self.proc.stdout is not None  # started with stdout=PIPE
         for line in self.proc.stdout:
             self.lines.append(line.rstrip())
             if self.url is None and line.startswith("attached to") and " at http" in line:

@@ -43,6 +43,7 @@ import time
 import urllib.error
 import urllib.request
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -51,6 +52,9 @@ from .geometry import arm_geometry
 from .plots import SignalPlot
 from .scene import ArmScene
 from .signals import SIGNALS, SignalBuffer
+
+if TYPE_CHECKING:
+    from ...model.robot import Robot
 
 #: Commands that get their own widgets (not repeated in the generic "commands" folders).
 SPECIAL = {"status", "gains", "set_gains", "set_controller", "estop"}
@@ -121,7 +125,7 @@ class ArmView:
     """One manipulator of the platform on the page."""
 
     name: str
-    robot: object
+    robot: Robot
     live: ArmScene
     reference: ArmScene
     buffer: SignalBuffer
@@ -445,7 +449,7 @@ class ClientPanel:
             commands = set()
             if self.logger:
                 commands = {c["name"] for c in self.page.objects[self.logger]["commands"]}
-            self.log_switch = None
+            self.log_switch: Any = None  # a viser checkbox, when there is a logger
             if {"pause", "resume"} <= commands:
                 self.log_switch = self._guard(gui.add_checkbox("logging", initial_value=True))
                 self.log_switch.on_update(self._logging)
@@ -710,7 +714,7 @@ class ClientPanel:
             self.plot_arm.on_update(lambda _: self._new_plot())
             self.plot_signal.on_update(lambda _: self._new_plot())
             self.plot_folder = gui.add_folder("chart")
-            self.plot = None
+            self.plot: SignalPlot | None = None
             self._plot_lock = threading.Lock()
             self._new_plot()
 

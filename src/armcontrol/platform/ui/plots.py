@@ -12,7 +12,7 @@ PALETTE = ("#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e
 
 
 def _series(labels):
-    out = [{"label": "t [s]"}]
+    out: list[dict[str, object]] = [{"label": "t [s]"}]
     for i, label in enumerate(labels):
         out.append({"label": label, "stroke": PALETTE[i % len(PALETTE)], "width": 1.5})
     return tuple(out)

@@ -263,7 +263,7 @@ class ReplayPage:
                                            min=0.0, step=0.1)  # fmt: skip
             self.window_s.on_update(lambda _: self._refresh())
             self.plot_folder = gui.add_folder("chart")
-            self.plot = None
+            self.plot: SignalPlot | None = None
             self._replot()
 
     def _time_text(self, t: float) -> str:
