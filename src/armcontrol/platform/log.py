@@ -63,12 +63,16 @@ import time
 from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..config.fields import Choice, Flag, Real, Text
 from ..config.issues import MISSING
 from .objects import FunctionalObject, register_class
+
+if TYPE_CHECKING:
+    import subprocess
 
 _NUM = {"type": ["number", "null"]}
 _ARR = {"type": "array", "items": _NUM}
@@ -178,7 +182,7 @@ class DataLogger(FunctionalObject):
         self.rows_lost = 0
         self.flushes = 0
         self.config_data: dict | None = None
-        self._proc = None
+        self._proc: subprocess.Popen | None = None
         #: servo topic → [first, end) row ranges left out of the log (end None: still paused).
         self._gaps: dict[str, list[list]] = {}
         self._gap_lock = threading.Lock()
@@ -213,6 +217,7 @@ class DataLogger(FunctionalObject):
             stderr=None,
             close_fds=True,
         )
+        assert self._proc.stdin is not None  # (stdin=PIPE)
         self._pipe = self._proc.stdin
         from .. import __version__
 
@@ -274,6 +279,7 @@ class DataLogger(FunctionalObject):
                 self._json("/status", time.time(), self.manager.status())
             self._send(FINISH, b"")
             self._pipe.close()
+            assert self._proc is not None  # started in on_start
             self._proc.wait(timeout=30.0)
         except Exception as exc:  # the writer died (disk full?): say so, never stop the loop
             self.fail(
@@ -432,12 +438,13 @@ def writer_main(stream=None) -> int:
     from mcap.writer import CompressionType, Writer
 
     stream = stream or sys.stdin.buffer
-    writer = out = None
+    writer: Any = None  # mcap's Writer and its file, from the OPEN frame on
+    out: Any = None
     fields: dict[int, list] = {}
     channels: dict[int, int] = {}
     topics: dict[str, int] = {}
     fsync = False
-    schemas = {}
+    schemas: dict[str, int] = {}
 
     def read_exact(n: int) -> bytes | None:
         buf = b""
@@ -495,7 +502,7 @@ def writer_main(stream=None) -> int:
                     ("config", CONFIG_SCHEMA),
                 ):
                     schemas[name] = writer.register_schema(
-                        name=schema["title"],
+                        name=str(schema["title"]),
                         encoding="jsonschema",
                         data=json.dumps(schema).encode(),
                     )

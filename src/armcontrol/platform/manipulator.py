@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import threading
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -22,6 +23,7 @@ from ..config.fields import (
     INVALID,
     AnyTable,
     Choice,
+    Field,
     Flag,
     Integer,
     Numbers,
@@ -33,6 +35,14 @@ from ..config.fields import (
 from ..config.issues import MISSING, ConfigError, Issues
 from .objects import CommandError, PhysicalObject, register_class
 from .safety import SAFETY, SafetyConfig
+
+if TYPE_CHECKING:
+    from ..control.base import Controller
+    from ..model.robot import Robot
+    from .hardware.interface import HardwareInterface
+    from .loop import ServoLoop
+    from .motion import TrajectoryGenerator
+    from .robot_server import RobotProcess
 
 BACKENDS = ("simulated", "mujoco", "remote")
 
@@ -56,7 +66,7 @@ def build_controller(table: dict, model, path: str, issues: Issues, q0=None):
     head = check_table(
         {"type": table["type"]} if "type" in table else {}, CONTROLLER_COMMON, path, issues
     )
-    if "type" not in head:
+    if head is INVALID or "type" not in head:  # (a table is given: never INVALID)
         return None
     kind = CONTROLLERS[head["type"]]
     spec = dict(CONTROLLER_COMMON) | dict(kind.fields)
@@ -77,7 +87,7 @@ def build_controller(table: dict, model, path: str, issues: Issues, q0=None):
     return controller
 
 
-SWAP = {
+SWAP: dict[str, Field] = {
     "max_step": Real(0.5, "largest torque change a swap adds in one sample [N m]", gt=0),
     "blend_time": Real(0.05, "shortest blend of a swap [s]", ge=0),
 }
@@ -166,16 +176,16 @@ class Manipulator(PhysicalObject):
 
     def __init__(self, name: str, manager=None):
         super().__init__(name, manager)
-        self.robot = None
-        self.controller = None
+        self.robot: Robot | None = None
+        self.controller: Controller | None = None
         self.controller_table: dict | None = None
         self.safety: SafetyConfig | None = None
-        self.hw = None
-        self.loop = None
-        self.tragen = None
-        self.process = None
-        self.q0 = None
-        self._hardware = None
+        self.hw: HardwareInterface | None = None
+        self.loop: ServoLoop | None = None
+        self.tragen: TrajectoryGenerator | None = None
+        self.process: RobotProcess | None = None
+        self.q0: np.ndarray | None = None
+        self._hardware: HardwareInterface | None = None
         self._done = threading.Event()
         pos = Numbers(None, "a Cartesian tool position [x, y, z] (m)", ranks=(1,), length=3)
         self.add_command(
@@ -413,6 +423,7 @@ class Manipulator(PhysicalObject):
     def _make_robot(self):
         if self._hardware is not None:
             return self._hardware
+        assert self.robot is not None  # configured before start
         T = 1.0 / self.config.get("rate", 1000.0)
         if self.backend == "simulated":
             from ..sim.plants import RigidArm
@@ -469,6 +480,7 @@ class Manipulator(PhysicalObject):
 
         rt = self.config.get("realtime", {})
         sw = self.config.get("swap", {})
+        assert self.safety is not None  # configured before start
         self.hw = self._make_robot()
         self.hw.connect()
         warm_up(self.hw)
@@ -491,6 +503,7 @@ class Manipulator(PhysicalObject):
         )
         if self.tragen is None:
             self._default_trajectory_generator()
+        assert self.tragen is not None
         first = self.hw.read(timeout=1.0)
         warm_up_motion(self.robot, np.array(first.q, dtype=float))
         # the teach pendant's law, compiled (or loaded) now: never while the loop runs
@@ -551,6 +564,7 @@ class Manipulator(PhysicalObject):
         nan, late, exit), from the servo thread at a sample boundary."""
         if self.hw is None or not hasattr(self.hw, "inject"):
             raise CommandError(f"{self.name}'s robot ({self.backend}) cannot inject faults")
+        assert self.loop is not None  # (it runs while there is a robot)
         self.loop.run_in_loop(lambda: self.hw.inject(fault, **arguments))
 
     def estop(self, reason: str = "e-stop command") -> None:
@@ -652,6 +666,7 @@ class Manipulator(PhysicalObject):
                 raise CommandError(
                     f"{self.name}: the reference did not reach the measured pose in {timeout} s"
                 )
+        assert self.teach is not None  # (on == False and the mode is on)
         controller, table = self.teach
         self._swap(controller, table)
         self.teach = None
