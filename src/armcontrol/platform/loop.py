@@ -63,6 +63,7 @@ import sys
 import threading
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numba import types
@@ -227,7 +228,7 @@ def _run_law(c, j, buf, lay, t, T, meas, ref_row, qdd, nan):
     for r in range(rows):
         for i in range(n):
             ref[r, i] = ref_row[r, i]
-    law = law_at(c, j)
+    law = law_at(c, j)  # type: ignore[call-arg, var-annotated]  # a numba intrinsic
     if lay[_UPD] == IN_PLACE:  # the log row's z_k, before the law advances z
         for i in range(lay[_LOG]):
             zn[i] = z[i]
@@ -688,12 +689,16 @@ class Slot:
     (params | work | z | z_next | its reference rows) and the layout of that buffer. A
     plain-Python controller gets :func:`given_torque_law` and keeps its own state ``z``."""
 
+    # a plain-Python controller's last measurement and reference (set by the loop's torque call)
+    _meas: Measurement
+    _ref: Reference
+
     def __init__(self, controller, n: int, name: str = ""):
         self.controller = controller
         self.name = name or type(controller).__name__
         law = controller.compiled() if hasattr(controller, "compiled") else None
         self.python = law is None
-        if self.python:
+        if law is None:
             order = int(getattr(controller, "reference_order", 0))
             law = Law(given_torque_law, np.zeros(n), name=self.name)
             rows, p, upd, acc = 3 + order, 0, 0, 0
@@ -775,7 +780,7 @@ class boosted:
 
     def __init__(self, priority: int):
         self.priority = int(priority)
-        self._old = None
+        self._old: tuple[int, os.sched_param] | None = None
 
     def __enter__(self):
         if self.priority > 0 and hasattr(os, "sched_getscheduler"):
@@ -874,7 +879,7 @@ class ServoLoop:
         # next cycle, wake-up mailbox, reference rows written, log rows written: what the
         # compiled run of stepped_run.py shares with the Python side
         self.shared = np.zeros(4, dtype=np.int64)
-        self._run_batch_k = None
+        self._run_batch_k: Any = None  # the compiled batch runner (a numba dispatcher)
         if batch and self.stepped and hasattr(hw, "compiled_stepper"):
             from . import rtclock
 
@@ -926,10 +931,10 @@ class ServoLoop:
         self.realtime: dict = {}
         self.safe_gains: dict = {}
         self._mark = 0
-        self._pending = None
+        self._pending: tuple[Slot, float, float, threading.Event] | None = None
         self._calls: list = []
-        self._stop_request = None
-        self._estop = None
+        self._stop_request: str | None = None
+        self._estop: str | None = None
         self._thread: threading.Thread | None = None
         self.started = threading.Event()
         self.done = threading.Event()
@@ -1095,7 +1100,7 @@ class ServoLoop:
                 pass
 
     def _setup_realtime(self) -> None:
-        info = {}
+        info: dict[str, object] = {}
         if self.cpu is not None and hasattr(os, "sched_setaffinity"):
             try:
                 os.sched_setaffinity(0, {int(self.cpu)})
@@ -1408,7 +1413,7 @@ class ServoLoop:
             except Exception as exc:
                 f = self._raise_fault(
                     CONTROLLER,
-                    f"the controller {a.name if a.python else b.name} raised "
+                    f"the controller {a.name if a.python or b is None else b.name} raised "
                     f"{type(exc).__name__}: {exc}",
                     t,
                     i,
@@ -1584,6 +1589,7 @@ class ServoLoop:
 
     def _swap_done(self, t: float) -> None:
         b = self.slot_b
+        assert b is not None  # (a swap is blending)
         self._event("swap.done", f"controller is now {b.name}", t)
         self.slot, self.slot_b, self.blend = b, None, 0.0
         self.mode = RUN
