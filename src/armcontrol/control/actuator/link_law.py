@@ -248,7 +248,9 @@ class RLEDLinkLaw(_Corrective):
     order = 1
 
     @classmethod
-    def create(cls, model, link_law, kep, *, step: float = 1e-5, allow_unstable=False):
+    def create(
+        cls, model, link_law, kep, *, step: float = 1e-5, allow_unstable=False
+    ) -> RLEDLinkLaw:
         _check_link_law(link_law, 1)
         kep = check_diagonal_gain(kep, model.robot.n, "kep", allow_unstable=allow_unstable)
         return cls(link_law, check_number(step, "step", gt=0), model, kep)
@@ -305,7 +307,7 @@ class RLFJLinkLaw(_Corrective):
         *,
         step: float = 3e-5,
         allow_unstable=False,
-    ):
+    ) -> RLFJLinkLaw:
         from .rlfj import RLFJCorrective
 
         _check_link_law(link_law, 2)

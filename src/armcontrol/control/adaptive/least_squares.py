@@ -66,7 +66,9 @@ class LeastSquares:
     reset_below: float = 0.0
 
     @classmethod
-    def create(cls, p: int, P0: ArrayLike = 1.0, forgetting: float = 0.0, reset_below: float = 0.0):
+    def create(
+        cls, p: int, P0: ArrayLike = 1.0, forgetting: float = 0.0, reset_below: float = 0.0
+    ) -> LeastSquares:
         if not (np.isfinite(forgetting) and forgetting >= 0):
             raise ValueError(f"forgetting must be >= 0 1/s, got {forgetting!r}")
         if not (np.isfinite(reset_below) and reset_below >= 0):

@@ -27,6 +27,7 @@ box).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Self
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -209,7 +210,9 @@ class SlotineLi(Controller):
     theta0: np.ndarray
 
     @classmethod
-    def create(cls, parametrisation: LinearParametrisation, lam, kv, gamma, theta0=None, **extra):
+    def create(
+        cls, parametrisation: LinearParametrisation, lam, kv, gamma, theta0=None, **extra
+    ) -> Self:
         """Validate the gains (scalar, diagonal or matrix; Λ, K_v positive definite unless
         ``allow_unstable=True``, Γ always); θ̂(0) defaults to the θ of the controller's model,
         ``parametrisation.theta_of(parametrisation.model)``."""

@@ -55,7 +55,7 @@ class TorqueFilter:
     bandwidth: float
 
     @classmethod
-    def create(cls, parametrisation: LinearParametrisation, bandwidth: float = 1.0):
+    def create(cls, parametrisation: LinearParametrisation, bandwidth: float = 1.0) -> TorqueFilter:
         """``bandwidth`` is a > 0 (rad/s) of f(s) = a/(s + a) (6.132)."""
         a = float(bandwidth)
         if not (np.isfinite(a) and a > 0):

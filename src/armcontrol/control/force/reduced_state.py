@@ -227,7 +227,7 @@ class ReducedStatePositionForce(Controller):
     @classmethod
     def create(
         cls, model: Robot, constraint: HolonomicConstraint, kp: ArrayLike, kv: ArrayLike, kf
-    ):
+    ) -> ReducedStatePositionForce:
         if not isinstance(constraint, HolonomicConstraint):
             raise ValueError(
                 f"constraint must be a HolonomicConstraint, got {type(constraint).__name__}"

@@ -165,7 +165,9 @@ class TaskFrame:
     orientation: np.ndarray | None = None
 
     @classmethod
-    def create(cls, axes=None, origin=(0.0, 0.0, 0.0), rows=(0, 1, 2), orientation=None):
+    def create(
+        cls, axes=None, origin=(0.0, 0.0, 0.0), rows=(0, 1, 2), orientation=None
+    ) -> TaskFrame:
         """``axes``: up to three world directions (normalised; completed to an orthonormal
         frame by the cross product), default the world axes; ``rows``: the task rows
         (0–2 position along the axes, 3–5 orientation about them, held at ``orientation``)."""

@@ -283,7 +283,9 @@ class YoungSetPointVSS(Controller):
     switching: Switching
 
     @classmethod
-    def create(cls, tau_plus, tau_minus, lam, switching_function="sign", *, width=None, gain=None):
+    def create(
+        cls, tau_plus, tau_minus, lam, switching_function="sign", *, width=None, gain=None
+    ) -> YoungSetPointVSS:
         plus = np.atleast_1d(np.asarray(tau_plus, dtype=float)).copy()
         n = plus.shape[0]
         minus = np.broadcast_to(np.asarray(tau_minus, dtype=float), (n,)).copy()
