@@ -92,14 +92,16 @@ def reflected_inertia(joint_inertia, gear_ratio, motor_inertia=0.0) -> np.ndarra
     return _per_joint(motor_inertia, n, "motor_inertia") + m / N**2
 
 
-def pd_characteristic_polynomial(kp: float, kv: float, inertia: float, damping: float = 0.0):
+def pd_characteristic_polynomial(
+    kp: float, kv: float, inertia: float, damping: float = 0.0
+) -> np.ndarray:
     """[J, B + k_v, k_p]: Δ_c = J s² + (B + k_v) s + k_p (corrected (4.96))."""
     return np.array([inertia, damping + kv, kp], dtype=float)
 
 
 def pid_characteristic_polynomial(
     kp: float, kv: float, ki: float, inertia: float, damping: float = 0.0
-):
+) -> np.ndarray:
     """[J, B + k_v, k_p, k_i]: Δ_c = J s³ + (B + k_v) s² + k_p s + k_i (4.101)."""
     return np.array([inertia, damping + kv, kp, ki], dtype=float)
 

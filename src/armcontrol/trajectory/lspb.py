@@ -37,7 +37,13 @@ from .piecewise import PiecewisePolynomial, merge_joints, taylor_shift
 from .validation import finite_scalar, joint_vector, positive_vector
 
 
-def book_coefficients(q_start: ArrayLike, q_end: ArrayLike, velocity, blend_time, final_time):
+def book_coefficients(
+    q_start: ArrayLike,
+    q_end: ArrayLike,
+    velocity: ArrayLike,
+    blend_time: ArrayLike,
+    final_time: ArrayLike,
+) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
     """The corrected (4.16) coefficients, each (n,) array, local time t ∈ [0, t_f].
 
     Returns

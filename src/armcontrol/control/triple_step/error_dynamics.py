@@ -69,8 +69,15 @@ def analytic_error(t, k0: ArrayLike, k1: ArrayLike, k2: ArrayLike, e0, ed0, chi0
 
 
 def settling_time_estimate(
-    k0: ArrayLike, k1: ArrayLike, k2: ArrayLike, e0, ed0, tolerance: float, chi0=0.0, horizon=60.0
-):
+    k0: ArrayLike,
+    k1: ArrayLike,
+    k2: ArrayLike,
+    e0: ArrayLike,
+    ed0: ArrayLike,
+    tolerance: float,
+    chi0: ArrayLike = 0.0,
+    horizon: float = 60.0,
+) -> np.ndarray:
     """The last time |e₁(t)| of the exact closed loop exceeds ``tolerance`` (per joint), found on
     a 1 ms grid up to ``horizon`` s (inf if still outside at the horizon, as
     ``sim.metrics.settling_time``): what the poles predict for a settling claim."""

@@ -65,7 +65,9 @@ class MotorWithFlexibleShaft:
             object.__setattr__(self, f.name, value)
 
     @classmethod
-    def book_example(cls, *, shaft_stiffness: float = 2.0, shaft_damping: float = 0.2):
+    def book_example(
+        cls, *, shaft_stiffness: float = 2.0, shaft_damping: float = 0.2
+    ) -> MotorWithFlexibleShaft:
         """Ex. 3.6-1: J_m = J_L = 0.1, L = 0.5, b_m = 0.2, R = 5; k = 2, b = 0.2 (case b).
 
         K_T = 2 and K_b = 0.5 are inferred (they reproduce (3.282)); b_L = 0.
