@@ -29,6 +29,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..jit import kernel
 from .base import Controller
@@ -91,19 +92,21 @@ def reflected_inertia(joint_inertia, gear_ratio, motor_inertia=0.0) -> np.ndarra
     return _per_joint(motor_inertia, n, "motor_inertia") + m / N**2
 
 
-def pd_characteristic_polynomial(kp: float, kv: float, inertia: float, damping: float = 0.0):
+def pd_characteristic_polynomial(
+    kp: float, kv: float, inertia: float, damping: float = 0.0
+) -> np.ndarray:
     """[J, B + k_v, k_p]: Δ_c = J s² + (B + k_v) s + k_p (corrected (4.96))."""
     return np.array([inertia, damping + kv, kp], dtype=float)
 
 
 def pid_characteristic_polynomial(
     kp: float, kv: float, ki: float, inertia: float, damping: float = 0.0
-):
+) -> np.ndarray:
     """[J, B + k_v, k_p, k_i]: Δ_c = J s³ + (B + k_v) s² + k_p s + k_i (4.101)."""
     return np.array([inertia, damping + kv, kp, ki], dtype=float)
 
 
-def routh_ki_limit(kp, kv, inertia, damping=0.0) -> np.ndarray:
+def routh_ki_limit(kp: ArrayLike, kv: ArrayLike, inertia, damping=0.0) -> np.ndarray:
     """The Routh bound of (4.102): the PID loop is stable iff 0 < k_i < (B + k_v) k_p / J.
 
     Motor-side numbers (J, B of (4.93)); arrays broadcast per joint.
@@ -120,7 +123,9 @@ def routh_ki_limit(kp, kv, inertia, damping=0.0) -> np.ndarray:
     return (B + kv) * kp / J
 
 
-def require_stable_ki(ki, kp, kv, inertia, damping=0.0) -> np.ndarray:
+def require_stable_ki(
+    ki: ArrayLike, kp: ArrayLike, kv: ArrayLike, inertia, damping=0.0
+) -> np.ndarray:
     """Return k_i (per joint) if 0 < k_i < (B + k_v) k_p / J (4.102) on every joint, else raise.
 
     The error names the joint, its k_i and the limit.
@@ -149,7 +154,7 @@ class ClassicalJointPD(Controller):
     n: int
 
     @classmethod
-    def create(cls, n: int, kp, kv, gear_ratio=1.0) -> ClassicalJointPD:
+    def create(cls, n: int, kp: ArrayLike, kv: ArrayLike, gear_ratio=1.0) -> ClassicalJointPD:
         return cls(
             kp=_per_joint(kp, n, "kp", positive=True),
             kv=_per_joint(kv, n, "kv"),
@@ -184,7 +189,14 @@ class ClassicalJointPID(Controller):
 
     @classmethod
     def create(
-        cls, n: int, kp, kv, ki, gear_ratio=1.0, inertia=None, damping=0.0
+        cls,
+        n: int,
+        kp: ArrayLike,
+        kv: ArrayLike,
+        ki: ArrayLike,
+        gear_ratio=1.0,
+        inertia=None,
+        damping=0.0,
     ) -> ClassicalJointPID:
         kp_ = _per_joint(kp, n, "kp", positive=True)
         kv_ = _per_joint(kv, n, "kv")

@@ -60,6 +60,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..jit import kernel
 from ..model import Robot, gravity, inertia, two_velocity
@@ -164,7 +165,14 @@ class ComputedTorqueLike(Controller):
 
     @classmethod
     def create(
-        cls, model: Robot, kp, kv, law: str = "computed_torque", *, inertia_estimate=None, at=None
+        cls,
+        model: Robot,
+        kp: ArrayLike,
+        kv: ArrayLike,
+        law: str = "computed_torque",
+        *,
+        inertia_estimate=None,
+        at=None,
     ) -> ComputedTorqueLike:
         """Build one law of :data:`LAWS`.
 
@@ -229,7 +237,8 @@ class ComputedTorqueLike(Controller):
             ff = two_velocity(self.model, qr, qdr, qdr, reference.qdd)
             return eye, ff - reference.qdd
         if law == "fixed_inertia":
-            return self.inertia_estimate, two_velocity(self.model, q, qd, qd, zero)
+            m0 = np.zeros((n, n)) if self.inertia_estimate is None else self.inertia_estimate
+            return m0, two_velocity(self.model, q, qd, qd, zero)  # M̂₀ as compiled_law packs it
         if law == "pd_gravity_acceleration":
             return eye, gravity(self.model, q)
         if law == "pd_gravity":

@@ -46,6 +46,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...model.actuators import FlexibleJointArm, ThirdOrderArmWithMotors
 from ..base import Controller, Measurement, Reference, check_diagonal_gain, check_number
@@ -167,7 +168,7 @@ class _Corrective(Controller):
     order = 1
 
     @property
-    def reference_order(self) -> int:  # the law's own derivatives, plus ``order`` for the jets
+    def reference_order(self) -> int:  # type: ignore[override]  # the law's own derivatives, plus ``order`` for the jets
         return self.link_law.reference_order + self.order
 
     def state_size(self) -> int:
@@ -247,7 +248,9 @@ class RLEDLinkLaw(_Corrective):
     order = 1
 
     @classmethod
-    def create(cls, model, link_law, kep, *, step: float = 1e-5, allow_unstable=False):
+    def create(
+        cls, model, link_law, kep, *, step: float = 1e-5, allow_unstable=False
+    ) -> RLEDLinkLaw:
         _check_link_law(link_law, 1)
         kep = check_diagonal_gain(kep, model.robot.n, "kep", allow_unstable=allow_unstable)
         return cls(link_law, check_number(step, "step", gt=0), model, kep)
@@ -295,7 +298,16 @@ class RLFJLinkLaw(_Corrective):
     order = 2
 
     @classmethod
-    def create(cls, model, link_law, kfp, kfv, *, step: float = 3e-5, allow_unstable=False):
+    def create(
+        cls,
+        model,
+        link_law,
+        kfp: ArrayLike,
+        kfv: ArrayLike,
+        *,
+        step: float = 3e-5,
+        allow_unstable=False,
+    ) -> RLFJLinkLaw:
         from .rlfj import RLFJCorrective
 
         _check_link_law(link_law, 2)

@@ -27,8 +27,10 @@ box).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Self
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ...model import Robot, inertia
@@ -75,7 +77,7 @@ def check_positive_definite(m: np.ndarray, name: str) -> None:
         raise GainError(name, m, SYMMETRIC_GAIN)
 
 
-def adaptation_gain(gamma, p: int) -> np.ndarray:
+def adaptation_gain(gamma: ArrayLike, p: int) -> np.ndarray:
     """Γ (p×p): a number γ > 0 (Γ = γI, judged as a job file judges ``gamma``), p numbers > 0
     or a symmetric positive definite matrix."""
     if np.ndim(gamma) == 0:
@@ -208,7 +210,9 @@ class SlotineLi(Controller):
     theta0: np.ndarray
 
     @classmethod
-    def create(cls, parametrisation: LinearParametrisation, lam, kv, gamma, theta0=None, **extra):
+    def create(
+        cls, parametrisation: LinearParametrisation, lam, kv, gamma, theta0=None, **extra
+    ) -> Self:
         """Validate the gains (scalar, diagonal or matrix; Λ, K_v positive definite unless
         ``allow_unstable=True``, Γ always); θ̂(0) defaults to the θ of the controller's model,
         ``parametrisation.theta_of(parametrisation.model)``."""
@@ -374,7 +378,7 @@ class ModifiedSlotineLi(SlotineLi):
     projection: BoxProjection | None = None
 
     @classmethod
-    def create(
+    def create(  # type: ignore[override]  # named options instead of the base's **extra
         cls,
         parametrisation: LinearParametrisation,
         lam,

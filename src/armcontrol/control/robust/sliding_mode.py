@@ -32,6 +32,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...jit import kernel
 from ..base import (
@@ -77,7 +78,9 @@ class SlidingVariables:
     qr_ddot: np.ndarray
 
 
-def sliding_variables(measurement: Measurement, reference: Reference, lam) -> SlidingVariables:
+def sliding_variables(
+    measurement: Measurement, reference: Reference, lam: ArrayLike
+) -> SlidingVariables:
     """The sliding variables of the library convention; ``lam`` is the diagonal of Λ."""
     e, ed = tracking_error(measurement, reference)
     return SlidingVariables(
@@ -280,7 +283,9 @@ class YoungSetPointVSS(Controller):
     switching: Switching
 
     @classmethod
-    def create(cls, tau_plus, tau_minus, lam, switching_function="sign", *, width=None, gain=None):
+    def create(
+        cls, tau_plus, tau_minus, lam, switching_function="sign", *, width=None, gain=None
+    ) -> YoungSetPointVSS:
         plus = np.atleast_1d(np.asarray(tau_plus, dtype=float)).copy()
         n = plus.shape[0]
         minus = np.broadcast_to(np.asarray(tau_minus, dtype=float), (n,)).copy()
@@ -329,7 +334,7 @@ class YoungSetPointVSS(Controller):
 def design_switching_gain(
     bounds: ElementwiseBounds,
     reference: ReferenceBounds,
-    lam,
+    lam: ArrayLike,
     beta,
     *,
     error_bound,
