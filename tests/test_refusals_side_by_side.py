@@ -200,6 +200,21 @@ def _adaptive_robust(**kw):
     return AdaptiveRobust.create(2, **args)
 
 
+def _dcal(**kw):
+    from armcontrol.control.adaptive import LinearParametrisation
+    from armcontrol.control.reduced_computation import DesiredCompensation
+
+    args = {"kv": 20.0, "kp": 100.0, "ka": 1.0, "gamma": 5.0} | kw
+    return DesiredCompensation.create(LinearParametrisation.payload(TWO_LINK), **args)
+
+
+def _rcl(**kw):
+    from armcontrol.control.reduced_computation import RepetitiveControl
+
+    args = {"kv": 20.0, "kp": 100.0, "ka": 1.0, "kl": 10.0} | kw
+    return RepetitiveControl.create(2, 2.0, BASE["simulation"]["period"], **args)
+
+
 def _rled(**kw):
     from armcontrol.control.actuator import RLEDCorrective
     from armcontrol.model.actuators import DCMotors, ThirdOrderArmWithMotors
@@ -218,6 +233,9 @@ SLOTINE_LI = {"type": "slotine_li", "lam": 5.0, "kv": 20.0}
 TWO_LAYER = {"type": "two_layer_nn", "lam": 5.0, "kv": 20.0, "F": 50.0, "G": 50.0, "kappa": 0.0}
 ADAPTIVE_ROBUST = {"type": "adaptive_robust", "kv": 20.0, "gamma": 5.0, "k_eps": 1.0, "eps0": 1.0}
 RLED = {"type": "rled", "klp": 5.0, "klv": 5.0, "kep": 5.0}
+DCAL = {"type": "dcal", "kv": 20.0, "kp": 100.0, "ka": 1.0, "gamma": 5.0}
+RCL = {"type": "rcl", "kv": 20.0, "kp": 100.0, "ka": 1.0, "kl": 10.0, "learning_period": 2.0}
+LAM_3 = [1.0, 3.0]  # with OFF_DIAGONAL as kp: kp @ lam = [[2, 3], [1, 6]], not symmetric
 SKEW = [[2.0, 1.0], [-1.0, 2.0]]  # positive definite symmetric part, not symmetric
 OFF_DIAGONAL = [[2.0, 1.0], [1.0, 2.0]]  # symmetric positive definite, not diagonal
 
@@ -249,6 +267,27 @@ SAME_WORDS = [
      lambda: _rled(kep=0.0), 0.0),
     ({"robot": RLED_ROBOT, "controller": RLED | {"klp": OFF_DIAGONAL}}, "controller.klp",
      lambda: _rled(klp=OFF_DIAGONAL), OFF_DIAGONAL),
+    ({"controller": DCAL | {"ka": -1.0}}, "controller.ka", lambda: _dcal(ka=-1.0), -1.0),
+    ({"controller": DCAL | {"ka": float("nan")}}, "controller.ka",
+     lambda: _dcal(ka=float("nan")), float("nan")),
+    ({"controller": DCAL | {"kp": [[1.0, 3.0], [3.0, 1.0]]}}, "controller.kp",
+     lambda: _dcal(kp=[[1.0, 3.0], [3.0, 1.0]]), [[1.0, 3.0], [3.0, 1.0]]),
+    ({"controller": DCAL | {"kv": SKEW}}, "controller.kv", lambda: _dcal(kv=SKEW), SKEW),
+    ({"controller": DCAL | {"kp": OFF_DIAGONAL, "lam": LAM_3}}, "controller.kp",
+     lambda: _dcal(kp=OFF_DIAGONAL, lam=LAM_3), OFF_DIAGONAL),
+    ({"controller": DCAL | {"kp": OFF_DIAGONAL, "lam": LAM_3, "allow_unstable": True}},
+     "controller.kp", lambda: _dcal(kp=OFF_DIAGONAL, lam=LAM_3, allow_unstable=True),
+     OFF_DIAGONAL),
+    ({"controller": DCAL | {"gamma": 0.0}}, "controller.gamma", lambda: _dcal(gamma=0.0), 0.0),
+    ({"controller": RCL | {"ka": -1.0}}, "controller.ka", lambda: _rcl(ka=-1.0), -1.0),
+    ({"controller": RCL | {"lam": -2.0}}, "controller.lam", lambda: _rcl(lam=-2.0), -2.0),
+    ({"controller": RCL | {"kp": OFF_DIAGONAL, "lam": LAM_3}}, "controller.kp",
+     lambda: _rcl(kp=OFF_DIAGONAL, lam=LAM_3), OFF_DIAGONAL),
+    ({"controller": RCL | {"kl": -1.0}}, "controller.kl", lambda: _rcl(kl=-1.0), -1.0),
+    ({"controller": RCL | {"kl": [10.0, 0.0]}}, "controller.kl", lambda: _rcl(kl=[10.0, 0.0]),
+     [10.0, 0.0]),
+    ({"controller": RCL | {"learning_limit": 0.0}}, "controller.learning_limit",
+     lambda: _rcl(learning_limit=0.0), 0.0),
 ]  # fmt: skip
 
 
@@ -264,7 +303,11 @@ def test_every_controller_refuses_a_bad_value_in_the_words_of_the_toml_and_cli(
     assert api_refusal.value.name == key
     assert str(api_refusal.value) == f"gain {key} = {value!r}: {api_refusal.value.allowed}"
     (issue,) = toml_refusal(job(**sections))
-    assert (issue.path, issue.value, issue.allowed) == (path, value, api_refusal.value.allowed)
+    assert (issue.path, repr(issue.value), issue.allowed) == (  # repr: nan == nan
+        path,
+        repr(value),
+        api_refusal.value.allowed,
+    )
     err = cli_refusal(tmp_path, job(**sections), capsys)
     assert f"{path} = {show(value)}: {api_refusal.value.allowed}" in err
     assert "Traceback" not in err

@@ -295,17 +295,19 @@ def test_rcl_needs_a_whole_number_of_samples_per_period():
     Ts = sample_period_for(2 * math.pi, 1e-3)
     assert Ts == 2 * math.pi / 6283
     assert RepetitiveControl.create(2, 2 * math.pi, Ts, 1, 1, 1, 1).samples == 6283
-    with pytest.raises(ValueError, match="sample_period must be"):
+    with pytest.raises(ValueError, match=r"gain sample_period = -0.001: must be > 0"):
         RepetitiveControl.create(2, 1.0, -1e-3, 1, 1, 1, 1)
-    with pytest.raises(ValueError, match="period must be"):
+    with pytest.raises(ValueError, match="gain period = inf: must be a finite number > 0"):
         RepetitiveControl.create(2, math.inf, 1e-3, 1, 1, 1, 1)
 
 
 @pytest.mark.parametrize(
     "field, value, match",
-    [("kl", 0.0, "kl must be"), ("kl", [1.0, 2.0, 3.0], "kl must be"),
-     ("ka", math.nan, "gain ka"), ("kv", [[1, 2], [0, 1]], "gain kv"),
-     ("learning_limit", -1.0, "learning_limit must be"),
+    [("kl", 0.0, "gain kl = 0.0: every entry must be > 0"),
+     ("kl", [1.0, 2.0, 3.0], r"gain kl = \[1.0, 2.0, 3.0\]: must be a number or 2 numbers"),
+     ("ka", math.nan, "gain ka = nan: must be a finite number >= 0"),
+     ("kv", [[1, 2], [0, 1]], "gain kv"),
+     ("learning_limit", -1.0, "gain learning_limit = -1.0: every entry must be > 0"),
      ("initial_line", np.zeros((3, 2)), r"initial_line must be .* \(50, 2\)")],
 )  # fmt: skip
 def test_rcl_refuses_bad_input_naming_the_field(field, value, match):

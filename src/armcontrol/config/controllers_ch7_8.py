@@ -9,8 +9,6 @@ constructors refuse the rest in the words the Python API prints.
 
 from __future__ import annotations
 
-import numpy as np
-
 from .context import BuildContext
 from .controllers import (
     ESTIMATE_DOC,
@@ -43,7 +41,9 @@ def _build_dcal(model, ctx: BuildContext):
     lam, kv, kp = gains
     ka, gamma, estimate = options
     par = parametrisation(model, estimate)
-    return DesiredCompensation.create(par, kv, kp, ka, gamma * np.eye(par.size), lam=lam)
+    return DesiredCompensation.create(
+        par, kv, kp, ka, gamma, lam=lam, allow_unstable=ctx.allow_unstable
+    )
 
 
 register_controller(
@@ -89,8 +89,9 @@ def _build_rcl(model, ctx: BuildContext):
         ctx.issue("learning_period", period, str(exc))
         return None
     return RepetitiveControl.create(
-        ctx.n, period, sample_period, kv, kp, ka, kl, lam=lam, learning_limit=limit
-    )
+        ctx.n, period, sample_period, kv, kp, ka, kl, lam=lam, learning_limit=limit,
+        allow_unstable=ctx.allow_unstable,
+    )  # fmt: skip
 
 
 register_controller(

@@ -58,13 +58,22 @@ from ...jit import kernel
 from ...model import Robot, inertia
 from ..adaptive.parametrisation import LinearParametrisation
 from ..adaptive.slotine_li import (
-    check_positive_definite,
+    adaptation_gain,
     check_theta,
     gradient_rate,
     parametrised_regressor,
     unpack_parametrisation,
 )
-from ..base import Controller, Measurement, Reference, as_gain, tracking_error
+from ..base import (
+    Controller,
+    GainError,
+    Measurement,
+    Reference,
+    check_number,
+    check_symmetric_gain,
+    is_positive_gain,
+    tracking_error,
+)
 from ..law import Law, pack, take_matrix, take_vector
 
 
@@ -135,17 +144,28 @@ def desired_compensation_work(n: int, p: int) -> int:
     return 4 * n + p + n * 13 * n + n * p
 
 
-def check_feedback_gains(n: int, lam, kv, kp, ka):
-    """(Λ, K_v, K_p, k_a) validated: Λ, K_v, K_p positive definite, K_pΛ symmetric positive
-    definite (the e-term of V̇, (7.17) corrected), k_a ≥ 0; a ValueError names the gain."""
-    lam, kv, kp = as_gain(lam, n, "lam"), as_gain(kv, n, "kv"), as_gain(kp, n, "kp")
-    for m, name in ((lam, "lam"), (kv, "kv"), (kp, "kp")):
-        check_positive_definite(m, name)
-    check_positive_definite(kp @ lam, "kp @ lam")
-    ka = float(ka) if np.ndim(ka) == 0 else np.nan
-    if not (np.isfinite(ka) and ka >= 0):
-        raise ValueError(f"gain ka must be one finite number >= 0, got {ka!r}")
-    return lam, kv, kp, ka
+#: What K_pΛ must be (the e-term −eᵀK_pΛe of V̇, (7.17) corrected): the words of the API and
+#: the job file alike (the refusal is at ``kp``, with the Λ and the product it made).
+KP_LAM_RULE = (
+    "kp @ lam must be symmetric positive definite (the term eᵀK_pΛe of V̇, (7.17) corrected; "
+    "symmetric only with allow_unstable): take kp and lam diagonal, or commuting"
+)
+
+
+def check_feedback_gains(n: int, lam, kv, kp, ka, *, allow_unstable: bool = False):
+    """(Λ, K_v, K_p, k_a) validated in the words a job file prints (:mod:`armcontrol.ranges`):
+    Λ, K_v, K_p symmetric and positive definite (:data:`~armcontrol.control.base.POSITIVE_GAIN`
+    unless ``allow_unstable``, then :data:`~armcontrol.control.base.SYMMETRIC_GAIN`), K_pΛ
+    symmetric positive definite (:data:`KP_LAM_RULE`), k_a a finite number ≥ 0; a
+    :class:`~armcontrol.control.base.GainError` names the gain and the value given."""
+    lam_m, kv_m, kp_m = (check_symmetric_gain(value, n, name, allow_unstable=allow_unstable)
+                         for value, name in ((lam, "lam"), (kv, "kv"), (kp, "kp")))  # fmt: skip
+    product = kp_m @ lam_m
+    if not np.allclose(product, product.T) or not (allow_unstable or is_positive_gain(product)):
+        raise GainError(
+            "kp", kp, f"{KP_LAM_RULE}; here lam = {lam_m.tolist()}, kp @ lam = {product.tolist()}"
+        )
+    return lam_m, kv_m, kp_m, check_number(ka, "ka", ge=0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -153,7 +173,8 @@ class DesiredCompensation(Controller):
     """The desired compensation adaptation law (表 7.2.1), state θ̂ (p entries).
 
     ``lam`` Λ, ``kv`` K_v, ``kp`` K_p (scalar, n numbers or n×n; Λ = I in the book), ``ka``
-    k_a ≥ 0, ``gamma`` Γ (p×p) positive definite, ``theta0`` θ̂(0).
+    k_a ≥ 0, ``gamma`` Γ (a number γ: Γ = γI, p numbers or p×p) positive definite, ``theta0``
+    θ̂(0); ``allow_unstable`` accepts Λ, K_v, K_p that are not positive definite.
     """
 
     parametrisation: LinearParametrisation
@@ -166,13 +187,14 @@ class DesiredCompensation(Controller):
 
     @classmethod
     def create(
-        cls, parametrisation: LinearParametrisation, kv, kp, ka, gamma, *, lam=1.0, theta0=None
-    ) -> DesiredCompensation:
-        """Validate the gains; θ̂(0) defaults to the θ of the controller's model."""
+        cls, parametrisation: LinearParametrisation, kv, kp, ka, gamma, *, lam=1.0, theta0=None,
+        allow_unstable: bool = False,
+    ) -> DesiredCompensation:  # fmt: skip
+        """Validate the gains (the words of a job file); θ̂(0) defaults to the θ of the
+        controller's model."""
         n, p = parametrisation.model.n, parametrisation.size
-        lam, kv, kp, ka = check_feedback_gains(n, lam, kv, kp, ka)
-        gamma = as_gain(gamma, p, "gamma")
-        check_positive_definite(gamma, "gamma")
+        lam, kv, kp, ka = check_feedback_gains(n, lam, kv, kp, ka, allow_unstable=allow_unstable)
+        gamma = adaptation_gain(gamma, p)
         if theta0 is None:
             theta0 = parametrisation.theta_of(parametrisation.model)
         return cls(parametrisation, lam, kv, kp, ka, gamma, check_theta(theta0, p, "theta0"))

@@ -81,7 +81,8 @@ import numpy as np
 
 from ...jit import kernel
 from ...model import Robot, inertia, inverse_dynamics
-from ..base import Controller, Measurement, Reference, tracking_error
+from ...ranges import entries_problem
+from ..base import Controller, GainError, Measurement, Reference, check_number, tracking_error
 from ..law import Law, pack, take_matrix, take_vector
 from .desired_compensation import check_feedback_gains, error_signals, pd_terms
 
@@ -147,15 +148,11 @@ def repetitive_law(t, period, measured, reference, state, params, work):
 
 
 def samples_per_period(period: float, sample_period: float) -> int:
-    """N = T/T_s, or a ValueError naming both when T is not a whole number of samples."""
-    for name, v in (("period", period), ("sample_period", sample_period)):
-        try:
-            ok = not isinstance(v, bool) and math.isfinite(float(v)) and float(v) > 0
-        except (TypeError, ValueError):
-            ok = False
-        if not ok:
-            raise ValueError(f"{name} must be a finite number of seconds > 0, got {v!r}")
-    period, sample_period = float(period), float(sample_period)
+    """N = T/T_s, or a ValueError naming both when T is not a whole number of samples (a
+    :class:`~armcontrol.control.base.GainError` in a job file's words for a T or T_s that is
+    not a finite number > 0)."""
+    period = check_number(period, "period", gt=0)
+    sample_period = check_number(sample_period, "sample_period", gt=0)
     ratio = period / sample_period
     N = int(round(ratio))
     if N < 1 or abs(ratio - N) > WHOLE_SAMPLES * max(N, 1):
@@ -179,13 +176,22 @@ def sample_period_for(period: float, approximate: float) -> float:
 
 
 def _per_joint_positive(value, n: int, name: str, *, allow_none=False):
+    """A number (broadcast) or n numbers, all finite and > 0, judged as a job file judges a
+    list of numbers (``every entry must be > 0``, :func:`armcontrol.ranges.entries_problem`),
+    scalar or not: K_L and the learning limit are lists of numbers in a job file."""
     if value is None and allow_none:
         return None
-    a = np.asarray(value, dtype=float)
-    if a.ndim == 0:
-        a = np.full(n, float(a))
-    if a.shape != (n,) or not np.all(np.isfinite(a)) or np.any(a <= 0):
-        raise ValueError(f"{name} must be one number or {n} numbers, all > 0, got {value!r}")
+    try:
+        a = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise GainError(name, value, f"must be a number or {n} numbers") from None
+    if a.ndim > 1 or a.size not in (1, n):
+        raise GainError(name, value, f"must be a number or {n} numbers (one per joint of this "
+                        f"{n}-joint arm)")  # fmt: skip
+    why = entries_problem(a, gt=0)
+    if why:
+        raise GainError(name, value, why)
+    a = np.full(n, float(a.ravel()[0])) if a.size == 1 else a
     a.setflags(write=False)
     return a
 
@@ -197,7 +203,8 @@ class RepetitiveControl(Controller):
     ``period`` T of the reference, ``sample_period`` T_s (T = N T_s), ``lam`` Λ, ``kv`` K_v,
     ``kp`` K_p (scalar, n numbers or n×n), ``ka`` k_a ≥ 0, ``kl`` K_L (n numbers > 0),
     ``initial_line`` û_d on [t0 − T, t0) at the N samples, oldest first (N × n),
-    ``learning_limit`` the optional bound on |û_d| (problem 7.2-4).
+    ``learning_limit`` the optional bound on |û_d| (problem 7.2-4), ``allow_unstable`` as for
+    the DCAL.
     """
 
     n: int
@@ -216,14 +223,15 @@ class RepetitiveControl(Controller):
     @classmethod
     def create(
         cls, n: int, period: float, sample_period: float, kv, kp, ka, kl, *, lam=1.0,
-        initial_line=None, learning_limit=None,
+        initial_line=None, learning_limit=None, allow_unstable: bool = False,
     ) -> RepetitiveControl:  # fmt: skip
-        """Validate everything, naming the field and value of what is refused."""
+        """Validate everything, naming the field and value of what is refused in the words of a
+        job file (``allow_unstable`` accepts Λ, K_v, K_p that are not positive definite)."""
         if isinstance(n, bool) or int(n) != n or n < 1:
             raise ValueError(f"n must be a positive whole number of joints, got {n!r}")
         n = int(n)
         N = samples_per_period(period, sample_period)
-        lam, kv, kp, ka = check_feedback_gains(n, lam, kv, kp, ka)
+        lam, kv, kp, ka = check_feedback_gains(n, lam, kv, kp, ka, allow_unstable=allow_unstable)
         kl = _per_joint_positive(kl, n, "kl")
         limit = _per_joint_positive(learning_limit, n, "learning_limit", allow_none=True)
         if initial_line is None:
