@@ -1,6 +1,6 @@
-"""Streaming a digital run's result to its file as it runs (issue 12, item 6): the file equals
-the in-memory run's result, the run holds one chunk of samples (not N + 1), and a run that
-diverges or is interrupted still leaves a complete file with its status."""
+"""Streaming a run's result to its file as it runs (issue 12, item 6), digital or continuous:
+the file equals the in-memory run's result, the run holds one chunk of samples (not N + 1),
+and a run that diverges or is interrupted still leaves a complete file with its status."""
 
 from __future__ import annotations
 
@@ -150,10 +150,102 @@ def test_a_run_that_fails_mid_stream_leaves_no_file(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_stream_to_needs_a_digital_run(tmp_path):
+# --- continuous runs: the output grid is known ahead, so they stream alike ----------------------
+CONTINUOUS = [(True, "rk4"), (True, "RK45"), (False, "rk4"), (False, "RK45")]
+CONTINUOUS_IDS = ["compiled-rk4", "compiled-RK45", "python-rk4", "python-RK45"]
+
+
+def run_continuous(duration, compiled, method, reference=SINE, **kw):
     controller = ComputedTorquePD.create(ROBOT, 100.0, 20.0)
-    with pytest.raises(ValueError, match="stream_to needs a digital run"):
-        simulate(RigidArm(ROBOT), controller, SINE, 0.1, stream_to=tmp_path / "c.h5")
+    return simulate(
+        RigidArm(ROBOT), controller, reference, duration, compiled=compiled, method=method,
+        actuation=Actuation(torque_limit=[40.0, 15.0]), **kw,
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("compiled, method", CONTINUOUS, ids=CONTINUOUS_IDS)
+def test_a_streamed_continuous_run_file_equals_the_in_memory_result(tmp_path, compiled, method):
+    """2.5 s at 1 ms: 2501 samples, two whole chunks of 1000 and a part, streamed."""
+    memory = run_continuous(2.5, compiled, method)
+    assert memory.info["loop"] == ("compiled" if compiled else "python")
+    streamed = run_continuous(2.5, compiled, method, stream_to=tmp_path / "c.h5")
+    assert isinstance(streamed, StoredResult) and len(streamed) == len(memory) == 2501
+    loaded = Result.load(tmp_path / "c.h5")
+    for name in ARRAYS:
+        assert np.array_equal(getattr(loaded, name), getattr(memory, name)), name
+        assert np.array_equal(getattr(streamed, name), getattr(memory, name)), name
+    assert loaded.info == memory.info and loaded.info["mode"] == "continuous"
+    assert loaded.state_names == memory.state_names
+    assert leftovers(tmp_path) == []
+
+
+@pytest.mark.parametrize("compiled, method", CONTINUOUS, ids=CONTINUOUS_IDS)
+def test_a_diverged_streamed_continuous_run_leaves_its_file_with_its_status(
+    tmp_path, compiled, method
+):
+    controller = PD.create(2, -100.0, -10.0, allow_unstable=True)
+    kw = dict(q0=[0.4, -0.3], state_bound=1e3, compiled=compiled, method=method)
+    with pytest.raises(SimulationError) as memory:
+        simulate(RigidArm(ROBOT), controller, SINE, 5.0, **kw)
+    with pytest.raises(SimulationError) as streamed:
+        simulate(RigidArm(ROBOT), controller, SINE, 5.0, stream_to=tmp_path / "d.h5", **kw)
+    assert str(streamed.value) == str(memory.value)
+    back = Result.load(tmp_path / "d.h5")
+    assert back.info["status"] == memory.value.result.info["status"]
+    assert "stopped at t = " in back.info["status"]
+    assert 1 < len(back) < 5001
+    for name in ARRAYS:
+        assert np.array_equal(getattr(back, name), getattr(memory.value.result, name)), name
+    assert leftovers(tmp_path) == []
+
+
+@pytest.mark.parametrize("compiled, method", CONTINUOUS, ids=CONTINUOUS_IDS)
+def test_an_interrupted_streamed_continuous_run_leaves_a_loadable_partial_file(
+    tmp_path, compiled, method
+):
+    def stopped(**kw):
+        with stop_on_interrupt():
+            with pytest.raises(SimulationInterrupted) as stop:
+                run_continuous(3.0, compiled, method, StopAfter(1.2), **kw)
+        return stop.value
+
+    memory = stopped()
+    streamed = stopped(stream_to=tmp_path / "i.h5")
+    back = Result.load(tmp_path / "i.h5")
+    assert 1 < len(back) < 3001 and len(back) == len(memory.result)
+    assert back.info["status"] == memory.result.info["status"]
+    assert back.info["status"] == f"interrupted at t = {back.t[-1]:.6g} s"
+    assert streamed.result.info["status"] == back.info["status"]
+    for name in ARRAYS:
+        assert np.array_equal(getattr(back, name), getattr(memory.result, name)), name
+    assert leftovers(tmp_path) == []
+
+
+@pytest.mark.slow
+def test_a_streamed_continuous_run_holds_one_chunk_not_its_whole_log(tmp_path):
+    """As the digital test above: the peak memory of a streamed RK4 run does not grow with its
+    length (its fixed part is larger: a chunk also holds the reference at every RK4 stage,
+    measured 3.4 MB, so the runs are twice as long)."""
+
+    def peak(duration):
+        run_continuous(0.01, True, "rk4", stream_to=tmp_path / "warm.h5")  # compiled, imported
+        tracemalloc.start()
+        run_continuous(duration, True, "rk4", stream_to=tmp_path / f"r{duration}.h5")
+        _, top = tracemalloc.get_traced_memory()
+        tracemalloc.stop()
+        return top
+
+    short, long = peak(40.0), peak(160.0)
+    whole = log_bytes(160_001, 2, 4, 0)  # the 160 s log in memory: 29.4 MB
+    assert long < 0.2 * whole
+    assert long < short + 1e6  # four times the samples, not more memory (1 MB of slack)
+
+
+def test_stream_to_refuses_log_substeps_with_a_decimated_run(tmp_path):
+    controller = ComputedTorquePD.create(ROBOT, 100.0, 20.0)
+    with pytest.raises(ValueError, match="log_substeps"):
+        simulate(RigidArm(ROBOT), controller, SINE, 0.1, period=T, log_substeps=True,
+                 stream_to=tmp_path / "c.h5")  # fmt: skip
 
 
 JOB = """
@@ -176,14 +268,20 @@ figures = ["tracking", "errors", "torques", "end_effector"]
 
 
 @pytest.mark.slow
-def test_armcontrol_run_streams_a_large_log_into_the_same_files(tmp_path, monkeypatch, capsys):
-    """With the streaming threshold at 0 every digital run streams: its folder holds the same
-    result (bitwise), summary and figures as a run held in memory, and no temporary file."""
+@pytest.mark.parametrize("mode", ["digital", "continuous"])
+def test_armcontrol_run_streams_a_large_log_into_the_same_files(
+    tmp_path, monkeypatch, capsys, mode
+):
+    """With the streaming threshold at 0 every run streams, digital or continuous: its folder
+    holds the same result (bitwise), summary and figures as a run held in memory, and no
+    temporary file."""
     from armcontrol.cli import EXIT_OK, main
     from armcontrol.config import run as run_module
     from armcontrol.sim import budget
 
-    (tmp_path / "job.toml").write_text(JOB)
+    job = JOB if mode == "digital" else JOB.replace("period = 0.001", "output_interval = 0.001")
+    assert job.count("output_interval") == (mode == "continuous")
+    (tmp_path / "job.toml").write_text(job)
     assert main(["run", str(tmp_path / "job.toml"), "--out", str(tmp_path / "memory")]) == EXIT_OK
     monkeypatch.setattr(budget, "STREAM_BYTES", 0)
     streamed = []
@@ -198,6 +296,7 @@ def test_armcontrol_run_streams_a_large_log_into_the_same_files(tmp_path, monkey
     for name in ARRAYS:
         assert np.array_equal(getattr(ra, name), getattr(rb, name)), name
     assert rb.info["config"] == ra.info["config"] and rb.info["status"] == "completed"
+    assert rb.info["mode"] == mode
     summary = lambda folder: (folder / "summary.txt").read_text()
     assert summary(a) == summary(b)
 

@@ -153,7 +153,8 @@ def build_job(data: dict, *, source: str | None = None, base_dir=None) -> Job:
         result=out["result"],
         summary=out["summary"],
     )
-    _check_budget(sim, settings, robot.n, plant.state_size(), state_logging(controller)[0], source)
+    _check_budget(sim, settings, robot.n, plant.state_size(), state_logging(controller)[0],
+                  controller.state_size(), source)  # fmt: skip
     return Job(
         config=config,
         robot=robot,
@@ -505,10 +506,11 @@ def _build_settings(sim: dict, n: int, issues: Issues) -> dict | None:
     )
 
 
-def _check_budget(sim: dict, settings: dict, n: int, m: int, p: int, source) -> None:
+def _check_budget(sim: dict, settings: dict, n: int, m: int, p: int, z: int, source) -> None:
     """Refuse a run whose log would not fit in this machine's memory (what ``simulate``
     checks before it allocates; for a log ``armcontrol run`` streams to its file, the memory
-    its summary needs), naming the setting to change."""
+    its summary needs), naming the setting to change (p: the law's logged state entries, z:
+    its whole state, which a scipy solver holds at every output time of a continuous run)."""
     from ..sim.budget import BudgetError, check_budget, streams
     from ..sim.simulate import logged_every
 
@@ -516,9 +518,11 @@ def _check_budget(sim: dict, settings: dict, n: int, m: int, p: int, source) -> 
     step = settings["period"] if digital else (settings["output_interval"] or 1e-3)
     every = logged_every(step, settings["output_interval"]) if digital else 1
     duration = settings["duration"]
+    solution = m + z if not digital and settings["method"] != "rk4" else 0
     try:
-        streamed = streams(duration, step, n, m, p, digital=digital, every=every)  # (run's way)
-        check_budget(duration, step, n, m, p, digital=digital, every=every, streamed=streamed)
+        streamed = streams(duration, step, n, m, p, every=every)  # (as `armcontrol run` does)
+        check_budget(duration, step, n, m, p, digital=digital, every=every, streamed=streamed,
+                     solution=solution)  # fmt: skip
     except BudgetError as exc:
         key = "output_interval" if exc.key == "output_interval" else "duration"
         value = sim.get(key, step)

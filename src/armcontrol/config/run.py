@@ -168,14 +168,14 @@ def _steps(job: Job) -> tuple[float, int]:
 
 
 def streamed(job: Job) -> bool:
-    """Whether a run of ``job`` writes its result file as it goes (a digital run whose log
-    exceeds :data:`~armcontrol.sim.budget.STREAM_BYTES`): one chunk of samples in memory."""
+    """Whether a run of ``job`` writes its result file as it goes (a run, digital or
+    continuous, whose log exceeds :data:`~armcontrol.sim.budget.STREAM_BYTES`): one chunk of
+    samples in memory."""
     from ..sim.budget import streams
 
     step, every = _steps(job)
     return streams(job.settings["duration"], step, job.robot.n, job.plant.state_size(),
-                   state_logging(job.controller)[0], digital=job.settings["period"] is not None,
-                   every=every)  # fmt: skip
+                   state_logging(job.controller)[0], every=every)  # fmt: skip
 
 
 def run_job(job: Job, folder=None, *, progress: bool = True, stream=None) -> RunOutcome:

@@ -4,8 +4,10 @@ A run logs one float64 row per kept sample (t, the plant state, nine per-joint a
 controller state): every sample, or every k-th of a digital run with ``output_interval`` =
 k·T (:mod:`~armcontrol.sim.sample_log`). It keeps them in memory and writes one HDF5 file
 (:meth:`~armcontrol.sim.result.Result.save`, compressed, so the file is at most the log's
-size) — or, streamed (``simulate(stream_to=…)``; ``armcontrol run`` streams a digital log
-beyond :data:`STREAM_BYTES`), writes them to the file a chunk at a time, holding one chunk.
+size) — or, streamed (``simulate(stream_to=…)``; ``armcontrol run`` streams a log beyond
+:data:`STREAM_BYTES`, digital or continuous), writes them to the file a chunk at a time,
+holding one chunk (a continuous run by a scipy method also holds its solution, the state at
+every output time).
 :func:`check_budget` refuses a run whose memory would not fit in what this machine has
 available, before anything is allocated, and says how to make it fit (a digital run: the
 ``output_interval`` to set, or a shorter duration, a longer period). ``armcontrol validate``
@@ -23,8 +25,8 @@ import os
 OVERHEAD = 1.0
 #: Share of the available memory a run may plan to use.
 SHARE = 0.8
-#: ``armcontrol run`` streams a digital run's result to its file when the log would exceed
-#: this many bytes (256 MiB: a 2000 s run of a six-joint arm at T = 1 ms logs about 1.2 GiB).
+#: ``armcontrol run`` streams a run's result to its file when the log would exceed this many
+#: bytes (256 MiB: a 2000 s run of a six-joint arm at T = 1 ms logs about 1.2 GiB).
 STREAM_BYTES = 256 * 2**20
 #: A streamed run's results are used one array at a time (a metric reads e = q_d − q: q, q_d
 #: and e): it needs this many per-joint arrays of all its kept samples in memory at once.
@@ -109,17 +111,20 @@ def check_budget(
     available: int | None = None,
     every: int = 1,
     streamed: bool = False,
+    solution: int = 0,
 ) -> int:
     """The memory a run needs [bytes]; :class:`BudgetError` when it exceeds
     :data:`SHARE` of ``available`` (default :func:`available_memory`).
 
     ``step`` is the sample period T (digital) or the output interval (continuous); a digital
     run keeps every ``every``-th sample (``output_interval`` = every·T). A ``streamed`` run
-    holds one chunk of its log, and later :data:`STREAMED_ARRAYS` per-joint arrays. The
-    message gives the size, what is available and the settings that would make it fit.
+    holds one chunk of its log, and later :data:`STREAMED_ARRAYS` per-joint arrays;
+    ``solution`` numbers per kept sample are held besides (a scipy solver's solution of a
+    continuous run: its plant and law state). The message gives the size, what is available
+    and the settings that would make it fit.
     """
     rows = kept_samples(duration, step, every)
-    per_row = _row_bytes(rows, n, m, p, trace_rows, streamed)
+    per_row = _row_bytes(rows, n, m, p, trace_rows, streamed) + 8.0 * solution
     need = int(per_row * rows)
     available = available_memory() if available is None else available
     if available is None or need <= SHARE * available:
@@ -147,11 +152,10 @@ def check_budget(
     )
 
 
-def streams(duration: float, step: float, n: int, m: int, p: int, *, digital: bool,
-            every: int = 1) -> bool:  # fmt: skip
-    """Whether ``armcontrol run`` streams this run's result to its file (a digital run whose
-    log exceeds :data:`STREAM_BYTES`)."""
-    return digital and log_bytes(kept_samples(duration, step, every), n, m, p) > STREAM_BYTES
+def streams(duration: float, step: float, n: int, m: int, p: int, *, every: int = 1) -> bool:
+    """Whether ``armcontrol run`` streams this run's result to its file (a run, digital or
+    continuous, whose log exceeds :data:`STREAM_BYTES`)."""
+    return log_bytes(kept_samples(duration, step, every), n, m, p) > STREAM_BYTES
 
 
 def kept_samples(duration: float, step: float, every: int = 1) -> int:

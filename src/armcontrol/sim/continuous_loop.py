@@ -31,8 +31,6 @@ from .loop_parts import (
     Inputs,
     SimulationError,
     diverged,
-    log_result,
-    new_log,
     sample_reference,
     state_logging,
 )
@@ -111,11 +109,13 @@ RATE_SIGNATURE = types.boolean(
 
 def _run_continuous(
     law, law_data, derivative, outputs, plant_data, settings, actuation, k0, k1, inputs, X,
-    log,
+    log, row0,
 ):  # fmt: skip
     """Output samples k0 … k1−1 of a continuous run by fixed-step RK4 (``substeps`` steps per
-    output interval ``period``); X = [x, z] advanced in place. ``inputs.reference`` holds the
-    reference at every stage time, row (k − k0)·(2·substeps + 1) + j for t_k + j·h/2.
+    output interval ``period``); X = [x, z] advanced in place; sample k is logged in row
+    k − row0 (a log of the whole run: row0 = 0; a chunk log: :mod:`.sample_log`).
+    ``inputs.reference`` holds the reference at every stage time, row (k − k0)·(2·substeps + 1)
+    + j for t_k + j·h/2.
 
     Returns (status, k): (0, k1), (2, k) when X at sample k is NaN/Inf or beyond the bound
     (not logged), (3, k) for a law output of the wrong length."""
@@ -150,21 +150,22 @@ def _run_continuous(
         ):  # fmt: skip
             return 3, k
         out = outputs(t, X[:m], plant_data.params, plant_data.work)
-        log.t[k] = t
+        row = k - row0
+        log.t[row] = t
         for i in range(m):
-            log.state[k, i] = X[i]
+            log.state[row, i] = X[i]
         for i in range(n):
-            log.q[k, i] = out.q[i]
-            log.qd[k, i] = out.qd[i]
-            log.q_measured[k, i] = out.q[i]
-            log.qd_measured[k, i] = out.qd[i]
-            log.q_ref[k, i] = ref[0, i]
-            log.qd_ref[k, i] = ref[1, i]
-            log.qdd_ref[k, i] = ref[2, i]
-            log.torque[k, i] = u[i]
-            log.torque_commanded[k, i] = u_cmd[i]
+            log.q[row, i] = out.q[i]
+            log.qd[row, i] = out.qd[i]
+            log.q_measured[row, i] = out.q[i]
+            log.qd_measured[row, i] = out.qd[i]
+            log.q_ref[row, i] = ref[0, i]
+            log.qd_ref[row, i] = ref[1, i]
+            log.qdd_ref[row, i] = ref[2, i]
+            log.torque[row, i] = u[i]
+            log.torque_commanded[row, i] = u_cmd[i]
         for i in range(log.controller_state.shape[1]):
-            log.controller_state[k, i] = X[m + i]
+            log.controller_state[row, i] = X[m + i]
         if k == settings.last:
             return 0, k1
         for j in range(s):
@@ -209,7 +210,7 @@ def _run_continuous(
 
 RUN_SIGNATURE = types.UniTuple(_I, 2)(
     LAW_TYPE, DATA_TYPE, DERIVATIVE_TYPE, OUTPUTS_TYPE, DATA_TYPE, CONTINUOUS_SETTINGS_TYPE,
-    ACTUATION_ARGS_TYPE, _I, _I, INPUTS_TYPE, _A1, LOG_TYPE,
+    ACTUATION_ARGS_TYPE, _I, _I, INPUTS_TYPE, _A1, LOG_TYPE, _I,
 )  # fmt: skip
 _compiled: dict = {}
 
@@ -260,13 +261,32 @@ def _info(dt_out, substeps, method, duration, controller, actuation, loop, plant
     )  # fmt: skip
 
 
+def _sample_log(N, n, m, p, writer, controller, plant, info):
+    """The run's :class:`~.sample_log.SampleLog` (every sample kept: the output grid is the
+    log's), started on ``writer``'s file when streamed; and its ``result(count)``."""
+    from .sample_log import SampleLog
+
+    store = SampleLog(N + 1, n, m, p, writer=writer, chunk=CHUNK)
+    names = controller.state_names()
+    if writer is not None:
+        writer.start(n, m, p, names, plant, info)
+
+    def result(count):
+        store.finish(count, info)
+        return store.result(count, names, info, plant)
+
+    return store, result
+
+
 def run_continuous(
     plant, controller, law, reference, duration, x0, dt_out, substeps, method, actuation, bound,
-    rtol, atol, progress=None,
+    rtol, atol, progress=None, writer=None,
 ):  # fmt: skip
     """A continuous run of a compiled law on a compiled plant: the closed-loop right-hand side
     :func:`closed_loop_rate` in compiled code, integrated by the compiled RK4 loop (``rk4``)
-    or by scipy's ``solve_ivp`` (the other methods)."""
+    or by scipy's ``solve_ivp`` (the other methods). With a ``writer`` (``stream_to``) the
+    samples go to its file a chunk at a time (the RK4 loop holds one chunk; a scipy method
+    still holds its solution, the state at every output time)."""
     from ..control.law import LawError
 
     N = intervals(duration, dt_out)
@@ -291,8 +311,8 @@ def run_continuous(
     law_data = Data(law.params, law.work())
     plant_data = Data(pk.params, pk.work())
     act = actuation.args(n, None)
-    log = new_log(N + 1, n, m, law.logged_state)
-    result = lambda count: log_result(log, count, controller.state_names(), info, plant)
+    store, result = _sample_log(N, n, m, law.logged_state, writer, controller, plant, info)
+    log = store.log
     X = np.concatenate([x0, z0])
     bad_law = LawError(f"law {law.label} returned a torque or state output of the wrong length")
     if method == "rk4":
@@ -300,7 +320,7 @@ def run_continuous(
         stages = 2 * substeps + 1
         offsets = 0.5 * h * np.arange(stages)
         one_chunk = progress is None and plant.disturbance is None and not armed()
-        chunk = N + 1 if one_chunk else CHUNK
+        chunk = store.chunk_size(one_chunk)
         for k0 in range(0, N + 1, chunk):
             k1 = min(N + 1, k0 + chunk)
             times = np.arange(k0, k1) * dt_out
@@ -314,12 +334,14 @@ def run_continuous(
             status, k = loop(
                 law.kernel, law_data, pk.derivative, pk.outputs, plant_data, settings, act, k0,
                 k1, Inputs(refs, np.zeros((1, n)), np.zeros((1, n)), dist), X, log,
+                store.row0(k0),
             )  # fmt: skip
+            store.keep(k0, k if status else k1)
             if progress is not None:
                 for j in range(k0, k if status else k1):
                     progress(j, N)
             if not status and k1 <= N and stop_requested():  # Ctrl-C: stop at the chunk's end
-                raise interrupted(info, (k1 - 1) * dt_out, k1, result(k1))
+                raise interrupted(info, (k1 - 1) * dt_out, k1, result)
             if status == 3:
                 raise bad_law
             if status == 2:
@@ -362,7 +384,8 @@ def run_continuous(
             )
         _, ref, u_cmd, u = rhs(times[k], Xk, log_row=True)
         out = plant.measure(Xk[:m])
-        _write(log, k, times[k], Xk[:m], out.q, out.qd, out.q, out.qd, ref, u, u_cmd, Xk[m:])
+        _write(log, store.row(k), times[k], Xk[:m], out.q, out.qd, out.q, out.qd, ref, u, u_cmd,
+               Xk[m:])  # fmt: skip
         if progress is not None:
             progress(k, N)
     return result(N + 1)
@@ -430,7 +453,7 @@ INTERRUPTED = "interrupted"
 
 def _stopped(info, failed, t_stop, bound, k, result):
     if failed == INTERRUPTED:
-        raise interrupted(info, float(info["output_interval"]) * (k - 1), k, result(k))
+        raise interrupted(info, float(info["output_interval"]) * (k - 1), k, result)
     why = failed or f"|state| reached state_bound = {bound:g} (or became NaN)"
     info["status"] = f"stopped at t = {t_stop:.6g} s: " + (failed or "the state left state_bound")
     raise SimulationError(
@@ -442,9 +465,10 @@ def _stopped(info, failed, t_stop, bound, k, result):
 
 def run_continuous_python(
     plant, controller, reference, order, duration, x0, dt_out, substeps, method, actuation,
-    bound, rtol, atol, progress=None,
+    bound, rtol, atol, progress=None, writer=None,
 ):  # fmt: skip
-    """A continuous run with the controller's (or the plant's) Python methods."""
+    """A continuous run with the controller's (or the plant's) Python methods (``writer``: as
+    :func:`run_continuous`)."""
     N = intervals(duration, dt_out)
     n = plant.n
     m = x0.size
@@ -452,8 +476,9 @@ def run_continuous_python(
     z0 = _initial_state(controller, plant, x0, ref0, controller.state_size())
     s = z0.size
     info = _info(dt_out, substeps, method, duration, controller, actuation, "python", plant)
-    log = new_log(N + 1, n, m, state_logging(controller)[0])
-    result = lambda count: log_result(log, count, controller.state_names(), info, plant)
+    p = state_logging(controller)[0]
+    store, result = _sample_log(N, n, m, p, writer, controller, plant, info)
+    log = store.log
     needs_qdd = getattr(controller, "needs_acceleration", False)
 
     def law(t, X):
@@ -498,9 +523,10 @@ def run_continuous_python(
             )
         meas, ref, u, u_cmd, z = law(times[k], X)
         refrows = np.vstack([ref.q, ref.qd, ref.qdd])
-        _write(log, k, times[k], X[:m], meas.q, meas.qd, meas.q, meas.qd, refrows, u, u_cmd, z)
+        _write(log, store.row(k), times[k], X[:m], meas.q, meas.qd, meas.q, meas.qd, refrows, u,
+               u_cmd, z)  # fmt: skip
         if progress is not None:
             progress(k, N)
-        if k < N and stop_requested():  # Ctrl-C: stop after this sample
-            raise interrupted(info, times[k], k + 1, result(k + 1))
+        if method == "rk4" and k < N and stop_requested():  # Ctrl-C: stop after this sample
+            raise interrupted(info, times[k], k + 1, result)  # (a scipy run: its stop event)
     return result(N + 1)

@@ -296,9 +296,7 @@ def run_digital(
                 progress(j, N)
         if status == OK:
             if k1 < rows and stop_requested():  # Ctrl-C: stop at this chunk's end
-                stop = interrupted(info, (k1 - 1) * T, k1, None)
-                stop.result = result(k1)
-                raise stop
+                raise interrupted(info, (k1 - 1) * T, k1, result)
             continue
         t = k * T
         if status == TORQUE_NOT_FINITE:

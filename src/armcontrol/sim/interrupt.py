@@ -53,12 +53,14 @@ def request_stop() -> None:
 
 def interrupted(info: dict, t: float, samples: int, result) -> SimulationInterrupted:
     """The exception a loop raises when it stops on request after ``samples`` samples, the
-    last one at ``t``; sets ``info["status"]`` (``info`` is the result's)."""
+    last one at ``t``; sets ``info["status"]`` (``info`` is the result's). ``result`` is the
+    partial result, or a callable ``result(samples)`` making it, called after the status is
+    set (a streamed result's file is closed with the info it has then)."""
     info["status"] = f"interrupted at t = {t:.6g} s"
     return SimulationInterrupted(
         f"simulation interrupted (Ctrl-C) at t = {t:.6g} s; the result holds the {samples} "
         "samples before it",
-        result,
+        result(samples) if callable(result) else result,
     )
 
 

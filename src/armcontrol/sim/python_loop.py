@@ -146,9 +146,7 @@ def run_python(
             if k == N:
                 break
             if stop_requested():  # Ctrl-C: stop after this sample
-                stop = interrupted(info, t, k + 1, None)  # (the status first: it is saved)
-                stop.result = result(k + 1)
-                raise stop
+                raise interrupted(info, t, k + 1, result)
             dist = dists[r if dists.shape[0] > 1 else 0]
             if needs_qdd and p:  # an ideal accelerometer: q̈ of the plant under u
                 dx = plant.derivative(t, x, u)

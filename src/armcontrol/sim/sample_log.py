@@ -1,8 +1,9 @@
-"""Where a digital run's samples go: the whole run in memory, or one chunk at a time.
+"""Where a run's samples go: the whole run in memory, or one chunk at a time.
 
 A run's loop writes sample k into a :class:`~.loop_parts.Log` (row k − row0, see
-:func:`~.digital_loop._run_samples`). :class:`SampleLog` gives it that log and keeps what the
-run keeps:
+:func:`~.digital_loop._run_samples` and :func:`~.continuous_loop._run_continuous`; a loop
+written in Python asks :meth:`SampleLog.row` for the row of each sample, in order).
+:class:`SampleLog` gives it that log and keeps what the run keeps:
 
 * ``every = 1`` and no file: a log of the whole run (N + 1 rows), as before — nothing is
   copied;
@@ -97,7 +98,8 @@ class EverySample:
 
 
 class SampleLog:
-    """The log a digital run writes into (the module docstring).
+    """The log a run writes into (the module docstring); a continuous run keeps every sample
+    (``every = 1``, no delay: its output grid is the log's).
 
     Parameters
     ----------
@@ -135,6 +137,7 @@ class SampleLog:
         self.history = max(1, int(delay))
         self.chunk = max(int(chunk), self.history)
         self.stats = None
+        self.pending_from = 0  # the first sample not kept yet (a chunk log)
         if self.whole:
             self.log = new_log(self.samples, n, m, p, trace_rows)
             return
@@ -160,10 +163,20 @@ class SampleLog:
         k − row0)."""
         return 0 if self.whole else k0 - self.history
 
+    def row(self, k: int) -> int:
+        """The row of sample k for a loop that writes one sample at a time, in order: when the
+        chunk is full, its samples are kept first (:meth:`keep`)."""
+        if self.whole:
+            return k
+        if k - self.pending_from == self.chunk:
+            self.keep(self.pending_from, k)
+        return k - self.row0(self.pending_from)
+
     def keep(self, k0: int, done: int) -> None:
         """The loop wrote samples k0 … done − 1 (into rows k − :meth:`row0`): keep them."""
         if self.whole or done <= k0:
             return
+        self.pending_from = done
         H, c = self.history, done - k0
         rows = slice(H, H + c)
         log = self.log
@@ -191,12 +204,17 @@ class SampleLog:
         self.kept += count
 
     def finish(self, count: int, info: dict) -> None:
-        """The run ended after ``count`` samples: keep its last sample (when not on the
-        decimation grid) and record the every-sample metrics and the decimation in ``info``."""
+        """The run ended after ``count`` samples: keep the samples written since the last
+        :meth:`keep`, its last sample (when not on the decimation grid), and record the
+        every-sample metrics and the decimation in ``info`` (a decimated run's only: a
+        streamed run of every sample has the info of the same run held in memory)."""
         if self.whole:
             return
+        self.keep(self.pending_from, count)
         if count > 0 and (count - 1) % self.every and self.last_k == count - 1:
             self._put(self.last)
+        if self.every == 1:
+            return
         info["logged_every"] = self.every
         info["samples_run"] = count
         if self.stats.count:

@@ -15,8 +15,9 @@ Digital mode (``period=T``), per sample k, in app. B's order:
 Continuous mode (``period=None``): controller law and controller state are integrated with the
 plant, the law evaluated at every integrator stage (Ex. 4.4-1's CTL inside F); samples are
 logged every ``output_interval``. A digital run with an ``output_interval`` of k periods
-computes every sample and keeps every k-th (:mod:`.sample_log`); with ``stream_to`` it writes
-its result file as it goes, holding one chunk of samples.
+computes every sample and keeps every k-th (:mod:`.sample_log`). With ``stream_to`` a run
+(digital or continuous: the output grid is known ahead) writes its result file as it goes,
+holding one chunk of samples.
 
 Which loop runs: a controller with a compiled law (every built-in one, or a user's kernel, see
 :mod:`armcontrol.control.law`) on a compiled plant runs wholly in compiled code
@@ -110,11 +111,12 @@ def simulate(
         Digital mode, RK4: also keep the plant state at every integration step
         (``result.t_substeps``, ``result.state_substeps``), as app. B's TRESP shows x(t).
     stream_to : path, optional
-        Digital mode: write the result file (HDF5, :meth:`Result.save`'s layout) while the
-        run goes on, a chunk of samples at a time, instead of holding the log in memory (it
-        is written under a temporary name and renamed when the run ends, however it ends);
-        the returned result reads its arrays from that file as they are used
-        (:class:`~armcontrol.sim.result.StoredResult`).
+        Write the result file (HDF5, :meth:`Result.save`'s layout) while the run goes on,
+        digital or continuous, a chunk of samples at a time, instead of holding the log in
+        memory (it is written under a temporary name and renamed when the run ends, however
+        it ends); the returned result reads its arrays from that file as they are used
+        (:class:`~armcontrol.sim.result.StoredResult`). A continuous run by a scipy method
+        still holds its solution (the state at every output time) in memory.
     """
     _check_settings(duration, period, substeps, method, output_interval, state_bound)
     plant = as_plant(plant)
@@ -137,13 +139,16 @@ def simulate(
                 "log_substeps keeps every integration step; it cannot be combined with an "
                 "output_interval longer than the period"
             )
-    if stream_to is not None and (period is None or log_substeps):
-        raise ValueError("stream_to needs a digital run (a period T) without log_substeps")
+    if stream_to is not None and log_substeps:
+        raise ValueError("stream_to cannot be combined with log_substeps")
     step = period if period is not None else (output_interval or 1e-3)
+    solution = 0  # numbers per output sample a scipy solver holds besides the log
+    if period is None and method != "rk4":
+        solution = x0.size + int(controller.state_size())
     check_budget(  # before anything is allocated: a run too large for this machine's memory
         duration, step, plant.n, x0.size, state_logging(controller)[0], digital=period is not None,
         trace_rows=int(round(duration / step)) * substeps if log_substeps else 0, every=every,
-        streamed=stream_to is not None,
+        streamed=stream_to is not None, solution=solution,
     )  # fmt: skip
     law = None
     if compiled is not False:
@@ -151,43 +156,58 @@ def simulate(
         if compiled and why:
             raise ValueError(f"compiled=True, but the compiled loop cannot run this: {why}")
         law = None if why else controller.compiled()
+    if period is None:
+        from .continuous_loop import check_continuous
+
+        check_continuous(controller, sensors, actuation)
+    from .result import ResultWriter
+
+    writer = None if stream_to is None else ResultWriter(stream_to)
+    try:
+        return _run(
+            plant, controller, law, reference, order, duration, x0, period, substeps, method,
+            output_interval, sensors, actuation, state_bound, rtol, atol, progress,
+            log_substeps, every, writer,
+        )  # fmt: skip
+    except SimulationError:
+        raise  # (its partial result file is complete)
+    except BaseException:
+        if writer is not None:
+            writer.abandon()
+        raise
+
+
+def _run(
+    plant, controller, law, reference, order, duration, x0, period, substeps, method,
+    output_interval, sensors, actuation, state_bound, rtol, atol, progress, log_substeps, every,
+    writer,
+):  # fmt: skip
+    """The loop that runs this job: digital or continuous, compiled or in Python."""
     if period is not None:
-        from .result import ResultWriter
+        if law is not None and method == "rk4":
+            from .digital_loop import run_digital
 
-        writer = None if stream_to is None else ResultWriter(stream_to)
-        try:
-            if law is not None and method == "rk4":
-                from .digital_loop import run_digital
-
-                return run_digital(
-                    plant, controller, law, reference, duration, x0, period, substeps, sensors,
-                    actuation, state_bound, progress, log_substeps, every, writer,
-                )  # fmt: skip
-            from .python_loop import run_python
-
-            return run_python(
-                plant, controller, reference, order, duration, x0, period, substeps, method,
-                sensors, actuation, state_bound, rtol, atol, progress, log_substeps, every,
-                writer,
+            return run_digital(
+                plant, controller, law, reference, duration, x0, period, substeps, sensors,
+                actuation, state_bound, progress, log_substeps, every, writer,
             )  # fmt: skip
-        except SimulationError:
-            raise  # (its partial result file is complete)
-        except BaseException:
-            if writer is not None:
-                writer.abandon()
-            raise
-    from .continuous_loop import check_continuous, run_continuous, run_continuous_python
+        from .python_loop import run_python
 
-    check_continuous(controller, sensors, actuation)
+        return run_python(
+            plant, controller, reference, order, duration, x0, period, substeps, method,
+            sensors, actuation, state_bound, rtol, atol, progress, log_substeps, every, writer,
+        )  # fmt: skip
+    from .continuous_loop import run_continuous, run_continuous_python
+
     dt_out = output_interval or 1e-3
     if law is not None:
         return run_continuous(
             plant, controller, law, reference, duration, x0, dt_out, substeps, method,
-            actuation, state_bound, rtol, atol, progress,
+            actuation, state_bound, rtol, atol, progress, writer,
         )  # fmt: skip
     return run_continuous_python(
         plant, controller, reference, order, duration, x0, dt_out, substeps, method, actuation,
-        state_bound, rtol, atol, progress,
+        state_bound, rtol, atol, progress, writer,
     )  # fmt: skip
 
 
