@@ -130,9 +130,16 @@ def test_an_output_interval_that_is_not_whole_periods_is_refused(interval):
         run(0.1, output_interval=interval)
 
 
-def test_log_substeps_and_decimation_are_refused_together():
-    with pytest.raises(ValueError, match="log_substeps keeps every integration step"):
-        run(0.1, output_interval=2 * T, log_substeps=True)
+@pytest.mark.parametrize("stream", [False, True])
+def test_log_substeps_and_decimation_are_refused_together_saying_why(tmp_path, stream):
+    from armcontrol.sim.sample_log import SUBSTEPS_DECIMATED
+
+    kw = dict(stream_to=tmp_path / "r.h5") if stream else {}
+    with pytest.raises(ValueError) as refused:
+        run(0.1, output_interval=2 * T, log_substeps=True, **kw)
+    assert str(refused.value) == SUBSTEPS_DECIMATED
+    assert "every integration step" in SUBSTEPS_DECIMATED and "alias" in SUBSTEPS_DECIMATED
+    assert list(tmp_path.iterdir()) == []
 
 
 # --- the budget ------------------------------------------------------------------------------

@@ -22,7 +22,7 @@ from armcontrol.sim import (
 )
 from armcontrol.sim.budget import log_bytes
 from armcontrol.sim.interrupt import request_stop
-from armcontrol.sim.result import ARRAYS, Result, StoredResult
+from armcontrol.sim.result import ARRAYS, SUBSTEP_ARRAYS, Result, StoredResult
 from armcontrol.trajectory import Sinusoid
 
 ROBOT = get("two_link")
@@ -241,11 +241,52 @@ def test_a_streamed_continuous_run_holds_one_chunk_not_its_whole_log(tmp_path):
     assert long < short + 1e6  # four times the samples, not more memory (1 MB of slack)
 
 
-def test_stream_to_refuses_log_substeps_with_a_decimated_run(tmp_path):
+# --- log_substeps: the integration steps stream with the samples -----------------------------
+@pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "python"])
+def test_a_streamed_run_keeps_its_integration_steps_as_the_in_memory_run(tmp_path, compiled):
+    """2.5 s at T = 1 ms, 5 steps a sample: 12 501 steps over three chunks, as in memory."""
+    memory = run(2.5, compiled, log_substeps=True)
+    streamed = run(2.5, compiled, log_substeps=True, stream_to=tmp_path / "s.h5")
+    assert "state_substeps" not in vars(streamed)  # read from the file when used
+    loaded = Result.load(tmp_path / "s.h5")
+    assert memory.state_substeps.shape == (2500 * 5 + 1, 4)
+    for name in ARRAYS + SUBSTEP_ARRAYS:
+        assert np.array_equal(getattr(loaded, name), getattr(memory, name)), name
+        assert np.array_equal(getattr(streamed, name), getattr(memory, name)), name
+    clone = pickle.loads(pickle.dumps(streamed))
+    assert np.array_equal(clone.t_substeps, memory.t_substeps)
+    assert leftovers(tmp_path) == []
+
+
+def test_a_diverged_streamed_run_keeps_the_steps_before_its_last_sample(tmp_path):
+    controller = PD.create(2, -100.0, -10.0, allow_unstable=True)
+    kw = dict(q0=[0.4, -0.3], state_bound=1e3, period=T, log_substeps=True)
+    with pytest.raises(SimulationError) as memory:
+        simulate(RigidArm(ROBOT), controller, SINE, 5.0, **kw)
+    with pytest.raises(SimulationError):
+        simulate(RigidArm(ROBOT), controller, SINE, 5.0, stream_to=tmp_path / "d.h5", **kw)
+    back, part = Result.load(tmp_path / "d.h5"), memory.value.result
+    assert back.state_substeps.shape[0] == (len(part) - 1) * 5 + 1
+    for name in ARRAYS + SUBSTEP_ARRAYS:
+        assert np.array_equal(getattr(back, name), getattr(part, name)), name
+
+
+def test_an_interrupted_streamed_run_keeps_its_steps(tmp_path):
     controller = ComputedTorquePD.create(ROBOT, 100.0, 20.0)
-    with pytest.raises(ValueError, match="log_substeps"):
-        simulate(RigidArm(ROBOT), controller, SINE, 0.1, period=T, log_substeps=True,
-                 stream_to=tmp_path / "c.h5")  # fmt: skip
+
+    def stopped(**kw):
+        with stop_on_interrupt():
+            with pytest.raises(SimulationInterrupted) as stop:
+                simulate(RigidArm(ROBOT), controller, StopAfter(1.2), 3.0, period=T,
+                         log_substeps=True, **kw)  # fmt: skip
+        return stop.value.result
+
+    memory = stopped()
+    stopped(stream_to=tmp_path / "i.h5")
+    back = Result.load(tmp_path / "i.h5")
+    assert back.info["status"].startswith("interrupted at t = ")
+    for name in ARRAYS + SUBSTEP_ARRAYS:
+        assert np.array_equal(getattr(back, name), getattr(memory, name)), name
 
 
 JOB = """

@@ -167,8 +167,10 @@ def kept_samples(duration: float, step: float, every: int = 1) -> int:
 
 def _row_bytes(rows, n, m, p, trace_rows, streamed) -> float:
     """Bytes of memory per kept sample."""
-    if streamed:  # one chunk of the log (fixed), then STREAMED_ARRAYS arrays of n columns
-        return 8.0 * STREAMED_ARRAYS * n + 8.0 * 2000 * log_columns(n, m, p) / max(1, rows)
+    if streamed:  # one chunk of the log and its steps (fixed), then STREAMED_ARRAYS arrays
+        steps = trace_rows / max(1, rows)  # integration steps kept per sample (log_substeps)
+        chunk = 2000 * (log_columns(n, m, p) + steps * m)
+        return 8.0 * STREAMED_ARRAYS * n + 8.0 * chunk / max(1, rows)
     return log_bytes(rows, n, m, p, trace_rows) * (1.0 + OVERHEAD) / rows
 
 

@@ -246,11 +246,12 @@ def run_digital(
     rows = N + 1
     store = SampleLog(
         rows, n, m, law.logged_state, every=every, delay=actuation.delay, writer=writer,
-        trace_rows=N * substeps if log_substeps else 0, chunk=CHUNK, period=T,
+        substeps=substeps if log_substeps else 0, chunk=CHUNK, period=T,
     )  # fmt: skip
     log = store.log
     if writer is not None:
-        writer.start(n, m, law.logged_state, controller.state_names(), plant, info)
+        writer.start(n, m, law.logged_state, controller.state_names(), plant, info,
+                     substeps=store.substeps)  # fmt: skip
     h = T / substeps
     settings = LoopSettings(
         float(T), float(h), int(substeps), int(N), float(bound), update_code(law),

@@ -76,11 +76,12 @@ def run_python(
     )  # fmt: skip
     store = SampleLog(
         N + 1, n, m, logged, every=every, delay=actuation.delay, writer=writer,
-        trace_rows=N * substeps if log_substeps else 0, chunk=CHUNK, period=T,
+        substeps=substeps if log_substeps else 0, chunk=CHUNK, period=T,
     )  # fmt: skip
     log = store.log
     if writer is not None:
-        writer.start(n, m, logged, controller.state_names(), plant, info)
+        writer.start(n, m, logged, controller.state_names(), plant, info,
+                     substeps=store.substeps)  # fmt: skip
     k0 = 0
 
     def result(count):

@@ -352,38 +352,12 @@ def temporary_name(path) -> Path:
     return path.with_name(f".{path.stem}.part-{os.getpid()}{path.suffix}")
 
 
-class ResultWriter:
-    """Writes a run's result file while it runs, in the layout of :meth:`Result.save`.
+class _Appender:
+    """Datasets of one file that grow together by appended rows, gathered :data:`WRITE_ROWS`
+    at a time so that each write fills whole chunks (the chunks are powers of two up to it)."""
 
-    The datasets grow by appended rows (chunked, gzip, Fletcher-32, as :meth:`Result.save`
-    writes them); the file is written under :func:`temporary_name` and renamed to ``path`` by
-    :meth:`close`, with the run's final ``info`` (a diverged or interrupted run included); an
-    abandoned run (:meth:`abandon`: an error, an abort) leaves no file. Memory: a buffer of
-    :data:`WRITE_ROWS` rows.
-    """
-
-    def __init__(self, path):
-        self.path = Path(path)
-        self.part = temporary_name(self.path)
-        self.file: Any = None  # the open h5py.File between start() and close()
-        self.buffer: dict[str, np.ndarray] = {}
-        self.pending_rows = 0
-        self.rows = 0
-
-    def start(self, n: int, m: int, p: int, state_names, plant, info: dict) -> None:
-        """Create the file and its empty datasets (``info`` with status "running")."""
-        import h5py
-
-        self.state_names = list(state_names)
-        self.plant_state_names = list(plant.state_names()) if plant is not None else []
-        widths = dict(t=(), state=(m,), controller_state=(p,))
-        f = h5py.File(self.part, "w", libver=("v110", "v110"))
-        self.file = f
-        _write_attrs(f, {**info, "status": "running"}, self.state_names, self.plant_state_names)
-        for name in ARRAYS:
-            shape = widths.get(name, (n,))
-            if 0 in shape:  # HDF5 cannot chunk an empty row; such a dataset stays (rows, 0)
-                continue
+    def __init__(self, f, widths: dict):
+        for name, shape in widths.items():
             filters = _filters((0, *shape), rows_hint=1 << 30)
             rows = 1 << (filters["chunks"][0].bit_length() - 1)  # whole chunks per write
             filters["chunks"] = (min(rows, WRITE_ROWS), *shape)
@@ -391,32 +365,91 @@ class ResultWriter:
                 name, shape=(0, *shape), maxshape=(None, *shape), dtype="f8", **filters
             )  # fmt: skip
             d.attrs["description"] = _DESCRIPTIONS[name]
-        self.empty = {name: widths.get(name, (n,)) for name in ARRAYS if name not in f}
-        self.buffer = {name: np.empty((WRITE_ROWS, *widths.get(name, (n,)))) for name in f}
+        self.file = f
+        self.buffer = {name: np.empty((WRITE_ROWS, *shape)) for name, shape in widths.items()}
+        self.pending = 0
+        self.written = 0
+
+    def append(self, rows: dict, count: int) -> None:
+        """``count`` rows of each array (copied) at the end."""
+        done = 0
+        while done < count:
+            take = min(count - done, WRITE_ROWS - self.pending)
+            for name, buffer in self.buffer.items():
+                buffer[self.pending : self.pending + take] = rows[name][done:][:take]
+            self.pending += take
+            done += take
+            if self.pending == WRITE_ROWS:
+                self.flush()
+
+    def flush(self) -> None:
+        if not self.pending:
+            return
+        for name, buffer in self.buffer.items():
+            d = self.file[name]
+            d.resize(self.written + self.pending, axis=0)
+            d[self.written :] = buffer[: self.pending]
+        self.written += self.pending
+        self.pending = 0
+
+
+class ResultWriter:
+    """Writes a run's result file while it runs, in the layout of :meth:`Result.save`.
+
+    The datasets grow by appended rows (chunked, gzip, Fletcher-32, as :meth:`Result.save`
+    writes them); the file is written under :func:`temporary_name` and renamed to ``path`` by
+    :meth:`close`, with the run's final ``info`` (a diverged or interrupted run included); an
+    abandoned run (:meth:`abandon`: an error, an abort) leaves no file. Memory: a buffer of
+    :data:`WRITE_ROWS` rows (and one of the integration steps with ``log_substeps``).
+    """
+
+    def __init__(self, path):
+        self.path = Path(path)
+        self.part = temporary_name(self.path)
+        self.file: Any = None  # the open h5py.File between start() and close()
+        self.samples: Any = None  # the _Appender of the sample arrays
+        self.steps: Any = None  # the _Appender of state_substeps (log_substeps)
+
+    @property
+    def rows(self) -> int:
+        """Samples appended so far."""
+        return 0 if self.samples is None else self.samples.written + self.samples.pending
+
+    def start(
+        self, n: int, m: int, p: int, state_names, plant, info: dict, substeps: int = 0
+    ) -> None:
+        """Create the file and its empty datasets (``info`` with status "running"); with
+        ``substeps`` > 0 also the plant state at every integration step
+        (:meth:`append_steps`)."""
+        import h5py
+
+        self.state_names = list(state_names)
+        self.plant_state_names = list(plant.state_names()) if plant is not None else []
+        widths = dict(t=(), state=(m,), controller_state=(p,))
+        shapes = {name: widths.get(name, (n,)) for name in ARRAYS}
+        f = h5py.File(self.part, "w", libver=("v110", "v110"))
+        self.file = f
+        _write_attrs(f, {**info, "status": "running"}, self.state_names, self.plant_state_names)
+        # HDF5 cannot chunk an empty row: such a dataset is written (rows, 0) when closing
+        self.empty = {name: shape for name, shape in shapes.items() if 0 in shape}
+        self.samples = _Appender(f, {k: v for k, v in shapes.items() if k not in self.empty})
+        self.substeps = int(substeps)
+        if self.substeps:
+            self.steps = _Appender(f, {"state_substeps": (m,)})
 
     def append(self, rows: dict) -> None:
         """Rows (one array per name of :data:`ARRAYS`, equal lengths; copied) at the end."""
-        count = rows["t"].shape[0]
-        done = 0
-        while done < count:
-            take = min(count - done, WRITE_ROWS - self.pending_rows)
-            for name, buffer in self.buffer.items():
-                buffer[self.pending_rows : self.pending_rows + take] = rows[name][done:][:take]
-            self.pending_rows += take
-            done += take
-            if self.pending_rows == WRITE_ROWS:
-                self._flush()
+        self.samples.append(rows, rows["t"].shape[0])
+
+    def append_steps(self, states: np.ndarray) -> None:
+        """Rows of ``state_substeps`` (the state at t = 0, then after every integration step,
+        in order) at the end; those beyond the last sample's are dropped by :meth:`close`."""
+        self.steps.append({"state_substeps": states}, states.shape[0])
 
     def _flush(self) -> None:
-        if not self.pending_rows:
-            return
-        count = self.pending_rows
-        for name, buffer in self.buffer.items():
-            d = self.file[name]
-            d.resize(self.rows + count, axis=0)
-            d[self.rows :] = buffer[:count]
-        self.rows += count
-        self.pending_rows = 0
+        for appender in (self.samples, self.steps):
+            if appender is not None:
+                appender.flush()
 
     def close(self, info: dict) -> StoredResult:
         """Write what is pending and the final ``info``, close, rename to ``path``; the result,
@@ -426,11 +459,31 @@ class ResultWriter:
         for name, shape in self.empty.items():
             d = f.create_dataset(name, shape=(self.rows, *shape), dtype="f8")
             d.attrs["description"] = _DESCRIPTIONS[name]
+        if self.steps is not None:
+            self._close_steps(f, float(info["period"]))
         _write_attrs(f, info, self.state_names, self.plant_state_names)
         f.close()
         self.file = None
         os.replace(self.part, self.path)
-        return StoredResult(self.path, info, self.state_names, self.plant_state_names, self.rows)
+        return StoredResult(self.path, info, self.state_names, self.plant_state_names, self.rows,
+                            substeps=self.steps is not None)  # fmt: skip
+
+    def _close_steps(self, f, T: float) -> None:
+        """``state_substeps`` cut to the steps before the last sample ((rows − 1)·substeps + 1
+        rows, as :func:`~armcontrol.sim.loop_parts.log_result` keeps them) and
+        ``t_substeps``, their instants, written a block at a time."""
+        s = self.substeps
+        keep = max(0, self.rows - 1) * s + 1
+        states = f["state_substeps"]
+        states.resize(min(keep, states.shape[0]), axis=0)
+        keep = states.shape[0]
+        d = f.create_dataset("t_substeps", shape=(keep,), dtype="f8", **_filters((keep,)))
+        d.attrs["description"] = _DESCRIPTIONS["t_substeps"]
+        block = WRITE_ROWS * 128
+        for first in range(0, keep, block):
+            steps = np.arange(max(first, 1), min(keep, first + block))
+            t = T * (steps // s) + (steps % s) * (T / s)
+            d[first : first + block] = np.concatenate([[0.0], t]) if first == 0 else t
 
     def abandon(self) -> None:
         """Close and remove the unfinished file."""
@@ -454,14 +507,24 @@ class StoredResult(Result):
     path and the small attributes (figure workers read what they draw).
     """
 
-    def __init__(self, path, info, state_names, plant_state_names, rows):
+    def __init__(self, path, info, state_names, plant_state_names, rows, substeps=False):
         d = self.__dict__
         d.update(path=Path(path), info=info, state_names=list(state_names))
         d.update(plant_state_names=list(plant_state_names), rows=int(rows))
-        d.update(t_substeps=None, state_substeps=None)
+        d.update(lazy=ARRAYS + SUBSTEP_ARRAYS if substeps else ARRAYS)
+
+    def _steps(self, name: str):
+        """A substep array (read on first use), or None: the run did not log them."""
+        if name in self.__dict__ or name not in self.__dict__.get("lazy", ()):
+            return self.__dict__.get(name)
+        return self.__getattr__(name)
+
+    # (Result's dataclass defaults None would hide them from __getattr__)
+    t_substeps = property(lambda self: self._steps("t_substeps"))
+    state_substeps = property(lambda self: self._steps("state_substeps"))
 
     def __getattr__(self, name):
-        if name in ARRAYS:
+        if name in self.__dict__.get("lazy", ARRAYS):
             value = self.read(name)
             self.__dict__[name] = value
             return value
@@ -488,7 +551,7 @@ class StoredResult(Result):
 
     def forget(self) -> None:
         """Drop the arrays read so far."""
-        for name in ARRAYS:
+        for name in self.lazy:
             self.__dict__.pop(name, None)
 
     def __len__(self) -> int:
@@ -498,7 +561,7 @@ class StoredResult(Result):
         return f"StoredResult({str(self.path)!r}, {self.rows} samples, {self.info.get('status')})"
 
     def __getstate__(self):
-        return {k: v for k, v in self.__dict__.items() if k not in ARRAYS}
+        return {k: v for k, v in self.__dict__.items() if k not in self.lazy}
 
     def __setstate__(self, state):
         self.__dict__.update(state)

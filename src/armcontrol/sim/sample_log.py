@@ -33,6 +33,18 @@ from .loop_parts import Log, log_result, new_log
 SAMPLE_ARRAYS = tuple(name for name in Log._fields if name != "trace")
 
 
+#: Why ``log_substeps`` is not combined with an ``output_interval`` of k > 1 periods (the words
+#: of :func:`~armcontrol.sim.simulate` and of its docs).
+SUBSTEPS_DECIMATED = (
+    "log_substeps cannot be combined with an output_interval longer than the period: it keeps "
+    "the plant state at every integration step, to show x(t) between two samples, and an "
+    "output_interval keeps one sample in k; thinning the steps alike (one in k, every "
+    "k·T/substeps) would no longer show every step and, for k >= substeps/2, would alias the "
+    "ripple within a period. Log the substeps without an output_interval (with stream_to a "
+    "long run's steps go to its file, not to memory)"
+)
+
+
 def kept_rows(count: int, every: int) -> int:
     """Rows kept of ``count`` samples logged every ``every``-th: ⌈(count − 1)/every⌉ + 1."""
     return 0 if count <= 0 else -(-(count - 1) // every) + 1
@@ -113,8 +125,10 @@ class SampleLog:
         The actuation delay [samples] (the history rows a chunk log carries).
     writer : ResultWriter, optional
         Append the kept rows to this file instead of keeping them in memory.
-    trace_rows : int
-        Rows of the substep trace (a log of the whole run only).
+    substeps : int
+        Integration steps per sample to keep the plant state of (``log_substeps``; 0: none):
+        in the log of the whole run, or streamed with the samples (every sample kept, see
+        :data:`SUBSTEPS_DECIMATED`).
     chunk : int
         Samples per chunk of a chunk log.
     period : float
@@ -122,26 +136,25 @@ class SampleLog:
     """
 
     def __init__(
-        self, samples, n, m, p, *, every=1, delay=0, writer=None, trace_rows=0, chunk=1000,
+        self, samples, n, m, p, *, every=1, delay=0, writer=None, substeps=0, chunk=1000,
         period=1.0,
     ):  # fmt: skip
         from .metrics import DEFAULT_TOLERANCE
 
         self.samples, self.every, self.writer = int(samples), int(every), writer
         self.whole = self.every == 1 and writer is None
-        if not self.whole and trace_rows:
-            raise ValueError(
-                "log_substeps keeps every integration step; it cannot be combined with an "
-                "output_interval or a streamed result"
-            )
+        self.substeps = int(substeps)
+        if self.every > 1 and self.substeps:
+            raise ValueError(SUBSTEPS_DECIMATED)
         self.history = max(1, int(delay))
         self.chunk = max(int(chunk), self.history)
         self.stats = None
         self.pending_from = 0  # the first sample not kept yet (a chunk log)
         if self.whole:
-            self.log = new_log(self.samples, n, m, p, trace_rows)
+            self.log = new_log(self.samples, n, m, p, (self.samples - 1) * self.substeps)
             return
-        self.log = new_log(self.history + self.chunk, n, m, p)
+        rows = self.history + self.chunk
+        self.log = new_log(rows, n, m, p, rows * self.substeps)
         self.log.torque[: self.history] = 0.0
         self.log.torque_commanded[: self.history] = 0.0
         self.stats = EverySample(n, DEFAULT_TOLERANCE, period)
@@ -187,6 +200,10 @@ class SampleLog:
         pick = slice(H, H + c) if self.every == 1 else np.arange(first, done, self.every) - k0 + H
         if self.every == 1 or pick.size:  # (views of the chunk: _put copies them)
             self._put({name: getattr(log, name)[pick] for name in SAMPLE_ARRAYS})
+        if self.substeps:  # (streamed: every sample is kept) the steps after each sample
+            s = self.substeps
+            steps = log.trace[H * s : (H + c) * s]
+            self.writer.append_steps(steps if k0 else np.vstack([log.state[H : H + 1], steps]))
         self.last_k = done - 1
         self.last = {name: getattr(log, name)[H + c - 1 : H + c].copy() for name in SAMPLE_ARRAYS}
         # the torques of the last H samples become the next chunk's history

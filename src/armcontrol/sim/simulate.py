@@ -44,6 +44,7 @@ from .budget import check_budget
 from .loop_parts import SimulationError, state_logging
 from .plants.base import as_plant
 from .result import Result
+from .sample_log import SUBSTEPS_DECIMATED
 from .sensors import Sensors
 
 METHODS = ("rk4", "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
@@ -109,7 +110,9 @@ def simulate(
         saying why not.
     log_substeps : bool
         Digital mode, RK4: also keep the plant state at every integration step
-        (``result.t_substeps``, ``result.state_substeps``), as app. B's TRESP shows x(t).
+        (``result.t_substeps``, ``result.state_substeps``), as app. B's TRESP shows x(t); in
+        memory, or with ``stream_to`` in the file. Not with an ``output_interval`` longer
+        than the period (:data:`~armcontrol.sim.sample_log.SUBSTEPS_DECIMATED` says why).
     stream_to : path, optional
         Write the result file (HDF5, :meth:`Result.save`'s layout) while the run goes on,
         digital or continuous, a chunk of samples at a time, instead of holding the log in
@@ -135,12 +138,7 @@ def simulate(
     if period is not None:
         every = logged_every(period, output_interval)
         if log_substeps and every > 1:
-            raise ValueError(
-                "log_substeps keeps every integration step; it cannot be combined with an "
-                "output_interval longer than the period"
-            )
-    if stream_to is not None and log_substeps:
-        raise ValueError("stream_to cannot be combined with log_substeps")
+            raise ValueError(SUBSTEPS_DECIMATED)
     step = period if period is not None else (output_interval or 1e-3)
     solution = 0  # numbers per output sample a scipy solver holds besides the log
     if period is None and method != "rk4":
