@@ -46,6 +46,7 @@ def test_model_of_a_branching_urdf_says_which_option_picks_the_chain(capsys):
     out = capsys.readouterr()
     assert "6 joints" in out.out
     assert "armcontrol: note:" in out.err and "hang off the chain" in out.err  # the fingers
+    assert "--lock gripper_joint=VALUE" in out.err and "locked_joints=" not in out.err
     assert main(["model", GRIPPER, "--tip-link", "gripper_jaw"]) == EXIT_OK
     assert "7 joints" in capsys.readouterr().out
     assert main(["model", GRIPPER, "--tip-link", "tool0", "--lock", "gripper_joint=0.4"]) == 0

@@ -121,9 +121,19 @@ def _strip(exc, name: str) -> str:
     """The loader's message without a leading "FILE: " (the caller names the file), with its
     keyword arguments named as this command's options."""
     text = str(exc)
-    text = text[len(name) + 2 :] if text.startswith(f"{name}: ") else text
+    return _as_options(text[len(name) + 2 :] if text.startswith(f"{name}: ") else text)
+
+
+def _as_options(text: str) -> str:
+    """The URDF loader's words with its keyword arguments named as this command's options
+    (``locked_joints={'j2': value}`` → ``--lock j2=VALUE``)."""
     import re
 
+    def locks(match) -> str:
+        names = re.findall(r"'([^']+)': value", match.group(1))
+        return " ".join(f"--lock {j}=VALUE" for j in names)
+
+    text = re.sub(r"\blocked_joints=\{((?:'[^']+': value(?:, )?)+)\}", locks, text)
     text = re.sub(r"\btip_link=\s*", "--tip-link ", text)
     text = re.sub(r"\bbase_link=\s*", "--base-link ", text)
     return re.sub(r"\blocked_joints=\s*", "--lock JOINT=VALUE, as in ", text)
@@ -137,7 +147,7 @@ def _quiet(load, *args, **kwargs):
         warnings.simplefilter("always")
         robot = load(*args, **kwargs)
     for w in caught:
-        print(f"armcontrol: note: {w.message}", file=sys.stderr)
+        print(f"armcontrol: note: {_as_options(str(w.message))}", file=sys.stderr)
     return robot
 
 
