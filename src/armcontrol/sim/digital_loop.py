@@ -246,11 +246,12 @@ def run_digital(
     rows = N + 1
     store = SampleLog(
         rows, n, m, law.logged_state, every=every, delay=actuation.delay, writer=writer,
-        trace_rows=N * substeps if log_substeps else 0, chunk=CHUNK, period=T,
+        substeps=substeps if log_substeps else 0, chunk=CHUNK, period=T,
     )  # fmt: skip
     log = store.log
     if writer is not None:
-        writer.start(n, m, law.logged_state, controller.state_names(), plant, info)
+        writer.start(n, m, law.logged_state, controller.state_names(), plant, info,
+                     substeps=store.substeps)  # fmt: skip
     h = T / substeps
     settings = LoopSettings(
         float(T), float(h), int(substeps), int(N), float(bound), update_code(law),
@@ -296,9 +297,7 @@ def run_digital(
                 progress(j, N)
         if status == OK:
             if k1 < rows and stop_requested():  # Ctrl-C: stop at this chunk's end
-                stop = interrupted(info, (k1 - 1) * T, k1, None)
-                stop.result = result(k1)
-                raise stop
+                raise interrupted(info, (k1 - 1) * T, k1, result)
             continue
         t = k * T
         if status == TORQUE_NOT_FINITE:

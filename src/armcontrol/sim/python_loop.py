@@ -76,11 +76,12 @@ def run_python(
     )  # fmt: skip
     store = SampleLog(
         N + 1, n, m, logged, every=every, delay=actuation.delay, writer=writer,
-        trace_rows=N * substeps if log_substeps else 0, chunk=CHUNK, period=T,
+        substeps=substeps if log_substeps else 0, chunk=CHUNK, period=T,
     )  # fmt: skip
     log = store.log
     if writer is not None:
-        writer.start(n, m, logged, controller.state_names(), plant, info)
+        writer.start(n, m, logged, controller.state_names(), plant, info,
+                     substeps=store.substeps)  # fmt: skip
     k0 = 0
 
     def result(count):
@@ -146,9 +147,7 @@ def run_python(
             if k == N:
                 break
             if stop_requested():  # Ctrl-C: stop after this sample
-                stop = interrupted(info, t, k + 1, None)  # (the status first: it is saved)
-                stop.result = result(k + 1)
-                raise stop
+                raise interrupted(info, t, k + 1, result)
             dist = dists[r if dists.shape[0] > 1 else 0]
             if needs_qdd and p:  # an ideal accelerometer: q̈ of the plant under u
                 dx = plant.derivative(t, x, u)

@@ -1,8 +1,9 @@
-"""Where a digital run's samples go: the whole run in memory, or one chunk at a time.
+"""Where a run's samples go: the whole run in memory, or one chunk at a time.
 
 A run's loop writes sample k into a :class:`~.loop_parts.Log` (row k − row0, see
-:func:`~.digital_loop._run_samples`). :class:`SampleLog` gives it that log and keeps what the
-run keeps:
+:func:`~.digital_loop._run_samples` and :func:`~.continuous_loop._run_continuous`; a loop
+written in Python asks :meth:`SampleLog.row` for the row of each sample, in order).
+:class:`SampleLog` gives it that log and keeps what the run keeps:
 
 * ``every = 1`` and no file: a log of the whole run (N + 1 rows), as before — nothing is
   copied;
@@ -30,6 +31,18 @@ from .loop_parts import Log, log_result, new_log
 
 #: The per-sample arrays of a log (all but the substep trace).
 SAMPLE_ARRAYS = tuple(name for name in Log._fields if name != "trace")
+
+
+#: Why ``log_substeps`` is not combined with an ``output_interval`` of k > 1 periods (the words
+#: of :func:`~armcontrol.sim.simulate` and of its docs).
+SUBSTEPS_DECIMATED = (
+    "log_substeps cannot be combined with an output_interval longer than the period: it keeps "
+    "the plant state at every integration step, to show x(t) between two samples, and an "
+    "output_interval keeps one sample in k; thinning the steps alike (one in k, every "
+    "k·T/substeps) would no longer show every step and, for k >= substeps/2, would alias the "
+    "ripple within a period. Log the substeps without an output_interval (with stream_to a "
+    "long run's steps go to its file, not to memory)"
+)
 
 
 def kept_rows(count: int, every: int) -> int:
@@ -97,7 +110,8 @@ class EverySample:
 
 
 class SampleLog:
-    """The log a digital run writes into (the module docstring).
+    """The log a run writes into (the module docstring); a continuous run keeps every sample
+    (``every = 1``, no delay: its output grid is the log's).
 
     Parameters
     ----------
@@ -111,8 +125,10 @@ class SampleLog:
         The actuation delay [samples] (the history rows a chunk log carries).
     writer : ResultWriter, optional
         Append the kept rows to this file instead of keeping them in memory.
-    trace_rows : int
-        Rows of the substep trace (a log of the whole run only).
+    substeps : int
+        Integration steps per sample to keep the plant state of (``log_substeps``; 0: none):
+        in the log of the whole run, or streamed with the samples (every sample kept, see
+        :data:`SUBSTEPS_DECIMATED`).
     chunk : int
         Samples per chunk of a chunk log.
     period : float
@@ -120,25 +136,25 @@ class SampleLog:
     """
 
     def __init__(
-        self, samples, n, m, p, *, every=1, delay=0, writer=None, trace_rows=0, chunk=1000,
+        self, samples, n, m, p, *, every=1, delay=0, writer=None, substeps=0, chunk=1000,
         period=1.0,
     ):  # fmt: skip
         from .metrics import DEFAULT_TOLERANCE
 
         self.samples, self.every, self.writer = int(samples), int(every), writer
         self.whole = self.every == 1 and writer is None
-        if not self.whole and trace_rows:
-            raise ValueError(
-                "log_substeps keeps every integration step; it cannot be combined with an "
-                "output_interval or a streamed result"
-            )
+        self.substeps = int(substeps)
+        if self.every > 1 and self.substeps:
+            raise ValueError(SUBSTEPS_DECIMATED)
         self.history = max(1, int(delay))
         self.chunk = max(int(chunk), self.history)
         self.stats: EverySample | None = None
+        self.pending_from = 0  # the first sample not kept yet (a chunk log)
         if self.whole:
-            self.log = new_log(self.samples, n, m, p, trace_rows)
+            self.log = new_log(self.samples, n, m, p, (self.samples - 1) * self.substeps)
             return
-        self.log = new_log(self.history + self.chunk, n, m, p)
+        rows = self.history + self.chunk
+        self.log = new_log(rows, n, m, p, rows * self.substeps)
         self.log.torque[: self.history] = 0.0
         self.log.torque_commanded[: self.history] = 0.0
         self.stats = EverySample(n, DEFAULT_TOLERANCE, period)
@@ -160,10 +176,20 @@ class SampleLog:
         k − row0)."""
         return 0 if self.whole else k0 - self.history
 
+    def row(self, k: int) -> int:
+        """The row of sample k for a loop that writes one sample at a time, in order: when the
+        chunk is full, its samples are kept first (:meth:`keep`)."""
+        if self.whole:
+            return k
+        if k - self.pending_from == self.chunk:
+            self.keep(self.pending_from, k)
+        return k - self.row0(self.pending_from)
+
     def keep(self, k0: int, done: int) -> None:
         """The loop wrote samples k0 … done − 1 (into rows k − :meth:`row0`): keep them."""
         if self.whole or done <= k0:
             return
+        self.pending_from = done
         H, c = self.history, done - k0
         rows = slice(H, H + c)
         log, stats = self.log, self.stats
@@ -176,6 +202,10 @@ class SampleLog:
         # (a slice when every == 1; views of the chunk: _put copies them)
         if isinstance(pick, slice) or pick.size:
             self._put({name: getattr(log, name)[pick] for name in SAMPLE_ARRAYS})
+        if self.substeps:  # (streamed: every sample is kept) the steps after each sample
+            s = self.substeps
+            steps = log.trace[H * s : (H + c) * s]
+            self.writer.append_steps(steps if k0 else np.vstack([log.state[H : H + 1], steps]))
         self.last_k = done - 1
         self.last = {name: getattr(log, name)[H + c - 1 : H + c].copy() for name in SAMPLE_ARRAYS}
         # the torques of the last H samples become the next chunk's history
@@ -193,13 +223,18 @@ class SampleLog:
         self.kept += count
 
     def finish(self, count: int, info: dict) -> None:
-        """The run ended after ``count`` samples: keep its last sample (when not on the
-        decimation grid) and record the every-sample metrics and the decimation in ``info``."""
+        """The run ended after ``count`` samples: keep the samples written since the last
+        :meth:`keep`, its last sample (when not on the decimation grid), and record the
+        every-sample metrics and the decimation in ``info`` (a decimated run's only: a
+        streamed run of every sample has the info of the same run held in memory)."""
         if self.whole:
             return
+        self.keep(self.pending_from, count)
         if count > 0 and (count - 1) % self.every and self.last_k == count - 1:
             assert self.last is not None  # set with last_k
             self._put(self.last)
+        if self.every == 1:
+            return
         info["logged_every"] = self.every
         info["samples_run"] = count
         assert self.stats is not None  # set unless whole
