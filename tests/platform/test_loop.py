@@ -22,7 +22,7 @@ from armcontrol.control.reduced_computation import RepetitiveControl
 from armcontrol.jit import kernel
 from armcontrol.model.arms import get
 from armcontrol.platform.config import build_platform
-from armcontrol.platform.loop import LATENESS_BINS, log_fields
+from armcontrol.platform.loop import LATENESS_BINS, DeadlineMonitor, log_fields
 from armcontrol.sim import RigidArm, simulate
 from armcontrol.trajectory import QuinticViaPoints
 
@@ -139,6 +139,34 @@ def test_deadline_monitor_accounts_for_every_cycle():
     assert summary["max"] >= np.max(lat[: summary["cycles"]]) - 1e-12
     names = [f for f, _, _ in log_fields(2, arm.loop.p_cap)]
     assert names[:4] == ["t", "t_robot", "seq", "lateness"] and "state" in names
+
+
+@pytest.mark.parametrize("capacity", [1 << 12, 1 << 16])
+def test_deadline_monitor_summary_is_numpy_over_its_window(capacity):
+    """The incremental summary (counts and histogram kept per cycle, percentiles by a partial
+    sort) equals numpy recomputing it: np.histogram over every cycle, np.percentile and
+    np.median over the last ``window`` values kept, also after the ring wrapped."""
+    T = 1e-3
+    m = DeadlineMonitor(T, capacity=capacity)
+    rng = np.random.default_rng(7)
+    lat = np.concatenate([rng.exponential(5e-6, 9000), [0.0, 1e-6, 2e-3, 0.5, 5e-3]])
+    lat = rng.permutation(lat)
+    busy = rng.uniform(1e-6, 5e-5, lat.size)
+    for a, b in zip(lat, busy, strict=True):
+        m.record(float(a), float(b))
+    for window in (1000, 10000, None):
+        s = m.summary(window=window)
+        kept = lat[-min(capacity, lat.size) :]
+        v = kept if window is None else kept[-window:]
+        bv = busy[-v.size :]
+        assert np.allclose([s["median"], s["p99"], s["p999"]],
+                           np.percentile(v, [50, 99, 99.9]), rtol=0, atol=1e-15)  # fmt: skip
+        assert s["busy_median"] == pytest.approx(np.median(bv), abs=1e-15)
+        assert s["busy_max"] == np.max(busy)
+        assert s["histogram"]["counts"] == np.histogram(lat, LATENESS_BINS)[0].tolist()
+        assert s["cycles"] == lat.size and s["max"] == np.max(lat)
+        assert s["late"] == int(np.sum(lat > 0.1 * T))
+        assert s["missed"] == int(np.sum(np.floor(lat[lat > T] / T)))
 
 
 @kernel

@@ -600,12 +600,21 @@ class LogRing:
 LATENESS_BINS = np.array(
     [0, 1e-6, 2e-6, 5e-6, 1e-5, 2e-5, 5e-5, 1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 1e-1, np.inf]
 )
+_BIN_EDGES = LATENESS_BINS  # a global array: a constant of the compiled code
+
+
+#: ``DeadlineMonitor.stat`` entries: cycles, late, missed, max lateness, max busy time, then
+#: the histogram's counts (one per bin of :data:`LATENESS_BINS`).
+STAT_CYCLES, STAT_LATE, STAT_MISSED, STAT_MAX, STAT_BUSY_MAX, STAT_HIST = 0, 1, 2, 3, 4, 5
+STAT_SIZE = STAT_HIST + LATENESS_BINS.size - 1
 
 
 @kernel
 def record_lateness(stat, values, busy, lateness, busy_time, period, late_threshold):
-    """One cycle into the deadline monitor's arrays: ``stat`` = (cycles, late, missed, max);
-    late: lateness > ``late_threshold``; missed: ⌊lateness / T⌋ deadlines when lateness > T."""
+    """One cycle into the deadline monitor's arrays: ``stat`` (``STAT_*``: cycles, late,
+    missed, max, busy max, histogram); late: lateness > ``late_threshold``; missed:
+    ⌊lateness / T⌋ deadlines when lateness > T; the histogram bin of ``lateness`` counted (bins
+    [e_j, e_j+1) of :data:`LATENESS_BINS`; a negative lateness counts in the first)."""
     cap = values.shape[0]
     k = int(stat[0]) % cap
     values[k] = lateness
@@ -617,13 +626,35 @@ def record_lateness(stat, values, busy, lateness, busy_time, period, late_thresh
             stat[2] += math.floor(lateness / period)
     if lateness > stat[3]:
         stat[3] = lateness
+    if busy_time > stat[4]:
+        stat[4] = busy_time
+    nb = stat.shape[0] - 5
+    j = 0
+    while j < nb - 1 and lateness >= _BIN_EDGES[j + 1]:
+        j += 1
+    stat[5 + j] += 1.0
+
+
+def _quantiles(v: np.ndarray, qs) -> list[float]:
+    """``np.percentile(v, 100·qs)`` (linear interpolation) by one partial sort."""
+    m = v.size
+    pos = [(m - 1) * q for q in qs]
+    kth = sorted({int(math.floor(h)) for h in pos} | {int(math.ceil(h)) for h in pos})
+    part = np.partition(v, kth)
+    out = []
+    for h in pos:
+        lo, hi = int(math.floor(h)), int(math.ceil(h))
+        a, b = float(part[lo]), float(part[hi])
+        out.append(a + (b - a) * (h - lo))
+    return out
 
 
 class DeadlineMonitor:
     """Every cycle's lateness (start − deadline), late cycles (lateness > ``late`` · T),
     missed deadlines (cycles skipped, or started after the next deadline) and a histogram.
-    The last ``capacity`` values are kept for percentiles; the counts live in ``stat``, which
-    the compiled loop updates too (:func:`record_lateness`)."""
+    The counts, the maxima and the histogram live in ``stat``, updated per cycle by
+    :func:`record_lateness` (the compiled loop's too), so :meth:`summary` recomputes nothing
+    over the run; the last ``capacity`` values are kept for the percentiles."""
 
     def __init__(self, period: float, capacity: int = 1 << 20, late: float = 0.1):
         self.period = period
@@ -631,12 +662,12 @@ class DeadlineMonitor:
         self.values = np.zeros(capacity)
         self.busy = np.zeros(capacity)
         self.capacity = capacity
-        self.stat = np.zeros(4)  # cycles, late, missed, max
+        self.stat = np.zeros(STAT_SIZE)
 
-    cycles = property(lambda self: int(self.stat[0]))
-    late = property(lambda self: int(self.stat[1]))
-    missed = property(lambda self: int(self.stat[2]))
-    max = property(lambda self: float(self.stat[3]))
+    cycles = property(lambda self: int(self.stat[STAT_CYCLES]))
+    late = property(lambda self: int(self.stat[STAT_LATE]))
+    missed = property(lambda self: int(self.stat[STAT_MISSED]))
+    max = property(lambda self: float(self.stat[STAT_MAX]))
 
     def record(self, lateness: float, busy: float) -> None:
         record_lateness(
@@ -650,21 +681,27 @@ class DeadlineMonitor:
         k = self.cycles % self.capacity
         return np.concatenate([self.values[k:], self.values[:k]])
 
+    def _window(self, a: np.ndarray, window: int | None) -> np.ndarray:
+        """The last ``window`` (None: all kept) entries of ring ``a``, oldest first."""
+        c = self.cycles
+        m = min(c, self.capacity) if window is None else min(c, self.capacity, int(window))
+        k = c % self.capacity
+        if m <= k:
+            return a[k - m : k]
+        return np.concatenate([a[self.capacity - (m - k) :], a[:k]])
+
     def summary(self, window: int | None = 10000) -> dict:
-        """Counts over the whole run; percentiles over the last ``window`` cycles (None: every
-        cycle kept, up to ``capacity``: costly for a long run, the benchmark's)."""
-        v = self.recent()
-        m = min(self.cycles, self.capacity)
-        b = self.busy[:m]
-        if window is not None:
-            v = v[-window:]
-            b = b[-window:]
+        """Counts, maxima and the histogram over the whole run (kept per cycle); median,
+        p99, p99.9 of the lateness and the median busy time over the last ``window`` cycles
+        (None: every cycle kept, up to ``capacity``)."""
+        v = self._window(self.values, window)
+        b = self._window(self.busy, window)
         if v.size == 0:
             q = dict.fromkeys(("median", "p99", "p999"), math.nan)
         else:
-            p = np.percentile(v, [50, 99, 99.9])
-            q = dict(median=float(p[0]), p99=float(p[1]), p999=float(p[2]))
-        hist, _ = np.histogram(v, LATENESS_BINS)
+            p = _quantiles(v, (0.5, 0.99, 0.999))
+            q = dict(median=p[0], p99=p[1], p999=p[2])
+        stat = self.stat
         return dict(
             cycles=self.cycles,
             late=self.late,
@@ -673,11 +710,11 @@ class DeadlineMonitor:
             period=self.period,
             late_threshold=self.late_threshold,
             **q,
-            busy_median=float(np.median(b)) if b.size else math.nan,
-            busy_max=float(np.max(b)) if b.size else math.nan,
+            busy_median=_quantiles(b, (0.5,))[0] if b.size else math.nan,
+            busy_max=float(stat[STAT_BUSY_MAX]) if self.cycles else math.nan,
             histogram={
                 "edges": [float(e) for e in LATENESS_BINS[1:-1]],
-                "counts": [int(c) for c in hist],
+                "counts": [int(c) for c in stat[STAT_HIST:]],
             },
         )
 
