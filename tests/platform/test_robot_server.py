@@ -5,11 +5,12 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import textwrap
 
 import pytest
 
-from armcontrol.platform.hardware.remote import RemoteRobot
+from armcontrol.platform.hardware.remote import RemoteRobot, measure_round_trip
 from armcontrol.platform.hardware.socket_robot import check_host
 from armcontrol.platform.robot_server import (
     add_subparser,
@@ -135,3 +136,19 @@ def test_priority_asks_sched_fifo_for_the_server(start_server):
     else:  # refused: said so, and the server runs on the ordinary scheduler
         assert "SCHED_FIFO 7 refused" in server.output
         assert os.sched_getscheduler(server.pid) != os.SCHED_FIFO
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("python_ticks", [False, True])
+def test_a_driven_robot_ticks_compiled_unless_told_not_to(start_server, python_ticks):
+    """A client's command/state exchanges are served by the compiled ticks (server_run.py),
+    every state answered; --python-ticks serves them all in Python, the same exchanges."""
+    server = start_server(arm="puma560", rate=1000.0, python_ticks=python_ticks)
+    rt = measure_round_trip(server.address, 300, link_timeout=1.0)
+    assert rt.states >= 300 and rt.lost == 0 and rt.on_time > 0
+    assert server.terminate() == 0
+    m = re.search(r"robot server: (\d+) ticks \((\d+) compiled\)", server.output)
+    assert m is not None, server.output
+    ticks, compiled = int(m.group(1)), int(m.group(2))
+    assert ticks >= 300
+    assert compiled == 0 if python_ticks else 0 < compiled <= ticks

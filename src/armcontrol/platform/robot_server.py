@@ -90,6 +90,10 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--duration", type=float, help="stop after this many seconds")
     p.add_argument(
+        "--python-ticks", action="store_true",
+        help="every tick in Python (the compiled ticks off; for comparison)",
+    )  # fmt: skip
+    p.add_argument(
         "--priority", type=int, default=0,
         help="SCHED_FIFO priority 1-99 of the server's thread where permitted (Linux; "
         "default 0: the ordinary scheduler)",
@@ -135,6 +139,7 @@ def run(args: argparse.Namespace) -> int:
         server = RobotServer(
             robot, host=args.host, port=args.port, watchdog=args.watchdog, spin=args.spin,
             allow_remote=args.allow_remote, name=name, info=info,
+            compiled=not getattr(args, "python_ticks", False),
         )  # fmt: skip
         host, port = server.open()
     except (ValueError, TypeError, OSError, ImportError, AttributeError) as exc:
@@ -154,8 +159,9 @@ def run(args: argparse.Namespace) -> int:
     finally:
         server.close()
         print(
-            f"robot server: {server.ticks} ticks, max lateness {server.max_lateness * 1e6:.0f} "
-            f"µs, {server.overruns} overruns, {server.rejected} packets refused",
+            f"robot server: {server.ticks} ticks ({server.compiled_ticks} compiled), max "
+            f"lateness {server.max_lateness * 1e6:.0f} µs, {server.overruns} overruns, "
+            f"{server.rejected} packets refused",
             file=sys.stderr,
             flush=True,
         )
@@ -246,8 +252,8 @@ def start_robot_server(
     """Start ``python -m armcontrol.platform.robot_server`` and wait (at most
     ``startup_timeout`` s: the first start compiles the plant) for its listening line.
 
-    ``options``: watchdog, substeps, spin, host, allow_remote, duration, priority (as the
-    command line), arm_options (a dict for the arm's constructor) and plant
+    ``options``: watchdog, substeps, spin, host, allow_remote, duration, priority,
+    python_ticks (as the command line), arm_options (a dict for the arm's constructor) and plant
     ("module:function").
     Raises RuntimeError with the server's output if it ends or does not listen in time.
     """
@@ -266,6 +272,8 @@ def start_robot_server(
             argv += [f"--{key}", str(options.pop(key))]
     if options.pop("allow_remote", False):
         argv.append("--allow-remote")
+    if options.pop("python_ticks", False):
+        argv.append("--python-ticks")
     if options:
         raise TypeError(f"start_robot_server got unknown options {sorted(options)}")
     process = subprocess.Popen(

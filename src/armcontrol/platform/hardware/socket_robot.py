@@ -24,7 +24,10 @@ true), ``nan`` (the next ``count`` STATEs carry NaN in q, in joint ``joint`` or 
 ``late`` (every STATE sent ``delay`` s after it was made, for ``duration`` s: its echo then
 shows the delay in the round trip), ``exit`` (``os._exit(1)`` at once, as a crash), ``clear``.
 
-The process around it (command line, subprocess start) is
+The plain ticks (a client connected, no fault injection active) run in machine code without
+the GIL (:mod:`~armcontrol.platform.hardware.server_run`, ``compiled=True``, Linux): the same
+schedule, packets and watchdog; every packet but the client's COMMANDs, and every tick around a
+fault, is this module's Python. The process around it (command line, subprocess start) is
 :mod:`armcontrol.platform.robot_server`.
 """
 
@@ -42,6 +45,7 @@ from importlib import import_module
 
 import numpy as np
 
+from . import server_run as sr
 from .protocol import (
     BRAKED,
     INJECTING,
@@ -60,6 +64,19 @@ from .protocol import (
 from .simulated import SimulatedRobot
 
 
+class _Link:
+    """An attribute kept in the server's ``_link`` array (shared with the compiled ticks)."""
+
+    def __init__(self, index: int, kind=float):
+        self.index, self.kind = index, kind
+
+    def __get__(self, obj, owner=None):
+        return self if obj is None else self.kind(obj._link[self.index])
+
+    def __set__(self, obj, value) -> None:
+        obj._link[self.index] = value
+
+
 class RobotServer:
     """The robot ``robot`` (a SimulatedRobot, not yet connected) served over UDP.
 
@@ -76,7 +93,19 @@ class RobotServer:
     max_catch_up : periods a late tick may make up at once before the schedule restarts.
     name : the arm's name, sent in DESCRIBE.
     info : further DESCRIBE entries (JSON values: how the plant was built).
+    compiled : run the plain ticks in machine code (module docstring; False: every tick in
+        Python).
     """
+
+    seq = _Link(sr.L_SEQ, int)
+    rx_seq = _Link(sr.L_RX_SEQ, int)
+    rx_stamp = _Link(sr.L_RX_STAMP)
+    rx_time = _Link(sr.L_RX_TIME)
+    last_kick = _Link(sr.L_LAST_KICK)
+    deadline = _Link(sr.L_DEADLINE)
+    ticks = _Link(sr.L_TICKS, int)
+    overruns = _Link(sr.L_OVERRUNS, int)
+    max_lateness = _Link(sr.L_MAX_LATENESS)
 
     def __init__(
         self,
@@ -91,6 +120,7 @@ class RobotServer:
         max_catch_up: int = 50,
         name: str = "",
         info: dict | None = None,
+        compiled: bool = True,
     ):
         if not isinstance(robot, SimulatedRobot):
             raise TypeError(f"robot must be a SimulatedRobot, got {type(robot).__name__}")
@@ -107,12 +137,12 @@ class RobotServer:
         self.max_catch_up = int(max_catch_up)
         self.name = name or getattr(getattr(robot.plant, "robot", None), "name", "plant")
         self.info = dict(info or {})
+        self.compiled = bool(compiled) and sr.AVAILABLE
+        self._link = np.zeros(sr.LINK_SIZE)
         self.sock: socket.socket | None = None
         self._stop = False
-        # statistics of the schedule
-        self.ticks = 0
-        self.overruns = 0
-        self.max_lateness = 0.0
+        self.compiled_ticks = 0  # ticks the compiled run served
+        # statistics of the schedule (ticks, overruns, max_lateness: in ``_link``)
         self.rejected = 0
 
     # --- set-up ------------------------------------------------------------------------------
@@ -130,6 +160,16 @@ class RobotServer:
         self.address = sock.getsockname()
         self.t0 = time.perf_counter()
         self._reset_session(None)
+        self._ticks = sr.serve_ticks() if self.compiled else None  # compiled (or loaded) now
+        self._stepper = robot.compiled_stepper() if self.compiled else None
+        if self._stepper is None:
+            self._ticks = None
+        else:
+            self._out = np.zeros(65536, dtype=np.uint8)
+            self._in = np.zeros(65536, dtype=np.uint8)
+            self._src = np.zeros(16, dtype=np.uint8)
+            self._zero = np.zeros(robot._input_size())
+            self._flags = np.zeros(3, dtype=np.int64)
         return self.address
 
     def _first_step(self) -> None:
@@ -145,6 +185,7 @@ class RobotServer:
 
     def _reset_session(self, client) -> None:
         self.client = client
+        self._client_addr = None if client is None else sr.sockaddr_of(client)
         self.seq = 0
         self.rx_seq = 0
         self.rx_stamp = 0.0
@@ -194,30 +235,75 @@ class RobotServer:
             self.open()
         gc.collect()
         gc.freeze()  # nothing allocated so far is ever scanned again: shorter, rarer pauses
-        period = self.period
         start = time.perf_counter()
         end = None if duration is None else start + duration
-        deadline = start + period
-        while not self._stop and (end is None or deadline < end):
-            self._wait(deadline)
-            now = time.perf_counter()
-            lateness = now - deadline
-            self.max_lateness = max(self.max_lateness, lateness)
-            behind = int(lateness // period)
-            if behind > self.max_catch_up:
-                self.overruns += 1
-                steps, deadline = 1, now + period
+        self.deadline = start + self.period
+        while not self._stop and (end is None or self.deadline < end):
+            if self._ticks is not None and self._plain():
+                self._serve_compiled(end)
             else:
-                steps = 1 + behind
-                deadline += steps * period
-            self._drain(now)
-            for _ in range(steps):
-                self._step()
-            self.ticks += steps
-            self._check_watchdog(now)
-            now = time.perf_counter()  # the state is made now, after the plant's step
-            self._send_state(now)
-            self._flush_late(now)
+                self._tick()
+
+    def _plain(self) -> bool:
+        """Whether the next ticks can run compiled: a client, no fault injection active."""
+        now = time.perf_counter()
+        return (
+            self.client is not None
+            and now >= self.dropout_until
+            and now >= self.stuck_until
+            and now >= self.late_until
+            and self.nan_left == 0
+            and not self.late_queue
+        )
+
+    def _serve_compiled(self, end: float | None) -> None:
+        """Compiled ticks for at most 0.25 s (or to ``end``); then what Python must do."""
+        robot = self.robot
+        st = self._stepper
+        until = time.perf_counter() + 0.25
+        until = until if end is None else min(until, end)
+        self._flags[:] = (robot.powered, robot.braked, self.fault)
+        ticks0 = self.ticks
+        reason = self._ticks(
+            self.sock.fileno(), self._in, self._src, self._client_addr, self._out, self._link,
+            self.u, self._zero, self._flags, self.period, self.spin, self.max_catch_up,
+            self.watchdog, until, self.t0, st["plant"], st["params"], st["work"], st["x"],
+            st["trace"], st["dist"], st["clock"], st["h"], st["substeps"],
+            robot._kernels.acceleration_offset,
+        )  # fmt: skip
+        self.compiled_ticks += self.ticks - ticks0
+        if reason == sr.WATCHDOG:  # the tick's steps are done: Python finishes it
+            self._end_tick(self._link[sr.L_NOW])
+        elif reason == sr.PACKET:
+            self._drain(time.perf_counter())
+        # END, SIGNAL: the serve loop checks the stop flag (the signal's handler ran)
+
+    def _tick(self) -> None:
+        """One tick in Python: wait, the periods due, the watchdog, the state."""
+        period = self.period
+        deadline = self.deadline
+        self._wait(deadline)
+        now = time.perf_counter()
+        lateness = now - deadline
+        self.max_lateness = max(self.max_lateness, lateness)
+        behind = int(lateness // period)
+        if behind > self.max_catch_up:
+            self.overruns += 1
+            steps, self.deadline = 1, now + period
+        else:
+            steps = 1 + behind
+            self.deadline = deadline + steps * period
+        self._drain(now)
+        for _ in range(steps):
+            self._step()
+        self.ticks += steps
+        self._end_tick(now)
+
+    def _end_tick(self, now: float) -> None:
+        self._check_watchdog(now)
+        now = time.perf_counter()  # the state is made now, after the plant's step
+        self._send_state(now)
+        self._flush_late(now)
 
     def _wait(self, deadline: float) -> None:
         """Handle packets as they come until ``deadline``: select until ``spin`` before it,
