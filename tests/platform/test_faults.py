@@ -23,6 +23,7 @@ from core_helpers import Failing, fifo, servo_time, two_link, wait_for, with_log
 
 from armcontrol.control.computed_torque import ComputedTorquePD
 from armcontrol.model.arms import get
+from armcontrol.platform import rtclock
 from armcontrol.platform.config import build_platform
 from armcontrol.platform.hardware.remote import RemoteRobot
 from armcontrol.platform.log import read_log
@@ -62,6 +63,8 @@ def run_and_inject(data, log, inject=None, controller=None, when=0.3, duration=1
 def check(plat, arm, kinds, log):
     assert plat.fault is not None and plat.fault["kind"] in kinds, plat.fault
     assert arm.loop.done.is_set() and arm.loop.mode == BRAKED
+    if rtclock.AVAILABLE and not arm.loop.slot.python:  # the run was compiled until the fault
+        assert arm.loop.batched_cycles > 0
     assert all(o.state is State.SHUTDOWN_COMPLETE for o in plat.manager.objects.values())
     data = read_log(log)
     assert data.complete, data.problem

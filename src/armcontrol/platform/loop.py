@@ -920,6 +920,15 @@ class ServoLoop:
 
                 with compile_notice("the servo loop's compiled run"):
                     self._run_batch_k = run_stepped()
+        self._run_remote_k = None
+        if batch and not self.stepped and hasattr(hw, "compiled_link"):
+            from . import rtclock
+
+            if rtclock.AVAILABLE:
+                from .remote_run import run_remote
+
+                with compile_notice("the servo loop's compiled run against the robot"):
+                    self._run_remote_k = run_remote()
         self.batch_cycles = max(1, int(round(0.25 * self.rate)))  # a return to Python ≥ 4 Hz
         self._batching = False
         self.batched_cycles = 0  # cycles the compiled run served
@@ -1291,7 +1300,35 @@ class ServoLoop:
             from .stepped_run import SWAPPED as _SWAPPED
 
             stepper = hw.compiled_stepper()
+        if self._run_remote_k is not None:
+            from . import remote_run as rr
+
+            self._tx = np.zeros(64 + 8 * n, dtype=np.uint8)
+            self._rx = np.zeros(65536, dtype=np.uint8)
         while True:
+            if self._run_remote_k is not None and brakes_released and self._batchable():
+                link = hw.compiled_link()
+                if link is not None:
+                    ls = np.array([t0, blocked, stale, last_fresh, age_min, self.rephases,
+                                   self.dropped, -1.0 if self.last_seq is None
+                                   else self.last_seq])  # fmt: skip
+                    reason = self._run_remote_batch(link, ls, i)
+                    hw.compiled_done()
+                    t0, blocked, stale = (
+                        float(ls[rr.S_T0]),
+                        int(ls[rr.S_BLOCKED]),
+                        int(ls[rr.S_STALE]),
+                    )
+                    last_fresh, age_min = float(ls[rr.S_LAST_FRESH]), float(ls[rr.S_AGE_MIN])
+                    self.rephases, self.dropped = int(ls[rr.S_REPHASES]), int(ls[rr.S_DROPPED])
+                    if self.cycle_index > i:
+                        i = self.cycle_index
+                        self.last_seq = int(ls[rr.S_LAST_SEQ])
+                    if reason == rr.SWAPPED:
+                        self._swap_done((i - 1) * T)
+                    if reason in (rr.END, rr.SWAPPED):
+                        continue
+                    # any other reason: cycle i on the Python path below
             if stepper is not None and brakes_released and self._batchable():
                 reason = self._run_batch(stepper, t0, i)
                 if self.cycle_index > i:  # cycles ran: the link is as fresh as its last one
@@ -1694,6 +1731,37 @@ class ServoLoop:
                 m.stat,
                 m.late_threshold,
             )
+        finally:
+            last = self.last
+            self._batching = False
+        if self.cycle_index > i:
+            self.batched_cycles += self.cycle_index - i
+            self._last = last
+            if b is not None:
+                self.blend = float(self.mon[3 * self.n + MON_BLEND])
+        return int(reason)
+
+    def _run_remote_batch(self, link: dict, ls: np.ndarray, i: int) -> int:
+        """Cycles i, i + 1, … against the robot in one compiled call without the GIL
+        (:mod:`~armcontrol.platform.remote_run`); returns its reason."""
+        a, b = self.slot, self.slot_b
+        bb = b if b is not None else a
+        laws = np.array([a.c_addr, a.j_addr, bb.c_addr, bb.j_addr], dtype=np.int64)
+        m = self.monitor
+        s = self.safety
+        self._batching = True
+        try:
+            reason = self._run_remote_k(
+                laws, a.buf, a.layout, bb.buf, bb.layout,
+                self.blend if b is not None else -1.0, self._blend_rate, self._blend_step,
+                link["fd"], self._rx, self._tx, link["lk"], link["stash"], link["vals"],
+                link["counts"], link["response"], link["wire"], ls,
+                self.T, i + self.batch_cycles, self.spin, s.deadline_tolerance,
+                self.read_timeout, self.hw.link_timeout, s.late_tolerance, float(s.max_dropped),
+                s.watchdog, self.mode, self.refs.data, self.shared, self.lim, self.mon,
+                self.chain, self.log.data, self.robot_t0, self.nan_fill, self.tau,
+                m.values, m.busy, m.stat, m.late_threshold,
+            )  # fmt: skip
         finally:
             last = self.last
             self._batching = False

@@ -25,6 +25,7 @@ against a server and returns the statistics (the benchmark's helper).
 from __future__ import annotations
 
 import functools
+import os
 import select
 import socket
 import threading
@@ -35,6 +36,18 @@ import numpy as np
 
 from . import protocol as pr
 from .interface import CommandRejected, HardwareFault, HardwareInterface, LinkLost, StateSample
+from .udp import ArrayCell
+
+#: Entries of ``RemoteRobot._lk`` (float64), the link state the compiled exchange
+#: (:mod:`~armcontrol.platform.remote_run`) shares: the client's seq; the newest packet's
+#: seq, stamp and arrival; the last packet's arrival; the newest state's sample number and
+#: robot time; its flags and echo; the newest command's seq; counts (on time, stale, states,
+#: lost); the newest echo measured and round trips; the seq of the last control; a datagram
+#: the compiled side left for Python (length, arrival); a socket error's errno.
+(K_SEQ, K_RX_SEQ, K_RX_STAMP, K_RX_TIME, K_LAST_RX, K_SAMPLE, K_SAMPLE_T, K_FLAGS, K_ECHO_SEQ,
+ K_CMD_SEQ, K_ON_TIME, K_STALE, K_STATES, K_LOST, K_ECHO, K_TRIPS, K_SYNC, K_STASH, K_STASH_T,
+ K_ERRNO) = range(20)  # fmt: skip
+LINK_SIZE = 20
 
 
 def _locked(method):
@@ -117,6 +130,22 @@ class RemoteRobot(HardwareInterface):
     (``ServoLoop.run_in_loop``) rather than be held up by another thread's.
     """
 
+    _seq = ArrayCell("_lk", K_SEQ, int)
+    _rx_seq = ArrayCell("_lk", K_RX_SEQ, int)
+    _rx_stamp = ArrayCell("_lk", K_RX_STAMP)
+    _rx_time = ArrayCell("_lk", K_RX_TIME)
+    _last_rx = ArrayCell("_lk", K_LAST_RX)
+    _flags = ArrayCell("_lk", K_FLAGS, int)
+    last_echo_seq = ArrayCell("_lk", K_ECHO_SEQ, int)
+    last_command_seq = ArrayCell("_lk", K_CMD_SEQ, int)
+    _on_time = ArrayCell("_lk", K_ON_TIME, int)
+    _stale = ArrayCell("_lk", K_STALE, int)
+    _states = ArrayCell("_lk", K_STATES, int)
+    _lost_packets = ArrayCell("_lk", K_LOST, int)
+    _echo = ArrayCell("_lk", K_ECHO, int)
+    _trips = ArrayCell("_lk", K_TRIPS, int)
+    _sync_seq = ArrayCell("_lk", K_SYNC, int)
+
     def __init__(
         self,
         address,
@@ -148,6 +177,10 @@ class RemoteRobot(HardwareInterface):
             self.command_interface = command_interface
         self._history = int(history)
         self._lock = threading.RLock()
+        self._lk = np.zeros(LINK_SIZE)
+        self._stash = np.zeros(65536, dtype=np.uint8)
+        self._counts = np.full(5, -1, dtype=np.int64)  # the link's state layout (first state)
+        self._vals = np.zeros(0)
         self._sock: socket.socket | None = None
         self._powered = False
         self._braked = True
@@ -155,6 +188,8 @@ class RemoteRobot(HardwareInterface):
 
     # --- the link ------------------------------------------------------------------------------
     def _reset(self) -> None:
+        self._lk[:] = 0.0
+        self._counts[:] = -1
         self._seq = 0
         self._rx_seq = 0
         self._rx_stamp = 0.0
@@ -301,7 +336,12 @@ class RemoteRobot(HardwareInterface):
             raise LinkLost(self._lost) from None
 
     def _poll(self) -> None:
-        """Handle every datagram waiting (never blocks)."""
+        """Handle every datagram waiting (never blocks): first the one the compiled exchange
+        left (``_stash``), then the socket's."""
+        if self._lk[K_STASH] > 0:
+            data = self._stash[: int(self._lk[K_STASH])].tobytes()
+            self._lk[K_STASH] = 0
+            self._handle(data, float(self._lk[K_STASH_T]))
         sock = self._sock
         while True:
             try:
@@ -357,6 +397,7 @@ class RemoteRobot(HardwareInterface):
         self._sample = StateSample(
             s.t, int(s.sample), s.q, s.qd, opt(s.current), opt(s.force), opt(s.extra)
         )
+        self._keep_layout(s)
         self._new = True
         self._flags = h.flags
         self.last_echo_seq = h.echo_seq
@@ -375,6 +416,59 @@ class RemoteRobot(HardwareInterface):
             self._response[i] = now - h.echo_stamp
             self._wire[i] = now - h.echo_stamp - h.echo_age
             self._trips += 1
+
+    # --- the compiled exchange (platform/remote_run.py) ------------------------------------------
+    def _keep_layout(self, s: pr.State) -> None:
+        """The newest state's sample number, time and arrays where the compiled exchange
+        reads and writes them (``_lk``, ``_vals``, in the layout ``_counts``)."""
+        counts = [a.size for a in (s.q, s.qd, s.current, s.force, s.extra)]
+        if self._counts[0] < 0:
+            self._counts[:] = counts
+            self._vals = np.zeros(sum(counts))
+        self._lk[K_SAMPLE] = s.sample
+        self._lk[K_SAMPLE_T] = s.t
+        if list(self._counts) == counts:
+            self._vals[:] = np.concatenate([s.q, s.qd, s.current, s.force, s.extra])
+
+    def compiled_link(self) -> dict | None:
+        """What the compiled exchange needs (the socket's fd and the shared arrays), or None
+        when the next cycles need Python: not connected, the link lost, a datagram left
+        for Python, or the newest state not plain (its flags other than powered alone: brakes,
+        the watchdog fault, a fault injection)."""
+        if (
+            self._sock is None
+            or self._lost is not None
+            or self._sample is None
+            or self._lk[K_STASH] > 0
+            or self._flags != pr.POWERED
+            or self._fault
+            or self._counts[0] != self.n
+        ):
+            return None
+        return dict(fd=self._sock.fileno(), lk=self._lk, stash=self._stash, vals=self._vals,
+                    counts=self._counts, response=self._response, wire=self._wire)  # fmt: skip
+
+    def compiled_done(self) -> None:
+        """After a compiled exchange: the newest sample as a StateSample, a socket error as a
+        lost link (the messages of :meth:`_poll` and :meth:`_sendraw`)."""
+        lk = self._lk
+        if self._sample is not None and int(lk[K_SAMPLE]) != self._sample.seq:
+            n = self.n
+            v = self._vals.copy()
+            c = np.cumsum(self._counts)
+            opt = lambda a: a if a.size else None  # noqa: E731
+            self._sample = StateSample(
+                float(lk[K_SAMPLE_T]), int(lk[K_SAMPLE]), v[:n], v[n : 2 * n],
+                opt(v[c[1] : c[2]]), opt(v[c[2] : c[3]]), opt(v[c[3] : c[4]]),
+            )  # fmt: skip
+            self._new = True
+        if lk[K_ERRNO] != 0:
+            e = int(lk[K_ERRNO])
+            lk[K_ERRNO] = 0
+            self._lost = self._lost or (
+                f"the robot server at {self.address[0]}:{self.address[1]} is gone "
+                f"({os.strerror(e)})"
+            )
 
     # --- the hardware interface --------------------------------------------------------------
     @_locked

@@ -62,19 +62,7 @@ from .protocol import (
     unpack,
 )
 from .simulated import SimulatedRobot
-
-
-class _Link:
-    """An attribute kept in the server's ``_link`` array (shared with the compiled ticks)."""
-
-    def __init__(self, index: int, kind=float):
-        self.index, self.kind = index, kind
-
-    def __get__(self, obj, owner=None):
-        return self if obj is None else self.kind(obj._link[self.index])
-
-    def __set__(self, obj, value) -> None:
-        obj._link[self.index] = value
+from .udp import ArrayCell
 
 
 class RobotServer:
@@ -97,15 +85,15 @@ class RobotServer:
         Python).
     """
 
-    seq = _Link(sr.L_SEQ, int)
-    rx_seq = _Link(sr.L_RX_SEQ, int)
-    rx_stamp = _Link(sr.L_RX_STAMP)
-    rx_time = _Link(sr.L_RX_TIME)
-    last_kick = _Link(sr.L_LAST_KICK)
-    deadline = _Link(sr.L_DEADLINE)
-    ticks = _Link(sr.L_TICKS, int)
-    overruns = _Link(sr.L_OVERRUNS, int)
-    max_lateness = _Link(sr.L_MAX_LATENESS)
+    seq = ArrayCell("_link", sr.L_SEQ, int)
+    rx_seq = ArrayCell("_link", sr.L_RX_SEQ, int)
+    rx_stamp = ArrayCell("_link", sr.L_RX_STAMP)
+    rx_time = ArrayCell("_link", sr.L_RX_TIME)
+    last_kick = ArrayCell("_link", sr.L_LAST_KICK)
+    deadline = ArrayCell("_link", sr.L_DEADLINE)
+    ticks = ArrayCell("_link", sr.L_TICKS, int)
+    overruns = ArrayCell("_link", sr.L_OVERRUNS, int)
+    max_lateness = ArrayCell("_link", sr.L_MAX_LATENESS)
 
     def __init__(
         self,

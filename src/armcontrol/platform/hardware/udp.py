@@ -43,6 +43,20 @@ EAGAIN = 11
 POLLIN = 1
 
 
+class ArrayCell:
+    """An attribute kept in entry ``index`` of the owner's array ``array`` (an attribute
+    name): the state a Python object shares with a compiled run, read back as ``kind``."""
+
+    def __init__(self, array: str, index: int, kind=float):
+        self.array, self.index, self.kind = array, index, kind
+
+    def __get__(self, obj, owner=None):
+        return self if obj is None else self.kind(getattr(obj, self.array)[self.index])
+
+    def __set__(self, obj, value) -> None:
+        getattr(obj, self.array)[self.index] = value
+
+
 def sockaddr_of(address) -> np.ndarray:
     """The ``struct sockaddr_in`` (16 bytes, uint8) of an IPv4 (host, port), as ``recvfrom``
     fills it: family AF_INET (host order), port and address (network order), 8 zero bytes."""
@@ -198,6 +212,7 @@ get_f64, put_f64 = _field(ir.DoubleType(), types.float64)
 
 __all__ = [
     "AVAILABLE",
+    "ArrayCell",
     "EAGAIN",
     "EINTR",
     "MSG_DONTWAIT",
