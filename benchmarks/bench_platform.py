@@ -23,7 +23,8 @@ The machine is shared: the load average at the start of each row is printed besi
 printed: how many cycles the compiled run served (backend (a): the loop's cycles run in machine
 code without the GIL, ``armcontrol.platform.stepped_run``; the rest took the Python path) and,
 against the robot process, how often the loop locked its phase to the robot's samples again.
-``--switch-interval`` sets the servo loop's ``realtime.switch_interval`` (default 100 µs).
+``--switch-interval`` sets the servo loop's ``realtime.switch_interval`` (default 100 µs);
+``--python-loop`` runs every cycle (and every robot tick) in Python, for comparison.
 
     python benchmarks/bench_platform.py --seconds 10
 """
@@ -181,11 +182,18 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--switch-interval", type=float, help="the servo loop's switch interval [s] (realtime)"
     )
+    ap.add_argument(
+        "--python-loop", action="store_true",
+        help="every servo cycle and robot tick in Python (realtime.compiled = false: the "
+        "'before' of the compiled runs)",
+    )  # fmt: skip
     args = ap.parse_args(argv)
     skip = set(args.skip.split(",")) - {""}
     tmp = Path(tempfile.mkdtemp(prefix="bench-platform-"))
     log = lambda name: None if args.no_log else str(tmp / f"{name}.mcap")  # noqa: E731
-    rt = {} if args.switch_interval is None else {"switch_interval": args.switch_interval}
+    rt: dict = {} if args.switch_interval is None else {"switch_interval": args.switch_interval}
+    if args.python_loop:
+        rt["compiled"] = False
     import numba
 
     print(

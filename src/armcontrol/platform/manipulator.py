@@ -106,6 +106,11 @@ REALTIME = {
     "switch_interval": Real(
         1e-4, "the interpreter's thread switch interval while running [s]", gt=0
     ),
+    "compiled": Flag(
+        True,
+        "run the servo cycles, and the ticks of a robot process the platform starts, in "
+        "compiled code where they can (false: every cycle in Python, for comparison)",
+    ),
 }
 
 MANIPULATOR = {
@@ -437,6 +442,7 @@ class Manipulator(PhysicalObject):
                 q0=self.q0,
                 arm_options=dict(self.config.get("arm_options", {})),
                 watchdog=self.config.get("robot_watchdog", 0.05),
+                python_ticks=not self.config.get("realtime", {}).get("compiled", True),
             )
             address = self.process.address
             self._robot_realtime(self.process.pid)
@@ -485,6 +491,7 @@ class Manipulator(PhysicalObject):
             swap_max_step=sw.get("max_step", 0.5),
             swap_blend_time=sw.get("blend_time", 0.05),
             read_timeout=self.config.get("read_timeout"),
+            batch=rt.get("compiled", True),
             on_event=self._on_event,
             on_end=self._on_end,
             name=self.name,
