@@ -893,7 +893,11 @@ class ServoLoop:
         self.safety = safety
         self.rate = float(rate)
         self.T = 1.0 / self.rate
-        self.spin = min(2e-4, 0.25 * self.T) if spin is None else float(spin)
+        # a sleeping thread wakes up to ~0.4 ms late on a loaded machine (the kernel preempts a
+        # busy task only at its preemption points, even for SCHED_FIFO): measured at 4 kHz,
+        # load 9, 2 x 4 s each, late cycles per 10 000 with a spin of 62 / 125 / 200 µs:
+        # 80, 194 / 62, 55 / 25, 35, at a CPU per cycle of 85 / 150 / 229 µs
+        self.spin = min(2e-4, 0.5 * self.T) if spin is None else float(spin)
         self.priority = int(priority)
         self.cpu = cpu
         self.switch_interval = float(switch_interval)

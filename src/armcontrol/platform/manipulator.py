@@ -100,7 +100,7 @@ REALTIME = {
     "spin": Real(
         None,
         "the servo sleeps until this long before a deadline, then spins [s] (default: "
-        "200 µs, at most a quarter of the period)",
+        "200 µs, at most half the period)",
         ge=0,
     ),
     "switch_interval": Real(
