@@ -601,12 +601,21 @@ class LogRing:
 LATENESS_BINS = np.array(
     [0, 1e-6, 2e-6, 5e-6, 1e-5, 2e-5, 5e-5, 1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 1e-1, np.inf]
 )
+_BIN_EDGES = LATENESS_BINS  # a global array: a constant of the compiled code
+
+
+#: ``DeadlineMonitor.stat`` entries: cycles, late, missed, max lateness, max busy time, then
+#: the histogram's counts (one per bin of :data:`LATENESS_BINS`).
+STAT_CYCLES, STAT_LATE, STAT_MISSED, STAT_MAX, STAT_BUSY_MAX, STAT_HIST = 0, 1, 2, 3, 4, 5
+STAT_SIZE = STAT_HIST + LATENESS_BINS.size - 1
 
 
 @kernel
 def record_lateness(stat, values, busy, lateness, busy_time, period, late_threshold):
-    """One cycle into the deadline monitor's arrays: ``stat`` = (cycles, late, missed, max);
-    late: lateness > ``late_threshold``; missed: ⌊lateness / T⌋ deadlines when lateness > T."""
+    """One cycle into the deadline monitor's arrays: ``stat`` (``STAT_*``: cycles, late,
+    missed, max, busy max, histogram); late: lateness > ``late_threshold``; missed:
+    ⌊lateness / T⌋ deadlines when lateness > T; the histogram bin of ``lateness`` counted (bins
+    [e_j, e_j+1) of :data:`LATENESS_BINS`; a negative lateness counts in the first)."""
     cap = values.shape[0]
     k = int(stat[0]) % cap
     values[k] = lateness
@@ -618,13 +627,35 @@ def record_lateness(stat, values, busy, lateness, busy_time, period, late_thresh
             stat[2] += math.floor(lateness / period)
     if lateness > stat[3]:
         stat[3] = lateness
+    if busy_time > stat[4]:
+        stat[4] = busy_time
+    nb = stat.shape[0] - 5
+    j = 0
+    while j < nb - 1 and lateness >= _BIN_EDGES[j + 1]:
+        j += 1
+    stat[5 + j] += 1.0
+
+
+def _quantiles(v: np.ndarray, qs) -> list[float]:
+    """``np.percentile(v, 100·qs)`` (linear interpolation) by one partial sort."""
+    m = v.size
+    pos = [(m - 1) * q for q in qs]
+    kth = sorted({int(math.floor(h)) for h in pos} | {int(math.ceil(h)) for h in pos})
+    part = np.partition(v, kth)
+    out = []
+    for h in pos:
+        lo, hi = int(math.floor(h)), int(math.ceil(h))
+        a, b = float(part[lo]), float(part[hi])
+        out.append(a + (b - a) * (h - lo))
+    return out
 
 
 class DeadlineMonitor:
     """Every cycle's lateness (start − deadline), late cycles (lateness > ``late`` · T),
     missed deadlines (cycles skipped, or started after the next deadline) and a histogram.
-    The last ``capacity`` values are kept for percentiles; the counts live in ``stat``, which
-    the compiled loop updates too (:func:`record_lateness`)."""
+    The counts, the maxima and the histogram live in ``stat``, updated per cycle by
+    :func:`record_lateness` (the compiled loop's too), so :meth:`summary` recomputes nothing
+    over the run; the last ``capacity`` values are kept for the percentiles."""
 
     def __init__(self, period: float, capacity: int = 1 << 20, late: float = 0.1):
         self.period = period
@@ -632,12 +663,12 @@ class DeadlineMonitor:
         self.values = np.zeros(capacity)
         self.busy = np.zeros(capacity)
         self.capacity = capacity
-        self.stat = np.zeros(4)  # cycles, late, missed, max
+        self.stat = np.zeros(STAT_SIZE)
 
-    cycles = property(lambda self: int(self.stat[0]))
-    late = property(lambda self: int(self.stat[1]))
-    missed = property(lambda self: int(self.stat[2]))
-    max = property(lambda self: float(self.stat[3]))
+    cycles = property(lambda self: int(self.stat[STAT_CYCLES]))
+    late = property(lambda self: int(self.stat[STAT_LATE]))
+    missed = property(lambda self: int(self.stat[STAT_MISSED]))
+    max = property(lambda self: float(self.stat[STAT_MAX]))
 
     def record(self, lateness: float, busy: float) -> None:
         record_lateness(
@@ -651,21 +682,27 @@ class DeadlineMonitor:
         k = self.cycles % self.capacity
         return np.concatenate([self.values[k:], self.values[:k]])
 
+    def _window(self, a: np.ndarray, window: int | None) -> np.ndarray:
+        """The last ``window`` (None: all kept) entries of ring ``a``, oldest first."""
+        c = self.cycles
+        m = min(c, self.capacity) if window is None else min(c, self.capacity, int(window))
+        k = c % self.capacity
+        if m <= k:
+            return a[k - m : k]
+        return np.concatenate([a[self.capacity - (m - k) :], a[:k]])
+
     def summary(self, window: int | None = 10000) -> dict:
-        """Counts over the whole run; percentiles over the last ``window`` cycles (None: every
-        cycle kept, up to ``capacity``: costly for a long run, the benchmark's)."""
-        v = self.recent()
-        m = min(self.cycles, self.capacity)
-        b = self.busy[:m]
-        if window is not None:
-            v = v[-window:]
-            b = b[-window:]
+        """Counts, maxima and the histogram over the whole run (kept per cycle); median,
+        p99, p99.9 of the lateness and the median busy time over the last ``window`` cycles
+        (None: every cycle kept, up to ``capacity``)."""
+        v = self._window(self.values, window)
+        b = self._window(self.busy, window)
         if v.size == 0:
             q = dict.fromkeys(("median", "p99", "p999"), math.nan)
         else:
-            p = np.percentile(v, [50, 99, 99.9])
-            q = dict(median=float(p[0]), p99=float(p[1]), p999=float(p[2]))
-        hist, _ = np.histogram(v, LATENESS_BINS)
+            p = _quantiles(v, (0.5, 0.99, 0.999))
+            q = dict(median=p[0], p99=p[1], p999=p[2])
+        stat = self.stat
         return dict(
             cycles=self.cycles,
             late=self.late,
@@ -674,11 +711,11 @@ class DeadlineMonitor:
             period=self.period,
             late_threshold=self.late_threshold,
             **q,
-            busy_median=float(np.median(b)) if b.size else math.nan,
-            busy_max=float(np.max(b)) if b.size else math.nan,
+            busy_median=_quantiles(b, (0.5,))[0] if b.size else math.nan,
+            busy_max=float(stat[STAT_BUSY_MAX]) if self.cycles else math.nan,
             histogram={
                 "edges": [float(e) for e in LATENESS_BINS[1:-1]],
-                "counts": [int(c) for c in hist],
+                "counts": [int(c) for c in stat[STAT_HIST:]],
             },
         )
 
@@ -861,7 +898,11 @@ class ServoLoop:
         self.safety = safety
         self.rate = float(rate)
         self.T = 1.0 / self.rate
-        self.spin = min(2e-4, 0.25 * self.T) if spin is None else float(spin)
+        # a sleeping thread wakes up to ~0.4 ms late on a loaded machine (the kernel preempts a
+        # busy task only at its preemption points, even for SCHED_FIFO): measured at 4 kHz,
+        # load 9, 2 x 4 s each, late cycles per 10 000 with a spin of 62 / 125 / 200 µs:
+        # 80, 194 / 62, 55 / 25, 35, at a CPU per cycle of 85 / 150 / 229 µs
+        self.spin = min(2e-4, 0.5 * self.T) if spin is None else float(spin)
         self.priority = int(priority)
         self.cpu = cpu
         self.switch_interval = float(switch_interval)
@@ -888,6 +929,15 @@ class ServoLoop:
 
                 with compile_notice("the servo loop's compiled run"):
                     self._run_batch_k = run_stepped()
+        self._run_remote_k = None
+        if batch and not self.stepped and hasattr(hw, "compiled_link"):
+            from . import rtclock
+
+            if rtclock.AVAILABLE:
+                from .remote_run import run_remote
+
+                with compile_notice("the servo loop's compiled run against the robot"):
+                    self._run_remote_k = run_remote()
         self.batch_cycles = max(1, int(round(0.25 * self.rate)))  # a return to Python ≥ 4 Hz
         self._batching = False
         self.batched_cycles = 0  # cycles the compiled run served
@@ -1259,7 +1309,35 @@ class ServoLoop:
             from .stepped_run import SWAPPED as _SWAPPED
 
             stepper = hw.compiled_stepper()
+        if self._run_remote_k is not None:
+            from . import remote_run as rr
+
+            self._tx = np.zeros(64 + 8 * n, dtype=np.uint8)
+            self._rx = np.zeros(65536, dtype=np.uint8)
         while True:
+            if self._run_remote_k is not None and brakes_released and self._batchable():
+                link = hw.compiled_link()
+                if link is not None:
+                    ls = np.array([t0, blocked, stale, last_fresh, age_min, self.rephases,
+                                   self.dropped, -1.0 if self.last_seq is None
+                                   else self.last_seq])  # fmt: skip
+                    reason = self._run_remote_batch(link, ls, i)
+                    hw.compiled_done()
+                    t0, blocked, stale = (
+                        float(ls[rr.S_T0]),
+                        int(ls[rr.S_BLOCKED]),
+                        int(ls[rr.S_STALE]),
+                    )
+                    last_fresh, age_min = float(ls[rr.S_LAST_FRESH]), float(ls[rr.S_AGE_MIN])
+                    self.rephases, self.dropped = int(ls[rr.S_REPHASES]), int(ls[rr.S_DROPPED])
+                    if self.cycle_index > i:
+                        i = self.cycle_index
+                        self.last_seq = int(ls[rr.S_LAST_SEQ])
+                    if reason == rr.SWAPPED:
+                        self._swap_done((i - 1) * T)
+                    if reason in (rr.END, rr.SWAPPED):
+                        continue
+                    # any other reason: cycle i on the Python path below
             if stepper is not None and brakes_released and self._batchable():
                 reason = self._run_batch(stepper, t0, i)
                 if self.cycle_index > i:  # cycles ran: the link is as fresh as its last one
@@ -1663,6 +1741,37 @@ class ServoLoop:
                 m.stat,
                 m.late_threshold,
             )
+        finally:
+            last = self.last
+            self._batching = False
+        if self.cycle_index > i:
+            self.batched_cycles += self.cycle_index - i
+            self._last = last
+            if b is not None:
+                self.blend = float(self.mon[3 * self.n + MON_BLEND])
+        return int(reason)
+
+    def _run_remote_batch(self, link: dict, ls: np.ndarray, i: int) -> int:
+        """Cycles i, i + 1, … against the robot in one compiled call without the GIL
+        (:mod:`~armcontrol.platform.remote_run`); returns its reason."""
+        a, b = self.slot, self.slot_b
+        bb = b if b is not None else a
+        laws = np.array([a.c_addr, a.j_addr, bb.c_addr, bb.j_addr], dtype=np.int64)
+        m = self.monitor
+        s = self.safety
+        self._batching = True
+        try:
+            reason = self._run_remote_k(
+                laws, a.buf, a.layout, bb.buf, bb.layout,
+                self.blend if b is not None else -1.0, self._blend_rate, self._blend_step,
+                link["fd"], self._rx, self._tx, link["lk"], link["stash"], link["vals"],
+                link["counts"], link["response"], link["wire"], ls,
+                self.T, i + self.batch_cycles, self.spin, s.deadline_tolerance,
+                self.read_timeout, self.hw.link_timeout, s.late_tolerance, float(s.max_dropped),
+                s.watchdog, self.mode, self.refs.data, self.shared, self.lim, self.mon,
+                self.chain, self.log.data, self.robot_t0, self.nan_fill, self.tau,
+                m.values, m.busy, m.stat, m.late_threshold,
+            )  # fmt: skip
         finally:
             last = self.last
             self._batching = False

@@ -110,11 +110,16 @@ REALTIME = {
     "spin": Real(
         None,
         "the servo sleeps until this long before a deadline, then spins [s] (default: "
-        "200 µs, at most a quarter of the period)",
+        "200 µs, at most half the period)",
         ge=0,
     ),
     "switch_interval": Real(
         1e-4, "the interpreter's thread switch interval while running [s]", gt=0
+    ),
+    "compiled": Flag(
+        True,
+        "run the servo cycles, and the ticks of a robot process the platform starts, in "
+        "compiled code where they can (false: every cycle in Python, for comparison)",
     ),
 }
 
@@ -448,6 +453,7 @@ class Manipulator(PhysicalObject):
                 q0=self.q0,
                 arm_options=dict(self.config.get("arm_options", {})),
                 watchdog=self.config.get("robot_watchdog", 0.05),
+                python_ticks=not self.config.get("realtime", {}).get("compiled", True),
             )
             address = self.process.address
             self._robot_realtime(self.process.pid)
@@ -497,6 +503,7 @@ class Manipulator(PhysicalObject):
             swap_max_step=sw.get("max_step", 0.5),
             swap_blend_time=sw.get("blend_time", 0.05),
             read_timeout=self.config.get("read_timeout"),
+            batch=rt.get("compiled", True),
             on_event=self._on_event,
             on_end=self._on_end,
             name=self.name,
