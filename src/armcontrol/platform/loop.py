@@ -929,7 +929,7 @@ class ServoLoop:
 
                 with compile_notice("the servo loop's compiled run"):
                     self._run_batch_k = run_stepped()
-        self._run_remote_k = None
+        self._run_remote_k: Any = None
         if batch and not self.stepped and hasattr(hw, "compiled_link"):
             from . import rtclock
 
@@ -975,7 +975,7 @@ class ServoLoop:
         self.fault: Fault | None = None
         self.stop_reason = ""
         self._last: Sample | None = None
-        self.last_seq = None
+        self.last_seq: int | None = None
         self.dropped = 0
         self.underruns = 0
         self.realtime: dict = {}
