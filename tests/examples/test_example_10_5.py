@@ -30,16 +30,24 @@ def wall(tmp_path_factory):
     return ex_10_5_2.run(tmp_path_factory.mktemp("ex1052"), quick=True)
 
 
-@pytest.mark.xfail(
-    strict=False,
-    reason="KNOWN DEFECT (issue 13 notes, 2026-12-21): backends (a) and (c) give joint paths "
-    "0.01-1 rad apart from run to run (the base commit c18fcae too); a timing race in the "
-    "platform, not yet found; shown here as XFAIL/XPASS until it is fixed",
-)
 def test_pick_and_place_on_both_backends(pick_and_place):
     out = pick_and_place
     failed = [s.text for s in out.statements if not s.reproduced]
     assert not failed, out.verdict
+    # the reference is the program's alone: the same function of servo time on both backends
+    # (bit-identical: both evaluate the same plan at the same samples)
+    a, c = out.results["backend simulated"], out.results["backend remote"]
+    logs = [read_log(p) for p in out.notes[0].split("logs: ")[1].split(", ")]
+    common, xa, xc = ex_10_5_1.common_samples(*logs)  # samples both ran, before the stop
+    assert common.size > 0.9 * a.t.size  # a loaded machine skips a few % of the robot samples
+    assert np.array_equal(a.q_ref[xa], c.q_ref[xc])
+    ka, kc = ex_10_5_1.sample_numbers(a.t), ex_10_5_1.sample_numbers(c.t)
+    starts = ex_10_5_1.move_starts(a.qd_ref)
+    assert [int(ka[k]) for k in starts] == [int(kc[k]) for k in ex_10_5_1.move_starts(c.qd_ref)]
+    # the plants' paths at the same servo times: within the example's tolerance (own, stated
+    # in ex_10_5_1.TOLERANCE: only late commands of the robot process may separate them)
+    moving = common >= ka[starts[0]]
+    assert np.max(np.abs(a.q[xa[moving]] - c.q[xc[moving]])) <= ex_10_5_1.TOLERANCE
     for name in ("backend simulated", "backend remote"):
         res = out.results[name]
         assert np.max(np.abs(res.q_ref - res.q)) < 0.02

@@ -67,7 +67,10 @@ def check(plat, arm, kinds, log):
     assert data.complete, data.problem
     assert any(e["kind"].startswith("fault.") for e in data.events)
     s = data.servo("arm")
-    assert s["t"].size > 100  # the cycles before the fault
+    # the samples answered before the fault (a cycle without a new sample logs no row: a
+    # slow first cycle on a loaded machine may leave fewer than 0.3 s of them before the
+    # injection at servo time 0.3 s)
+    assert s["t"].size > 50
     q = s["q"][np.all(np.isfinite(s["q"]), axis=1)]
     moved = np.abs(q[-1] - q[0]).max()
     assert moved > 1e-3, "the arm never moved before the fault"

@@ -79,7 +79,7 @@ def test_blending_passes_a_via_goal_without_stopping():
     arm = plat.manager.get("arm")
     tg: TrajectoryGenerator = arm.tragen
     with plat:
-        with tg._lock:  # queue both before the generator plans: one blended motion
+        with tg.group():  # one group: one blended motion, whenever the generator plans it
             tg.move_to([0.6, -0.2])
             tg.move_to([1.0, 0.3])
         assert arm.wait(30.0)

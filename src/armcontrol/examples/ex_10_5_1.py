@@ -12,8 +12,10 @@ another process (``armcontrol robot-server``) that owns its clock and its plant 
 over a loopback socket. The trajectory generator is attached explicitly (as listing 10.4 does;
 listing 10.3 forgets to). Goals are tool positions, solved by damped least squares from the
 previous goal; each move is a quintic within V = 1 rad/s, A = 2 rad/s². The logs of the two
-runs are read back and compared move by move (each move aligned on its first sample: the moves
-start when the program reaches them, at a wall-clock time of its own in each run). The
+runs are read back and compared sample by sample at the same servo time (the program's steps
+are due at servo times of their own, so the references of the two runs are the same function of
+servo time; the robot process's samples are its own clock's, so a sample it made while the
+platform was late has no row of its own in that log). The
 controller is computed torque, K_p = 100, K_v = 20, with the arm's own model, on the PUMA
 without its joint friction (``friction = false``): with it, the digital computed torque's
 Coulomb compensation F_c sgn(q̇) chatters at rest (q̇ ≈ 0 changes sign from sample to sample) and
@@ -36,9 +38,10 @@ LIFT = (0.3, 0.2, 0.15)
 PLACE = (0.5, 0.4, 0.1)
 #: Backend (a) is the simulator itself; (c) drives the same plant from another process, where a
 #: command that misses its robot period is applied one period late (the robot holds the previous
-#: one). With every command on time the paths agree to rounding (measured ~1e-5 rad on a quiet
-#: machine); on a loaded one, late commands perturb them by millimetres. Allowed difference of
-#: the joint paths [rad] (own; the measured value and the late commands are printed).
+#: one). The references are the same function of servo time on both (the program's timeline,
+#: the robot's clock as the servo's time base), so only those held commands separate the
+#: paths: with every command on time they agree to rounding. Allowed difference of the joint
+#: paths at the same servo times [rad] (own; the measured value is printed).
 TOLERANCE = 0.02
 
 
@@ -67,10 +70,9 @@ def configuration(backend: str, log: str | None = None) -> dict:
             "class": "DefaultTrajectoryGenerator",
             "max_velocity": 1.0,
             "max_acceleration": 2.0,
-            # one move per goal: with blending, whether the program's next goals are already
-            # queued when the generator plans a move (so pass as via points) depends on the
-            # threads' timing, and the two backends' paths would differ by that race
-            "blend": False,
+            # references written 0.2 s ahead: the generator's thread may be that late on a
+            # loaded machine before the servo would run out of them
+            "lookahead": 0.2,
         },
         "gripper": {"class": "DefaultGripper", "manipulator": "puma"},
         "program": {
@@ -94,6 +96,23 @@ def run_backend(backend: str, log_path: Path):
     with plat:
         status = plat.run_program()
     return read_log(log_path), plat.fault, status
+
+
+def common_samples(log_a, log_c):
+    """(sample numbers, rows of a, rows of c) of the samples both logs have, the servo
+    running (before the ordered stop at the platform's shutdown)."""
+    keys = []
+    for j, data in enumerate((log_a, log_c)):
+        s = data.servo()
+        k = sample_numbers(s["t"])
+        # a row not running gets a key no row of the other log has
+        keys.append(np.where(s["mode"] == 0, k, -1 - 2 * np.arange(k.size) - j))
+    return np.intersect1d(keys[0], keys[1], assume_unique=True, return_indices=True)
+
+
+def sample_numbers(t: np.ndarray) -> np.ndarray:
+    """The servo sample number k of each row (t = k·T; rows may skip samples)."""
+    return np.rint(t / np.min(np.diff(t))).astype(np.int64)
 
 
 def move_starts(qd_ref: np.ndarray) -> list[int]:
@@ -134,15 +153,17 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
         ),
         default=np.inf,
     )
-    # the joint paths, move by move, aligned on each move's first sample
+    # the joint paths at the same servo times, move by move (running samples of both runs)
+    cycles, xa, xc = common_samples(runs["simulated"][0], runs["remote"][0])
+    a, c = res["simulated"], res["remote"]
+    ref_diff = float(np.max(np.abs(a.q_ref[xa] - c.q_ref[xc]), initial=0.0))
+    start_cycles = {b: [int(sample_numbers(r.t)[k]) for k in starts[b]] for b, r in res.items()}
+    bounds = start_cycles["simulated"] + [int(cycles[-1]) + 1 if cycles.size else 0]
     diffs = []
-    ka, kc = starts["simulated"], starts["remote"]
-    qa, qc = res["simulated"].q, res["remote"].q
-    for j in range(min(len(ka), len(kc))):
-        ea = ka[j + 1] if j + 1 < len(ka) else len(qa)
-        ec = kc[j + 1] if j + 1 < len(kc) else len(qc)
-        m = min(ea - ka[j], ec - kc[j])
-        diffs.append(float(np.max(np.abs(qa[ka[j] : ka[j] + m] - qc[kc[j] : kc[j] + m]))))
+    for j in range(len(bounds) - 1):
+        sel = (cycles >= bounds[j]) & (cycles < bounds[j + 1])
+        d = np.abs(a.q[xa[sel]] - c.q[xc[sel]])
+        diffs.append(float(np.max(d)) if d.size else np.inf)
     diff = max(diffs) if diffs else np.inf
     track = {b: float(np.max(np.abs(r.q_ref - r.q))) for b, r in res.items()}
     order_ok = all(
@@ -171,8 +192,16 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
             f"gripper events: { {b: [e['kind'] for e in ev] for b, ev in events.items()} }",
         ),
         Statement(
-            f"the same program gives the same joint paths on backends (a) and (c), move by move "
-            f"(within {TOLERANCE:g} rad)",
+            "the program's reference is the same function of servo time on backends (a) and "
+            "(c): its moves start at the same samples and |q_d,a − q_d,c| = 0",
+            "own",
+            bool(start_cycles["simulated"] == start_cycles["remote"] and ref_diff == 0.0),
+            f"move starts [sample]: {start_cycles}; max |q_d,a − q_d,c| = {ref_diff:.3g} rad "
+            f"over {cycles.size} common samples",
+        ),
+        Statement(
+            f"the same program gives the same joint paths on backends (a) and (c) at the same "
+            f"servo times, move by move (within {TOLERANCE:g} rad)",
             "own",
             bool(diff <= TOLERANCE),
             f"max |q_a − q_c| = {diff:.3g} rad (per move: {[f'{d:.2g}' for d in diffs]})",

@@ -63,8 +63,17 @@ PLATFORM = {
     "control_socket": Table(SOCKET, {}, "the control socket"),
     "duration": Real(None, "stop after this long [s] (after the program, if any)", gt=0),
     "step_timeout": Real(120.0, "the longest a program step may take [s]", gt=0),
+    "program_start": Real(
+        0.5,
+        "servo time [s] the program's first step is due at (its steps' times follow from it)",
+        ge=0,
+    ),
     "title": Text(None, "a name for the run"),
 }
+
+
+#: Servo time [s] the program's first step is due at (``platform.program_start``).
+PROGRAM_START = 0.5
 
 
 class Steps(Field):
@@ -307,37 +316,175 @@ def _check_goal(arm, args: dict, goals: dict, path: str, issues: Issues) -> None
 
 
 def run_program(plat, stop: threading.Event, quiet: bool = False) -> int:
-    """Run the ``[program]`` steps; 1 if a step failed or a fault stopped the run."""
+    """Run the ``[program]`` steps on the program's clock; 1 if a step failed or a fault
+    stopped the run.
+
+    The program's time P is servo time [s] (the first manipulator's samples), starting at
+    ``platform.program_start``. A motion step (``move_to``/``move_via`` of a manipulator or a
+    trajectory generator) is queued due at P (:meth:`TrajectoryGenerator.group`): the
+    reference holds until the sample at P and the motion starts there; with ``wait`` (the
+    default) the next step's time is the motion's planned end, else P (then the motions of
+    consecutive steps are one group: ``blend`` passes their intermediate goals). Any other step
+    is done when the servo has run the sample at P, and P advances by the object's
+    ``step_duration`` (a gripper's delay) and the step's ``sleep``; a motion step that follows
+    it is queued first, due when it ends. So the reference as a function of servo time is
+    the program's alone, whenever the threads run; a step that comes too late to be queued
+    before its time starts at the first sample the generator has not yet written, and the
+    generator records a ``program.late`` event (the rest of the timeline then follows).
+    """
     manager = plat.manager
     timeout = plat.settings.get("step_timeout", 120.0)
-    for k, step in enumerate(plat.program):
-        if stop.is_set() or manager.fault is not None:
+    steps = plat.program
+    clock = _program_clock(manager)
+    P = float(plat.settings.get("program_start", PROGRAM_START))
+    used: list = []
+    queued: dict[int, list] = {}  # motion steps queued ahead (index → their goals)
+
+    def fatal(obj, message: str) -> int:
+        if manager.fault is None:
+            manager.fatal(obj, message, "program")
+        for tg in used:
+            tg.stop()
+        return 1
+
+    def stopped() -> bool:
+        return stop.is_set() or manager.fault is not None
+
+    def refused(k: int, obj, exc: Exception) -> int:
+        if not quiet:
+            say(f"armcontrol platform: step {k} refused: {exc}", sys.stderr)
+        return fatal(obj, f"program step {k} refused: {exc}")
+
+    def queue_motion(k: int, at: float) -> list:
+        step = steps[k]
+        obj = manager.objects[step["object"]]
+        tg = _generator_of(obj, step["command"])
+        if tg not in used:
+            used.append(tg)
+        if not quiet:
+            say(f"step {k}: {obj.name}.{step['command']}({step.get('args') or ''}) at {at:.3f} s")
+        with tg.group(at) as goals:
+            obj.call(step["command"], step.get("args") or {})
+        return goals
+
+    def is_motion(k: int) -> bool:
+        return _generator_of(manager.objects[steps[k]["object"]], steps[k]["command"]) is not None
+
+    def wait_until(done, limit: float) -> bool:
+        end = time.monotonic() + limit
+        while not done():
+            if stopped() or time.monotonic() > end or (clock is not None and clock.done.is_set()):
+                return False
+            time.sleep(0.002)
+        return True
+
+    def servo_reached(at: float) -> bool:
+        return clock is None or (clock.cycle_index - 1) * clock.T >= at - 1e-9
+
+    def lead(at: float) -> float:  # wall seconds the servo still needs to reach ``at``
+        return 0.0 if clock is None else max(0.0, at - clock.cycle_index * clock.T)
+
+    group_at = None  # the program time of the open group of motion steps without wait
+    for k, step in enumerate(steps):
+        if stopped():
             return 1
         if "object" not in step:
-            end = time.monotonic() + step.get("sleep", 0.0)
-            while time.monotonic() < end and not stop.is_set() and manager.fault is None:
-                time.sleep(0.005)
+            P += step.get("sleep", 0.0)
+            group_at = None
             continue
         obj = manager.objects[step["object"]]
-        if not quiet:
-            say(f"step {k}: {obj.name}.{step['command']}({step.get('args') or ''})")
-        try:
-            obj.call(step["command"], step.get("args") or {})
-        except Exception as exc:
+        tg = _generator_of(obj, step["command"])
+        if tg is not None:
+            at = P if group_at is None else group_at
+            try:
+                goals = queued.pop(k) if k in queued else queue_motion(k, at)
+            except Exception as exc:
+                return refused(k, obj, exc)
+            if step.get("wait", True):
+                group_at = None
+                ok = wait_until(
+                    lambda goals=goals: all(g.end is not None for g in goals), timeout + lead(at)
+                )
+                if not ok:
+                    return 1 if stopped() else fatal(obj, f"program step {k} was not planned")
+                P = max([P] + [g.end for g in goals])
+            else:
+                group_at = at
+        else:
+            group_at = None
+            duration = 0.0
+            if step.get("wait", True):
+                duration = float(getattr(obj, "step_duration", lambda c: 0.0)(step["command"]))
+            after = P + duration + step.get("sleep", 0.0)
+            nxt = k + 1
+            while nxt < len(steps) and "object" not in steps[nxt]:
+                after += steps[nxt].get("sleep", 0.0)
+                nxt += 1
+            # the motion steps that follow (one group: up to the first that waits) are queued
+            # now (before the generator has written past their time), due when this
+            # step ends
+            while nxt < len(steps) and "object" in steps[nxt] and is_motion(nxt):
+                try:
+                    queued[nxt] = queue_motion(nxt, after)
+                except Exception as exc:
+                    return refused(nxt, manager.objects[steps[nxt]["object"]], exc)
+                if steps[nxt].get("wait", True):
+                    break
+                nxt += 1
+            if not wait_until(lambda at=P: servo_reached(at), timeout + lead(P)):
+                return 1 if stopped() else fatal(obj, f"program step {k}: the servo stopped")
             if not quiet:
-                say(f"armcontrol platform: step {k} refused: {exc}", sys.stderr)
-            manager.fatal(obj, f"program step {k} refused: {exc}", "program")
-            return 1
-        if step.get("wait", True) and hasattr(obj, "wait") and step["command"].startswith("move"):
-            if not obj.wait(timeout):
-                if manager.fault is None:
-                    manager.fatal(
-                        obj, f"program step {k} did not finish in {timeout:g} s", "program"
-                    )
-                return 1
-        if step.get("sleep"):
-            time.sleep(step["sleep"])
+                say(f"step {k}: {obj.name}.{step['command']}({step.get('args') or ''})")
+            try:
+                obj.call(step["command"], step.get("args") or {})
+            except Exception as exc:
+                return refused(k, obj, exc)
+            if (
+                step.get("wait", True)
+                and hasattr(obj, "wait")
+                and step["command"].startswith("move")
+                and not obj.wait(timeout)
+            ):
+                return (
+                    1
+                    if stopped()
+                    else fatal(obj, f"program step {k} did not finish in {timeout:g} s")
+                )
+            P += duration
+        P += step.get("sleep", 0.0)
+    # the program ends when its last motion has been run
+    for tg in used:
+        if not tg.wait(timeout + lead(P)):
+            return (
+                1
+                if stopped()
+                else fatal(tg, f"the program's motions did not finish in {timeout:g} s")
+            )
+    if not wait_until(lambda at=P: servo_reached(at), timeout + lead(P)):
+        return 1
     return 0
+
+
+def _generator_of(obj, command: str):
+    """The trajectory generator a program step's motion command queues on, or None."""
+    from .manipulator import Manipulator
+    from .motion import TrajectoryGenerator
+
+    if isinstance(obj, TrajectoryGenerator) and command in ("move_to", "move_via"):
+        return obj
+    if isinstance(obj, Manipulator) and command == "move_to":
+        return obj.tragen
+    return None
+
+
+def _program_clock(manager):
+    """The servo loop whose samples are the program's time (the first manipulator's)."""
+    from .manipulator import Manipulator
+
+    for arm in manager.of(Manipulator):
+        if arm.loop is not None:
+            return arm.loop
+    return None
 
 
 def say(text: str, stream=None) -> None:

@@ -9,12 +9,22 @@ While the loop runs the interpreter's switch interval is lowered (``switch_inter
 so that no other Python thread holds the GIL for long when the loop wakes. A robot with its own
 clock (backend c) is served phase-locked: t₀ is set just after a state arrives (after the
 power-on, whose acknowledgement comes at any phase), so every cycle reads a sample made shortly
-before it; when five samples in a row arrive later than 0.3 T into the cycle (the robot's
-schedule restarted, the clocks drift), t₀ moves to lock again (``rephases`` in the status). A
+before it; when five samples in a row arrive later than 0.3 T into the cycle or not within
+the read's timeout (the robot's schedule restarted, the clocks drift), t₀ moves to lock again
+(``rephases`` in the status). A
 cycle that starts after its successor's deadline has missed deadlines: a robot with its own
-clock skips them (the next cycle is on the grid again); a stepped robot (backends a and b: the
-plant advances one period per write, whatever the wall clock does) never skips, so its run is
-the simulator's however late the cycles were.
+clock skips them on the wall clock (the next cycle is on the grid again); a stepped robot
+(backends a and b: the plant advances one period per write, whatever the wall clock does) never
+skips, so its run is the simulator's however late the cycles were.
+
+**The time base is the robot's.** The cycle that answers the robot's sample k runs the law at
+t = (k − k₀)·T with reference row k − k₀ (k₀: the sample of cycle 0), so the reference is paired
+with the sample of the same time whatever the wake-ups did: a skipped deadline, a rephase or a
+robot that caught up after being descheduled moves the cycle index with the robot (the log's
+``t`` equals its ``t_robot``), and a cycle without a new sample answers nothing (counted in
+``dropped``; the robot holds its last command). Pairing a sample with the reference of the
+loop's own wall-clock count instead put the reference up to the skipped periods ahead of the
+arm (a kick of K_p·q̇·ΔT) whenever the loop was late. A stepped robot's sample k is cycle k.
 
 **One compiled call per cycle.** The measured Python call costs (``SimulatedRobot.read``
 12 µs, ``Trajectory.__call__`` 22 µs, ``law.measured`` 8 µs) leave no room for a chain of
@@ -1240,7 +1250,9 @@ class ServoLoop:
         lim = self.lim
         monitor = self.monitor
         s3 = 3 * n
-        i = 0
+        i = 0  # this cycle's sample index: its time t = i·T, its reference row i
+        j = 0  # the wall-clock deadline index (a robot with its own clock: ≠ i)
+        seq0 = None  # the robot's sample number at cycle 0 (a robot with its own clock)
         last_fresh = time.perf_counter()
         stale = 0
         age_min = math.inf
@@ -1258,7 +1270,7 @@ class ServoLoop:
             if stepper is not None and brakes_released and self._batchable():
                 reason = self._run_batch(stepper, t0, i)
                 if self.cycle_index > i:  # cycles ran: the link is as fresh as its last one
-                    i = self.cycle_index
+                    i = j = self.cycle_index
                     self.last_seq = hw.seq - 1
                     last_fresh = time.perf_counter()
                     stale = 0
@@ -1267,14 +1279,12 @@ class ServoLoop:
                 if reason in (_END, _SWAPPED):
                     continue
                 # any other reason: cycle i on the Python path below
-            deadline = t0 + i * T
+            deadline = t0 + j * T
             now = self._wait_until(deadline)
             lateness = now - deadline
             self.shared[1] = 0  # the requests below are served now
             if not self.stepped and lateness > T:
-                skip = int(lateness // T)
-                i += skip
-                self.cycle_index = i
+                j += int(lateness // T)  # missed deadlines are skipped on the wall clock
             t = i * T
             mode = self.mode
             safe = mode >= HOLD
@@ -1336,13 +1346,21 @@ class ServoLoop:
                 self._brake()
                 break
             fresh = s.seq != self.last_seq
-            if fresh and not self.stepped:
+            if not self.stepped:
                 # the robot's samples come later in our cycle than the 0.1 T we locked to (its
-                # schedule restarted, or the clocks drift): after 5 such cycles, lock again
-                waited = time.perf_counter() - now
-                blocked = blocked + 1 if waited > 0.3 * T else 0
+                # schedule restarted, or the clocks drift), or after the read gave up (0.5 T:
+                # the next cycle finds them at once, so each second sample would go
+                # unanswered): after 5 such cycles, lock again (a late one: at 0.1 T after it;
+                # none: half a period later, the next late one then refines it)
+                if fresh:
+                    waited = time.perf_counter() - now
+                    blocked = blocked + 1 if waited > 0.3 * T else 0
+                    shift = waited - 0.1 * T
+                else:
+                    blocked += 1
+                    shift = 0.5 * T
                 if blocked >= 5:
-                    t0 += waited - 0.1 * T
+                    t0 += shift
                     blocked = 0
                     self.rephases += 1
             if fresh:
@@ -1352,6 +1370,18 @@ class ServoLoop:
             else:
                 stale += 1
                 self.dropped += 1
+            if not self.stepped:
+                # the robot's own clock is the time base: the cycle of sample k runs the law at
+                # t = (k − k₀)·T with reference row k − k₀, however the loop's wake-ups fell
+                # (a skipped deadline, a rephase or a robot that caught up moves i with the
+                # robot, never the reference against the robot's time)
+                if seq0 is None:
+                    seq0 = int(s.seq) - i
+                    self.robot_t0 = float(s.t) - i * T
+                if fresh:
+                    i = max(i, int(s.seq) - seq0)
+                    self.cycle_index = i
+                    t = i * T
             if not safe or mode == STOPPING:
                 code = OK
                 msg = ""
@@ -1382,6 +1412,9 @@ class ServoLoop:
                     f = self._raise_fault(code, msg, t, i)
                     self._brake()
                     break
+            if not fresh and not self.stepped and mode < HOLD:
+                j += 1  # no new sample: nothing to answer (the robot holds its last command)
+                continue
             q = s.q
             qd = s.qd
             force = _EMPTY if s.force is None else s.force
@@ -1553,6 +1586,7 @@ class ServoLoop:
             log.count = k + 1
             monitor.record(lateness, end - now)
             i += 1
+            j = i if self.stepped else j + 1
             self.cycle_index = i
             if mode == HOLD and now >= safe_until:
                 self._event("safe.done", "hold finished: brakes on, power off", t)

@@ -758,6 +758,11 @@ class DefaultGripper(PhysicalObject):
             self.manager.event(f"gripper.{what}", f"{self.name} {what}", source=self.name, t=t)
         return {"gripper": what}
 
+    def step_duration(self, command: str) -> float:
+        """Servo time [s] a program step of ``command`` takes (the program's next step is
+        due after it): the delay of an open, close or relax."""
+        return float(self.config.get("delay", 0.2)) if command in self.commands else 0.0
+
     def open(self) -> dict:
         return self._set(True, False, "open")
 

@@ -21,10 +21,20 @@ moves:
 - ``profile = "lspb"``: a synchronised LSPB within V and A
   (:class:`~armcontrol.trajectory.SynchronisedLSPB`) when the move starts at rest (else the
   quintic);
-- ``blend = true``: goals queued together are one quintic through them as via points (velocity
-  at each via point by the heuristic rule of §4.2.2, :func:`~armcontrol.trajectory.cubic.
-  via_velocities`): the arm passes the intermediate goals without stopping, the book's
-  "blending at via points".
+- ``blend = true``: the joint goals of one group (queued in one :meth:`TrajectoryGenerator.
+  group` block, or due at one servo time: a program's motion steps without ``wait``) are one
+  quintic through them as via points (velocity at each via point by the heuristic rule of
+  §4.2.2, :func:`~armcontrol.trajectory.cubic.via_velocities`): the arm passes the
+  intermediate goals without stopping, the book's "blending at via points". The group is
+  fixed when the goals are queued, so whether the generator's thread planned the first goal
+  before the next was queued cannot change the motion.
+
+**When a motion starts.** A goal due at a servo time ``at`` (:meth:`~TrajectoryGenerator.
+group`; a program step's time, config.run_program) holds the reference until the first sample
+at or after ``at`` and is planned there, so the reference is a function of servo time and of
+the goals alone; a goal queued after the generator has written past its time starts at the
+first sample not yet written, recorded in ``late_starts`` and as a ``program.late`` event. A
+goal without a time starts when it becomes current (the first sample not yet written).
 
 :meth:`~TrajectoryGenerator.stop` clears the queue and brings the reference to rest with a
 quintic. A generator swapped in while the arm moves (:meth:`Manipulator.
@@ -39,6 +49,7 @@ import math
 import threading
 import time
 from collections import deque
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -138,6 +149,15 @@ class Goal:
     traj: Trajectory | None = None
     duration: float | None = None
     label: str = ""
+    #: servo time [s] the motion is due to start (a program step's time; None: when current)
+    at: float | None = None
+    #: goals of one group (one :meth:`TrajectoryGenerator.group` block without a time, or one
+    #: servo time ``at``) are the only ones ``blend`` passes as via points of one motion
+    group: object = 0
+    #: servo time [s] the planned motion ends (set when it is planned)
+    end: float | None = None
+    #: servo time [s] the planned motion starts (set when it is planned)
+    start: float | None = None
 
 
 TRAJECTORY_CONFIG = {
@@ -150,7 +170,11 @@ TRAJECTORY_CONFIG = {
         2.0, "A: joint acceleration limit of a planned move [rad/s²]", gt=0
     ),
     "min_duration": Real(0.2, "shortest move [s]", gt=0),
-    "blend": Flag(True, "goals queued together pass their intermediate goals without stopping"),
+    "blend": Flag(
+        True,
+        "goals of one group (one program time, one group() block) pass their intermediate "
+        "goals without stopping",
+    ),
 }
 
 
@@ -181,6 +205,9 @@ class TrajectoryGenerator(FunctionalObject):
         self._stop = threading.Event()
         self.moves_done = 0
         self._busy_until = 0.0
+        self._groups = 0
+        self._stamp = threading.local()
+        self.late_starts: list[tuple[float, float]] = []  # (program time, planned start) [s]
         self.default_for: str | None = None
         pos = Numbers(None, "a Cartesian tool position [x, y, z] (m)", ranks=(1,), length=3)
         self.add_command(
@@ -308,7 +335,10 @@ class TrajectoryGenerator(FunctionalObject):
             seg = self._current
             if seg is None:
                 seg = self._current = Segment(_Hold(self._hold_q), t, t, "hold")
-            if t > seg.end + 1e-12 or (seg.label == "hold" and self._queue):
+            due = bool(self._queue) and self._due(self._queue[0], k, T)
+            if (t > seg.end + 1e-12 and (due or seg.label != "hold")) or (
+                seg.label == "hold" and due
+            ):
                 state = self._state_at(seg, t)
                 nxt = self._plan_next(t, state)
                 if nxt is not None:
@@ -320,12 +350,23 @@ class TrajectoryGenerator(FunctionalObject):
                     self._current = seg = Segment(_Hold(state[0]), t, t, "hold")
             if seg.label == "hold" or not math.isfinite(seg.end):
                 stop = upto
+                if seg.label == "hold" and self._queue and self._queue[0].at is not None:
+                    # hold until the sample the next motion is due at, and plan it there
+                    stop = min(upto, max(k + 1, self._due_row(self._queue[0].at, T)))
             else:
                 stop = min(upto, int(math.floor(seg.end / T + 1e-9)) + 1)
                 stop = max(stop, k + 1)
             times = np.arange(k, stop) * T
             refs.write(k, sample_block(seg.traj, times))
             k = stop
+
+    @staticmethod
+    def _due_row(at: float, T: float) -> int:
+        """The first servo sample at or after servo time ``at``."""
+        return int(math.ceil(at / T - 1e-9))
+
+    def _due(self, goal: Goal, k: int, T: float) -> bool:
+        return goal.at is None or k >= self._due_row(goal.at, T)
 
     def _state_at(self, seg: Segment, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         b = sample_block(seg.traj, np.array([t]), 3)[0]
@@ -350,10 +391,30 @@ class TrajectoryGenerator(FunctionalObject):
         return max(D, self.min_duration)
 
     def _plan_next(self, t: float, state) -> Segment | None:
-        if not self._queue:
+        T = self._loop.T
+        if not self._queue or not self._due(self._queue[0], int(round(t / T)), T):
             return None
         q0, v0, a0 = state
         goal = self._queue.popleft()
+        taken = [goal]
+        seg = self._plan(t, state, goal, taken)
+        for g in taken:
+            g.start, g.end = t, seg.end
+        T = self._loop.T
+        if goal.at is not None and int(round(t / T)) > self._due_row(goal.at, T):
+            self.late_starts.append((goal.at, t))
+            if self.manager is not None:
+                self.manager.event(
+                    "program.late",
+                    f"{self.name}: {goal.label} was due at servo time {goal.at:.4f} s and starts "
+                    f"at {t:.4f} s (the program step came {1e3 * (t - goal.at):.1f} ms late)",
+                    source=self.name,
+                    t=t,
+                )
+        return seg
+
+    def _plan(self, t: float, state, goal: Goal, taken: list[Goal]) -> Segment:
+        q0, v0, a0 = state
         if goal.kind == "trajectory":
             traj = goal.traj
             start = goal.duration  # the requested start time, or None: now
@@ -368,10 +429,12 @@ class TrajectoryGenerator(FunctionalObject):
                 self.blend
                 and self._queue
                 and self._queue[0].kind == "joint"
+                and self._queue[0].group == goal.group
                 and goal.duration is None
                 and self._queue[0].duration is None
             ):
-                points.append(self._queue.popleft().q)
+                taken.append(self._queue.popleft())
+                points.append(taken[-1].q)
         else:
             points = list(goal.points)
         path = np.vstack([q0, *points])
@@ -414,6 +477,47 @@ class TrajectoryGenerator(FunctionalObject):
         )
         return Segment(traj, t, t + D, "stop")
 
+    # --- when queued goals start, and which blend ------------------------------------------
+    def _stamped(self, goal: Goal) -> Goal:
+        """``goal`` with this thread's program time and group (:meth:`scheduled`,
+        :meth:`group`), else a group of its own, due when it becomes current."""
+        stamp = getattr(self._stamp, "value", None)
+        if stamp is None:
+            self._groups += 1
+            goal.group = self._groups
+        else:
+            goal.at, goal.group = stamp
+            self._stamp.goals.append(goal)
+        return goal
+
+    @contextmanager
+    def group(self, at: float | None = None):
+        """Goals queued by this thread inside the block are one group: with ``blend`` they are
+        one motion through the intermediate goals. ``at``: the servo time [s] the group is due
+        to start (the reference holds until then; every block with the same ``at`` is one
+        group), else when it becomes current. The block
+        yields the list of the goals it queued (each gets ``start`` and ``end`` when planned).
+
+        The decision is made when the goals are queued, so a motion is the same whenever the
+        generator's thread happens to plan it (goals queued one by one outside a block are
+        never blended: whether the next one were already queued when the first was planned
+        would be a race between the threads)."""
+        with self._lock:
+            self._groups += 1
+            key: object = self._groups if at is None else ("at", float(at))
+        outer = getattr(self._stamp, "value", None), getattr(self._stamp, "goals", None)
+        self._stamp.value, self._stamp.goals = (None if at is None else float(at), key), []
+        try:
+            yield self._stamp.goals
+        finally:
+            self._stamp.value, self._stamp.goals = outer[0], outer[1] or []
+
+    def frontier(self) -> float:
+        """Servo time [s] up to which references are written (a motion due before it comes
+        late)."""
+        loop = self._loop
+        return 0.0 if loop is None else loop.refs.filled * loop.T
+
     # --- the motion commands ----------------------------------------------------------------
     def _model(self):
         if self.manipulator is None:
@@ -453,7 +557,7 @@ class TrajectoryGenerator(FunctionalObject):
             goal = sol.q
             label = f"move to {p.tolist()}"
         with self._lock:
-            self._queue.append(Goal("joint", q=goal, duration=duration, label=label))
+            self._queue.append(self._stamped(Goal("joint", q=goal, duration=duration, label=label)))
             self._last_goal = goal.copy()
         return goal
 
@@ -464,7 +568,9 @@ class TrajectoryGenerator(FunctionalObject):
         if pts.ndim != 2 or pts.shape[1] != robot.n or not np.all(np.isfinite(pts)):
             raise CommandError(f"points must be a list of {robot.n}-joint vectors")
         with self._lock:
-            self._queue.append(Goal("via", points=pts, duration=duration, label="via"))
+            self._queue.append(
+                self._stamped(Goal("via", points=pts, duration=duration, label="via"))
+            )
             self._last_goal = pts[-1].copy()
 
     def follow(self, traj: Trajectory, start: float | None = None) -> None:
@@ -474,7 +580,9 @@ class TrajectoryGenerator(FunctionalObject):
         if getattr(traj, "n", robot.n) != robot.n:
             raise CommandError(f"the trajectory has {traj.n} joints, the arm {robot.n}")
         with self._lock:
-            self._queue.append(Goal("trajectory", traj=traj, duration=start, label="follow"))
+            self._queue.append(
+                self._stamped(Goal("trajectory", traj=traj, duration=start, label="follow"))
+            )
             t_end = getattr(traj, "tf", None)
             if t_end is not None:
                 self._last_goal = np.asarray(traj.derivative(t_end, 0), dtype=float)
