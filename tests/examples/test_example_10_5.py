@@ -47,7 +47,9 @@ def test_pick_and_place_on_both_backends(pick_and_place):
     # the plants' paths at the same servo times: within the example's tolerance (own, stated
     # in ex_10_5_1.TOLERANCE: only late commands of the robot process may separate them)
     moving = common >= ka[starts[0]]
-    assert np.max(np.abs(a.q[xa[moving]] - c.q[xc[moving]])) <= ex_10_5_1.TOLERANCE
+    diff = np.max(np.abs(a.q[xa[moving]] - c.q[xc[moving]]))
+    print(f"ex. 10.5-1: max |q_a − q_c| = {diff:.3g} rad over {np.count_nonzero(moving)} samples")
+    assert diff <= ex_10_5_1.TOLERANCE
     for name in ("backend simulated", "backend remote"):
         res = out.results[name]
         assert np.max(np.abs(res.q_ref - res.q)) < 0.02
