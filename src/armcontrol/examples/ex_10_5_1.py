@@ -20,17 +20,19 @@ controller is computed torque, K_p = 100, K_v = 20, with the arm's own model, on
 without its joint friction (``friction = false``): with it, the digital computed torque's
 Coulomb compensation F_c sgn(q̇) chatters at rest (q̇ ≈ 0 changes sign from sample to sample) and
 the light wrist joints drift by tens of degrees over the run, a limit of model-based Coulomb
-compensation at zero velocity that is not this example's subject.
+compensation at zero velocity that is not this example's subject. The runs' logs (MCAP) are
+written beside the figure.
 """
 
 from __future__ import annotations
 
+import shutil
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric, Run
 
 TITLE = "Pick-and-place of listing 10.3 on backend (a) and on a robot in another process"
 PICK = (0.3, 0.2, 0.1)
@@ -87,15 +89,32 @@ def configuration(backend: str, log: str | None = None) -> dict:
     }
 
 
-def run_backend(backend: str, log_path: Path):
-    """Run the program on ``backend``; returns (log data, fault, program status)."""
-    from ..platform.config import build_platform
-    from ..platform.log import read_log
+BACKENDS = ("simulated", "remote")
+GOALS = (PICK, LIFT, PLACE)
 
-    plat = build_platform(configuration(backend, str(log_path)))
-    with plat:
-        status = plat.run_program()
-    return read_log(log_path), plat.fault, status
+
+def _simulate(backend: str):
+    """Run the program on ``backend``; its Result (from the platform's log) carries the log's
+    path and completeness, the fault, the program's status and the gripper's events."""
+
+    def simulate(quick: bool):
+        from ..platform.config import build_platform
+        from ..platform.log import log_result, read_log
+
+        path = Path(tempfile.mkdtemp(prefix="ex10.5-1-")) / f"pick_and_place_{backend}.mcap"
+        plat = build_platform(configuration(backend, str(path)))
+        with plat:
+            status = plat.run_program()
+        data = read_log(path)
+        result = log_result(data)
+        result.info.update(
+            fault=plat.fault,
+            status=status,
+            gripper=[e["kind"] for e in data.events if e["kind"].startswith("gripper.")],
+        )
+        return result
+
+    return simulate
 
 
 def common_samples(log_a, log_c):
@@ -121,40 +140,30 @@ def move_starts(qd_ref: np.ndarray) -> list[int]:
     return [int(k) for k in np.flatnonzero(moving[1:] & ~moving[:-1]) + 1]
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    from ..model.kinematics import fkine_path
-    from ..platform.log import log_result
-
-    out = Path(out_dir) if out_dir is not None else Path(tempfile.mkdtemp(prefix="ex10.5-1-"))
-    out.mkdir(parents=True, exist_ok=True)
-    runs = {}
-    for backend in ("simulated", "remote"):
-        runs[backend] = run_backend(backend, out / f"pick_and_place_{backend}.mcap")
+def measure(m) -> dict:
     from ..model.arms import get
+    from ..model.kinematics import fkine_path
+    from ..platform.log import read_log
 
     robot = get("puma560")
-    res = {b: log_result(r[0]) for b, r in runs.items()}
+    res = m.runs
     tool = {b: fkine_path(robot, r.q)[:, :3, 3] for b, r in res.items()}
     starts = {b: move_starts(r.qd_ref) for b, r in res.items()}
-    events = {
-        b: [e for e in r[0].events if e["kind"].startswith("gripper.")] for b, r in runs.items()
-    }
     # the tool where each move ends (the sample before the next move starts, or the last)
-    goals = (PICK, LIFT, PLACE)
     reached = {}
     for b, r in res.items():
         ends = [s - 1 for s in starts[b][1:]] + [len(r.t) - 1]
-        reached[b] = [tool[b][k] for k in ends[: len(goals)]]
+        reached[b] = [tool[b][k] for k in ends[: len(GOALS)]]
     err_goal = max(
         (
             float(np.linalg.norm(p - np.array(g)))
             for b in reached
-            for p, g in zip(reached[b], goals, strict=False)
+            for p, g in zip(reached[b], GOALS, strict=False)
         ),
         default=np.inf,
     )
     # the joint paths at the same servo times, move by move (running samples of both runs)
-    cycles, xa, xc = common_samples(runs["simulated"][0], runs["remote"][0])
+    cycles, xa, xc = common_samples(*(read_log(res[b].info["source"]) for b in BACKENDS))
     a, c = res["simulated"], res["remote"]
     ref_diff = float(np.max(np.abs(a.q_ref[xa] - c.q_ref[xc]), initial=0.0))
     start_cycles = {b: [int(sample_numbers(r.t)[k]) for k in starts[b]] for b, r in res.items()}
@@ -164,78 +173,117 @@ def run(out_dir=None, quick: bool = False) -> ExampleResult:
         sel = (cycles >= bounds[j]) & (cycles < bounds[j + 1])
         d = np.abs(a.q[xa[sel]] - c.q[xc[sel]])
         diffs.append(float(np.max(d)) if d.size else np.inf)
-    diff = max(diffs) if diffs else np.inf
-    track = {b: float(np.max(np.abs(r.q_ref - r.q))) for b, r in res.items()}
-    order_ok = all(
-        [e["kind"] for e in events[b]] == ["gripper.closed", "gripper.open"] for b in events
+    return {
+        "tool": tool,
+        "starts": starts,
+        "err_goal": err_goal,
+        "common": cycles,
+        "ref_diff": ref_diff,
+        "start_cycles": start_cycles,
+        "diffs": diffs,
+        "diff": max(diffs) if diffs else np.inf,
+        "track": {b: float(np.max(np.abs(r.q_ref - r.q))) for b, r in res.items()},
+    }
+
+
+def _reached(m):
+    status = {b: r.info["status"] for b, r in m.runs.items()}
+    holds = (
+        m.err_goal < 1e-3
+        and all(s == 0 for s in status.values())
+        and all(len(m.starts[b]) == 3 for b in m.starts)
     )
-    complete = {b: r[0].complete for b, r in runs.items()}
-    faults = {b: r[1] for b, r in runs.items()}
-    status = {b: r[2] for b, r in runs.items()}
-    statements = [
-        Statement(
-            "listing 10.3's program brings the tool to (0.3, 0.2, 0.1), lifts it 0.05 m and "
-            "places it at (0.5, 0.4, 0.1), on the simulator and on the robot process",
-            "book",
-            bool(
-                err_goal < 1e-3
-                and all(s == 0 for s in status.values())
-                and all(len(starts[b]) == 3 for b in starts)
-            ),
-            f"largest distance of the tool from a goal at the end of its move: {err_goal:.2e} m; "
-            f"moves per run: { {b: len(s) for b, s in starts.items()} }",
-        ),
-        Statement(
-            "the gripper closes at the pick point and opens at the place point",
-            "book",
-            bool(order_ok),
-            f"gripper events: { {b: [e['kind'] for e in ev] for b, ev in events.items()} }",
-        ),
-        Statement(
-            "the program's reference is the same function of servo time on backends (a) and "
-            "(c): its moves start at the same samples and |q_d,a − q_d,c| = 0",
-            "own",
-            bool(start_cycles["simulated"] == start_cycles["remote"] and ref_diff == 0.0),
-            f"move starts [sample]: {start_cycles}; max |q_d,a − q_d,c| = {ref_diff:.3g} rad "
-            f"over {cycles.size} common samples",
-        ),
-        Statement(
-            f"the same program gives the same joint paths on backends (a) and (c) at the same "
-            f"servo times, move by move (within {TOLERANCE:g} rad)",
-            "own",
-            bool(diff <= TOLERANCE),
-            f"max |q_a − q_c| = {diff:.3g} rad (per move: {[f'{d:.2g}' for d in diffs]})",
-        ),
-        Statement(
-            "both runs ended without a fault and their logs are complete",
-            "own",
-            bool(all(f is None for f in faults.values()) and all(complete.values())),
-            f"faults: {faults}; complete: {complete}",
-        ),
-    ]
-    metrics = []
-    for b, r in res.items():
-        metrics += [
-            (b, "cycles", str(len(r.t))),
-            (b, "max |q_d − q| [rad]", f"{track[b]:.3g}"),
-            (b, "max |τ| [N m]", f"{np.max(np.abs(r.torque)):.1f}"),
+    return holds, (
+        f"largest distance of the tool from a goal at the end of its move: {m.err_goal:.2e} m; "
+        f"moves per run: { {b: len(s) for b, s in m.starts.items()} }"
+    )
+
+
+def _gripper(m):
+    events = {b: r.info["gripper"] for b, r in m.runs.items()}
+    return all(e == ["gripper.closed", "gripper.open"] for e in events.values()), (
+        f"gripper events: {events}"
+    )
+
+
+def _same_reference(m):
+    sc = m.start_cycles
+    return sc["simulated"] == sc["remote"] and m.ref_diff == 0.0, (
+        f"move starts [sample]: {sc}; max |q_d,a − q_d,c| = {m.ref_diff:.3g} rad "
+        f"over {m.common.size} common samples"
+    )
+
+
+def _same_paths(m):
+    return m.diff <= TOLERANCE, (
+        f"max |q_a − q_c| = {m.diff:.3g} rad (per move: {[f'{d:.2g}' for d in m.diffs]})"
+    )
+
+
+def _clean(m):
+    faults = {b: r.info["fault"] for b, r in m.runs.items()}
+    complete = {b: r.info["complete"] for b, r in m.runs.items()}
+    return all(f is None for f in faults.values()) and all(complete.values()), (
+        f"faults: {faults}; complete: {complete}"
+    )
+
+
+CLAIMS = (
+    Claim(
+        "goals_reached",
+        "listing 10.3's program brings the tool to (0.3, 0.2, 0.1), lifts it 0.05 m and places "
+        "it at (0.5, 0.4, 0.1), on the simulator and on the robot process",
+        "book",
+        _reached,
+    ),
+    Claim(
+        "gripper_order",
+        "the gripper closes at the pick point and opens at the place point",
+        "book",
+        _gripper,
+    ),
+    Claim(
+        "same_reference",
+        "the program's reference is the same function of servo time on backends (a) and (c): "
+        "its moves start at the same samples and |q_d,a − q_d,c| = 0",
+        "own",
+        _same_reference,
+    ),
+    Claim(
+        "same_paths",
+        f"the same program gives the same joint paths on backends (a) and (c) at the same servo "
+        f"times, move by move (within {TOLERANCE:g} rad)",
+        "own",
+        _same_paths,
+    ),
+    Claim(
+        "no_fault",
+        "both runs ended without a fault and their logs are complete",
+        "own",
+        _clean,
+    ),
+)
+
+
+def _metrics() -> list[Metric]:
+    rows = []
+    for b in BACKENDS:
+        rows += [
+            Metric(b, "cycles", lambda m, b=b: str(len(m.runs[b].t))),
+            Metric(b, "max |q_d − q| [rad]", lambda m, b=b: f"{m.track[b]:.3g}"),
+            Metric(b, "max |τ| [N m]", lambda m, b=b: f"{np.max(np.abs(m.runs[b].torque)):.1f}"),
         ]
-    metrics.append(("a vs c", "max |Δq| per move [rad]", f"{diff:.3g}"))
-    files = _figures(out, res, tool, starts)
-    return ExampleResult(
-        example="10.5-1",
-        title=TITLE,
-        results={f"backend {b}": r for b, r in res.items()},
-        metrics=metrics,
-        statements=statements,
-        files=files,
-        notes=[
-            f"logs: {out / 'pick_and_place_simulated.mcap'}, {out / 'pick_and_place_remote.mcap'}"
-        ],
-    )
+    return rows + [Metric("a vs c", "max |Δq| per move [rad]", lambda m: f"{m.diff:.3g}")]
 
 
-def _figures(out: Path, res, tool, starts) -> list[Path]:
+def figures(m, folder: Path) -> list[Path]:
+    folder.mkdir(parents=True, exist_ok=True)
+    path = _figure(folder, m.runs, m.tool, m.starts)
+    logs = [Path(shutil.copy(m.runs[b].info["source"], folder)) for b in BACKENDS]
+    return [path, *logs]
+
+
+def _figure(out: Path, res, tool, starts) -> Path:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -268,4 +316,18 @@ def _figures(out: Path, res, tool, starts) -> list[Path]:
     path = out / "pick_and_place.png"
     fig.savefig(path, dpi=110)
     plt.close(fig)
-    return [path]
+    return path
+
+
+EXAMPLE = Example(
+    id="10.5-1",
+    title=TITLE,
+    runs=tuple(Run(b, _simulate(b)) for b in BACKENDS),
+    measure=measure,
+    claims=CLAIMS,
+    metrics=tuple(_metrics()),
+    notes=(
+        lambda m: f"logs: {m.runs['simulated'].info['source']}, {m.runs['remote'].info['source']}",
+    ),
+    figures=figures,
+)

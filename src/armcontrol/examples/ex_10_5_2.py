@@ -19,11 +19,13 @@ torque the servo writes, at every sample (:class:`HandPushedRobot`). The tool st
 front of the wall; the wall must stop it and hold it there up to the spring's give,
 |d| = PUSH/K_p (the listing's spring: 5 cm for 5 N). The same run without the wall shows the push
 carries the tool through the plane. Both run on the platform's backend (a) at 1 kHz. Duration
-6 s (quick: 4 s).
+6 s (quick: 4 s). The runs' logs (MCAP) are written beside the figure.
 """
 
 from __future__ import annotations
 
+import shutil
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -35,7 +37,7 @@ from ..jit import kernel
 from ..model import Robot
 from ..model import kernels as mk
 from ..platform.safety import tool_position
-from .result import ExampleResult, Statement
+from .declaration import Claim, Example, Metric, Run
 
 TITLE = "The virtual wall of listing 10.5 (PUMA 560, platform backend a)"
 NORMAL = (1.0, 0.0, 0.0)
@@ -183,95 +185,146 @@ def tool_x(robot, q: np.ndarray) -> np.ndarray:
     return fkine_path(robot, q)[:, :3, 3]
 
 
-def run(out_dir=None, quick: bool = False) -> ExampleResult:
-    import tempfile
+def _duration(quick: bool) -> float:
+    return 4.0 if quick else 6.0
 
-    from ..platform.log import log_result
 
-    duration = 4.0 if quick else 6.0
+#: The spring's give |d| = F/K_p at rest against the wall [m] (the listing's spring, the push).
+GIVE = PUSH / KP
+#: The run without the wall ends once the tool is this far behind the plane [m].
+THROUGH = -3.0 * GIVE
+
+
+def _simulate(key: str):
+    """The run ``key``: with the wall, or the same push without it (to ``THROUGH``); its
+    Result (from the platform's log) carries the log's path, completeness and the fault."""
+
+    def simulate(quick: bool):
+        from ..platform.log import log_result
+
+        robot = _arm()
+        if key == "virtual_wall":
+            controller, stop = VirtualWall(robot), -np.inf
+        else:
+            controller, stop = _GravityOnly(robot, offset=1e6), THROUGH
+        path = Path(tempfile.mkdtemp(prefix="ex10.5-2-")) / f"{key}.mcap"
+        log, fault = run_platform(controller, _duration(quick), path, stop_below=stop)
+        result = log_result(log)
+        result.info["fault"] = fault
+        return result
+
+    return simulate
+
+
+def measure(m) -> dict:
     robot = _arm()
-    out = Path(out_dir) if out_dir is not None else Path(tempfile.mkdtemp(prefix="ex10.5-2-"))
-    out.mkdir(parents=True, exist_ok=True)
-    log_w, fault_w = run_platform(VirtualWall(robot), duration, out / "virtual_wall.mcap")
-    log_f, fault_f = run_platform(
-        _GravityOnly(robot, offset=1e6), duration, out / "no_wall.mcap", stop_below=-3.0 * PUSH / KP
-    )
-    res_w = log_result(log_w)
-    res_f = log_result(log_f)
     nvec = np.array(NORMAL)
-    dw = tool_x(robot, res_w.q) @ nvec + D0
-    df = tool_x(robot, res_f.q) @ nvec + D0
-    tw, tf = res_w.t, res_f.t
-    give = PUSH / KP
-    settle = tw >= tw[-1] - 1.0
-    d_end = float(np.mean(dw[settle]))
-    statements = [
-        Statement(
-            "the virtual wall n = (1,0,0), d₀ = 0.5, K_p = 100, K_d = 10 stops the pushed tool at "
-            "the plane x = −0.5 m and holds it there, inside by the spring's give F/K_p only",
-            "book",
-            bool(fault_w is None and dw.min() > -2.0 * give and abs(d_end + give) < 0.2 * give),
-            f"min d = {dw.min():.4f} m; mean d over the last second {d_end:.4f} m; "
-            f"spring give F/K_p = {give:.4f} m (F = {PUSH:g} N)",
-        ),
-        Statement(
-            "without the wall the same push carries the tool through the plane",
-            "derived",
-            bool(np.nanmin(df) < -2.0 * give),
-            f"min d without the wall = {np.nanmin(df):.4f} m (the run ends at "
-            f"d < {-3.0 * give:.2f} m)",
-        ),
-        Statement(
-            "the runs ended without a fault and both platform logs are complete",
-            "own",
-            bool(fault_w is None and fault_f is None and log_w.complete and log_f.complete),
-            f"{len(tw)} and {len(tf)} cycles; complete: {log_w.complete}, {log_f.complete}; "
-            f"faults: {fault_w}, {fault_f}",
-        ),
-    ]
-    files = _figures(out, tw, dw, tf, df, res_w, give)
-    metrics = [
-        ("wall", "min d [m]", f"{dw.min():.4f}"),
-        ("wall", "mean d, last 1 s [m]", f"{d_end:.4f}"),
-        ("wall", "spring give F/K_p [m]", f"{give:.4f}"),
-        ("no wall", "min d [m]", f"{np.nanmin(df):.4f}"),
-    ]
-    return ExampleResult(
-        example="10.5-2",
-        title=TITLE,
-        results={"virtual wall": res_w, "no wall": res_f},
-        metrics=metrics,
-        statements=statements,
-        files=files,
-        notes=[
-            f"logs: {out / 'virtual_wall.mcap'}, {out / 'no_wall.mcap'}",
-            f"the operator's push is {PUSH:g} N on the tool along −n (the book gives none)",
-        ],
+    wall, free = m.runs["virtual_wall"], m.runs["no_wall"]
+    dw = tool_x(robot, wall.q) @ nvec + D0
+    df = tool_x(robot, free.q) @ nvec + D0
+    settle = wall.t >= wall.t[-1] - 1.0
+    return {"dw": dw, "df": df, "d_end": float(np.mean(dw[settle]))}
+
+
+def _holds(m):
+    dw, fault = m.dw, m.runs["virtual_wall"].info["fault"]
+    holds = fault is None and dw.min() > -2.0 * GIVE and abs(m.d_end + GIVE) < 0.2 * GIVE
+    return holds, (
+        f"min d = {dw.min():.4f} m; mean d over the last second {m.d_end:.4f} m; "
+        f"spring give F/K_p = {GIVE:.4f} m (F = {PUSH:g} N)"
     )
 
 
-def _figures(out: Path, tw, dw, tf, df, res_w, pen) -> list[Path]:
+def _passes(m):
+    return bool(np.nanmin(m.df) < -2.0 * GIVE), (
+        f"min d without the wall = {np.nanmin(m.df):.4f} m (the run ends at d < {THROUGH:.2f} m)"
+    )
+
+
+def _clean(m):
+    w, f = m.runs["virtual_wall"], m.runs["no_wall"]
+    complete = (w.info["complete"], f.info["complete"])
+    faults = (w.info["fault"], f.info["fault"])
+    return all(x is None for x in faults) and all(complete), (
+        f"{len(w.t)} and {len(f.t)} cycles; complete: {complete[0]}, {complete[1]}; "
+        f"faults: {faults[0]}, {faults[1]}"
+    )
+
+
+CLAIMS = (
+    Claim(
+        "wall_holds",
+        "the virtual wall n = (1,0,0), d₀ = 0.5, K_p = 100, K_d = 10 stops the pushed tool at the "
+        "plane x = −0.5 m and holds it there, inside by the spring's give F/K_p only",
+        "book",
+        _holds,
+    ),
+    Claim(
+        "no_wall_passes",
+        "without the wall the same push carries the tool through the plane",
+        "derived",
+        _passes,
+    ),
+    Claim(
+        "no_fault",
+        "the runs ended without a fault and both platform logs are complete",
+        "own",
+        _clean,
+    ),
+)
+
+
+def figures(m, folder: Path) -> list[Path]:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    folder.mkdir(parents=True, exist_ok=True)
+    wall, free = m.runs["virtual_wall"], m.runs["no_wall"]
+    dw, df = m.dw, m.df
     fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     ax = axes[0]
-    ax.plot(tw, dw, label="with the wall")
-    ax.plot(tf, df, label="without", ls="--")
+    ax.plot(wall.t, dw, label="with the wall")
+    ax.plot(free.t, df, label="without", ls="--")
     ax.axhline(0.0, color="k", lw=0.8)
-    ax.axhline(-pen, color="r", lw=0.6, ls=":", label="spring give −F/K_p")
+    ax.axhline(-GIVE, color="r", lw=0.6, ls=":", label="spring give −F/K_p")
     ax.set_ylabel("d = nᵀx + d₀ [m]")
     ax.set_ylim(max(-0.3, min(df.min(), dw.min()) - 0.02), max(dw.max(), df.max()) + 0.02)
     ax.legend(fontsize=8)
     ax.set_title("Listing 10.5: virtual wall x = −0.5 m, the PUMA 560's tool pushed along −x")
     ax = axes[1]
-    ax.plot(res_w.t, res_w.torque[:, :3], lw=0.8)
+    ax.plot(wall.t, wall.torque[:, :3], lw=0.8)
     ax.set_ylabel("τ₁…₃ with the wall [N m]")
     ax.set_xlabel("t [s]")
     fig.tight_layout()
-    path = out / "virtual_wall.png"
+    path = folder / "virtual_wall.png"
     fig.savefig(path, dpi=110)
     plt.close(fig)
-    return [path]
+    logs = [Path(shutil.copy(r.info["source"], folder)) for r in (wall, free)]
+    return [path, *logs]
+
+
+EXAMPLE = Example(
+    id="10.5-2",
+    title=TITLE,
+    runs=(
+        Run("virtual_wall", _simulate("virtual_wall"), "wall"),
+        Run("no_wall", _simulate("no_wall"), "no wall"),
+    ),
+    measure=measure,
+    claims=CLAIMS,
+    metrics=(
+        Metric("wall", "min d [m]", lambda m: f"{m.dw.min():.4f}"),
+        Metric("wall", "mean d, last 1 s [m]", lambda m: f"{m.d_end:.4f}"),
+        Metric("wall", "spring give F/K_p [m]", lambda m: f"{GIVE:.4f}"),
+        Metric("no wall", "min d [m]", lambda m: f"{np.nanmin(m.df):.4f}"),
+    ),
+    notes=(
+        lambda m: (
+            f"logs: {m.runs['virtual_wall'].info['source']}, {m.runs['no_wall'].info['source']}"
+        ),
+        f"the operator's push is {PUSH:g} N on the tool along −n (the book gives none)",
+    ),
+    figures=figures,
+)
