@@ -78,16 +78,15 @@ def test_doubled_keys_and_unknown_sources_are_refused():
         run_example(Example("x", "t", runs=(run, run), claims=()))
 
 
-def test_declared_examples_have_no_procedural_run():
-    """A declared example is read by the runner only; the others keep their own run()."""
-    declared = [n for n in EXAMPLES if isinstance(getattr(get(n), "EXAMPLE", None), Example)]
-    assert "4.4-1" in declared
-    for name in declared:
-        assert get(name).EXAMPLE.id == name
-        assert not hasattr(get(name), "run"), name
+def test_every_example_is_a_declaration_without_a_procedural_run():
+    """Issue #11: every worked example is a declaration read by the one runner (53 of them: the
+    book's chapters 3-10 and the paper's section 4), none keeps a run() of its own."""
+    assert len(EXAMPLES) == 53
     for name in EXAMPLES:
-        if name not in declared:
-            assert callable(getattr(get(name), "run", None)), name
+        module = get(name)
+        assert isinstance(getattr(module, "EXAMPLE", None), Example), name
+        assert module.EXAMPLE.id == name
+        assert not hasattr(module, "run"), name
 
 
 def test_claims_and_metrics_may_depend_on_quick():

@@ -1,12 +1,10 @@
 """The book's worked examples, each runnable as ``armcontrol example ID``.
 
-:data:`EXAMPLES` maps an example ID ("4.4-1") to the module that implements it; every module has
-``run(out_dir=None, quick=False) -> ExampleResult`` and a docstring with the book's set-up, what
-the translation lost and the defaults chosen. Modules are imported on demand.
-
-A module converted to a declaration holds ``EXAMPLE`` (:class:`~.declaration.Example`), read
-by the runner :func:`~.declaration.run_example`; the others still have their own
-``run(out_dir=None, quick=False)``. :func:`run` runs either.
+:data:`EXAMPLES` maps an example ID ("4.4-1") to the module that implements it. Every module
+holds ``EXAMPLE``, a declaration (:class:`~.declaration.Example`: its runs, measurements,
+claims, metrics and figures) read by the one runner :func:`~.declaration.run_example`, and a
+docstring with the book's set-up, what the translation lost and the defaults chosen. Modules are
+imported on demand.
 """
 
 from __future__ import annotations
@@ -83,15 +81,10 @@ def get(example: str) -> ModuleType:
 
 
 def run(example: str, out_dir=None, quick: bool = False) -> ExampleResult:
-    """Run ``example`` (see :func:`get`): its declaration through the runner, or its own
-    ``run`` while it has no declaration yet."""
-    from .declaration import Example, run_example
+    """Run ``example`` (see :func:`get`): its declaration through the runner."""
+    from .declaration import run_example
 
-    module = get(example)
-    declared = getattr(module, "EXAMPLE", None)
-    if isinstance(declared, Example):
-        return run_example(declared, out_dir=out_dir, quick=quick)
-    return module.run(out_dir=out_dir, quick=quick)
+    return run_example(get(example).EXAMPLE, out_dir=out_dir, quick=quick)
 
 
 __all__ = ["EXAMPLES", "ExampleResult", "Statement", "get", "run"]
