@@ -67,7 +67,7 @@ def _after(a, b):
 def _take(fd, rx, lk, stash, vals, counts, response, wire, cycle_now, age_min, late_tol):
     """Handle one waiting datagram: 1 a plain STATE taken, 0 none waiting, PACKET one left
     in ``stash`` for Python, SOCKET an error (its errno in lk)."""
-    got = recv(fd, rx, MSG_DONTWAIT)
+    got = recv(fd, rx, MSG_DONTWAIT)  # type: ignore[call-arg, var-annotated]  # a numba intrinsic
     if got < 0:
         e = errno()
         if e == EAGAIN or e == EINTR:
@@ -175,7 +175,7 @@ def _run_remote(
         if r != 0:
             return r
         if lk[rm.K_SAMPLE] == last_seq:
-            until = monotonic() + read_timeout
+            until = monotonic() + read_timeout  # type: ignore[call-arg]  # a numba intrinsic
             while lk[rm.K_SAMPLE] == last_seq:
                 remaining = until - monotonic()
                 if remaining <= 0.0:
@@ -185,7 +185,7 @@ def _run_remote(
                                late_tol)  # fmt: skip
                     if r != 0:
                         return r
-        after = monotonic()
+        after = monotonic()  # type: ignore[call-arg, var-annotated]  # a numba intrinsic
         if after - lk[rm.K_LAST_RX] > link_timeout:
             return LINK
         fresh = lk[rm.K_SAMPLE] != last_seq

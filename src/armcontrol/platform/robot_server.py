@@ -285,6 +285,7 @@ def start_robot_server(
     ready = threading.Event()
 
     def pump() -> None:  # keeps the pipe drained so the server never blocks on its output
+        assert process.stdout is not None  # stdout=PIPE
         for line in process.stdout:
             output.append(line)
             m = LISTENING.search(line)

@@ -72,7 +72,7 @@ def sleep_until(typingctx, t):
 @kernel(inline="always")
 def wait_until(deadline, spin):
     """Sleep to ``deadline − spin``, spin to ``deadline``; returns the clock at the return."""
-    now = monotonic()
+    now = monotonic()  # type: ignore[call-arg, var-annotated]  # a numba intrinsic
     if deadline - spin > now:
         sleep_until(deadline - spin)
         now = monotonic()
@@ -84,7 +84,7 @@ def wait_until(deadline, spin):
 @kernel
 def now():
     """:func:`monotonic` from Python (tests: the same clock as ``time.perf_counter``)."""
-    return monotonic()
+    return monotonic()  # type: ignore[call-arg]  # a numba intrinsic
 
 
 @kernel

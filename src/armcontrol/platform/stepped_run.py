@@ -157,7 +157,7 @@ def _run_stepped(
         adv_fn(der_fn, clock[1], x, tau, dist, h, substeps, pparams, pwork, trace)
         clock[0] += 1.0
         clock[1] = clock[0] * period
-        end = monotonic()
+        end = monotonic()  # type: ignore[call-arg, var-annotated]  # a numba intrinsic
         logring[k % cap_log, 4] = end - now
         shared[COUNT] = k + 1
         record_lateness(mstat, mvalues, mbusy, lateness, end - now, period, late_threshold)

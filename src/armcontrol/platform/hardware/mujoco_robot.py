@@ -20,6 +20,8 @@ without Coulomb friction (``friction=False``) for close agreement.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from .interface import StateSample, SteppedRobot
@@ -88,7 +90,7 @@ class MuJoCoRobot(SteppedRobot):
             contact=contact, tool_radius=tool_radius, worldbody=worldbody,
         )  # fmt: skip
         self._measures_force = bool(contact and tool_radius > 0)
-        self.model = None
+        self.model: Any = None  # the mujoco.MjModel once connected
         self._powered = False
         self._braked = True
 

@@ -60,6 +60,7 @@ import math
 import struct
 from dataclasses import dataclass
 from enum import IntEnum
+from typing import Any, cast
 
 import numpy as np
 
@@ -165,13 +166,17 @@ class Ack:
     message: str = ""
 
 
+Body = dict[str, Any] | State | np.ndarray | Control | Ack | str | None
+"""What :attr:`Packet.body` holds; which one is fixed by the header's type."""
+
+
 @dataclass(frozen=True)
 class Packet:
     """One decoded packet: ``header`` and ``body`` (None for HELLO; a dict for DESCRIBE;
     :class:`State`; the command ndarray; :class:`Control`; :class:`Ack`; the BYE reason)."""
 
     header: Header
-    body: object = None
+    body: Body = None
 
     @property
     def type(self) -> PacketType:
@@ -222,7 +227,7 @@ def control(fault: str, **arguments: float) -> Control:
             raise ValueError(f"fault {fault!r}: {name} must be a whole number, got {value!r}")
         args.append(value)
     args += [0.0] * (3 - len(args))
-    return Control(op, tuple(args))
+    return Control(op, (args[0], args[1], args[2]))
 
 
 def pack(header: Header, body: object = None) -> bytes:
@@ -236,16 +241,18 @@ def pack(header: Header, body: object = None) -> bytes:
     elif kind is PacketType.DESCRIBE:
         payload = json.dumps(body, separators=(",", ":"), default=str).encode()
     elif kind is PacketType.STATE:
-        payload = encode_state(body)
+        payload = encode_state(cast(State, body))
     elif kind is PacketType.COMMAND:
         u = np.ascontiguousarray(body, dtype="<f8").reshape(-1)
         payload = COMMAND_HEAD.pack(u.size) + u.tobytes()
     elif kind is PacketType.CONTROL:
-        payload = CONTROL_BODY.pack(int(body.op), *map(float, body.args))
+        c = cast(Control, body)
+        payload = CONTROL_BODY.pack(int(c.op), *map(float, c.args))
     elif kind is PacketType.ACK:
-        payload = ACK_HEAD.pack(int(body.op), 0 if body.ok else 1) + body.message.encode()
+        a = cast(Ack, body)
+        payload = ACK_HEAD.pack(int(a.op), 0 if a.ok else 1) + a.message.encode()
     else:  # BYE
-        payload = (body or "").encode()
+        payload = (cast("str | None", body) or "").encode()
     if len(payload) > MAX_PAYLOAD:
         raise ProtocolError(f"a payload of {len(payload)} bytes exceeds {MAX_PAYLOAD}")
     return (
@@ -314,7 +321,7 @@ def unpack(data: bytes) -> Packet:
     return Packet(header, _body(kind, payload))
 
 
-def _body(kind: PacketType, payload: bytes) -> object:
+def _body(kind: PacketType, payload: bytes) -> Body:
     size = len(payload)
     if kind is PacketType.HELLO:
         if size:

@@ -31,6 +31,7 @@ import socket
 import threading
 import time
 from dataclasses import dataclass
+from typing import Any, cast
 
 import numpy as np
 
@@ -168,7 +169,8 @@ class RemoteRobot(HardwareInterface):
             raise ValueError(
                 f"command_interface must be 'torque', 'voltage' or None, got {command_interface!r}"
             )
-        self.n = None if n is None else int(n)
+        # None only until connect() reads n from the server's DESCRIBE (n=None given here)
+        self.n = cast(int, None if n is None else int(n))
         self.timeout = float(timeout)
         self.link_timeout = float(link_timeout)
         self._want_command = command_interface
@@ -184,7 +186,7 @@ class RemoteRobot(HardwareInterface):
         self._sock: socket.socket | None = None
         self._powered = False
         self._braked = True
-        self.description: dict = {}
+        self.description: dict[str, Any] = {}
 
     # --- the link ------------------------------------------------------------------------------
     def _reset(self) -> None:
@@ -263,7 +265,7 @@ class RemoteRobot(HardwareInterface):
             raise HardwareFault(
                 f"the robot at {where} ({d.get('arm', '?')}) does not fit: {'; '.join(problems)}"
             )
-        self.command_interface = ci
+        self.command_interface = cast(str, ci)  # as the server says (it always does)
         self.state_interfaces = have
         self.period = float(d.get("period", 0.0))
         self.watchdog = float(d.get("watchdog", 0.0))
@@ -329,6 +331,7 @@ class RemoteRobot(HardwareInterface):
         return self._seq, data
 
     def _sendraw(self, data: bytes) -> None:
+        assert self._sock is not None  # only called when connected
         try:
             self._sock.send(data)
         except OSError as exc:
@@ -343,6 +346,7 @@ class RemoteRobot(HardwareInterface):
             self._lk[K_STASH] = 0
             self._handle(data, float(self._lk[K_STASH_T]))
         sock = self._sock
+        assert sock is not None  # only called when connected
         while True:
             try:
                 data = sock.recv(65536)
@@ -359,11 +363,12 @@ class RemoteRobot(HardwareInterface):
     def _wait(self, deadline: float, done) -> bool:
         """Handle datagrams until ``done()`` or ``deadline`` (perf_counter) or a lost link."""
         self._poll()
+        sock = cast(socket.socket, self._sock)  # connected: _poll asserted it
         while not done() and self._lost is None:
             remaining = deadline - time.perf_counter()
             if remaining <= 0:
                 break
-            select.select([self._sock], [], [], remaining)
+            select.select([sock], [], [], remaining)
             self._poll()
         return bool(done())
 
@@ -381,11 +386,11 @@ class RemoteRobot(HardwareInterface):
             self._rx_seq, self._rx_stamp, self._rx_time = h.seq, h.stamp, now
         kind = packet.type
         if kind is pr.PacketType.STATE:
-            self._state(h, packet.body, now)
+            self._state(h, cast(pr.State, packet.body), now)
         elif kind is pr.PacketType.ACK:
-            self._acks[h.echo_seq] = packet.body
+            self._acks[h.echo_seq] = cast(pr.Ack, packet.body)
         elif kind is pr.PacketType.DESCRIBE:
-            self.description = packet.body
+            self.description = cast("dict[str, Any]", packet.body)
         elif kind is pr.PacketType.BYE:
             self._lost = self._lost or f"the robot server said bye: {packet.body}"
 
@@ -482,6 +487,7 @@ class RemoteRobot(HardwareInterface):
         else:
             self._poll()
         self._check_link(time.perf_counter())
+        assert self._sample is not None  # connect() waited for the first state
         return self._sample
 
     @_locked

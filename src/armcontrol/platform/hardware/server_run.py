@@ -57,7 +57,7 @@ LINK_SIZE = 10
 def _take(fd, buf, src, client, n, u, link, live, now):
     """Take the waiting datagram if it is a well-formed COMMAND of the client (a held command
     when ``live``); 1 taken, 0 none waiting, −1 one for Python, −2 a signal."""
-    got = recvfrom(fd, buf, MSG_PEEK | MSG_DONTWAIT, src)
+    got = recvfrom(fd, buf, MSG_PEEK | MSG_DONTWAIT, src)  # type: ignore[call-arg, var-annotated]
     if got < 0:
         e = sock_errno()
         if e == EAGAIN:
@@ -83,7 +83,7 @@ def _take(fd, buf, src, client, n, u, link, live, now):
 @kernel(inline="always")
 def _drain(fd, buf, src, client, n, u, link, live):
     while True:
-        r = _take(fd, buf, src, client, n, u, link, live, monotonic())
+        r = _take(fd, buf, src, client, n, u, link, live, monotonic())  # type: ignore[call-arg]
         if r != 1:
             return r
 
@@ -112,7 +112,7 @@ def _serve_ticks(
             return END
         # the wait: ppoll to spin before the deadline, then non-blocking reads
         while True:
-            now = monotonic()
+            now = monotonic()  # type: ignore[call-arg, var-annotated]  # a numba intrinsic
             remaining = deadline - now
             if remaining <= 0.0:
                 break

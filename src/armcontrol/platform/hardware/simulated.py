@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...sim.plants.base import Plant, stage_disturbance
+from ...sim.plants.base import Plant, PlantKernels, stage_disturbance
 from .interface import StateSample, SteppedRobot
 from .plant_step import advance_plant, plant_addresses, read_joints
 
@@ -49,14 +49,14 @@ class SimulatedRobot(SteppedRobot):
         if q0.shape != (self.n,) or not np.all(np.isfinite(q0)):
             raise ValueError(f"q0 must be {self.n} finite joint positions, got {q0!r}")
         self.q0 = q0
-        self._kernels = None
-        self._plant_addr = None
+        self._kernels: PlantKernels | None = None
+        self._plant_addr: np.ndarray | None = None
         self._clock = np.zeros(2)  # (seq, t): an array the compiled loop advances too
         self._powered = False
         self._braked = True
 
     @property
-    def seq(self) -> int:  # type: ignore[override]
+    def seq(self) -> int:
         return int(self._clock[0])
 
     @seq.setter
@@ -64,7 +64,7 @@ class SimulatedRobot(SteppedRobot):
         self._clock[0] = value
 
     @property
-    def t(self) -> float:  # type: ignore[override]
+    def t(self) -> float:
         return float(self._clock[1])
 
     @t.setter
@@ -129,11 +129,13 @@ class SimulatedRobot(SteppedRobot):
         return self._kernels is not None
 
     def _input_size(self) -> int:
+        assert self._kernels is not None  # connected
         return self._kernels.input_size
 
     def read(self, timeout: float = 0.0) -> StateSample:
         self._require_connected()
         k = self._kernels
+        assert k is not None  # connected
         if self._plant_addr is not None and not any(self._present.values()):
             read_joints(self._plant_addr, self.t, self.x, k.params, self._work, self._qqd)
             n = self.n
@@ -147,6 +149,7 @@ class SimulatedRobot(SteppedRobot):
 
     def _advance(self, u: np.ndarray) -> None:
         k = self._kernels
+        assert k is not None  # connected
         h = self.period / self.substeps
         d = self.plant.disturbance
         dist = (
@@ -161,5 +164,6 @@ class SimulatedRobot(SteppedRobot):
 
     def _hold(self) -> None:
         """Brakes: every velocity of the state set to zero (the state's q̇ block)."""
+        assert self._kernels is not None  # connected
         off = self._kernels.acceleration_offset  # x = [positions (off), velocities (off), …]
         self.x[off : 2 * off] = 0.0

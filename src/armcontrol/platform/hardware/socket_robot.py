@@ -42,6 +42,7 @@ import sys
 import time
 from collections import deque
 from importlib import import_module
+from typing import cast
 
 import numpy as np
 
@@ -183,7 +184,7 @@ class RobotServer:
         self.control_ack = b""
         self.fault = False
         self.dropout_until = self.stuck_until = self.late_until = -1.0
-        self.stuck_q = None
+        self.stuck_q: np.ndarray | None = None
         self.nan_left = 0
         self.nan_joint = -1
         self.late_delay = 0.0
@@ -247,17 +248,19 @@ class RobotServer:
     def _serve_compiled(self, end: float | None) -> None:
         """Compiled ticks for at most 0.25 s (or to ``end``); then what Python must do."""
         robot = self.robot
-        st = self._stepper
+        ticks, st, sock, k = self._ticks, self._stepper, self.sock, robot._kernels
+        # serve() runs this only with both compiled (open() set them) and the socket open
+        assert ticks is not None and st is not None and sock is not None and k is not None
         until = time.perf_counter() + 0.25
         until = until if end is None else min(until, end)
         self._flags[:] = (robot.powered, robot.braked, self.fault)
         ticks0 = self.ticks
-        reason = self._ticks(
-            self.sock.fileno(), self._in, self._src, self._client_addr, self._out, self._link,
+        reason = ticks(
+            sock.fileno(), self._in, self._src, self._client_addr, self._out, self._link,
             self.u, self._zero, self._flags, self.period, self.spin, self.max_catch_up,
             self.watchdog, until, self.t0, st["plant"], st["params"], st["work"], st["x"],
             st["trace"], st["dist"], st["clock"], st["h"], st["substeps"],
-            robot._kernels.acceleration_offset,
+            k.acceleration_offset,
         )  # fmt: skip
         self.compiled_ticks += self.ticks - ticks0
         if reason == sr.WATCHDOG:  # the tick's steps are done: Python finishes it
@@ -297,6 +300,7 @@ class RobotServer:
         """Handle packets as they come until ``deadline``: select until ``spin`` before it,
         then poll (the client's commands are stamped on arrival either way)."""
         sock = self.sock
+        assert sock is not None  # open
         while True:
             now = time.perf_counter()
             remaining = deadline - now
@@ -310,9 +314,11 @@ class RobotServer:
                 self._drain(now)
 
     def _drain(self, now: float) -> None:
+        sock = self.sock
+        assert sock is not None  # open
         while True:
             try:
-                data, addr = self.sock.recvfrom(65536)
+                data, addr = sock.recvfrom(65536)
             except (BlockingIOError, InterruptedError):
                 return
             except OSError:  # an ICMP error of an earlier send: the client is gone
@@ -358,6 +364,7 @@ class RobotServer:
         return data
 
     def _sendto(self, data: bytes, addr) -> None:
+        assert self.sock is not None  # open
         try:
             self.sock.sendto(data, addr)
         except OSError:  # the client's socket is gone or full: a lost datagram
@@ -371,6 +378,7 @@ class RobotServer:
         q = sample.q
         injecting = now < self.dropout_until or now < self.late_until
         if now < self.stuck_until:
+            assert self.stuck_q is not None  # set with stuck_until
             q = self.stuck_q
             injecting = True
         if self.nan_left > 0:
@@ -427,7 +435,7 @@ class RobotServer:
             return
         self._note(packet, now)
         if kind is PacketType.COMMAND:
-            self._command(packet.body, now)
+            self._command(cast(np.ndarray, packet.body), now)
         elif kind is PacketType.CONTROL:
             self._control(packet, now)
         elif kind is PacketType.BYE:
