@@ -18,14 +18,17 @@ Expected values: derived in the test from the program (the due samples) and from
 
 from __future__ import annotations
 
+import os
 import random
+import signal
+import threading
 import time
 
 import numpy as np
 import pytest
-from core_helpers import two_link
+from core_helpers import servo_time, two_link, wait_for
 
-from armcontrol.platform import objects
+from armcontrol.platform import objects, rtclock
 from armcontrol.platform.config import build_platform
 from armcontrol.platform.loop import RUN
 from armcontrol.platform.motion import TrajectoryGenerator
@@ -170,36 +173,101 @@ def test_a_step_too_late_for_its_time_is_reported_and_the_timeline_follows():
     assert events and "late" in events[0]["message"]
 
 
-@pytest.mark.slow
-def test_a_robot_with_its_own_clock_gets_the_same_reference_at_its_own_samples(tmp_path):
-    """Backend (c), a robot process with its own clock: each cycle's time is its sample's
-    (the log's t equals t_robot, rows strictly in order, samples it made while the platform was
-    late have no row), and at every sample both runs have, the reference is backend (a)'s to the
-    bit. The plants' paths may differ only by the robot's held commands (late ones): within
-    2e-3 rad here (own bound; measured ~1e-4 rad under load 10 on 2 cores)."""
-    ref = run_once()
+def run_remote(compiled: bool, pause: float = 0.0):
+    """The program on backend (c), its servo cycles compiled or Python's (``realtime.compiled``:
+    the robot process's ticks too). With ``pause`` > 0 the robot process is stopped (SIGSTOP)
+    for that long at servo time 1.0 s, mid-motion: it then catches up, its plant advanced the
+    missed periods at once (the command held), and its next sample is that many periods on."""
     data = program_config()
     data["arm"]["backend"] = "remote"
     data["arm"]["robot_watchdog"] = 0.5
+    data["arm"]["realtime"] = {"compiled": compiled}
     plat = build_platform(data)
     arm = plat.manager.get("arm")
+    paused: list[float] = []
+
+    def stop_robot():
+        if wait_for(lambda: servo_time(arm) > 1.0 or arm.loop.done.is_set(), 60):
+            os.kill(arm.process.pid, signal.SIGSTOP)
+            try:
+                time.sleep(pause)
+            finally:
+                os.kill(arm.process.pid, signal.SIGCONT)
+            paused.append(servo_time(arm))
+
     with plat:
+        if pause > 0:
+            thread = threading.Thread(target=stop_robot, daemon=True)
+            thread.start()
         assert plat.run_program() == 0
+        if pause > 0:
+            thread.join(60.0)
         _, rows = arm.loop.log.read(0)
         got = {n: arm.loop.log.field(rows, n) for n in ("t", "t_robot", "q", "q_ref", "mode")}
+        status = arm.loop.status()
     assert plat.fault is None, plat.fault
+    if pause > 0:
+        assert paused, "the robot was not paused"
+    return got, status
+
+
+def same_reference_at_the_robots_samples(ref, got, compiled: bool, status):
+    """Each cycle's time is its sample's (the log's t equals t_robot, rows strictly in order),
+    and at every sample both runs have, the reference is backend (a)'s to the bit; returns
+    (the samples of backend c, their rows, backend a's rows at those samples)."""
     # both are k·T (the loop's count, the robot's clock since cycle 0): equal to rounding
     assert np.allclose(got["t"], got["t_robot"], rtol=0, atol=1e-9)
     T = float(np.min(np.diff(ref["t"])))
     kc = np.rint(got["t"] / T).astype(int)
     assert np.all(np.diff(kc) >= 1)
-    # the loop, phase-locked to the robot's samples, answers nearly every one (a lock lost
-    # after the read's timeout, half a period, left every second one unanswered: 50 %)
-    assert kc.size > 0.8 * (kc[-1] + 1)
     ka = np.rint(ref["t"] / T).astype(int)
     run_a, run_c = ref["mode"] == RUN, got["mode"] == RUN
     common, xa, xc = np.intersect1d(ka[run_a], kc[run_c], return_indices=True)
     xa, xc = np.flatnonzero(run_a)[xa], np.flatnonzero(run_c)[xc]
-    assert common.size > 0.95 * np.count_nonzero(run_a)
     assert np.array_equal(ref["q_ref"][xa], got["q_ref"][xc])
+    if compiled and rtclock.AVAILABLE:  # the cycles ran compiled, not on the Python path
+        assert status["compiled_run"] > 0.5 * status["cycle"], status
+    else:
+        assert status["compiled_run"] == 0, status
+    return kc, common, xa, xc
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "python"])
+def test_a_robot_with_its_own_clock_gets_the_same_reference_at_its_own_samples(compiled):
+    """Backend (c), a robot process with its own clock: each cycle's time is its sample's
+    (the log's t equals t_robot, rows strictly in order, samples it made while the platform was
+    late have no row), and at every sample both runs have, the reference is backend (a)'s to the
+    bit, on the compiled servo cycles (remote_run.py) and on the Python path alike. The plants'
+    paths may differ only by the robot's held commands (late ones): within 2e-3 rad here (own
+    bound; measured ~1e-4 rad under load 10 on 2 cores)."""
+    ref = run_once()
+    got, status = run_remote(compiled)
+    kc, common, xa, xc = same_reference_at_the_robots_samples(ref, got, compiled, status)
+    # the loop, phase-locked to the robot's samples, answers nearly every one (a lock lost
+    # after the read's timeout, half a period, left every second one unanswered: 50 %)
+    assert kc.size > 0.8 * (kc[-1] + 1)
+    assert common.size > 0.95 * np.count_nonzero(ref["mode"] == RUN)
     assert np.max(np.abs(ref["q"][xa] - got["q"][xc])) < 2e-3
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "python"])
+def test_a_robot_that_catches_up_is_answered_at_its_own_time(compiled):
+    """The robot process stopped for 40 ms mid-motion (SIGSTOP, then SIGCONT): the servo loop
+    meets ~40 cycles without a new sample (answered with nothing), and then a sample ~40
+    periods after the last one (the robot caught up, max_catch_up 50). The cycle that answers
+    it runs at the robot's time (t = t_robot: the cycle index moves with the robot, not one
+    on) with the reference row of that time (backend (a)'s q_ref at that sample, to the bit):
+    pairing it with the loop's own count would put the reference ~40 periods behind it."""
+    ref = run_once()
+    got, status = run_remote(compiled, pause=0.04)
+    kc, *_ = same_reference_at_the_robots_samples(ref, got, compiled, status)
+    T = float(np.min(np.diff(ref["t"])))
+    gap = int(np.max(np.diff(kc)))
+    # the pause's samples: none made while stopped, then the catch-up's periods at once
+    # (measured at least 0.04 / T; a loaded machine may stop the robot for longer)
+    assert gap >= 0.75 * 0.04 / T, gap
+    after = int(np.argmax(np.diff(kc))) + 1  # the first row after the pause
+    assert got["mode"][after] == RUN
+    assert status["dropped"] >= 5, status  # the cycles of the pause answered nothing

@@ -49,7 +49,10 @@ to this Python loop for a request from another thread (the ``shared`` mailbox th
 :meth:`ServoLoop.stop`, ``estop``, ``swap`` and ``run_in_loop`` set), a fault or an overrun (the
 Python path then redoes that very cycle, so every fault takes the path it always took), a
 reference underrun or the end of a swap's blend. Measured on the PUMA 560: read → write 100+ µs
-from Python, ~20 µs compiled (``benchmarks/bench_platform.py``).
+from Python, ~20 µs compiled (``benchmarks/bench_platform.py``). Against the robot process
+(backend c) :mod:`~armcontrol.platform.remote_run` does the same on the robot's time base: both
+indices (i, the sample's; j, the wall clock's deadline) and k₀ (``seq0``) go in and come back
+through its state array, so both paths pair a sample with the same reference row.
 
 **Never waiting for the slow.** The references come from a ring the trajectory generator fills
 ahead (:class:`RefRing`); the cycle writes its log row into a ring (:class:`LogRing`) that the
@@ -1327,12 +1330,20 @@ class ServoLoop:
             self._tx = np.zeros(64 + 8 * n, dtype=np.uint8)
             self._rx = np.zeros(65536, dtype=np.uint8)
         while True:
-            if self._run_remote_k is not None and brakes_released and self._batchable():
+            if (
+                self._run_remote_k is not None
+                and brakes_released
+                and seq0 is not None
+                and self.last_seq is not None
+                and self._batchable()
+            ):
                 link = hw.compiled_link()
                 if link is not None:
+                    # the loop's state, both indices (i the sample's, j the wall clock's) and
+                    # seq0 (the time base) in; back out as the cycles it ran or left unanswered
+                    # left them
                     ls = np.array([t0, blocked, stale, last_fresh, age_min, self.rephases,
-                                   self.dropped, -1.0 if self.last_seq is None
-                                   else self.last_seq])  # fmt: skip
+                                   self.dropped, self.last_seq, j, seq0])  # fmt: skip
                     reason = self._run_remote_batch(link, ls, i)
                     hw.compiled_done()
                     t0, blocked, stale = (
@@ -1342,6 +1353,7 @@ class ServoLoop:
                     )
                     last_fresh, age_min = float(ls[rr.S_LAST_FRESH]), float(ls[rr.S_AGE_MIN])
                     self.rephases, self.dropped = int(ls[rr.S_REPHASES]), int(ls[rr.S_DROPPED])
+                    j = int(ls[rr.S_J])
                     if self.cycle_index > i:
                         i = self.cycle_index
                         self.last_seq = int(ls[rr.S_LAST_SEQ])

@@ -16,9 +16,18 @@ more) for anything else, which the Python path then handles on its ordinary code
 that is not a plain STATE (any other type, a malformed one, flags other than "powered", an
 older or a late sample: it is left in the robot's ``_stash`` for its handler); a cycle without
 a new sample that reaches ``max_dropped`` or the watchdog; no packet for ``link_timeout``; a
-socket error; a fault of the cycle's checks, an overrun (the cycle is redone in Python, the
-loop's state untouched); a request from another thread; the batch's end. A cycle that starts
-more than one period late (the Python path skips the missed deadlines) is an overrun too.
+socket error; a fault of the cycle's checks, an overrun past the deadline tolerance, a
+reference underrun (the cycle is redone in Python, the loop's state untouched); a request from
+another thread; the batch's end.
+
+The time base is the robot's, as on the Python path (:mod:`~armcontrol.platform.loop`): the
+deadline index j (``ls[S_J]``, the wall clock's: deadline t₀ + j·T) is not the cycle index i
+(``shared[I]``, the sample's: t = i·T, reference row i). A cycle that starts more than one
+period late skips the missed deadlines (j only); the cycle that answers robot sample k runs the
+law at t = (k − k₀)·T with reference row k − k₀ (k₀: ``ls[S_SEQ0]``, the loop's ``seq0``); a
+cycle without a new sample answers nothing (``dropped``, j + 1, no log row, no command). The
+phase lock counts a late sample (after 0.3 T) or none towards a relock; after five in a row t₀
+moves by the last late one's delay − 0.1 T, or by 0.5 T after none.
 """
 
 from __future__ import annotations
@@ -51,8 +60,9 @@ REASONS = ("end", "wake", "overrun", "underrun", "fault", "swapped", "packet", "
            "socket")  # fmt: skip
 
 #: ``ls`` entries: the loop's state that the Python path keeps in locals.
-S_T0, S_BLOCKED, S_STALE, S_LAST_FRESH, S_AGE_MIN, S_REPHASES, S_DROPPED, S_LAST_SEQ = range(8)
-LOOP_SIZE = 8
+(S_T0, S_BLOCKED, S_STALE, S_LAST_FRESH, S_AGE_MIN, S_REPHASES, S_DROPPED, S_LAST_SEQ, S_J,
+ S_SEQ0) = range(10)  # fmt: skip
+LOOP_SIZE = 10
 _HALF = SEQ_MODULUS // 2
 
 
@@ -143,7 +153,7 @@ def _run_remote(
 ):  # fmt: skip
     """Cycles ``shared[I]`` … ``i_end − 1`` against the robot (module docstring); returns a
     reason of :data:`REASONS` with ``shared[I]`` the next cycle to run and ``ls`` the loop's
-    state after the last cycle run."""
+    state after the last cycle run or left unanswered (its deadline index ``ls[S_J]``)."""
     I, WAKE_, FILLED, COUNT = 0, 1, 2, 3
     n = tau.shape[0]
     s3 = 3 * n
@@ -161,13 +171,14 @@ def _run_remote(
             return END
         if shared[WAKE_] != 0:
             return WAKE
-        deadline = ls[S_T0] + i * T
+        j = ls[S_J]
+        deadline = ls[S_T0] + j * T
         now = wait_until(deadline, spin)
         lateness = now - deadline
-        if lateness > tolerance or lateness > T:
+        if lateness > tolerance:
             return OVERRUN
-        if i >= shared[FILLED]:
-            return UNDERRUN
+        if lateness > T:
+            j += lateness // T  # missed deadlines are skipped on the wall clock
         # the measurement: every state waiting, then at most read_timeout for a new one
         age_min = ls[S_AGE_MIN]
         last_seq = ls[S_LAST_SEQ]
@@ -195,13 +206,20 @@ def _run_remote(
         last_fresh = ls[S_LAST_FRESH]
         rephases = ls[S_REPHASES]
         dropped = ls[S_DROPPED]
+        # the phase lock (loop.py's): a sample later than 0.3 T into the cycle, or none within
+        # the read's timeout, five times in a row: t0 moves to lock again
         if fresh:
             waited = after - now
             blocked = blocked + 1.0 if waited > 0.3 * T else 0.0
-            if blocked >= 5.0:
-                t0 += waited - 0.1 * T
-                blocked = 0.0
-                rephases += 1.0
+            shift = waited - 0.1 * T
+        else:
+            blocked += 1.0
+            shift = 0.5 * T
+        if blocked >= 5.0:
+            t0 += shift
+            blocked = 0.0
+            rephases += 1.0
+        if fresh:
             last_fresh = now
             stale = 0.0
             age_min = min(age_min, now - lk[rm.K_SAMPLE_T])
@@ -210,12 +228,24 @@ def _run_remote(
             dropped += 1.0
             if stale >= max_dropped or now - last_fresh > watchdog:
                 return STALE  # the loop's checks in Python (nothing counted here)
+            # no new sample: nothing to answer (the robot holds its last command)
+            ls[S_T0] = t0
+            ls[S_BLOCKED] = blocked
+            ls[S_STALE] = stale
+            ls[S_REPHASES] = rephases
+            ls[S_DROPPED] = dropped
+            ls[S_J] = j + 1.0
+            continue
+        # the robot's clock is the time base: sample k is answered at t = (k − k₀)·T with
+        # reference row k − k₀
+        i = max(i, int(lk[rm.K_SAMPLE] - ls[S_SEQ0]))
+        if i >= shared[FILLED]:
+            return UNDERRUN
         k = shared[COUNT]
-        fresh_i = 1 if fresh else 0
         status = _cycle_k(
             laws[0], laws[1], a_buf, a_lay, laws[2], laws[3], b_buf, b_lay, blend, blend_rate,
             max_step, i * T, T, lk[rm.K_SAMPLE_T] - robot_t0, vals[0:c0], vals[c0:c1],
-            vals[c2:c3], vals[c1:c2], vals[c3:c4], fresh_i, mode, refdata,
+            vals[c2:c3], vals[c1:c2], vals[c3:c4], 1, mode, refdata,
             i % cap_ref, lim, mon, chain, logring, k % cap_log, lk[rm.K_SAMPLE], lateness,
             dropped, nan_fill, tau,
         )  # fmt: skip
@@ -244,6 +274,7 @@ def _run_remote(
         ls[S_REPHASES] = rephases
         ls[S_DROPPED] = dropped
         ls[S_LAST_SEQ] = lk[rm.K_SAMPLE]
+        ls[S_J] = j + 1.0
         if failed:
             return SOCKET
         if blend >= 0.0:
