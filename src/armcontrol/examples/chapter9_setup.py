@@ -130,7 +130,7 @@ class TaskProfile(Trajectory):
     value: np.ndarray
     amplitude: np.ndarray
     omega: float = 0.0
-    phase: np.ndarray | None = None
+    phase: np.ndarray | float = 0.0  # per row, or one for all rows
     steps: tuple = field(default_factory=tuple)
 
     @classmethod
