@@ -38,6 +38,7 @@ from armcontrol.examples.chapter3.forms import (
     Names,
     compare,
     evaluate,
+    evaluate_numeric,
     same,
     trig_normal,
 )
@@ -251,6 +252,14 @@ def test_trig_normal_identities():
     assert trig_normal(sp.cos(a + b) - sp.cos(a) * sp.cos(b) + sp.sin(a) * sp.sin(b)) == 0
     assert trig_normal(sp.sin(a) ** 2 / a - (1 - sp.cos(a) ** 2) / a) == 0
     assert trig_normal(sp.sin(a) ** 2 - sp.cos(a) ** 2) != 0
+
+
+def test_evaluate_numeric_refuses_an_unbound_symbol():
+    a, b = sp.symbols("a b", real=True)
+    assert float(evaluate_numeric(2 * a, {a: 1.5})) == 3.0
+    assert evaluate(a + b, {a: 1.0}) is None
+    with pytest.raises(ValueError, match="a \\+ b is not numeric at the given values: b unbound"):
+        evaluate_numeric(a + b, {a: 1.0})
 
 
 def test_comparison_detects_wrong_expectations():

@@ -38,7 +38,7 @@ from ..declaration import Claim
 from . import ex_3_2_2 as rr
 from .arm import joint_space, numeric_state, state_values
 from .declare import NOTE_NO_NUMBERS, NOTE_REPORT, Derived, Printed, closed_form_example
-from .forms import Check, evaluate, inertia_dot, is_skew, plain, same, tidy
+from .forms import Check, evaluate_numeric, inertia_dot, is_skew, plain, same, tidy
 
 TITLE = "structure and bounds of the two-link planar arm, (3.159)–(3.185)"
 
@@ -288,13 +288,13 @@ def derive_forms() -> dict:
     lower = col1.subs(th2, sp.pi / 2)
     vv_norm = sp.Max(*[sum(sp.Abs(e) for e in Vv.col(j)) for j in range(Vv.shape[1])])
     vb = sp.simplify(vv_norm.subs(th2, sp.pi / 2))
-    gb = sp.expand(sum(G).subs({th1: 0, th2: 0}))
+    gb = sp.expand(sp.Add(*G).subs({th1: 0, th2: 0}))
     fd = 1e-6
     Md_num = (inertia(rb, x + fd * xd) - inertia(rb, x - fd * xd)) / (2 * fd)
-    S_gap = float(np.max(np.abs(evaluate(S, vals) - (Md_num - 2 * coriolis(rb, x, xd)))))
+    S_gap = float(np.max(np.abs(evaluate_numeric(S, vals) - (Md_num - 2 * coriolis(rb, x, xd)))))
 
     def at(expr):
-        return float(evaluate(expr, vals))
+        return float(evaluate_numeric(expr, vals))
 
     forms = {
         "m": Derived(M, numeric=inertia(rb, x)),

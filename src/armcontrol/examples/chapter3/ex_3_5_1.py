@@ -31,7 +31,7 @@ from .arm import numeric_state
 from .declare import NOTE_REPORT, Derived, Printed, closed_form_example
 from .forms import (
     Check,
-    evaluate,
+    evaluate_numeric,
     is_skew,
     is_symmetric,
     same,
@@ -117,8 +117,8 @@ def derive_forms() -> dict:
     Sp = _simplify(time_derivative(Mp, q, qd) - 2 * Vmp)
     ts = task_space_dynamics(rb, x, xd, rows=(0, 1, 2))
     eig = np.linalg.eigvalsh(ts.inertia)
-    model_agrees = bool(np.allclose(evaluate(Mp, cyl.values()), ts.inertia, rtol=0, atol=1e-12)
-                        and np.all(eig > 0))  # fmt: skip
+    Mp_num = evaluate_numeric(Mp, cyl.values())
+    model_agrees = bool(np.allclose(Mp_num, ts.inertia, rtol=0, atol=1e-12) and np.all(eig > 0))
     forms = {
         "jacobian": Derived(Jac, numeric=jacobian(rb, x)[:3]),
         "jacobian_inv": Derived(Jinv, (Check("𝒥⁻¹𝒥 = I", same(Jinv * Jac, sp.eye(3)), "sympy"),),

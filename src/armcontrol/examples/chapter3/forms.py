@@ -24,6 +24,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import sympy as sp
@@ -227,6 +228,16 @@ def evaluate(expr, values: Mapping) -> np.ndarray | None:
     return np.array(float(e))
 
 
+def evaluate_numeric(expr, values: Mapping) -> np.ndarray:
+    """:func:`evaluate` of an expression that must be numeric at ``values``: a symbol left
+    unbound is an error naming it (instead of a None further down the computation)."""
+    value = evaluate(expr, values)
+    if value is None:
+        left = sorted(map(str, sp.sympify(expr).free_symbols - set(values)))
+        raise ValueError(f"{expr} is not numeric at the given values: {', '.join(left)} unbound")
+    return value
+
+
 def compare(form: Form, values: Mapping, names: Names) -> Compared:
     """Resolve a form: the printed/derived comparison, the numeric check, the difference."""
     checks = list(form.checks)
@@ -420,7 +431,7 @@ def book_arm(robot, replacements: Mapping[int, Mapping[str, object]], g: sp.Symb
     bind = {k: sp.Float(v, 30) for k, v in values.items()}
     links = []
     for i, link in enumerate(arm.links, start=1):
-        fields = dict(replacements.get(i, {}))
+        fields: dict[str, Any] = dict(replacements.get(i, {}))
         for name, expr in fields.items():
             expr = sp.Matrix(expr) if name == "inertia" else sp.sympify(expr)
             numeric = np.array(sp.Matrix(getattr(link, name)) if name == "inertia"
