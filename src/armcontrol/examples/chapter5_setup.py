@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -100,7 +101,7 @@ def run_of(key: str, label: str, controller, robot=arm, **kw) -> Run:
 def error_torque_metrics(runs) -> tuple[Metric, ...]:
     """max |e| of every run, then max |τ| of every run (the ch. 5 metrics table)."""
     return tuple(
-        Metric(r.label, quantity, lambda m, key=r.key, f=f: fmt(f(m.runs[key])))
+        Metric(r.label, quantity, partial(lambda key, f, m: fmt(f(m.runs[key])), r.key, f))
         for quantity, f in (
             ("max |e| [rad]", max_error),
             ("max |τ| [N·m]", lambda res: np.abs(res.torque).max(0)),

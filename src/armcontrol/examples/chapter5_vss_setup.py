@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -68,7 +69,8 @@ def run(controller, duration: float, mode: str, *, quick: bool = False, robot=No
     """
     q0, qd0 = initial_state()
     plant = RigidArm(robot if robot is not None else arm())
-    common = dict(q0=q0, qd0=qd0)
+    common: dict[str, Any] = dict(q0=q0, qd0=qd0)
+    kw: dict[str, Any]
     if mode == "digital":
         kw = dict(period=sign_period(quick), substeps=1)
     elif mode == "digital-coarse":
@@ -164,25 +166,25 @@ def ultimate_bound_claims(layer: str) -> tuple[Claim, Claim]:
 
 def saturation_metrics() -> tuple[Metric, ...]:
     """max |e|, max |e| over the last period and max |τ| of every saturation-type run."""
-    rows = []
-    for key, label in SATURATION_KEYS.items():
-        rows += [
-            Metric(label, "max |e| [rad]", lambda m, k=key: fmt(error_peak(m.runs[k]))),
-            Metric(label, "max |e|, last period [rad]", lambda m, k=key: fmt(m.halves[k][1])),
-            Metric(label, "max |τ| [N·m]",
-                   lambda m, k=key: fmt(np.abs(m.runs[k].torque).max(axis=0))),
-        ]  # fmt: skip
-    return tuple(rows)
+    return tuple(row for k, label in SATURATION_KEYS.items() for row in _saturation_rows(k, label))
+
+
+def _saturation_rows(k: str, label: str) -> tuple[Metric, ...]:
+    return (
+        Metric(label, "max |e| [rad]", lambda m: fmt(error_peak(m.runs[k]))),
+        Metric(label, "max |e|, last period [rad]", lambda m: fmt(m.halves[k][1])),
+        Metric(label, "max |τ| [N·m]", lambda m: fmt(np.abs(m.runs[k].torque).max(axis=0))),
+    )
 
 
 def vss_metrics(runs) -> tuple[Metric, ...]:
     """The variable-structure examples' table: max |e|, max |τ| and TV(τ)/s of every run."""
-    rows = []
-    for r in runs:
-        rows += [
-            Metric(r.label, "max |e| [rad]", lambda m, k=r.key: fmt(error_peak(m.runs[k]))),
-            Metric(r.label, "max |τ| [N·m]",
-                   lambda m, k=r.key: fmt(np.abs(m.runs[k].torque).max(axis=0))),
-            Metric(r.label, "TV(τ)/s [N·m/s]", lambda m, k=r.key: fmt(chattering(m.runs[k]))),
-        ]  # fmt: skip
-    return tuple(rows)
+    return tuple(row for r in runs for row in _vss_rows(r.key, r.label))
+
+
+def _vss_rows(k: str, label: str) -> tuple[Metric, ...]:
+    return (
+        Metric(label, "max |e| [rad]", lambda m: fmt(error_peak(m.runs[k]))),
+        Metric(label, "max |τ| [N·m]", lambda m: fmt(np.abs(m.runs[k].torque).max(axis=0))),
+        Metric(label, "TV(τ)/s [N·m/s]", lambda m: fmt(chattering(m.runs[k]))),
+    )

@@ -29,11 +29,14 @@ from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
 
+import numpy as np
+
 from ..sim.result import Result
 from .result import SOURCES, ExampleResult, Statement
 
-#: ``predicate(m) -> (holds, measured text)``.
-Predicate = Callable[[SimpleNamespace], tuple[bool, str]]
+#: ``predicate(m) -> (holds, measured text)``; ``holds`` may be a numpy bool (a comparison of
+#: measured numbers), the runner reads it with ``bool()``.
+Predicate = Callable[[SimpleNamespace], tuple[bool | np.bool_, str]]
 
 
 @dataclass(frozen=True)

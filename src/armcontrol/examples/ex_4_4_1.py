@@ -17,6 +17,8 @@ initial state) and this implementation's own numbers (τ(0) and the steady track
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..sim import RigidArm, simulate
@@ -73,7 +75,7 @@ def _no_overshoot(m):
 
 def _peak(m):
     e1, t1 = m.e[m.i_peak, 0], m.t[m.i_peak]
-    holds = abs(e1 - 0.01 * np.pi / np.e) < 1e-5 and abs(t1 - 0.1) < 1.5e-3
+    holds = abs(e1 - 0.01 * math.pi / math.e) < 1e-5 and abs(t1 - 0.1) < 1.5e-3
     return holds, f"peak e1 = {e1:.6f} rad at t = {t1:.3f} s"
 
 

@@ -48,6 +48,7 @@ from ..control import (
 )
 from ..model import gravity, inertia
 from ..sim import Actuation, RigidArm, simulate
+from ..sim.result import Result
 from . import chapter4_setup as setup
 from .declaration import Claim, Example, Metric, Run
 from .ex_4_4_3 import comparison_figure, steady_window
@@ -82,7 +83,7 @@ def _durations(quick: bool) -> tuple[float, float]:
     return (6.0, 10.0) if quick else (10.0, 20.0)
 
 
-def _continuous(law, long: bool = False, **kw) -> Callable[[bool], object]:
+def _continuous(law, long: bool = False, **kw) -> Callable[[bool], Result]:
     """A continuous run of ``law(robot)`` from rest at q = 0, RK4 1 ms."""
 
     def simulate_one(quick: bool):
@@ -95,7 +96,7 @@ def _continuous(law, long: bool = False, **kw) -> Callable[[bool], object]:
     return simulate_one
 
 
-def _digital(law) -> Callable[[bool], object]:
+def _digital(law) -> Callable[[bool], Result]:
     """A digital run of ``law`` at T = 1 ms under the ±35 N·m limit (problem 4.5-4)."""
 
     def simulate_one(quick: bool):

@@ -11,6 +11,8 @@ the ex. 6.3-1 arm and gains (own choice of data; the book has none), with Ψ = 1
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 from scipy.integrate import cumulative_simpson
 
@@ -136,8 +138,11 @@ EXAMPLE = Example(
         Metric(
             r.label,
             "max |e|, last second [rad]",
-            lambda m, k=r.key: setup.fmt(
-                np.abs(m.runs[k].error[m.runs[k].t >= _duration(m.quick) - 1]).max(axis=0)
+            partial(
+                lambda k, m: setup.fmt(
+                    np.abs(m.runs[k].error[m.runs[k].t >= _duration(m.quick) - 1]).max(axis=0)
+                ),
+                r.key,
             ),
         )
         for r in RUNS

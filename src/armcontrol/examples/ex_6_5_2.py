@@ -162,20 +162,22 @@ def claims(quick: bool) -> tuple[Claim, ...]:
 
 def metrics(quick: bool) -> list[Metric]:
     """Per run: errors, θ̂(10 s), the excitation bounds, the torque (and θ̂ at the end)."""
-    rows = []
-    for key, label in RUNS_OF.items():
-        rows += [
-            Metric(label, "max |e| [rad]", lambda m, k=key: f"{np.abs(m.runs[k].error).max():.4f}"),
-            Metric(label, "max |e|, last 2 s [rad]", lambda m, k=key: f"{m.late_error[k]:.2e}"),
-            Metric(label, "θ̂(10 s) (m, b)", lambda m, k=key: setup.fmt(m.at_10[k])),
-            Metric(label, "α, β of ∫Y_dᵀY_d, ρ = 2π",
-                   lambda m, k=key: f"{m.reports[k].alpha:.4f}, {m.reports[k].beta:.4f}"),
-            Metric(label, "max |τ| [N·m]",
-                   lambda m, k=key: f"{np.abs(m.runs[k].torque).max():.4f}"),
-        ]  # fmt: skip
-        if _duration(quick) != 10.0:
-            rows.append(Metric(label, f"θ̂({_duration(quick):g} s) (m, b)",
-                               lambda m, k=key: setup.fmt(m.end[k])))  # fmt: skip
+    return [row for k, label in RUNS_OF.items() for row in _run_metrics(k, label, quick)]
+
+
+def _run_metrics(k: str, label: str, quick: bool) -> list[Metric]:
+    """The rows of run ``k``."""
+    rows = [
+        Metric(label, "max |e| [rad]", lambda m: f"{np.abs(m.runs[k].error).max():.4f}"),
+        Metric(label, "max |e|, last 2 s [rad]", lambda m: f"{m.late_error[k]:.2e}"),
+        Metric(label, "θ̂(10 s) (m, b)", lambda m: setup.fmt(m.at_10[k])),
+        Metric(label, "α, β of ∫Y_dᵀY_d, ρ = 2π",
+               lambda m: f"{m.reports[k].alpha:.4f}, {m.reports[k].beta:.4f}"),
+        Metric(label, "max |τ| [N·m]", lambda m: f"{np.abs(m.runs[k].torque).max():.4f}"),
+    ]  # fmt: skip
+    if _duration(quick) != 10.0:
+        rows.append(Metric(label, f"θ̂({_duration(quick):g} s) (m, b)",
+                           lambda m: setup.fmt(m.end[k])))  # fmt: skip
     return rows
 
 

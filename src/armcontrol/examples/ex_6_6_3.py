@@ -249,20 +249,19 @@ CLAIMS = (
 )
 
 
+def _run_metrics(k: str) -> list[Metric]:
+    """The rows of the run labelled ``k`` (its results are keyed by label)."""
+    return [
+        Metric(k, "max |e| [rad]", lambda m: f"{np.abs(m.results[k].error).max():.4f}"),
+        Metric(k, "max |e|, last 1 s [rad]", lambda m: f"{m.late_error[k]:.2e}"),
+        Metric(k, "θ̂ at the end (m, b)", lambda m: setup.fmt(m.theta_end[k])),
+        Metric(k, "λ_min(P⁻¹) at the end", lambda m: f"{m.lam_end[k]:.4g}"),
+        Metric(k, "max |τ| [N·m]", lambda m: f"{np.abs(m.results[k].torque).max():.4f}"),
+    ]
+
+
 def metrics(quick: bool) -> list[Metric]:
-    rows = []
-    for run in runs(quick):
-        label = run.label
-        rows += [
-            Metric(label, "max |e| [rad]",
-                   lambda m, k=label: f"{np.abs(m.results[k].error).max():.4f}"),
-            Metric(label, "max |e|, last 1 s [rad]", lambda m, k=label: f"{m.late_error[k]:.2e}"),
-            Metric(label, "θ̂ at the end (m, b)", lambda m, k=label: setup.fmt(m.theta_end[k])),
-            Metric(label, "λ_min(P⁻¹) at the end", lambda m, k=label: f"{m.lam_end[k]:.4g}"),
-            Metric(label, "max |τ| [N·m]",
-                   lambda m, k=label: f"{np.abs(m.results[k].torque).max():.4f}"),
-        ]  # fmt: skip
-    return rows
+    return [row for run in runs(quick) for row in _run_metrics(run.label)]
 
 
 def figures(m, folder: Path) -> list[Path]:

@@ -10,6 +10,8 @@ boundary-layer version sat(r/φ), φ = 0.01 (own choice), |r| ultimately O(φ).
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 
 from ..control.adaptive.robust_term import SwitchingTerm
@@ -91,7 +93,10 @@ EXAMPLE = Example(
             Metric(
                 r.label,
                 "max |e|, t ≥ 5 s [rad]",
-                lambda m, k=r.key: setup.fmt(np.abs(m.runs[k].error[_late(m.runs[k])]).max(axis=0)),
+                partial(
+                    lambda k, m: setup.fmt(np.abs(m.runs[k].error[_late(m.runs[k])]).max(axis=0)),
+                    r.key,
+                ),
             )
             for r in RUNS
         ),
@@ -99,7 +104,9 @@ EXAMPLE = Example(
             Metric(
                 r.label,
                 "torque total variation [N·m]",
-                lambda m, k=r.key: f"{np.abs(np.diff(m.runs[k].torque, axis=0)).sum():.4g}",
+                partial(
+                    lambda k, m: f"{np.abs(np.diff(m.runs[k].torque, axis=0)).sum():.4g}", r.key
+                ),
             )
             for r in RUNS
         ),

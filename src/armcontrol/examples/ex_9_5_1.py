@@ -306,7 +306,10 @@ def _metrics(key: str, label: str) -> list[Metric]:
 
 
 def figures(m, folder: Path) -> list[Path]:
-    xs, lams, psis = {}, {}, {}
+    # series_figure's panels: label → (t, y) or (t, y, line style)
+    xs: dict[str, tuple] = {}
+    lams: dict[str, tuple] = {}
+    psis: dict[str, tuple] = {}
     for key, res in m.runs.items():
         name = m.labels[key]
         xs[f"x = q₂, {name}"] = (res.t, res.q[:, 1])

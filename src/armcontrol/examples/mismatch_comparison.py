@@ -34,6 +34,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from functools import cache, partial
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -121,14 +122,14 @@ def scenario(key: str, quick: bool) -> Scenario:
     """The batch scenario of run ``key``."""
     name, payload = PLAN[key]
     return Scenario(index=list(PLAN).index(key), label=name, payload_mass=payload,
-                    settings={"duration": _duration(quick)})  # fmt: skip
+                    settings=(("duration", _duration(quick)),))  # fmt: skip
 
 
 def run_scenario(scenario: Scenario):
     """One run of the batch: the scenario's controller on the arm with its payload."""
     from ..sim import RigidArm, simulate
 
-    settings = dict(scenario.settings)
+    settings: dict[str, Any] = dict(scenario.settings)  # Scenario types its values as object
     plant = RigidArm(nominal_arm().with_payload(scenario.payload_mass))
     return simulate(
         plant,

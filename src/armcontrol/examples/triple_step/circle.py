@@ -31,7 +31,7 @@ TITLE = "Triple-step §4.3: spatial circle, triple-step vs sliding mode, payload
 #: Controller key → name (:mod:`.baseline`'s variant names), triple-step first.
 CONTROLLERS = {"ts": "TS", "smc_sign": "SMC-sign", "smc_bl": "SMC-BL"}
 #: Situation key → (label, the case's settings).
-SITUATIONS = {
+SITUATIONS: dict[str, tuple[str, S.CaseSettings]] = {
     "0kg": ("0 kg", {}),
     "10kg": ("10 kg", {"payload": S.PAYLOAD}),
     "0kg_d": ("0 kg + d", {"disturbed": True}),

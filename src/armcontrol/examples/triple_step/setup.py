@@ -24,6 +24,7 @@ Everything the paper leaves open is chosen as in notes-triple-step §3 and state
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -32,6 +33,7 @@ from ...model.arms.triple_step import PAPER_FRICTION_LAW, triple_step_arm, tripl
 from ...model.inverse_kinematics.triple_step import triple_step_ik_solutions
 from ...sim import RigidArm, SimulationError, simulate
 from ...sim.metrics import control_total_variation, end_effector_error, settling_time
+from ...sim.result import Result
 from ...trajectory.trigonometric_path import TrigonometricPath
 from ..chapter4_setup import fmt as fmt  # re-exported: examples call setup.fmt
 from .reference import PaperReference
@@ -105,6 +107,10 @@ def triple_step(payload_known: float = 0.0, gains=None, arm_options=None) -> Tri
     return TripleStep.create(form, **(gains or PAPER_GAINS))
 
 
+#: The :class:`Case` fields a situation or a variant sets (``Case(..., **settings)``).
+CaseSettings = dict[str, Any]
+
+
 @dataclass
 class Case:
     """One simulated case of §4 under a stable ``key`` (the run's key; ``name`` is its label):
@@ -133,7 +139,7 @@ class CaseOutcome:
     """A case's result and its metrics (per joint where an array)."""
 
     case: Case
-    result: object
+    result: Result
     steady_error: np.ndarray  # max |e_i| over the steady window, rad
     settling: dict  # tolerance -> per-joint settling time, s (inf: never)
     tip_error_steady: float  # max tip position error over the steady window, m
@@ -160,7 +166,7 @@ def controller_for(case: Case):
     return sliding_mode(case.controller, payload_known=known, gains=case.smc_gains)
 
 
-def simulate_case(case: Case, duration: float):
+def simulate_case(case: Case, duration: float) -> Result:
     """Simulate one case; a diverged run keeps its partial result, the reason in
     ``info["failed"]``."""
     reference, q0 = reference_for(case, duration)
@@ -180,7 +186,7 @@ def simulate_case(case: Case, duration: float):
         return exc.result
 
 
-def measure_case(case: Case, result, steady_window: float) -> CaseOutcome:
+def measure_case(case: Case, result: Result, steady_window: float) -> CaseOutcome:
     """The metrics of one case's run, the steady state being the last ``steady_window`` s."""
     t = result.t
     steady = t >= t[-1] - steady_window

@@ -21,6 +21,8 @@ answers and the numbers. ``quick`` leaves out the two expensive variants (10 kHz
 
 from __future__ import annotations
 
+from functools import partial
+
 from ..declaration import Claim
 from . import circle
 from . import setup as S
@@ -30,7 +32,7 @@ from .baseline import GAIN_CHOICES
 TITLE = "Triple-step §4 under the alternatives the paper leaves open"
 
 #: The exact-model lemniscate from Fig. 2's start: key → (label, the case's settings).
-EXACT = {
+EXACT: dict[str, tuple[str, S.CaseSettings]] = {
     "p0": ("P0 (reference)", {}),
     "p2": ("P2 rigid rods", {"arm": {"variant": "P2"}}),
     "com_3l4": ("COM at 3l/4", {"arm": {"r2": 0.375, "r3": 0.375}}),
@@ -39,11 +41,11 @@ EXACT = {
     "control_10khz": ("10 kHz control", {"period": 1e-4, "substeps": 1}),
     "continuous": ("continuous control", {"period": None, "substeps": 4}),
 }
-UNKNOWN_PAYLOAD = {
+UNKNOWN_PAYLOAD: dict[str, tuple[str, S.CaseSettings]] = {
     "p0_10kg_unknown": ("P0, 10 kg unknown", {}),
     "p2_10kg_unknown": ("P2, 10 kg unknown", {"arm": {"variant": "P2"}}),
 }
-DISTURBANCE = {
+DISTURBANCE: dict[str, tuple[str, S.CaseSettings]] = {
     "d_on_torque": ("circle, d on τ", {}),
     "d_on_qdd": ("circle, d on q̈", {"disturbance_on": "acceleration"}),
 }
@@ -79,7 +81,7 @@ def _baseline_cases() -> list[S.Case]:
     return out
 
 
-def _exact(quick: bool) -> dict[str, tuple[str, dict]]:
+def _exact(quick: bool) -> dict[str, tuple[str, S.CaseSettings]]:
     return {k: v for k, v in EXACT.items() if not (quick and k in EXPENSIVE)}
 
 
@@ -104,7 +106,8 @@ def _gain_choice_claim(line: circle.Line) -> Claim:
 
     def predicate(m):
         judged = {
-            g: line.judge(lambda c, s, g=g: m.outcomes[baseline_key(c, s, g)]) for g in GAIN_CHOICES
+            g: line.judge(partial(lambda g, c, s: m.outcomes[baseline_key(c, s, g)], g))
+            for g in GAIN_CHOICES
         }
         measured = "; ".join(
             f"{GAIN_LABELS[g]}: {text} ({'holds' if holds else 'fails'})"
