@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import shutil
 import tempfile
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -265,13 +266,25 @@ CLAIMS = (
 )
 
 
+def _cycles(b: str, m) -> str:
+    return str(len(m.runs[b].t))
+
+
+def _tracking(b: str, m) -> str:
+    return f"{m.track[b]:.3g}"
+
+
+def _peak_torque(b: str, m) -> str:
+    return f"{np.max(np.abs(m.runs[b].torque)):.1f}"
+
+
 def _metrics() -> list[Metric]:
     rows = []
     for b in BACKENDS:
         rows += [
-            Metric(b, "cycles", lambda m, b=b: str(len(m.runs[b].t))),
-            Metric(b, "max |q_d − q| [rad]", lambda m, b=b: f"{m.track[b]:.3g}"),
-            Metric(b, "max |τ| [N m]", lambda m, b=b: f"{np.max(np.abs(m.runs[b].torque)):.1f}"),
+            Metric(b, "cycles", partial(_cycles, b)),
+            Metric(b, "max |q_d − q| [rad]", partial(_tracking, b)),
+            Metric(b, "max |τ| [N m]", partial(_peak_torque, b)),
         ]
     return rows + [Metric("a vs c", "max |Δq| per move [rad]", lambda m: f"{m.diff:.3g}")]
 

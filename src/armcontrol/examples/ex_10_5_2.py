@@ -36,6 +36,7 @@ from ..control.law import Law, pack, take_matrix
 from ..jit import kernel
 from ..model import Robot
 from ..model import kernels as mk
+from ..platform.manipulator import Manipulator
 from ..platform.safety import tool_position
 from .declaration import Claim, Example, Metric, Run
 
@@ -159,6 +160,7 @@ def run_platform(controller, duration: float, log_path=None, stop_below: float =
     }
     plat = build_platform(data)
     arm = plat.manager.get("puma")
+    assert isinstance(arm, Manipulator)  # the configuration above names a Puma560
     arm.set_servo_control(controller)
     push = -PUSH * np.asarray(NORMAL, dtype=float)
     arm.use_hardware(HandPushedRobot(robot, q0, 1e-3, push))
@@ -167,10 +169,12 @@ def run_platform(controller, duration: float, log_path=None, stop_below: float =
     nvec = np.asarray(NORMAL, dtype=float)
     with plat:
         end = time.monotonic() + duration * 20 + 30  # wall-clock bound
-        while arm.loop.cycle_index * arm.loop.T < duration and time.monotonic() < end:
-            if arm.loop.done.is_set():
+        loop = arm.loop
+        assert loop is not None  # started by `with plat`
+        while loop.cycle_index * loop.T < duration and time.monotonic() < end:
+            if loop.done.is_set():
                 break
-            last = arm.loop.last
+            last = loop.last
             if last is not None and tool_x(robot, last.q[None])[0] @ nvec + D0 < stop_below:
                 break
             time.sleep(0.01)
