@@ -163,7 +163,15 @@ def test_a_toml_job_on_backend_mujoco_matches_backend_a(tmp_path):
     """``backend = "mujoco"`` in a job file: the platform runs computed torque on MuJoCo's
     two-link arm and gives backend (a)'s trajectory. Both robots are stepped (time = writes),
     so the reference samples, the controller and the servo schedule are the same; what
-    differs is the ODE's arithmetic, to the tolerance of this module's docstring (1e-12 rad)."""
+    differs is the ODE's arithmetic, to the tolerance of this module's docstring (1e-12 rad).
+
+    The references must not depend on thread timing: the generator thread (100 Hz) writes them
+    only ``lookahead`` ahead of the servo (0.05 s by default), and a servo cycle that finds no
+    reference holds the last position at rest (a reference underrun), so a generator starved
+    for > 50 ms on a loaded machine bent one run's path and not the other's (measured: 6 mrad
+    once under load; 7 mrad with a 2 ms lookahead, ~460 underruns per run). Here the generator
+    looks ahead past the whole trajectory, so it has written every reference before the servo
+    loop starts (``reset`` fills to the lookahead), and each run is checked to have none."""
     import tomli_w
 
     from armcontrol.platform.config import load_platform
@@ -174,9 +182,12 @@ def test_a_toml_job_on_backend_mujoco_matches_backend_a(tmp_path):
     q = {}
     for backend in ("simulated", "mujoco"):
         job = {
+            # every reference written before the servo starts (docstring)
+            "tragen": {"class": "DefaultTrajectoryGenerator", "lookahead": duration + 0.1},
             "arm": {
                 "class": "TwoLink",
                 "backend": backend,
+                "trajectory_generator": "tragen",
                 "q0": [0.1, 0.2],
                 "controller": {"type": "computed_torque", "kp": 100.0, "kv": 20.0},
                 "safety": {"deadline_tolerance": 2.0, "watchdog": 0.5, "max_dropped": 200},
@@ -198,6 +209,7 @@ def test_a_toml_job_on_backend_mujoco_matches_backend_a(tmp_path):
         assert plat.fault is None, plat.fault
         assert robot == ("MuJoCoRobot" if backend == "mujoco" else "SimulatedRobot")
         assert status["loop"] == "compiled"
+        assert status["underruns"] == 0, status["underruns"]
         first, rows = arm.loop.log.read(0)
         assert first == 0
         q[backend] = arm.loop.log.field(rows, "q")[: int(round(duration / arm.loop.T)) + 1]
