@@ -191,7 +191,7 @@ def test_a_toml_job_on_backend_mujoco_matches_backend_a(tmp_path):
                 "q0": [0.1, 0.2],
                 "controller": {"type": "computed_torque", "kp": 100.0, "kv": 20.0},
                 "safety": {"deadline_tolerance": 2.0, "watchdog": 0.5, "max_dropped": 200},
-            }
+            },
         }
         path = tmp_path / f"{backend}.toml"
         path.write_text(tomli_w.dumps(job))
