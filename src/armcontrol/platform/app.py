@@ -34,7 +34,7 @@ def run_platform(
     """Run a platform configuration (module docstring); returns the exit status. ``ui``: the
     browser page (``armcontrol ui --attach``, its own process) on 127.0.0.1:``ui_port``."""
     from ..config.issues import ConfigError
-    from .config import load_platform, run_program
+    from .config import hold_for_program, load_platform, run_program
 
     try:
         plat = load_platform(config, simulation=simulation, log=log)
@@ -79,6 +79,7 @@ def run_platform(
             _wait_for_start(sock, stop)
             if stop.is_set():
                 return 0
+        hold_for_program(plat)  # before the servo runs: the first step is then on time
         try:
             manager.start()
         except Exception as exc:

@@ -109,7 +109,9 @@ class Platform:
     config: dict = field(default_factory=dict)
 
     def start(self) -> Platform:
-        """Start every object (the robots connect, the servo loops run)."""
+        """Start every object (the robots connect, the servo loops run), the generators held
+        for the program's first step (:func:`hold_for_program`)."""
+        hold_for_program(self)
         self.manager.start()
         return self
 
@@ -317,6 +319,36 @@ def _check_goal(arm, args: dict, goals: dict, path: str, issues: Issues) -> None
 
 
 def run_program(plat, stop: threading.Event, quiet: bool = False) -> int:
+    """Run the ``[program]`` steps (:func:`run_steps`) with every trajectory generator a step
+    moves held to the program's time (:meth:`TrajectoryGenerator.hold_until`: no hold
+    reference written past the next step's time while the program has not queued it)."""
+    generators = hold_for_program(plat)
+    try:
+        return run_steps(plat, stop, quiet, generators)
+    finally:
+        for tg in generators:
+            tg.hold_until(None)
+
+
+def hold_for_program(plat) -> list:
+    """Hold every trajectory generator a program step moves to the program's first step time
+    (``platform.program_start``), before the servo loops start when called before
+    :meth:`ObjectManager.start`: however long the start takes, the generators then cannot
+    write a hold past the first step's time before the program has queued it. Returns them."""
+    manager = plat.manager
+    generators: list = []
+    for step in plat.program:
+        if "object" in step:
+            tg = _generator_of(manager.objects[step["object"]], step["command"])
+            if tg is not None and tg not in generators:
+                generators.append(tg)
+    P0 = float(plat.settings.get("program_start", PROGRAM_START))
+    for tg in generators:
+        tg.hold_until(P0)
+    return generators
+
+
+def run_steps(plat, stop: threading.Event, quiet: bool = False, generators=()) -> int:
     """Run the ``[program]`` steps on the program's clock; 1 if a step failed or a fault
     stopped the run.
 
@@ -371,6 +403,19 @@ def run_program(plat, stop: threading.Event, quiet: bool = False) -> int:
     def is_motion(k: int) -> bool:
         return _generator_of(manager.objects[steps[k]["object"]], steps[k]["command"]) is not None
 
+    def hold_to_next_motion(j: int, at: float) -> None:
+        """Step j is due at ``at``: the generators may hold up to the next motion step's time
+        (no motion can be due before it), or without limit when none follows."""
+        while j < len(steps) and not ("object" in steps[j] and is_motion(j)):
+            st = steps[j]
+            if "object" in st and st.get("wait", True):
+                obj = manager.objects[st["object"]]
+                at += float(getattr(obj, "step_duration", lambda c: 0.0)(st["command"]))
+            at += st.get("sleep", 0.0)
+            j += 1
+        for g in generators:
+            g.hold_until(None if j >= len(steps) else max(at, g.horizon or 0.0))
+
     def wait_until(done, limit: float) -> bool:
         end = time.monotonic() + limit
         while not done():
@@ -409,6 +454,7 @@ def run_program(plat, stop: threading.Event, quiet: bool = False) -> int:
                 if not ok:
                     return 1 if stopped() else fatal(obj, f"program step {k} was not planned")
                 P = max([P] + [g.end for g in goals])
+                hold_to_next_motion(k + 1, P + step.get("sleep", 0.0))
             else:
                 group_at = at
         else:
@@ -432,6 +478,7 @@ def run_program(plat, stop: threading.Event, quiet: bool = False) -> int:
                 if steps[nxt].get("wait", True):
                     break
                 nxt += 1
+            hold_to_next_motion(nxt, after)
             if not wait_until(lambda at=P: servo_reached(at), timeout + lead(P)):
                 return 1 if stopped() else fatal(obj, f"program step {k}: the servo stopped")
             if not quiet:
@@ -453,6 +500,8 @@ def run_program(plat, stop: threading.Event, quiet: bool = False) -> int:
                 )
             P += duration
         P += step.get("sleep", 0.0)
+    for g in generators:  # no step follows: the generators hold without limit
+        g.hold_until(None)
     # the program ends when its last motion has been run
     for tg in used:
         if not tg.wait(timeout + lead(P)):

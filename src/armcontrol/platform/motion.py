@@ -197,6 +197,9 @@ class TrajectoryGenerator(FunctionalObject):
         self.A: np.ndarray | float = 2.0
         self.min_duration = 0.2
         self.blend = True
+        #: servo time [s] beyond which no hold reference is written while the queue is empty
+        #: (a running program's next step time: :meth:`hold_until`); None: no limit
+        self.horizon: float | None = None
         self._queue: deque[Goal] = deque()
         self._current: Segment | None = None
         self._hold_q: np.ndarray | None = None
@@ -355,6 +358,12 @@ class TrajectoryGenerator(FunctionalObject):
                 if seg.label == "hold" and self._queue and self._queue[0].at is not None:
                     # hold until the sample the next motion is due at, and plan it there
                     stop = min(upto, max(k + 1, self._due_row(self._queue[0].at, T)))
+                elif seg.label == "hold" and not self._queue and self.horizon is not None:
+                    # a program's next step is due at the horizon: hold no further (the
+                    # servo holds on an underrun if the program is later than the arm)
+                    stop = min(upto, self._due_row(self.horizon, T))
+                    if stop <= k:
+                        break
             else:
                 stop = min(upto, int(math.floor(seg.end / T + 1e-9)) + 1)
                 stop = max(stop, k + 1)
@@ -402,6 +411,11 @@ class TrajectoryGenerator(FunctionalObject):
         seg = self._plan(t, state, goal, taken)
         for g in taken:
             g.start, g.end = t, seg.end
+        if goal.at is None:  # a command of its own (not a program's step): no horizon
+            self.horizon = None
+        elif self.horizon is not None:
+            # a program's motion: its next step is due when it ends, at the earliest
+            self.horizon = max(self.horizon, seg.end)
         T = self._loop.T
         if goal.at is not None and int(round(t / T)) > self._due_row(goal.at, T):
             self.late_starts.append((goal.at, t))
@@ -591,9 +605,19 @@ class TrajectoryGenerator(FunctionalObject):
             if t_end is not None:
                 self._last_goal = np.asarray(traj.derivative(t_end, 0), dtype=float)
 
-    def stop(self) -> None:
-        """Clear the queue and bring the reference to rest."""
+    def hold_until(self, at: float | None) -> None:
+        """While a program runs, write the hold reference no further than servo time ``at``
+        (None: no limit) when no motion is queued; a motion planned from a program step moves
+        it to the motion's end. So a program step that is queued after its predecessor's
+        motion was planned, however late its thread runs, still starts at its own time (the
+        generator does not run ahead of the program with a hold)."""
         with self._lock:
+            self.horizon = None if at is None else float(at)
+
+    def stop(self) -> None:
+        """Clear the queue and bring the reference to rest (and lift a program's horizon)."""
+        with self._lock:
+            self.horizon = None
             self._queue.clear()
             loop = self._loop
             if loop is None or not loop.refs.filled:
