@@ -5,6 +5,7 @@ there."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from core_helpers import two_link
 
 from armcontrol.platform.config import build_platform
@@ -15,6 +16,7 @@ BOX = {"min": [-1.0, -1.0, -0.5], "max": [1.0, 1.0, 1.0]}
 WALLS = [{"normal": [3.0, 4.0, 0.0], "offset": 0.5}, {"normal": [0, 0, 1], "offset": 0.25}]
 
 
+@pytest.mark.slow
 def test_status_carries_the_workspace_and_the_walls():
     plat = build_platform(two_link(safety={"workspace": BOX, "walls": WALLS}))
     with plat, ControlSocket(plat.manager) as sock:

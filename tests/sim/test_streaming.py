@@ -163,6 +163,7 @@ def run_continuous(duration, compiled, method, reference=SINE, **kw):
     )  # fmt: skip
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("compiled, method", CONTINUOUS, ids=CONTINUOUS_IDS)
 def test_a_streamed_continuous_run_file_equals_the_in_memory_result(tmp_path, compiled, method):
     """2.5 s at 1 ms: 2501 samples, two whole chunks of 1000 and a part, streamed."""
@@ -199,6 +200,7 @@ def test_a_diverged_streamed_continuous_run_leaves_its_file_with_its_status(
     assert leftovers(tmp_path) == []
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("compiled, method", CONTINUOUS, ids=CONTINUOUS_IDS)
 def test_an_interrupted_streamed_continuous_run_leaves_a_loadable_partial_file(
     tmp_path, compiled, method
