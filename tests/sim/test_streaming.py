@@ -93,9 +93,11 @@ def test_a_streamed_run_holds_one_chunk_not_its_whole_log(tmp_path):
     assert long < short + 1e6  # four times the samples, not more memory (1 MB of slack)
 
 
-def test_a_diverged_streamed_run_leaves_its_complete_file_with_its_status(tmp_path):
+def diverged_in_memory_and_streamed(tmp_path, **kw):
+    """An unstable PD run (negative gains) held in memory and streamed: the same error, and
+    the file holds the same samples and status; returns the file's result."""
     controller = PD.create(2, -100.0, -10.0, allow_unstable=True)
-    kw = dict(q0=[0.4, -0.3], state_bound=1e3, period=T)
+    kw = dict(q0=[0.4, -0.3], state_bound=1e3, **kw)
     with pytest.raises(SimulationError) as memory:
         simulate(RigidArm(ROBOT), controller, SINE, 5.0, **kw)
     with pytest.raises(SimulationError) as streamed:
@@ -107,6 +109,11 @@ def test_a_diverged_streamed_run_leaves_its_complete_file_with_its_status(tmp_pa
     for name in ARRAYS:
         assert np.array_equal(getattr(back, name), getattr(memory.value.result, name)), name
     assert leftovers(tmp_path) == []
+    return back
+
+
+def test_a_diverged_streamed_run_leaves_its_complete_file_with_its_status(tmp_path):
+    diverged_in_memory_and_streamed(tmp_path, period=T)
 
 
 class StopAfter:
@@ -184,20 +191,8 @@ def test_a_streamed_continuous_run_file_equals_the_in_memory_result(tmp_path, co
 def test_a_diverged_streamed_continuous_run_leaves_its_file_with_its_status(
     tmp_path, compiled, method
 ):
-    controller = PD.create(2, -100.0, -10.0, allow_unstable=True)
-    kw = dict(q0=[0.4, -0.3], state_bound=1e3, compiled=compiled, method=method)
-    with pytest.raises(SimulationError) as memory:
-        simulate(RigidArm(ROBOT), controller, SINE, 5.0, **kw)
-    with pytest.raises(SimulationError) as streamed:
-        simulate(RigidArm(ROBOT), controller, SINE, 5.0, stream_to=tmp_path / "d.h5", **kw)
-    assert str(streamed.value) == str(memory.value)
-    back = Result.load(tmp_path / "d.h5")
-    assert back.info["status"] == memory.value.result.info["status"]
-    assert "stopped at t = " in back.info["status"]
+    back = diverged_in_memory_and_streamed(tmp_path, compiled=compiled, method=method)
     assert 1 < len(back) < 5001
-    for name in ARRAYS:
-        assert np.array_equal(getattr(back, name), getattr(memory.value.result, name)), name
-    assert leftovers(tmp_path) == []
 
 
 @pytest.mark.slow

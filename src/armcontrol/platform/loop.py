@@ -1738,12 +1738,27 @@ class ServoLoop:
             and not hw.braked
         )
 
-    def _run_batch(self, st: dict, t0: float, i: int) -> int:
-        """Cycles i, i + 1, … in one compiled call without the GIL; returns its reason
-        (:data:`~armcontrol.platform.stepped_run.REASONS`)."""
+    def _batch_laws(self):
+        """The slots of a compiled batch (the running one, the one blended in or the running
+        one again) and their laws' addresses, as the compiled runs take them."""
         a, b = self.slot, self.slot_b
         bb = b if b is not None else a
         laws = np.array([a.c_addr, a.j_addr, bb.c_addr, bb.j_addr], dtype=np.int64)
+        return a, b, bb, laws
+
+    def _batch_ran(self, i: int, last, blending: bool) -> None:
+        """After a compiled batch from cycle i: count its cycles, keep its last sample and the
+        blend it reached."""
+        if self.cycle_index > i:
+            self.batched_cycles += self.cycle_index - i
+            self._last = last
+            if blending:
+                self.blend = float(self.mon[3 * self.n + MON_BLEND])
+
+    def _run_batch(self, st: dict, t0: float, i: int) -> int:
+        """Cycles i, i + 1, … in one compiled call without the GIL; returns its reason
+        (:data:`~armcontrol.platform.stepped_run.REASONS`)."""
+        a, b, bb, laws = self._batch_laws()
         m = self.monitor
         self._batching = True
         try:
@@ -1790,19 +1805,13 @@ class ServoLoop:
         finally:
             last = self.last
             self._batching = False
-        if self.cycle_index > i:
-            self.batched_cycles += self.cycle_index - i
-            self._last = last
-            if b is not None:
-                self.blend = float(self.mon[3 * self.n + MON_BLEND])
+        self._batch_ran(i, last, b is not None)
         return int(reason)
 
     def _run_remote_batch(self, link: dict, ls: np.ndarray, i: int) -> int:
         """Cycles i, i + 1, … against the robot in one compiled call without the GIL
         (:mod:`~armcontrol.platform.remote_run`); returns its reason."""
-        a, b = self.slot, self.slot_b
-        bb = b if b is not None else a
-        laws = np.array([a.c_addr, a.j_addr, bb.c_addr, bb.j_addr], dtype=np.int64)
+        a, b, bb, laws = self._batch_laws()
         m = self.monitor
         s = self.safety
         self._batching = True
@@ -1821,11 +1830,7 @@ class ServoLoop:
         finally:
             last = self.last
             self._batching = False
-        if self.cycle_index > i:
-            self.batched_cycles += self.cycle_index - i
-            self._last = last
-            if b is not None:
-                self.blend = float(self.mon[3 * self.n + MON_BLEND])
+        self._batch_ran(i, last, b is not None)
         return int(reason)
 
     def _set_safe_gains(self, q) -> None:
